@@ -6,6 +6,8 @@ mod analyze;
 mod align;
 mod bench;
 mod demo;
+mod demo_analysis;
+mod demo_reassembly;
 mod error;
 mod input;
 mod serve;
