@@ -1,1 +1,351 @@
-//! TODO
+//! A build-once kd-tree over points in `D` dimensions, in flat buffers.
+//!
+//! Points are reordered so that every node covers a contiguous range of
+//! [`KdTree::positions`]; [`KdTree::order`] maps a tree slot back to the caller's index.
+//! Nodes are stored depth-first in one `Vec` with explicit child links, so the whole
+//! structure can be uploaded to a GPU as three flat arrays (nodes, positions, order).
+//!
+//! Radius queries use the strict rule `d < r` (Ponca's rule for GLS neighbourhoods).
+
+use crate::math::{distance_squared, Real, Vector};
+
+/// Maximum number of points in a leaf.
+pub const LEAF_SIZE: usize = 32;
+
+/// One node: its bounding box and its contiguous range of tree slots.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Node<const D: usize> {
+    pub lo: Vector<D>,
+    pub hi: Vector<D>,
+    /// First tree slot covered.
+    pub start: u32,
+    /// One past the last tree slot covered.
+    pub end: u32,
+    /// Index of the left child; the right child is `right`. Both are 0 for a leaf.
+    pub left: u32,
+    pub right: u32,
+}
+
+impl<const D: usize> Node<D> {
+    pub fn is_leaf(&self) -> bool {
+        self.left == 0
+    }
+
+    /// Smallest squared distance from `p` to the node's box (0 inside).
+    #[inline]
+    pub fn min_distance_squared(&self, p: &Vector<D>) -> Real {
+        let mut s = 0.0;
+        for k in 0..D {
+            let d = if p[k] < self.lo[k] {
+                self.lo[k] - p[k]
+            } else if p[k] > self.hi[k] {
+                p[k] - self.hi[k]
+            } else {
+                0.0
+            };
+            s += d * d;
+        }
+        s
+    }
+
+    /// Largest squared distance from `p` to a corner of the node's box.
+    #[inline]
+    pub fn max_distance_squared(&self, p: &Vector<D>) -> Real {
+        let mut s = 0.0;
+        for k in 0..D {
+            let d = (p[k] - self.lo[k]).abs().max((self.hi[k] - p[k]).abs());
+            s += d * d;
+        }
+        s
+    }
+}
+
+/// A neighbour found by a query: the caller's point index and its squared distance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Neighbor {
+    pub index: usize,
+    pub distance_squared: Real,
+}
+
+#[derive(Clone, Debug)]
+pub struct KdTree<const D: usize> {
+    /// Positions in tree order.
+    pub positions: Vec<Vector<D>>,
+    /// `order[slot]` = the caller's index of the point in tree slot `slot`.
+    pub order: Vec<u32>,
+    /// Nodes depth-first; `nodes[0]` is the root (absent for an empty tree).
+    pub nodes: Vec<Node<D>>,
+}
+
+impl<const D: usize> KdTree<D> {
+    /// Builds the tree: median split on the widest axis of each node's box until
+    /// at most [`LEAF_SIZE`] points remain. O(n log n).
+    pub fn build(points: &[Vector<D>]) -> Self {
+        assert!(points.len() < u32::MAX as usize, "too many points for a kd-tree");
+        let mut order: Vec<u32> = (0..points.len() as u32).collect();
+        let mut nodes = Vec::with_capacity(2 * points.len() / LEAF_SIZE + 1);
+        if !points.is_empty() {
+            build_node(points, &mut order, 0, points.len(), &mut nodes);
+        }
+        let positions = order.iter().map(|&i| points[i as usize]).collect();
+        KdTree { positions, order, nodes }
+    }
+
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// Calls `f(index, d²)` for every point with `|q - p| < radius`, in tree order.
+    pub fn within(&self, p: &Vector<D>, radius: Real, mut f: impl FnMut(usize, Real)) {
+        let r2 = radius * radius;
+        self.leaves_within(p, radius, |start, end, _, _| {
+            for s in start..end {
+                let d2 = distance_squared(&self.positions[s], p);
+                if d2 < r2 {
+                    f(self.order[s] as usize, d2);
+                }
+            }
+        });
+    }
+
+    /// All points with `|q - p| < radius`, sorted by distance.
+    pub fn within_sorted(&self, p: &Vector<D>, radius: Real) -> Vec<Neighbor> {
+        let mut out = Vec::new();
+        self.within(p, radius, |index, distance_squared| out.push(Neighbor { index, distance_squared }));
+        out.sort_by(|a, b| a.distance_squared.total_cmp(&b.distance_squared).then(a.index.cmp(&b.index)));
+        out
+    }
+
+    /// Calls `f(start, end, min_d², max_d²)` for every leaf whose box comes closer than `radius`
+    /// to `p`, with the box's smallest and largest squared distance to `p`. Slots `start..end`
+    /// index [`KdTree::positions`] and [`KdTree::order`].
+    pub fn leaves_within(&self, p: &Vector<D>, radius: Real, mut f: impl FnMut(usize, usize, Real, Real)) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let r2 = radius * radius;
+        let mut stack: [u32; 64] = [0; 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let node = &self.nodes[stack[top] as usize];
+            let dmin = node.min_distance_squared(p);
+            if dmin >= r2 {
+                continue;
+            }
+            if node.is_leaf() {
+                f(node.start as usize, node.end as usize, dmin, node.max_distance_squared(p));
+            } else {
+                stack[top] = node.right;
+                stack[top + 1] = node.left;
+                top += 2;
+            }
+        }
+    }
+
+    /// The `k` nearest points to `p` (fewer if the tree has fewer), sorted by distance;
+    /// ties broken by index.
+    pub fn nearest_k(&self, p: &Vector<D>, k: usize) -> Vec<Neighbor> {
+        let k = k.min(self.len());
+        if k == 0 {
+            return Vec::new();
+        }
+        // Sorted list of the best k so far (k is small in practice).
+        let mut best: Vec<Neighbor> = Vec::with_capacity(k + 1);
+        let mut worst = Real::INFINITY;
+        let mut stack: Vec<(u32, Real)> = vec![(0, self.nodes[0].min_distance_squared(p))];
+        while let Some((id, dmin)) = stack.pop() {
+            if best.len() == k && dmin > worst {
+                continue;
+            }
+            let node = &self.nodes[id as usize];
+            if node.is_leaf() {
+                for s in node.start as usize..node.end as usize {
+                    let d2 = distance_squared(&self.positions[s], p);
+                    let cand = Neighbor { index: self.order[s] as usize, distance_squared: d2 };
+                    if best.len() < k || less(&cand, &best[k - 1]) {
+                        let at = best.partition_point(|b| less(b, &cand));
+                        best.insert(at, cand);
+                        best.truncate(k);
+                        if best.len() == k {
+                            worst = best[k - 1].distance_squared;
+                        }
+                    }
+                }
+            } else {
+                let l = &self.nodes[node.left as usize];
+                let r = &self.nodes[node.right as usize];
+                let (dl, dr) = (l.min_distance_squared(p), r.min_distance_squared(p));
+                // Push the farther child first so the nearer one is visited first.
+                if dl <= dr {
+                    stack.push((node.right, dr));
+                    stack.push((node.left, dl));
+                } else {
+                    stack.push((node.left, dl));
+                    stack.push((node.right, dr));
+                }
+            }
+        }
+        best
+    }
+
+    /// The nearest point to `p`, if any.
+    pub fn nearest_one(&self, p: &Vector<D>) -> Option<Neighbor> {
+        self.nearest_k(p, 1).into_iter().next()
+    }
+}
+
+fn less(a: &Neighbor, b: &Neighbor) -> bool {
+    (a.distance_squared, a.index) < (b.distance_squared, b.index)
+}
+
+fn build_node<const D: usize>(
+    points: &[Vector<D>],
+    order: &mut [u32],
+    start: usize,
+    end: usize,
+    nodes: &mut Vec<Node<D>>,
+) -> u32 {
+    let mut lo = [Real::INFINITY; D];
+    let mut hi = [Real::NEG_INFINITY; D];
+    for &i in &order[start..end] {
+        let p = &points[i as usize];
+        for k in 0..D {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let id = nodes.len() as u32;
+    nodes.push(Node { lo, hi, start: start as u32, end: end as u32, left: 0, right: 0 });
+    if end - start <= LEAF_SIZE {
+        return id;
+    }
+    let mut axis = 0;
+    for k in 1..D {
+        if hi[k] - lo[k] > hi[axis] - lo[axis] {
+            axis = k;
+        }
+    }
+    let mid = (start + end) / 2;
+    order[start..end].select_nth_unstable_by(mid - start, |&a, &b| {
+        points[a as usize][axis].total_cmp(&points[b as usize][axis]).then(a.cmp(&b))
+    });
+    // Depth is bounded by log2(n / LEAF_SIZE) + 1 < 64 for any u32 count.
+    let left = build_node(points, order, start, mid, nodes);
+    let right = build_node(points, order, mid, end, nodes);
+    nodes[id as usize].left = left;
+    nodes[id as usize].right = right;
+    id
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// splitmix64, fixed seeds, replayable.
+    fn rng(seed: &mut u64) -> f64 {
+        *seed = seed.wrapping_add(0x9E3779B97F4A7C15);
+        let mut z = *seed;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn cloud<const D: usize>(n: usize, seed: u64) -> Vec<Vector<D>> {
+        let mut s = seed;
+        (0..n).map(|_| {
+            let mut p = [0.0; D];
+            for v in p.iter_mut() {
+                *v = rng(&mut s) * 2.0 - 1.0;
+            }
+            p
+        }).collect()
+    }
+
+    fn brute_within<const D: usize>(pts: &[Vector<D>], p: &Vector<D>, r: Real) -> Vec<usize> {
+        (0..pts.len()).filter(|&i| distance_squared(&pts[i], p) < r * r).collect()
+    }
+
+    #[test]
+    fn within_equals_brute_force_3d_and_2d() {
+        for seed in [1u64, 2, 3] {
+            let pts = cloud::<3>(3000, seed);
+            let tree = KdTree::build(&pts);
+            let qs = cloud::<3>(50, seed + 100);
+            for (qi, q) in qs.iter().enumerate() {
+                let r = 0.05 + 0.02 * qi as f64;
+                let mut got: Vec<usize> = Vec::new();
+                tree.within(q, r, |i, d2| {
+                    assert!((d2 - distance_squared(&pts[i], q)).abs() < 1e-15);
+                    got.push(i)
+                });
+                got.sort();
+                assert_eq!(got, brute_within(&pts, q, r), "seed {seed} query {qi}");
+            }
+            let pts2 = cloud::<2>(2000, seed);
+            let tree2 = KdTree::build(&pts2);
+            for q in cloud::<2>(30, seed + 7) {
+                let mut got = Vec::new();
+                tree2.within(&q, 0.2, |i, _| got.push(i));
+                got.sort();
+                assert_eq!(got, brute_within(&pts2, &q, 0.2));
+            }
+        }
+    }
+
+    #[test]
+    fn strict_radius_rule_excludes_points_at_exactly_r() {
+        let pts = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.5, 0.0, 0.0]];
+        let tree = KdTree::build(&pts);
+        let mut got = Vec::new();
+        tree.within(&[0.0, 0.0, 0.0], 1.0, |i, _| got.push(i));
+        got.sort();
+        assert_eq!(got, vec![0, 2]);
+    }
+
+    #[test]
+    fn nearest_k_equals_brute_force() {
+        let pts = cloud::<3>(2000, 9);
+        let tree = KdTree::build(&pts);
+        for q in cloud::<3>(40, 10) {
+            for k in [1, 5, 16] {
+                let got: Vec<usize> = tree.nearest_k(&q, k).iter().map(|n| n.index).collect();
+                let mut all: Vec<(Real, usize)> = pts.iter().enumerate().map(|(i, p)| (distance_squared(p, &q), i)).collect();
+                all.sort_by(|a, b| a.partial_cmp(b).unwrap());
+                let want: Vec<usize> = all[..k].iter().map(|x| x.1).collect();
+                assert_eq!(got, want);
+            }
+        }
+        assert_eq!(tree.nearest_one(&pts[17]).unwrap().index, 17);
+    }
+
+    #[test]
+    fn leaves_are_contiguous_and_cover_all_points_once() {
+        let pts = cloud::<3>(1000, 4);
+        let tree = KdTree::build(&pts);
+        let mut seen = vec![0u32; pts.len()];
+        tree.leaves_within(&[0.0; 3], 10.0, |s, e, dmin, dmax| {
+            assert!(e - s <= LEAF_SIZE && dmin <= dmax);
+            for slot in s..e {
+                seen[tree.order[slot] as usize] += 1;
+                assert_eq!(tree.positions[slot], pts[tree.order[slot] as usize]);
+            }
+        });
+        assert!(seen.iter().all(|&c| c == 1));
+    }
+
+    #[test]
+    fn empty_and_duplicate_points() {
+        let tree = KdTree::<3>::build(&[]);
+        assert!(tree.nearest_k(&[0.0; 3], 3).is_empty());
+        let pts = vec![[0.5, 0.5, 0.5]; 100];
+        let tree = KdTree::build(&pts);
+        let mut n = 0;
+        tree.within(&[0.5; 3], 1e-9, |_, _| n += 1);
+        assert_eq!(n, 100);
+    }
+}
