@@ -1,0 +1,200 @@
+//! Static hosting against a real socket: a server on 127.0.0.1 with an ephemeral port,
+//! a dist folder written by the test, and raw HTTP/1.1 requests (so that paths reach the
+//! server exactly as written, `..` included).
+use pharos_server::{Config, Running, Server};
+use std::io::{Read, Write};
+use std::net::TcpStream;
+use std::path::PathBuf;
+
+const INDEX: &str = "<!doctype html><title>pharos test index</title>";
+const SECRET: &str = "TOP-SECRET-outside-dist";
+
+struct Fixture {
+    dir: PathBuf,
+    server: Option<Running>,
+}
+
+impl Drop for Fixture {
+    fn drop(&mut self) {
+        self.server.take();
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+/// `<tmp>/secret.txt` and `<tmp>/dist/{index.html, app.js, engine.wasm, assets/...}`.
+fn start(name: &str) -> (Fixture, std::net::SocketAddr) {
+    let dir = std::env::temp_dir().join(format!("pharos-server-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let dist = dir.join("dist");
+    std::fs::create_dir_all(dist.join("assets")).unwrap();
+    std::fs::write(dir.join("secret.txt"), SECRET).unwrap();
+    std::fs::write(dist.join("index.html"), INDEX).unwrap();
+    std::fs::write(dist.join("app.js"), "export const x = 1;\n").unwrap();
+    std::fs::write(dist.join("engine.wasm"), b"\0asm\x01\0\0\0").unwrap();
+    std::fs::write(dist.join("assets").join("index-abc.css"), "body{}").unwrap();
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(dir.join("secret.txt"), dist.join("link.txt")).unwrap();
+    let server = Server::bind(&Config::new(&dist, "127.0.0.1:0".parse().unwrap())).unwrap();
+    let addr = server.local_addr();
+    assert_ne!(addr.port(), 0);
+    (Fixture { dir, server: Some(server.spawn()) }, addr)
+}
+
+struct Reply {
+    status: u16,
+    headers: Vec<(String, String)>,
+    body: Vec<u8>,
+}
+
+impl Reply {
+    fn header(&self, name: &str) -> Option<&str> {
+        self.headers.iter().find(|(k, _)| k.eq_ignore_ascii_case(name)).map(|(_, v)| v.as_str())
+    }
+    fn text(&self) -> String {
+        String::from_utf8_lossy(&self.body).into_owned()
+    }
+}
+
+fn request(addr: std::net::SocketAddr, method: &str, target: &str) -> Reply {
+    let mut s = TcpStream::connect(addr).unwrap();
+    s.set_read_timeout(Some(std::time::Duration::from_secs(10))).unwrap();
+    write!(s, "{method} {target} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n").unwrap();
+    let mut raw = Vec::new();
+    s.read_to_end(&mut raw).unwrap();
+    let split = raw.windows(4).position(|w| w == b"\r\n\r\n").expect("end of headers");
+    let head = String::from_utf8(raw[..split].to_vec()).unwrap();
+    let mut lines = head.split("\r\n");
+    let status = lines.next().unwrap().split(' ').nth(1).unwrap().parse().unwrap();
+    let headers = lines
+        .filter_map(|l| l.split_once(':'))
+        .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
+        .collect();
+    Reply { status, headers, body: raw[split + 4..].to_vec() }
+}
+
+fn get(addr: std::net::SocketAddr, target: &str) -> Reply {
+    request(addr, "GET", target)
+}
+
+#[test]
+fn root_serves_index_html_with_isolation_headers() {
+    let (_f, addr) = start("root");
+    let r = get(addr, "/");
+    assert_eq!(r.status, 200);
+    assert_eq!(r.text(), INDEX);
+    assert_eq!(r.header("Content-Type"), Some("text/html; charset=utf-8"));
+    assert_eq!(r.header("Cross-Origin-Opener-Policy"), Some("same-origin"));
+    assert_eq!(r.header("Cross-Origin-Embedder-Policy"), Some("require-corp"));
+    assert_eq!(r.header("Content-Length"), Some(INDEX.len().to_string().as_str()));
+}
+
+#[test]
+fn scripts_and_wasm_get_the_mime_types_browsers_require() {
+    let (_f, addr) = start("mime");
+    let js = get(addr, "/app.js");
+    assert_eq!(js.status, 200);
+    assert_eq!(js.header("Content-Type"), Some("text/javascript"));
+    assert_eq!(js.text(), "export const x = 1;\n");
+    let wasm = get(addr, "/engine.wasm");
+    assert_eq!(wasm.status, 200);
+    assert_eq!(wasm.header("Content-Type"), Some("application/wasm"));
+    assert_eq!(wasm.body, b"\0asm\x01\0\0\0");
+    assert_eq!(wasm.header("Cross-Origin-Embedder-Policy"), Some("require-corp"));
+    let css = get(addr, "/assets/index-abc.css?v=1");
+    assert_eq!(css.header("Content-Type"), Some("text/css; charset=utf-8"));
+    assert!(css.header("Cache-Control").unwrap().contains("immutable"));
+}
+
+#[test]
+fn client_routes_fall_back_to_index_html() {
+    let (_f, addr) = start("fallback");
+    for target in ["/analyze", "/analyze/", "/reassemble/scene-42", "/analyze?cloud=bunny", "/assets"] {
+        let r = get(addr, target);
+        assert_eq!(r.status, 200, "{target}");
+        assert_eq!(r.text(), INDEX, "{target}");
+        assert_eq!(r.header("Content-Type"), Some("text/html; charset=utf-8"), "{target}");
+    }
+}
+
+#[test]
+fn missing_files_with_an_extension_are_404_not_html() {
+    let (_f, addr) = start("missing");
+    for target in ["/assets/gone-123.js", "/nope.wasm", "/favicon.ico"] {
+        let r = get(addr, target);
+        assert_eq!(r.status, 404, "{target}");
+        assert_ne!(r.text(), INDEX, "{target}");
+    }
+}
+
+#[test]
+fn api_paths_never_fall_back_to_the_app() {
+    let (_f, addr) = start("api");
+    for target in ["/api", "/api/", "/api/scenes/1"] {
+        let r = get(addr, target);
+        assert_eq!(r.status, 404, "{target}");
+        assert_eq!(r.header("Content-Type"), Some("application/json"), "{target}");
+        assert!(r.text().starts_with("{\"error\":"), "{target}: {}", r.text());
+        assert_eq!(r.header("Cross-Origin-Opener-Policy"), Some("same-origin"));
+    }
+}
+
+#[test]
+fn path_traversal_is_refused() {
+    let (_f, addr) = start("traversal");
+    for target in [
+        "/../secret.txt",
+        "/assets/../../secret.txt",
+        "/%2e%2e/secret.txt",
+        "/%2E%2E%2Fsecret.txt",
+        "/assets/..%2f..%2fsecret.txt",
+        "/..%5csecret.txt",
+        "/.%2e/secret.txt",
+        "/app.js%00.html",
+        "/%zz",
+    ] {
+        let r = get(addr, target);
+        assert!(r.status == 403 || r.status == 400, "{target}: status {}", r.status);
+        assert!(!r.text().contains(SECRET), "{target} leaked the file");
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn symbolic_links_out_of_dist_are_refused() {
+    let (_f, addr) = start("symlink");
+    let r = get(addr, "/link.txt");
+    assert_eq!(r.status, 403);
+    assert!(!r.text().contains(SECRET));
+}
+
+#[test]
+fn head_has_length_and_no_body_and_other_methods_are_405() {
+    let (_f, addr) = start("methods");
+    let r = request(addr, "HEAD", "/app.js");
+    assert_eq!(r.status, 200);
+    assert_eq!(r.header("Content-Length"), Some("20"));
+    assert!(r.body.is_empty());
+    let r = request(addr, "POST", "/index.html");
+    assert_eq!(r.status, 405);
+    assert_eq!(r.header("Allow"), Some("GET, HEAD"));
+}
+
+#[test]
+fn serving_without_a_built_app_fails_with_a_hint() {
+    let dir = std::env::temp_dir().join(format!("pharos-server-test-{}-nodist", std::process::id()));
+    let _ = std::fs::create_dir_all(&dir);
+    let err = Server::bind(&Config::new(&dir, "127.0.0.1:0".parse().unwrap())).err().expect("must fail");
+    assert!(err.to_string().contains("npm start"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn answers_many_concurrent_clients() {
+    let (_f, addr) = start("concurrent");
+    let threads: Vec<_> = (0..16)
+        .map(|i| std::thread::spawn(move || get(addr, if i % 2 == 0 { "/app.js" } else { "/analyze" }).status))
+        .collect();
+    for t in threads {
+        assert_eq!(t.join().unwrap(), 200);
+    }
+}
