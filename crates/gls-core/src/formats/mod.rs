@@ -9,5 +9,17 @@
 //! - `parse_obj(bytes) -> Result<Cloud, FormatError>`: `v`, `vn`, `f` (normals per vertex from `f v//vn`).
 //! - `write_ply(cloud, extra) -> Vec<u8>`: binary little-endian PLY with extra float scalar properties.
 //! Errors say where (line, element, byte offset) and what is wrong, on one line.
+//!
+//! The parsers never panic and never allocate from a count they have not checked against the
+//! bytes available; each module documents its exact rules (column layouts, colour scales).
+//! Every parser refuses a file without points, and NaN or infinite positions or normals.
 mod cloud;
+mod obj;
+mod ply_read;
+mod ply_write;
+mod text;
 pub use cloud::{Cloud, FormatError};
+pub use obj::parse_obj;
+pub use ply_read::parse_ply;
+pub use ply_write::write_ply;
+pub use text::parse_text;
