@@ -4,6 +4,7 @@
 //! - [`math`]: the scalar type and small fixed-size vector helpers, generic over the dimension.
 //! - [`point_set`]: positions and unit normals in 2D or 3D.
 //! - [`kdtree`]: a build-once kd-tree over a point set in flat buffers, with radius queries.
+//! - [`dual`]: forward-mode dual numbers for exact scale derivatives.
 //! - [`weight`]: the smooth GLS kernel w(d, t) and its scale derivative.
 //! - [`sums`]: the weighted sums of one neighbourhood (and their t-derivatives).
 //! - [`fit`]: the oriented algebraic sphere fit, its status and the GLS descriptor with exact scale derivatives.
@@ -19,3 +20,4 @@ pub mod fit;
 pub mod multiscale;
 pub mod scales;
 pub mod formats;
+pub mod dual;

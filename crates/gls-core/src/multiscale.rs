@@ -1,1 +1,305 @@
-//! TODO
+//! Many points × many scales from one neighbour traversal at the largest scale
+//! (GLS.md "Scales": "one neighbour traversal at the largest scale can feed the sums of every
+//! smaller scale").
+//!
+//! The weight is a polynomial in d²: `w = (1 − d²/t²)²`, `∂w/∂t = 4d²(t² − d²)/t⁵`.
+//! So each neighbour only needs to know the smallest scale whose ball contains it (its *bin*
+//! b: `d < t_b`, `d ≥ t_{b−1}`), and each bin accumulates the moments
+//! `Σ s^j·{1, d², x·n, x, n}` (j = 0, 1, 2, `s = t_b² − d²`). The sums at scale t_k are then the
+//! combination over bins 0..=k of those moments with polynomials in t_k² − t_b² — exactly the
+//! sums of [`Sums::add_local`] up to rounding (the tests hold it to the plain twin, and both to
+//! Ponca). Leaves of the kd-tree that lie wholly inside one bin are accumulated in fixed-width
+//! lanes that vectorise; the others point by point.
+//!
+//! Cost: one visit per (point, neighbour within t_max), instead of one per (point, scale,
+//! neighbour within t) for independent per-scale queries.
+
+use crate::fit::{descriptor, Descriptor};
+use crate::kdtree::KdTree;
+use crate::math::{Real, Vector};
+use crate::point_set::PointSet;
+use crate::sums::Sums;
+use crate::dual::Dual;
+
+/// Lanes of the vectorised leaf loop.
+const LANES: usize = 4;
+
+/// Per-bin moments. For the points of bin b (`t_{b−1} ≤ d < t_b`) and `s = t_b² − d²` (≥ 0):
+/// `m[j] = Σ s^j · f` for j = 0, 1, 2 and the features `f = (1, d², x·n, x, n)`.
+///
+/// Writing the weight at a scale t_k ≥ t_b with `Δ = t_k² − t_b²` as
+/// `w = (Δ + s)²/t_k⁴` and `∂w/∂t = 4 (t_b² − s)(Δ + s)/t_k⁵` keeps every term of the
+/// value positive: a point near the edge of its ball (s → 0) is not computed as the
+/// difference `1 − 2 + 1` of the expanded kernel, which would lose precision in
+/// few-neighbour fits.
+#[derive(Clone, Copy, Debug)]
+struct Moments<const D: usize> {
+    /// `[j] = (Σ s^j, Σ s^j d², Σ s^j x·n)`.
+    scalar: [[Real; 3]; 3],
+    x: [[Real; D]; 3],
+    n: [[Real; D]; 3],
+    count: u32,
+}
+
+impl<const D: usize> Moments<D> {
+    const ZERO: Self = Moments { scalar: [[0.0; 3]; 3], x: [[0.0; D]; 3], n: [[0.0; D]; 3], count: 0 };
+
+    #[inline(always)]
+    fn add_point(&mut self, x: &Vector<D>, n: &Vector<D>, d2: Real, tb2: Real) {
+        let s = tb2 - d2;
+        let pw = [1.0, s, s * s];
+        let mut xn = 0.0;
+        for k in 0..D {
+            xn += x[k] * n[k];
+        }
+        for j in 0..3 {
+            self.scalar[j][0] += pw[j];
+            self.scalar[j][1] += pw[j] * d2;
+            self.scalar[j][2] += pw[j] * xn;
+            for k in 0..D {
+                self.x[j][k] += pw[j] * x[k];
+                self.n[j][k] += pw[j] * n[k];
+            }
+        }
+        self.count += 1;
+    }
+
+    /// Adds to `sums` this bin's contribution at scale `t` (`t ≥ t_b`; `tb2 = t_b²`).
+    fn add_to(&self, sums: &mut Sums<D>, tb2: Real, t: Real) {
+        if self.count == 0 {
+            return;
+        }
+        let t2 = t * t;
+        let delta = (t2 - tb2).max(0.0);
+        let inv_t4 = 1.0 / (t2 * t2);
+        let c = 4.0 / (t2 * t2 * t);
+        let (cw0, cw1, cw2) = (delta * delta * inv_t4, 2.0 * delta * inv_t4, inv_t4);
+        let (cd0, cd1, cd2) = (c * tb2 * delta, c * (tb2 - delta), -c);
+        let comb = |m0: Real, m1: Real, m2: Real| Dual::new(cw0 * m0 + cw1 * m1 + cw2 * m2, cd0 * m0 + cd1 * m1 + cd2 * m2);
+        let m = &self.scalar;
+        sums.w = sums.w + comb(m[0][0], m[1][0], m[2][0]);
+        sums.sxx = sums.sxx + comb(m[0][1], m[1][1], m[2][1]);
+        sums.sxn = sums.sxn + comb(m[0][2], m[1][2], m[2][2]);
+        for k in 0..D {
+            sums.sx[k] = sums.sx[k] + comb(self.x[0][k], self.x[1][k], self.x[2][k]);
+            sums.sn[k] = sums.sn[k] + comb(self.n[0][k], self.n[1][k], self.n[2][k]);
+        }
+        sums.count += self.count as usize;
+    }
+}
+
+/// The sums at every scale from the per-bin moments (bin b contributes to scales k ≥ b).
+fn sums_from_bins<'a, const D: usize>(bins: &'a [Moments<D>], scales: &'a [Real]) -> impl Iterator<Item = Sums<D>> + 'a {
+    (0..scales.len()).map(move |k| {
+        let mut sums = Sums::default();
+        for b in 0..=k {
+            bins[b].add_to(&mut sums, scales[b] * scales[b], scales[k]);
+        }
+        sums
+    })
+}
+
+/// Per-axis arrays (structure of arrays) of positions and normals in kd-tree order.
+#[derive(Clone, Debug)]
+struct Soa<const D: usize> {
+    pos: [Vec<Real>; D],
+    nrm: [Vec<Real>; D],
+}
+
+/// The multi-scale GLS evaluator of one point set: a kd-tree and the point data in tree order.
+#[derive(Clone, Debug)]
+pub struct MultiScale<const D: usize> {
+    tree: KdTree<D>,
+    soa: Soa<D>,
+    /// `slot_of[i]` = tree slot of the caller's point i.
+    slot_of: Vec<u32>,
+}
+
+impl<const D: usize> MultiScale<D> {
+    pub fn new(set: &PointSet<D>) -> Self {
+        let tree = KdTree::build(&set.positions);
+        let mut pos: [Vec<Real>; D] = std::array::from_fn(|_| Vec::with_capacity(set.len()));
+        let mut nrm: [Vec<Real>; D] = std::array::from_fn(|_| Vec::with_capacity(set.len()));
+        let mut slot_of = vec![0u32; set.len()];
+        for (slot, &i) in tree.order.iter().enumerate() {
+            slot_of[i as usize] = slot as u32;
+            for k in 0..D {
+                pos[k].push(set.positions[i as usize][k]);
+                nrm[k].push(set.normals[i as usize][k]);
+            }
+        }
+        MultiScale { tree, soa: Soa { pos, nrm }, slot_of }
+    }
+
+    pub fn tree(&self) -> &KdTree<D> {
+        &self.tree
+    }
+
+    pub fn len(&self) -> usize {
+        self.slot_of.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.slot_of.is_empty()
+    }
+
+    /// Descriptors at position `p` (any position, not only a cloud point) for each scale of
+    /// `scales` (strictly increasing, positive; checked by [`crate::scales::validate`]).
+    pub fn evaluate_at(&self, p: &Vector<D>, scales: &[Real]) -> Vec<Descriptor<D>> {
+        let mut out = Vec::with_capacity(scales.len());
+        let mut bins = vec![Moments::<D>::ZERO; scales.len()];
+        self.evaluate_into(p, scales, &mut bins, &mut out);
+        out
+    }
+
+    /// Descriptors of the cloud points `points` (indices into the point set) at every scale,
+    /// point-major: row `i * scales.len() + k` is point `points[i]` at scale `k`.
+    /// Multi-threaded with the `parallel` feature.
+    pub fn evaluate_points(&self, points: &[usize], scales: &[Real]) -> Vec<Descriptor<D>> {
+        let s = scales.len();
+        // Visit the queries in tree order, so that consecutive queries touch the same leaves.
+        let mut queue: Vec<(u32, u32)> = points.iter().enumerate().map(|(row, &i)| (self.slot_of[i], row as u32)).collect();
+        queue.sort_unstable();
+        let work = |chunk: &[(u32, u32)]| -> Vec<(u32, Vec<Descriptor<D>>)> {
+            let mut bins = vec![Moments::<D>::ZERO; s];
+            chunk
+                .iter()
+                .map(|&(slot, row)| {
+                    let p = self.tree.positions[slot as usize];
+                    let mut out = Vec::with_capacity(s);
+                    self.evaluate_into(&p, scales, &mut bins, &mut out);
+                    (row, out)
+                })
+                .collect()
+        };
+        const CHUNK: usize = 64;
+        #[cfg(feature = "parallel")]
+        let parts: Vec<(u32, Vec<Descriptor<D>>)> = {
+            use rayon::prelude::*;
+            queue.par_chunks(CHUNK).flat_map_iter(work).collect()
+        };
+        #[cfg(not(feature = "parallel"))]
+        let parts: Vec<(u32, Vec<Descriptor<D>>)> = queue.chunks(CHUNK).flat_map(work).collect();
+        let mut rows: Vec<Option<Vec<Descriptor<D>>>> = vec![None; points.len()];
+        for (row, d) in parts {
+            rows[row as usize] = Some(d);
+        }
+        rows.into_iter().flat_map(|r| r.expect("every query answered")).collect()
+    }
+
+    /// The neighbourhood sums at `p` for every scale (what [`MultiScale::evaluate_at`] fits).
+    pub fn sums_at(&self, p: &Vector<D>, scales: &[Real]) -> Vec<Sums<D>> {
+        let mut bins = vec![Moments::<D>::ZERO; scales.len()];
+        let mut out = Vec::new();
+        self.traverse(p, scales, &mut bins);
+        out.extend(sums_from_bins(&bins, scales));
+        out
+    }
+
+    fn evaluate_into(&self, p: &Vector<D>, scales: &[Real], bins: &mut [Moments<D>], out: &mut Vec<Descriptor<D>>) {
+        self.traverse(p, scales, bins);
+        out.extend(sums_from_bins(bins, scales).zip(scales).map(|(s, &t)| descriptor(&s, t)));
+    }
+
+    /// Fills `bins[k]` with the moments of the points whose smallest enclosing scale is t_k.
+    fn traverse(&self, p: &Vector<D>, scales: &[Real], bins: &mut [Moments<D>]) {
+        let s = scales.len();
+        if s == 0 {
+            return;
+        }
+        bins.iter_mut().for_each(|b| *b = Moments::ZERO);
+        let t2: Vec<Real> = scales.iter().map(|t| t * t).collect();
+        let bin_of = |d2: Real| t2.partition_point(|&x| x <= d2);
+        let tmax = scales[s - 1];
+        self.tree.leaves_within(p, tmax, |start, end, dmin2, dmax2| {
+            let lo = bin_of(dmin2 * (1.0 - 1e-10));
+            let hi = bin_of(dmax2 * (1.0 + 1e-10));
+            if lo == hi && lo < s {
+                self.accumulate_leaf(start, end, p, t2[lo], &mut bins[lo]);
+            } else {
+                for slot in start..end {
+                    let mut x = [0.0; D];
+                    let mut n = [0.0; D];
+                    let mut d2 = 0.0;
+                    for k in 0..D {
+                        x[k] = self.soa.pos[k][slot] - p[k];
+                        n[k] = self.soa.nrm[k][slot];
+                        d2 += x[k] * x[k];
+                    }
+                    let b = bin_of(d2);
+                    if b < s {
+                        bins[b].add_point(&x, &n, d2, t2[b]);
+                    }
+                }
+            }
+        });
+    }
+
+    /// Moments of a whole leaf (all its points in one bin, `tb2 = t_b²`), in `LANES`
+    /// independent lanes that the compiler maps to vector registers.
+    #[inline]
+    fn accumulate_leaf(&self, start: usize, end: usize, p: &Vector<D>, tb2: Real, m: &mut Moments<D>) {
+        let mut asc = [[[0.0; LANES]; 3]; 3];
+        let mut ax = [[[0.0; LANES]; D]; 3];
+        let mut an = [[[0.0; LANES]; D]; 3];
+        let mut i = start;
+        while i + LANES <= end {
+            let mut x = [[0.0; LANES]; D];
+            let mut n = [[0.0; LANES]; D];
+            let mut d2 = [0.0; LANES];
+            let mut xn = [0.0; LANES];
+            for k in 0..D {
+                let ps = &self.soa.pos[k][i..i + LANES];
+                let ns = &self.soa.nrm[k][i..i + LANES];
+                for l in 0..LANES {
+                    x[k][l] = ps[l] - p[k];
+                    n[k][l] = ns[l];
+                    d2[l] += x[k][l] * x[k][l];
+                    xn[l] += x[k][l] * n[k][l];
+                }
+            }
+            for l in 0..LANES {
+                let s = tb2 - d2[l];
+                let pw = [1.0, s, s * s];
+                for j in 0..3 {
+                    asc[j][0][l] += pw[j];
+                    asc[j][1][l] += pw[j] * d2[l];
+                    asc[j][2][l] += pw[j] * xn[l];
+                    for k in 0..D {
+                        ax[j][k][l] += pw[j] * x[k][l];
+                        an[j][k][l] += pw[j] * n[k][l];
+                    }
+                }
+            }
+            i += LANES;
+        }
+        for l in 0..LANES {
+            for j in 0..3 {
+                for f in 0..3 {
+                    m.scalar[j][f] += asc[j][f][l];
+                }
+                for k in 0..D {
+                    m.x[j][k] += ax[j][k][l];
+                    m.n[j][k] += an[j][k][l];
+                }
+            }
+        }
+        m.count += (i - start) as u32;
+        for slot in i..end {
+            let mut x = [0.0; D];
+            let mut n = [0.0; D];
+            let mut d2 = 0.0;
+            for k in 0..D {
+                x[k] = self.soa.pos[k][slot] - p[k];
+                n[k] = self.soa.nrm[k][slot];
+                d2 += x[k] * x[k];
+            }
+            m.add_point(&x, &n, d2, tb2);
+        }
+    }
+}
+
+/// The plain twin: an independent brute-force neighbourhood and fit per (point, scale).
+pub fn evaluate_brute_force<const D: usize>(set: &PointSet<D>, p: &Vector<D>, scales: &[Real]) -> Vec<Descriptor<D>> {
+    scales.iter().map(|&t| descriptor(&Sums::brute_force(&set.positions, &set.normals, p, t), t)).collect()
+}

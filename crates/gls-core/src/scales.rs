@@ -1,1 +1,104 @@
-//! TODO
+//! Scale sets t_1 < … < t_S (GLS.md "Scales").
+
+use crate::math::Real;
+
+/// How the scales are spaced between t_min and t_max.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Spacing {
+    /// `t_k = t_min (t_max/t_min)^{k/(S−1)}` (the default).
+    Geometric,
+    /// `t_k = (√t_min + k/(S−1) (√t_max − √t_min))²` (the thesis's plots).
+    Quadratic,
+    /// `t_k = t_min + k/(S−1) (t_max − t_min)`.
+    Linear,
+}
+
+impl std::str::FromStr for Spacing {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "geometric" => Ok(Spacing::Geometric),
+            "quadratic" => Ok(Spacing::Quadratic),
+            "linear" => Ok(Spacing::Linear),
+            _ => Err(format!("unknown spacing '{s}' (geometric, quadratic or linear)")),
+        }
+    }
+}
+
+/// `count` scales from `tmin` to `tmax` inclusive.
+pub fn scale_set(tmin: Real, tmax: Real, count: usize, spacing: Spacing) -> Result<Vec<Real>, String> {
+    if !(tmin > 0.0 && tmin.is_finite() && tmax.is_finite()) {
+        return Err(format!("scales must be positive and finite (tmin {tmin}, tmax {tmax})"));
+    }
+    if count == 0 {
+        return Err("the scale count must be at least 1".into());
+    }
+    if count == 1 {
+        return Ok(vec![tmin]);
+    }
+    if !(tmax > tmin) {
+        return Err(format!("tmax ({tmax}) must be larger than tmin ({tmin})"));
+    }
+    let f = |k: usize| k as Real / (count - 1) as Real;
+    let v: Vec<Real> = (0..count)
+        .map(|k| match spacing {
+            Spacing::Geometric => tmin * (tmax / tmin).powf(f(k)),
+            Spacing::Quadratic => {
+                let s = tmin.sqrt() + f(k) * (tmax.sqrt() - tmin.sqrt());
+                s * s
+            }
+            Spacing::Linear => tmin + f(k) * (tmax - tmin),
+        })
+        .collect();
+    let mut v = v;
+    v[0] = tmin;
+    v[count - 1] = tmax;
+    validate(&v)?;
+    Ok(v)
+}
+
+/// Checks that the scales are finite, positive and strictly increasing.
+pub fn validate(scales: &[Real]) -> Result<(), String> {
+    if scales.is_empty() {
+        return Err("no scales".into());
+    }
+    for (k, &t) in scales.iter().enumerate() {
+        if !(t > 0.0 && t.is_finite()) {
+            return Err(format!("scale {} is {t}: scales must be positive and finite", k + 1));
+        }
+        if k > 0 && !(t > scales[k - 1]) {
+            return Err(format!("scale {} ({t}) is not larger than the previous one ({})", k + 1, scales[k - 1]));
+        }
+    }
+    Ok(())
+}
+
+/// The default scale set of a cloud (GLS.md "Scales"): from the radius that holds about
+/// `neighbors` points (estimated from `spacing_at_k`, the median distance to the k-th nearest
+/// point) to `fraction` of the bounding-box diagonal, geometric, `count` scales.
+pub fn default_scales(median_knn_distance: Real, diagonal: Real, count: usize) -> Result<Vec<Real>, String> {
+    let tmin = 1.02 * median_knn_distance;
+    let tmax = 0.33 * diagonal;
+    scale_set(tmin, tmax.max(tmin * 1.5), count, Spacing::Geometric)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn geometric_scales_match_the_oracle_rule() {
+        let v = scale_set(0.0101, 0.965142677, 20, Spacing::Geometric).unwrap();
+        assert_eq!(v.len(), 20);
+        assert_eq!(v[0], 0.0101);
+        assert_eq!(v[19], 0.965142677);
+        assert!((v[1] - 0.0128394).abs() < 1e-6);
+        for s in [Spacing::Quadratic, Spacing::Linear] {
+            let v = scale_set(0.1, 1.0, 5, s).unwrap();
+            assert!(v.windows(2).all(|w| w[1] > w[0]));
+        }
+        assert!(validate(&[0.1, 0.1]).is_err());
+        assert!(validate(&[f64::NAN]).is_err());
+        assert!(scale_set(-1.0, 1.0, 3, Spacing::Linear).is_err());
+    }
+}
