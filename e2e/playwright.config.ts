@@ -1,0 +1,47 @@
+import { defineConfig, devices } from '@playwright/test';
+import { fileURLToPath } from 'node:url';
+
+// The e2e tests run the release build (`scripts/build.sh` makes it) behind `pharos serve`,
+// in the Debian Chromium: Playwright never downloads a browser here.
+const root = fileURLToPath(new URL('..', import.meta.url));
+const port = Number(process.env.PHAROS_E2E_PORT ?? 8181);
+const chromium = process.env.PHAROS_CHROMIUM ?? '/usr/bin/chromium';
+
+export default defineConfig({
+  testDir: './tests',
+  outputDir: '../test-results',
+  forbidOnly: true,
+  retries: 0,
+  workers: 1,
+  timeout: 60_000,
+  expect: { timeout: 15_000 },
+  reporter: [['list']],
+  use: {
+    baseURL: `http://127.0.0.1:${port}`,
+    viewport: { width: 800, height: 600 },
+    trace: 'off',
+    screenshot: 'only-on-failure',
+  },
+  projects: [
+    {
+      name: 'chromium',
+      use: {
+        ...devices['Desktop Chrome'],
+        viewport: { width: 800, height: 600 },
+        launchOptions: {
+          executablePath: chromium,
+          // WebGL on the CPU (SwiftShader through ANGLE): no GPU on the test machine.
+          args: ['--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist'],
+        },
+      },
+    },
+  ],
+  webServer: {
+    command: `./target/release/pharos serve --port ${port} --dist web/dist`,
+    cwd: root,
+    url: `http://127.0.0.1:${port}/`,
+    reuseExistingServer: false,
+    timeout: 30_000,
+    stdout: 'pipe',
+  },
+});
