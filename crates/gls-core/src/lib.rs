@@ -20,4 +20,5 @@ pub mod fit;
 pub mod multiscale;
 pub mod scales;
 pub mod formats;
+pub mod normals;
 pub mod dual;
