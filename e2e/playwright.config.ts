@@ -37,7 +37,7 @@ export default defineConfig({
     },
   ],
   webServer: {
-    command: `./target/release/pharos serve --port ${port} --dist web/dist`,
+    command: `${process.env.PHAROS_BIN ?? './target/release/pharos'} serve --port ${port} --dist web/dist`,
     cwd: root,
     url: `http://127.0.0.1:${port}/`,
     reuseExistingServer: false,

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Runs every test suite (after scripts/build.sh), all of them even when one fails, then
+# prints a summary. Exits non-zero if any suite failed.
+set -uo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+
+passed=()
+failed=()
+suite() {
+  local name=$1
+  shift
+  step "$name: $*"
+  local t0=$SECONDS
+  if "$@"; then
+    passed+=("$name ($((SECONDS - t0)) s)")
+  else
+    failed+=("$name ($((SECONDS - t0)) s)")
+  fi
+}
+
+suite "rust" cargo test --workspace --release
+suite "web unit" npm run --silent test -w web
+suite "web types" npm run --silent typecheck -w web
+suite "e2e types" npm run --silent typecheck -w e2e
+suite "e2e" npm run --silent test -w e2e
+
+step "summary"
+for s in "${passed[@]}"; do printf '  passed  %s\n' "$s"; done
+for s in "${failed[@]+"${failed[@]}"}"; do printf '  FAILED  %s\n' "$s"; done
+if [ ${#failed[@]} -gt 0 ]; then
+  printf 'npm test: %d of %d suites failed\n' "${#failed[@]}" $((${#passed[@]} + ${#failed[@]}))
+  exit 1
+fi
+printf 'npm test: all %d suites passed\n' "${#passed[@]}"
