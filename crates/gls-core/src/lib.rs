@@ -21,4 +21,5 @@ pub mod multiscale;
 pub mod scales;
 pub mod formats;
 pub mod normals;
+pub mod registration;
 pub mod dual;

@@ -1,0 +1,131 @@
+//! A fragment prepared for matching: downsampled points with unit normals in a sphere tree,
+//! a pseudo-random rank per point (for the nested subsets of the coarse ICP stages), and the
+//! size figures the default parameters are derived from (bounding-box diagonal, spacing).
+
+use super::downsample::voxel_downsample;
+use super::linalg::{dist2, normalized, V3};
+use super::sphere_tree::SphereTree;
+
+/// Default cap on the points kept for matching ("a few tens of thousands").
+pub const DEFAULT_MAX_POINTS: usize = 30_000;
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum FragmentError {
+    Empty,
+    NoNormals,
+    LengthMismatch { positions: usize, normals: usize },
+    /// Fewer than 3 points with finite coordinates and a non-zero normal.
+    TooFewValidPoints(usize),
+}
+
+impl std::fmt::Display for FragmentError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FragmentError::Empty => f.write_str("the fragment has no points"),
+            FragmentError::NoNormals => f.write_str("the fragment has no normals (registration needs nx ny nz)"),
+            FragmentError::LengthMismatch { positions, normals } => write!(f, "{positions} positions but {normals} normals"),
+            FragmentError::TooFewValidPoints(n) => write!(f, "only {n} points have finite coordinates and a non-zero normal"),
+        }
+    }
+}
+
+impl std::error::Error for FragmentError {}
+
+#[derive(Clone, Debug)]
+pub struct Fragment {
+    /// Matching points, in tree order.
+    pub tree: SphereTree,
+    /// Unit normals, in tree order.
+    pub normals: Vec<V3>,
+    /// Pseudo-random rank in `[0, 1)` per tree point, a hash of its source index: the points
+    /// with `rank < f` are a spatially uniform fraction `f` (nested for growing `f`).
+    pub rank: Vec<f32>,
+    /// Axis-aligned bounding-box diagonal of the source points.
+    pub diag: f64,
+    /// Typical distance between neighbouring matching points (2 × median nearest distance).
+    pub spacing: f64,
+    /// Points before downsampling.
+    pub source_len: usize,
+}
+
+fn hash_rank(i: u64) -> f32 {
+    let mut x = i.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    x ^= x >> 31;
+    ((x >> 40) as f32) / ((1u64 << 24) as f32)
+}
+
+impl Fragment {
+    /// From flat `x y z` and `nx ny nz` buffers (3 numbers a point). Points with a non-finite
+    /// coordinate or a zero normal are skipped; normals are renormalised.
+    pub fn from_flat(positions: &[f64], normals: Option<&[f64]>, max_points: usize) -> Result<Fragment, FragmentError> {
+        let Some(normals) = normals else { return Err(FragmentError::NoNormals) };
+        if positions.len() != normals.len() {
+            return Err(FragmentError::LengthMismatch { positions: positions.len() / 3, normals: normals.len() / 3 });
+        }
+        let p: Vec<V3> = positions.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        let n: Vec<V3> = normals.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        Fragment::new(&p, &n, max_points)
+    }
+
+    pub fn new(positions: &[V3], normals: &[V3], max_points: usize) -> Result<Fragment, FragmentError> {
+        if positions.is_empty() {
+            return Err(FragmentError::Empty);
+        }
+        if positions.len() != normals.len() {
+            return Err(FragmentError::LengthMismatch { positions: positions.len(), normals: normals.len() });
+        }
+        let mut src = Vec::with_capacity(positions.len());
+        let mut pts = Vec::with_capacity(positions.len());
+        let mut nrm = Vec::with_capacity(positions.len());
+        for (i, (p, n)) in positions.iter().zip(normals).enumerate() {
+            if p.iter().all(|v| v.is_finite()) {
+                if let Some(u) = normalized(n) {
+                    src.push(i);
+                    pts.push(*p);
+                    nrm.push(u);
+                }
+            }
+        }
+        if pts.len() < 3 {
+            return Err(FragmentError::TooFewValidPoints(pts.len()));
+        }
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in &pts {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let diag = dist2(&lo, &hi).sqrt();
+        let keep = voxel_downsample(&pts, max_points);
+        let kp: Vec<V3> = keep.iter().map(|&i| pts[i]).collect();
+        let tree = SphereTree::new(&kp);
+        let normals_t: Vec<V3> = tree.original.iter().map(|&k| nrm[keep[k as usize]]).collect();
+        let rank: Vec<f32> = tree.original.iter().map(|&k| hash_rank(src[keep[k as usize]] as u64)).collect();
+        // spacing from up to 512 evenly spread tree points
+        let step = (tree.len() / 512).max(1);
+        let mut d: Vec<f64> = (0..tree.len())
+            .step_by(step)
+            .filter_map(|i| tree.nearest_excluding(&tree.points[i], f64::INFINITY, i).map(|(_, d2)| d2.sqrt()))
+            .collect();
+        let spacing = if d.is_empty() {
+            diag * 0.01
+        } else {
+            let m = d.len() / 2;
+            d.select_nth_unstable_by(m, |a, b| a.partial_cmp(b).unwrap());
+            2.0 * d[m]
+        };
+        Ok(Fragment { tree, normals: normals_t, rank, diag, spacing, source_len: positions.len() })
+    }
+
+    pub fn len(&self) -> usize {
+        self.tree.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.tree.is_empty()
+    }
+}

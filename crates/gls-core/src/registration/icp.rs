@@ -1,0 +1,314 @@
+//! The thesis's real-time weighted ICP (chapter 5.2.4), with a coarse-to-fine schedule.
+//!
+//! One iteration: contact detection by recursive intersection of the two sphere hierarchies
+//! with radii inflated by `d_T / 2`; for every contact point of B (moved into A's frame) its
+//! closest point of A within `d_T` (and, with `symmetric_pairs`, the same from A into B);
+//! smooth weights `B(d, c, α)`; one weighted minimisation step. Three minimisers:
+//! point-to-point by quaternion (the thesis), point-to-plane, and symmetric point-to-plane
+//! (plane normal `n_a − R n_b`, the bisector of the two opposed normals), both linearised
+//! (6×6 normal equations) with a small point-to-point term that keeps sliding in check.
+//!
+//! Schedule: the distance threshold starts at `d_t_start` and halves after each stage has
+//! converged, down to `d_t`. A large first threshold widens the basin of convergence and lets
+//! an interpenetrating start back out (the normal gate rejects the pairs between a fracture
+//! face and the other fragment's outer surface, and the opposed face pairs push B out);
+//! the small last threshold drops the pairs across eroded gaps, which otherwise pull the
+//! faces into each other.
+
+use super::fragment::Fragment;
+use super::horn::horn_unchecked;
+use super::linalg::{add, cross, dot, normalized, scale, solve, sub, V3};
+use super::rigid::Rigid;
+use super::weights::{f_d, f_n, combined};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Minimizer {
+    PointToPoint,
+    PointToPlane,
+    SymmetricPlane,
+}
+
+impl Minimizer {
+    pub fn parse(s: &str) -> Option<Minimizer> {
+        match s {
+            "point" | "point-to-point" | "p2p" => Some(Minimizer::PointToPoint),
+            "plane" | "point-to-plane" | "p2l" => Some(Minimizer::PointToPlane),
+            "symmetric" | "sym" | "symmetric-plane" => Some(Minimizer::SymmetricPlane),
+            _ => None,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IcpParams {
+    /// Final distance threshold `d_T` (units of the fragments).
+    pub d_t: f64,
+    /// First distance threshold of the schedule (≥ `d_t`; equal means a single stage).
+    pub d_t_start: f64,
+    /// Normal threshold `o_T`: pairs with `n_a · R n_b > −o_T` are rejected.
+    pub o_t: f64,
+    /// `α` of `B(d, c, α)`: 1 distance only, 0 normals only.
+    pub alpha: f64,
+    pub minimizer: Minimizer,
+    /// Pairs from B into A and from A into B (else B into A only).
+    pub symmetric_pairs: bool,
+    /// Weight of the point-to-point term added to the plane minimisers.
+    pub point_term: f64,
+    /// Matching points of B used per coarse stage / in the last stage (subsets by rank).
+    pub coarse_points: usize,
+    pub fine_points: usize,
+    /// Iteration caps: per stage and in total.
+    pub stage_iterations: usize,
+    pub max_iterations: usize,
+    /// A stage has converged when a step moves B by less than `tolerance · d_T` (rotation
+    /// measured at B's radius).
+    pub tolerance: f64,
+}
+
+impl IcpParams {
+    /// Defaults from the fragments' size and spacing: `d_T` = max(1.5 % of the larger
+    /// bounding-box diagonal, 3 spacings), start at 8 % of the diagonal, `o_T` = 0.7, `α` = 0.5.
+    pub fn defaults_for(a: &Fragment, b: &Fragment) -> IcpParams {
+        let size = a.diag.max(b.diag);
+        let spacing = a.spacing.max(b.spacing);
+        let d_t = (0.015 * size).max(3.0 * spacing);
+        IcpParams {
+            d_t,
+            d_t_start: (0.08 * size).max(d_t),
+            o_t: 0.7,
+            alpha: 0.5,
+            minimizer: Minimizer::SymmetricPlane,
+            symmetric_pairs: false,
+            point_term: 0.05,
+            coarse_points: 4000,
+            fine_points: 12000,
+            stage_iterations: 30,
+            max_iterations: 100,
+            tolerance: 1e-3,
+        }
+    }
+
+    /// The thresholds of the schedule, from `d_t_start` halving down to `d_t`.
+    pub fn schedule(&self) -> Vec<f64> {
+        let mut v = Vec::new();
+        let mut d = self.d_t_start.max(self.d_t);
+        while d > self.d_t * 1.5 {
+            v.push(d);
+            d *= 0.5;
+        }
+        v.push(self.d_t);
+        v
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IcpResult {
+    /// Maps B's coordinates into A's frame.
+    pub pose: Rigid,
+    /// Weighted RMS distance of the contact pairs at the end (`sqrt(Σ w d² / Σ w)`).
+    pub rms: f64,
+    pub iterations: usize,
+    /// Pairs with a non-zero weight in the last iteration.
+    pub pairs_used: usize,
+    /// The last stage met its convergence test before its cap.
+    pub converged: bool,
+}
+
+/// One weighted pair: `a` in A's frame, `b` in B's frame, normals likewise, weight `w`.
+#[derive(Clone, Copy, Debug)]
+struct Pair {
+    a: V3,
+    b: V3,
+    na: V3,
+    nb: V3,
+    w: f64,
+}
+
+/// Reusable buffers (one ICP run allocates them once).
+#[derive(Default)]
+struct Scratch {
+    leaves: Vec<u32>,
+    pairs: Vec<Pair>,
+}
+
+fn collect_pairs(a: &Fragment, b: &Fragment, pose: &Rigid, d_t: f64, frac: f32, p: &IcpParams, s: &mut Scratch) {
+    s.pairs.clear();
+    // B's contact points against A
+    b.tree.contact_leaves(&a.tree, &pose.inverse(), d_t, &mut s.leaves);
+    for &leaf in &s.leaves {
+        let n = b.tree.nodes[leaf as usize];
+        for i in n.start as usize..n.end as usize {
+            if b.rank[i] >= frac {
+                continue;
+            }
+            let pb = b.tree.points[i];
+            let q = pose.apply(&pb);
+            if let Some((j, d2)) = a.tree.nearest(&q, d_t) {
+                let nb = b.normals[i];
+                let c = dot(&a.normals[j], &pose.rotate(&nb));
+                let w = combined(f_d(d2.sqrt(), d_t), f_n(c, p.o_t), p.alpha);
+                if w > 0.0 {
+                    s.pairs.push(Pair { a: a.tree.points[j], b: pb, na: a.normals[j], nb, w });
+                }
+            }
+        }
+    }
+    if p.symmetric_pairs {
+        let inv = pose.inverse();
+        a.tree.contact_leaves(&b.tree, pose, d_t, &mut s.leaves);
+        for &leaf in &s.leaves {
+            let n = a.tree.nodes[leaf as usize];
+            for j in n.start as usize..n.end as usize {
+                if a.rank[j] >= frac {
+                    continue;
+                }
+                let pa = a.tree.points[j];
+                let q = inv.apply(&pa);
+                if let Some((i, d2)) = b.tree.nearest(&q, d_t) {
+                    let nb = b.normals[i];
+                    let c = dot(&a.normals[j], &pose.rotate(&nb));
+                    let w = combined(f_d(d2.sqrt(), d_t), f_n(c, p.o_t), p.alpha);
+                    if w > 0.0 {
+                        s.pairs.push(Pair { a: pa, b: b.tree.points[i], na: a.normals[j], nb, w });
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// One linearised plane step (point-to-plane or symmetric) around the weighted centroid of the
+/// moved B points: returns the increment to compose on the left of `pose`.
+fn plane_step(pose: &Rigid, pairs: &[Pair], symmetric: bool, point_term: f64) -> Option<Rigid> {
+    let mut sw = 0.0;
+    let mut c = [0.0; 3];
+    for pr in pairs {
+        c = add(&c, &scale(&pose.apply(&pr.b), pr.w));
+        sw += pr.w;
+    }
+    if sw <= 0.0 {
+        return None;
+    }
+    c = scale(&c, 1.0 / sw);
+    let mut h = [[0.0f64; 6]; 6];
+    let mut g = [0.0f64; 6];
+    let mut acc = |j: &[f64; 6], r: f64, w: f64| {
+        for k in 0..6 {
+            g[k] += w * j[k] * r;
+            for l in k..6 {
+                h[k][l] += w * j[k] * j[l];
+            }
+        }
+    };
+    for pr in pairs {
+        let pb = pose.apply(&pr.b);
+        let e = sub(&pb, &pr.a);
+        let n = if symmetric {
+            match normalized(&sub(&pr.na, &pose.rotate(&pr.nb))) {
+                Some(n) => n,
+                None => pr.na,
+            }
+        } else {
+            pr.na
+        };
+        let p = sub(&pb, &c);
+        let pn = cross(&p, &n);
+        acc(&[pn[0], pn[1], pn[2], n[0], n[1], n[2]], dot(&e, &n), pr.w);
+        if point_term > 0.0 {
+            for k in 0..3 {
+                let mut ek = [0.0; 3];
+                ek[k] = 1.0;
+                let pk = cross(&p, &ek);
+                acc(&[pk[0], pk[1], pk[2], ek[0], ek[1], ek[2]], e[k], pr.w * point_term);
+            }
+        }
+    }
+    for k in 0..6 {
+        for l in 0..k {
+            h[k][l] = h[l][k];
+        }
+    }
+    let x = solve(&h, &[-g[0], -g[1], -g[2], -g[3], -g[4], -g[5]])?;
+    let rot = Rigid::from_rotation_vector([x[0], x[1], x[2]]);
+    // x ↦ R (x − c) + c + τ
+    let t = add(&sub(&c, &rot.rotate(&c)), &[x[3], x[4], x[5]]);
+    Some(Rigid::new(rot.rotation, t))
+}
+
+fn minimise(pose: &Rigid, pairs: &[Pair], p: &IcpParams) -> Option<Rigid> {
+    match p.minimizer {
+        Minimizer::PointToPoint => {
+            if pairs.len() < 3 {
+                return None;
+            }
+            let a: Vec<V3> = pairs.iter().map(|q| q.a).collect();
+            let b: Vec<V3> = pairs.iter().map(|q| q.b).collect();
+            let w: Vec<f64> = pairs.iter().map(|q| q.w).collect();
+            Some(horn_unchecked(&a, &b, &w))
+        }
+        Minimizer::PointToPlane | Minimizer::SymmetricPlane => {
+            if pairs.len() < 6 {
+                return None;
+            }
+            let step = plane_step(pose, pairs, p.minimizer == Minimizer::SymmetricPlane, p.point_term)?;
+            Some(step.compose(pose))
+        }
+    }
+}
+
+fn rms_of(pose: &Rigid, pairs: &[Pair]) -> (f64, usize) {
+    let mut s = 0.0;
+    let mut sw = 0.0;
+    for pr in pairs {
+        let d = sub(&pose.apply(&pr.b), &pr.a);
+        s += pr.w * dot(&d, &d);
+        sw += pr.w;
+    }
+    (if sw > 0.0 { (s / sw).sqrt() } else { f64::NAN }, pairs.len())
+}
+
+/// Runs the weighted ICP from `init` (B's coordinates into A's frame).
+pub fn icp(a: &Fragment, b: &Fragment, init: &Rigid, p: &IcpParams) -> IcpResult {
+    let mut pose = *init;
+    let mut s = Scratch::default();
+    let radius = 0.5 * b.diag.max(1e-300);
+    let centre_b = {
+        let mut c = [0.0; 3];
+        for q in &b.tree.points {
+            c = add(&c, q);
+        }
+        scale(&c, 1.0 / b.len().max(1) as f64)
+    };
+    let stages = p.schedule();
+    let mut iterations = 0;
+    let mut converged = false;
+    let mut last = (f64::NAN, 0usize);
+    for (si, &d_t) in stages.iter().enumerate() {
+        let final_stage = si + 1 == stages.len();
+        let budget = if final_stage { p.fine_points } else { p.coarse_points };
+        let frac = (budget as f64 / b.len().max(1) as f64).min(1.0) as f32;
+        let frac = if frac >= 1.0 { 1.01 } else { frac };
+        converged = false;
+        let tol = p.tolerance * d_t;
+        for _ in 0..p.stage_iterations {
+            if iterations >= p.max_iterations {
+                break;
+            }
+            iterations += 1;
+            collect_pairs(a, b, &pose, d_t, frac, p, &mut s);
+            last = rms_of(&pose, &s.pairs);
+            let Some(next) = minimise(&pose, &s.pairs, p) else { break };
+            let step_t = next.displacement_at(&pose, &centre_b);
+            let step_r = next.rotation_angle_to(&pose) * radius;
+            pose = next;
+            if step_t < tol && step_r < tol {
+                converged = true;
+                break;
+            }
+        }
+        if iterations >= p.max_iterations {
+            break;
+        }
+    }
+    IcpResult { pose, rms: last.0, iterations, pairs_used: last.1, converged }
+}
