@@ -21,5 +21,6 @@ pub mod multiscale;
 pub mod scales;
 pub mod formats;
 pub mod normals;
+pub mod demo;
 pub mod registration;
 pub mod dual;
