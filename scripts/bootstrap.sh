@@ -50,7 +50,8 @@ else
   say "installing: cargo install wasm-bindgen-cli --version $want --locked (found: ${have:-none}; takes a few minutes)"
   cargo install wasm-bindgen-cli --version "$want" --locked
   hash -r
-  command -v wasm-bindgen >/dev/null || die "wasm-bindgen was installed but is not on PATH (add ~/.cargo/bin to PATH)"
+  have=$( (wasm-bindgen --version 2>/dev/null || true) | awk '{ print $2 }')
+  [ "$have" = "$want" ] || die "installed wasm-bindgen-cli $want, but the wasm-bindgen on PATH is ${have:-missing} (put ~/.cargo/bin first on PATH)"
 fi
 
 # 4. JavaScript packages, from package-lock.json exactly. npm writes node_modules/.package-lock.json
