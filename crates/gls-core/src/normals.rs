@@ -147,7 +147,7 @@ pub fn pca_normal<const D: usize>(points: &[Vector<D>]) -> Vector<D> {
         }
     }
     let trace: Real = (0..D).map(|k| a[k][k]).sum();
-    if !(trace > 0.0) || !trace.is_finite() {
+    if trace.is_nan() || trace <= 0.0 || trace.is_infinite() {
         return up;
     }
     let (values, vectors) = symmetric_eigen(a);

@@ -248,7 +248,7 @@ fn synthetic_ply(enc: Enc, tp: Ty, tn: Ty, alias: bool, n: usize) -> (Vec<u8>, V
     let mut pos = Vec::new();
     let mut nrm = Vec::new();
     let mut col = Vec::new();
-    let mut push_scalar = |out: &mut Vec<u8>, t: Ty, v: f64| {
+    let push_scalar = |out: &mut Vec<u8>, t: Ty, v: f64| {
         if enc == Enc::Ascii {
             out.extend_from_slice(format!("{v} ").as_bytes());
         } else {

@@ -60,7 +60,7 @@ fn sphere_normals_point_outward() {
     while pos.len() < 20_000 {
         let v = [2.0 * s.f64() - 1.0, 2.0 * s.f64() - 1.0, 2.0 * s.f64() - 1.0];
         let l = dot(&v, &v).sqrt();
-        if l > 1.0 || l < 1e-3 {
+        if !(1e-3..=1.0).contains(&l) {
             continue;
         }
         let u = [v[0] / l, v[1] / l, v[2] / l];

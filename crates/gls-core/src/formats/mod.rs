@@ -8,6 +8,7 @@
 //!   `x y z [nx ny nz] [r g b]` (dim 3) or `x y [nx ny]` (dim 2); `#` comments and blank lines skipped.
 //! - `parse_obj(bytes) -> Result<Cloud, FormatError>`: `v`, `vn`, `f` (normals per vertex from `f v//vn`).
 //! - `write_ply(cloud, extra) -> Vec<u8>`: binary little-endian PLY with extra float scalar properties.
+//!
 //! Errors say where (line, element, byte offset) and what is wrong, on one line.
 //!
 //! The parsers never panic and never allocate from a count they have not checked against the

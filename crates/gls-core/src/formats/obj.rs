@@ -129,7 +129,7 @@ pub fn parse_obj(bytes: &[u8]) -> Result<Cloud, FormatError> {
                     let mut parts = corner.split('/');
                     let vtok = parts.next().unwrap_or("");
                     let v = resolve(vtok, nv, line_no, "vertex")?;
-                    if max_v.map_or(true, |(m, _)| v > m) {
+                    if max_v.is_none_or(|(m, _)| v > m) {
                         max_v = Some((v, line_no));
                     }
                     let _vt = parts.next();
