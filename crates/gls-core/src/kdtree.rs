@@ -9,7 +9,7 @@
 
 use crate::math::{distance_squared, Real, Vector};
 
-/// Maximum number of points in a leaf.
+/// Default maximum number of points in a leaf.
 pub const LEAF_SIZE: usize = 32;
 
 /// One node: its bounding box and its contiguous range of tree slots.
@@ -81,11 +81,17 @@ impl<const D: usize> KdTree<D> {
     /// Builds the tree: median split on the widest axis of each node's box until
     /// at most [`LEAF_SIZE`] points remain. O(n log n).
     pub fn build(points: &[Vector<D>]) -> Self {
+        Self::build_with_leaf_size(points, LEAF_SIZE)
+    }
+
+    /// [`KdTree::build`] with leaves of at most `leaf_size` (≥ 1) points.
+    pub fn build_with_leaf_size(points: &[Vector<D>], leaf_size: usize) -> Self {
+        let leaf_size = leaf_size.max(1);
         assert!(points.len() < u32::MAX as usize, "too many points for a kd-tree");
         let mut order: Vec<u32> = (0..points.len() as u32).collect();
         let mut nodes = Vec::with_capacity(2 * points.len() / LEAF_SIZE + 1);
         if !points.is_empty() {
-            build_node(points, &mut order, 0, points.len(), &mut nodes);
+            build_node(points, &mut order, 0, points.len(), leaf_size, &mut nodes);
         }
         let positions = order.iter().map(|&i| points[i as usize]).collect();
         KdTree { positions, order, nodes }
@@ -208,6 +214,7 @@ fn build_node<const D: usize>(
     order: &mut [u32],
     start: usize,
     end: usize,
+    leaf_size: usize,
     nodes: &mut Vec<Node<D>>,
 ) -> u32 {
     let mut lo = [Real::INFINITY; D];
@@ -221,7 +228,7 @@ fn build_node<const D: usize>(
     }
     let id = nodes.len() as u32;
     nodes.push(Node { lo, hi, start: start as u32, end: end as u32, left: 0, right: 0 });
-    if end - start <= LEAF_SIZE {
+    if end - start <= leaf_size {
         return id;
     }
     let mut axis = 0;
@@ -235,8 +242,8 @@ fn build_node<const D: usize>(
         points[a as usize][axis].total_cmp(&points[b as usize][axis]).then(a.cmp(&b))
     });
     // Depth is bounded by log2(n / LEAF_SIZE) + 1 < 64 for any u32 count.
-    let left = build_node(points, order, start, mid, nodes);
-    let right = build_node(points, order, mid, end, nodes);
+    let left = build_node(points, order, start, mid, leaf_size, nodes);
+    let right = build_node(points, order, mid, end, leaf_size, nodes);
     nodes[id as usize].left = left;
     nodes[id as usize].right = right;
     id

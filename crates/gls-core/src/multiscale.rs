@@ -21,6 +21,11 @@ use crate::point_set::PointSet;
 use crate::sums::Sums;
 use crate::dual::Dual;
 
+/// Leaf size of the multi-scale tree: larger than the default, since each leaf visit has a
+/// fixed cost (bin search, per-bin lane sums) that more points amortise (measured by
+/// `pharos bench gls`: 128 beats 32 by 20% on run A).
+pub const MULTISCALE_LEAF_SIZE: usize = 128;
+
 /// Lanes of the vectorised leaf loop.
 const LANES: usize = 4;
 
@@ -43,26 +48,6 @@ struct Moments<const D: usize> {
 
 impl<const D: usize> Moments<D> {
     const ZERO: Self = Moments { scalar: [[0.0; 3]; 3], x: [[0.0; D]; 3], n: [[0.0; D]; 3], count: 0 };
-
-    #[inline(always)]
-    fn add_point(&mut self, x: &Vector<D>, n: &Vector<D>, d2: Real, tb2: Real) {
-        let s = tb2 - d2;
-        let pw = [1.0, s, s * s];
-        let mut xn = 0.0;
-        for k in 0..D {
-            xn += x[k] * n[k];
-        }
-        for j in 0..3 {
-            self.scalar[j][0] += pw[j];
-            self.scalar[j][1] += pw[j] * d2;
-            self.scalar[j][2] += pw[j] * xn;
-            for k in 0..D {
-                self.x[j][k] += pw[j] * x[k];
-                self.n[j][k] += pw[j] * n[k];
-            }
-        }
-        self.count += 1;
-    }
 
     /// Adds to `sums` this bin's contribution at scale `t` (`t ≥ t_b`; `tb2 = t_b²`).
     fn add_to(&self, sums: &mut Sums<D>, tb2: Real, t: Real) {
@@ -99,6 +84,13 @@ fn sums_from_bins<'a, const D: usize>(bins: &'a [Moments<D>], scales: &'a [Real]
     })
 }
 
+/// Per-query working memory, reused across the queries of one thread.
+#[derive(Default)]
+struct Scratch<const D: usize> {
+    lanes: Vec<LaneSums<D>>,
+    bins: Vec<Moments<D>>,
+}
+
 /// Per-axis arrays (structure of arrays) of positions and normals in kd-tree order.
 #[derive(Clone, Debug)]
 struct Soa<const D: usize> {
@@ -117,7 +109,7 @@ pub struct MultiScale<const D: usize> {
 
 impl<const D: usize> MultiScale<D> {
     pub fn new(set: &PointSet<D>) -> Self {
-        let tree = KdTree::build(&set.positions);
+        let tree = KdTree::build_with_leaf_size(&set.positions, MULTISCALE_LEAF_SIZE);
         let mut pos: [Vec<Real>; D] = std::array::from_fn(|_| Vec::with_capacity(set.len()));
         let mut nrm: [Vec<Real>; D] = std::array::from_fn(|_| Vec::with_capacity(set.len()));
         let mut slot_of = vec![0u32; set.len()];
@@ -147,8 +139,7 @@ impl<const D: usize> MultiScale<D> {
     /// `scales` (strictly increasing, positive; checked by [`crate::scales::validate`]).
     pub fn evaluate_at(&self, p: &Vector<D>, scales: &[Real]) -> Vec<Descriptor<D>> {
         let mut out = Vec::with_capacity(scales.len());
-        let mut bins = vec![Moments::<D>::ZERO; scales.len()];
-        self.evaluate_into(p, scales, &mut bins, &mut out);
+        self.evaluate_into(p, scales, &mut Scratch::default(), &mut out);
         out
     }
 
@@ -161,13 +152,13 @@ impl<const D: usize> MultiScale<D> {
         let mut queue: Vec<(u32, u32)> = points.iter().enumerate().map(|(row, &i)| (self.slot_of[i], row as u32)).collect();
         queue.sort_unstable();
         let work = |chunk: &[(u32, u32)]| -> Vec<(u32, Vec<Descriptor<D>>)> {
-            let mut bins = vec![Moments::<D>::ZERO; s];
+            let mut scratch = Scratch::default();
             chunk
                 .iter()
                 .map(|&(slot, row)| {
                     let p = self.tree.positions[slot as usize];
                     let mut out = Vec::with_capacity(s);
-                    self.evaluate_into(&p, scales, &mut bins, &mut out);
+                    self.evaluate_into(&p, scales, &mut scratch, &mut out);
                     (row, out)
                 })
                 .collect()
@@ -189,113 +180,160 @@ impl<const D: usize> MultiScale<D> {
 
     /// The neighbourhood sums at `p` for every scale (what [`MultiScale::evaluate_at`] fits).
     pub fn sums_at(&self, p: &Vector<D>, scales: &[Real]) -> Vec<Sums<D>> {
-        let mut bins = vec![Moments::<D>::ZERO; scales.len()];
+        let mut scratch = Scratch::default();
         let mut out = Vec::new();
-        self.traverse(p, scales, &mut bins);
-        out.extend(sums_from_bins(&bins, scales));
+        self.traverse(p, scales, &mut scratch);
+        out.extend(sums_from_bins(&scratch.bins, scales));
         out
     }
 
-    fn evaluate_into(&self, p: &Vector<D>, scales: &[Real], bins: &mut [Moments<D>], out: &mut Vec<Descriptor<D>>) {
-        self.traverse(p, scales, bins);
-        out.extend(sums_from_bins(bins, scales).zip(scales).map(|(s, &t)| descriptor(&s, t)));
+    fn evaluate_into(&self, p: &Vector<D>, scales: &[Real], scratch: &mut Scratch<D>, out: &mut Vec<Descriptor<D>>) {
+        self.traverse(p, scales, scratch);
+        out.extend(sums_from_bins(&scratch.bins, scales).zip(scales).map(|(s, &t)| descriptor(&s, t)));
     }
 
     /// Fills `bins[k]` with the moments of the points whose smallest enclosing scale is t_k.
-    fn traverse(&self, p: &Vector<D>, scales: &[Real], bins: &mut [Moments<D>]) {
+    fn traverse(&self, p: &Vector<D>, scales: &[Real], scratch: &mut Scratch<D>) {
         let s = scales.len();
+        scratch.lanes.clear();
+        scratch.lanes.resize(s, LaneSums::ZERO);
+        scratch.bins.clear();
         if s == 0 {
             return;
         }
-        bins.iter_mut().for_each(|b| *b = Moments::ZERO);
+        let lanes = &mut scratch.lanes;
         let t2: Vec<Real> = scales.iter().map(|t| t * t).collect();
         let bin_of = |d2: Real| t2.partition_point(|&x| x <= d2);
         let tmax = scales[s - 1];
         self.tree.leaves_within(p, tmax, |start, end, dmin2, dmax2| {
+            // The bins this leaf's points can fall in (margins cover rounding of the box bounds).
             let lo = bin_of(dmin2 * (1.0 - 1e-10));
-            let hi = bin_of(dmax2 * (1.0 + 1e-10));
-            if lo == hi && lo < s {
-                self.accumulate_leaf(start, end, p, t2[lo], &mut bins[lo]);
-            } else {
-                for slot in start..end {
-                    let mut x = [0.0; D];
-                    let mut n = [0.0; D];
-                    let mut d2 = 0.0;
-                    for k in 0..D {
-                        x[k] = self.soa.pos[k][slot] - p[k];
-                        n[k] = self.soa.nrm[k][slot];
-                        d2 += x[k] * x[k];
-                    }
-                    let b = bin_of(d2);
-                    if b < s {
-                        bins[b].add_point(&x, &n, d2, t2[b]);
-                    }
-                }
+            let hi = bin_of(dmax2 * (1.0 + 1e-10)).min(s - 1);
+            if lo < s {
+                self.accumulate_leaf(start, end, p, &t2, lo, hi, lanes);
             }
         });
+        scratch.bins.extend(scratch.lanes.iter().map(LaneSums::reduce));
     }
 
-    /// Moments of a whole leaf (all its points in one bin, `tb2 = t_b²`), in `LANES`
-    /// independent lanes that the compiler maps to vector registers.
+    /// Moments of the points of one leaf, whose bins lie in `lo..=hi`, in `LANES` independent
+    /// lanes that the compiler maps to vector registers. One pass per bin; in a leaf that
+    /// straddles bins each pass keeps its bin's points by a 0/1 mask, and the last block of the
+    /// leaf is padded with masked lanes.
     #[inline]
-    fn accumulate_leaf(&self, start: usize, end: usize, p: &Vector<D>, tb2: Real, m: &mut Moments<D>) {
-        let mut asc = [[[0.0; LANES]; 3]; 3];
-        let mut ax = [[[0.0; LANES]; D]; 3];
-        let mut an = [[[0.0; LANES]; D]; 3];
-        let mut i = start;
-        while i + LANES <= end {
-            let mut x = [[0.0; LANES]; D];
-            let mut n = [[0.0; LANES]; D];
-            let mut d2 = [0.0; LANES];
-            let mut xn = [0.0; LANES];
-            for k in 0..D {
-                let ps = &self.soa.pos[k][i..i + LANES];
-                let ns = &self.soa.nrm[k][i..i + LANES];
-                for l in 0..LANES {
-                    x[k][l] = ps[l] - p[k];
-                    n[k][l] = ns[l];
-                    d2[l] += x[k][l] * x[k][l];
-                    xn[l] += x[k][l] * n[k][l];
-                }
-            }
-            for l in 0..LANES {
-                let s = tb2 - d2[l];
-                let pw = [1.0, s, s * s];
-                for j in 0..3 {
-                    asc[j][0][l] += pw[j];
-                    asc[j][1][l] += pw[j] * d2[l];
-                    asc[j][2][l] += pw[j] * xn[l];
-                    for k in 0..D {
-                        ax[j][k][l] += pw[j] * x[k][l];
-                        an[j][k][l] += pw[j] * n[k][l];
+    #[allow(clippy::too_many_arguments)]
+    fn accumulate_leaf(&self, start: usize, end: usize, p: &Vector<D>, t2: &[Real], lo: usize, hi: usize, lanes: &mut [LaneSums<D>]) {
+        for b in lo..=hi {
+            // Points of bin b: t_{b−1}² ≤ d² < t_b² (bin 0 has no lower bound).
+            let lower = if b == 0 { Real::NEG_INFINITY } else { t2[b - 1] };
+            let upper = t2[b];
+            let mut acc = LaneSums::<D>::ZERO;
+            let mut i = start;
+            while i < end {
+                let valid = (end - i).min(LANES);
+                let mut x = [[0.0; LANES]; D];
+                let mut n = [[0.0; LANES]; D];
+                for k in 0..D {
+                    if valid == LANES {
+                        let ps: &[Real; LANES] = self.soa.pos[k][i..i + LANES].try_into().expect("LANES slice");
+                        let ns: &[Real; LANES] = self.soa.nrm[k][i..i + LANES].try_into().expect("LANES slice");
+                        for l in 0..LANES {
+                            x[k][l] = ps[l] - p[k];
+                            n[k][l] = ns[l];
+                        }
+                    } else {
+                        for l in 0..valid {
+                            x[k][l] = self.soa.pos[k][i + l] - p[k];
+                            n[k][l] = self.soa.nrm[k][i + l];
+                        }
                     }
                 }
-            }
-            i += LANES;
-        }
-        for l in 0..LANES {
-            for j in 0..3 {
-                for f in 0..3 {
-                    m.scalar[j][f] += asc[j][f][l];
-                }
+                let mut d2 = [0.0; LANES];
+                let mut xn = [0.0; LANES];
                 for k in 0..D {
-                    m.x[j][k] += ax[j][k][l];
-                    m.n[j][k] += an[j][k][l];
+                    for l in 0..LANES {
+                        d2[l] = mul_add(x[k][l], x[k][l], d2[l]);
+                        xn[l] = mul_add(x[k][l], n[k][l], xn[l]);
+                    }
+                }
+                let mut mask = [0.0; LANES];
+                for l in 0..LANES {
+                    mask[l] = (l < valid && d2[l] >= lower && d2[l] < upper) as u8 as Real;
+                }
+                for l in 0..LANES {
+                    let s = upper - d2[l];
+                    let pw = [mask[l], mask[l] * s, mask[l] * s * s];
+                    for j in 0..3 {
+                        acc.scalar[j][0][l] += pw[j];
+                        acc.scalar[j][1][l] = mul_add(pw[j], d2[l], acc.scalar[j][1][l]);
+                        acc.scalar[j][2][l] = mul_add(pw[j], xn[l], acc.scalar[j][2][l]);
+                        for k in 0..D {
+                            acc.x[j][k][l] = mul_add(pw[j], x[k][l], acc.x[j][k][l]);
+                            acc.n[j][k][l] = mul_add(pw[j], n[k][l], acc.n[j][k][l]);
+                        }
+                    }
+                }
+                i += LANES;
+            }
+            lanes[b].add(&acc);
+        }
+    }
+}
+
+/// `a·b + c`, fused where the target has FMA (not in wasm32, where `mul_add` is a slow call).
+#[inline(always)]
+fn mul_add(a: Real, b: Real, c: Real) -> Real {
+    #[cfg(target_feature = "fma")]
+    {
+        a.mul_add(b, c)
+    }
+    #[cfg(not(target_feature = "fma"))]
+    {
+        a * b + c
+    }
+}
+
+/// The moments of one bin (see [`Moments`]) kept in `LANES` partial sums while a query runs.
+#[derive(Clone, Copy, Debug)]
+struct LaneSums<const D: usize> {
+    scalar: [[[Real; LANES]; 3]; 3],
+    x: [[[Real; LANES]; D]; 3],
+    n: [[[Real; LANES]; D]; 3],
+}
+
+impl<const D: usize> LaneSums<D> {
+    const ZERO: Self = LaneSums { scalar: [[[0.0; LANES]; 3]; 3], x: [[[0.0; LANES]; D]; 3], n: [[[0.0; LANES]; D]; 3] };
+
+    fn add(&mut self, o: &Self) {
+        for j in 0..3 {
+            for f in 0..3 {
+                for l in 0..LANES {
+                    self.scalar[j][f][l] += o.scalar[j][f][l];
+                }
+            }
+            for k in 0..D {
+                for l in 0..LANES {
+                    self.x[j][k][l] += o.x[j][k][l];
+                    self.n[j][k][l] += o.n[j][k][l];
                 }
             }
         }
-        m.count += (i - start) as u32;
-        for slot in i..end {
-            let mut x = [0.0; D];
-            let mut n = [0.0; D];
-            let mut d2 = 0.0;
-            for k in 0..D {
-                x[k] = self.soa.pos[k][slot] - p[k];
-                n[k] = self.soa.nrm[k][slot];
-                d2 += x[k] * x[k];
+    }
+
+    /// The horizontal sum: the bin's moments.
+    fn reduce(&self) -> Moments<D> {
+        let mut m = Moments::ZERO;
+        for j in 0..3 {
+            for f in 0..3 {
+                m.scalar[j][f] = self.scalar[j][f].iter().sum();
             }
-            m.add_point(&x, &n, d2, tb2);
+            for k in 0..D {
+                m.x[j][k] = self.x[j][k].iter().sum();
+                m.n[j][k] = self.n[j][k].iter().sum();
+            }
         }
+        m.count = m.scalar[0][0].round() as u32;
+        m
     }
 }
 

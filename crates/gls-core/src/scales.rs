@@ -1,6 +1,8 @@
 //! Scale sets t_1 < … < t_S (GLS.md "Scales").
 
+use crate::kdtree::KdTree;
 use crate::math::Real;
+use crate::point_set::PointSet;
 
 /// How the scales are spaced between t_min and t_max.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -73,13 +75,31 @@ pub fn validate(scales: &[Real]) -> Result<(), String> {
     Ok(())
 }
 
-/// The default scale set of a cloud (GLS.md "Scales"): from the radius that holds about
-/// `neighbors` points (estimated from `spacing_at_k`, the median distance to the k-th nearest
-/// point) to `fraction` of the bounding-box diagonal, geometric, `count` scales.
-pub fn default_scales(median_knn_distance: Real, diagonal: Real, count: usize) -> Result<Vec<Real>, String> {
-    let tmin = 1.02 * median_knn_distance;
-    let tmax = 0.33 * diagonal;
-    scale_set(tmin, tmax.max(tmin * 1.5), count, Spacing::Geometric)
+/// Number of scales of the default set.
+pub const DEFAULT_COUNT: usize = 20;
+/// Neighbours (the point itself included) held by the smallest default scale.
+pub const DEFAULT_NEIGHBORS: usize = 15;
+
+/// The default scale set of a cloud (GLS.md "Scales"): [`DEFAULT_COUNT`] geometric scales from
+/// 1.02 × the median distance to the [`DEFAULT_NEIGHBORS`]-th closest point (the oracle's rule,
+/// median over at most 2000 points taken at a fixed stride) to 33% of the bounding-box diagonal.
+pub fn default_scales<const D: usize>(set: &PointSet<D>) -> Result<Vec<Real>, String> {
+    if set.len() < DEFAULT_NEIGHBORS {
+        return Err(format!("{} points are too few for the default scales (at least {DEFAULT_NEIGHBORS})", set.len()));
+    }
+    let tree = KdTree::build(&set.positions);
+    let stride = set.len().div_ceil(2000);
+    let mut d: Vec<Real> = (0..set.len())
+        .step_by(stride)
+        .map(|i| tree.nearest_k(&set.positions[i], DEFAULT_NEIGHBORS).last().map_or(0.0, |n| n.distance_squared.sqrt()))
+        .collect();
+    d.sort_by(|a, b| a.total_cmp(b));
+    let tmin = 1.02 * d[d.len() / 2];
+    let tmax = 0.33 * set.diagonal();
+    if !(tmin > 0.0) {
+        return Err("the points coincide: no default scale".into());
+    }
+    scale_set(tmin, tmax.max(tmin * 1.5), DEFAULT_COUNT, Spacing::Geometric)
 }
 
 #[cfg(test)]

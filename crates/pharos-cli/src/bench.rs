@@ -1,5 +1,103 @@
-//! `pharos bench`.
-use crate::error::CliResult;
+//! `pharos bench gls [--cloud FILE] [--check N]`: the GLS benchmark program (not a test).
+//!
+//! On `../shared/oracle/clouds/perf_bumpy_noisy_170k.txt`, all points, 20 geometric scales from
+//! 0.0101 to 33% (run A) and 10% (run B) of the diagonal: wall and process CPU time, neighbour
+//! visits, and the ratio to Ponca's CPU time recorded in `../shared/oracle/PERF.md`
+//! (692.3 s and 92.0 s, same machine kind). The results of `--check` points (fixed stride) are
+//! compared with the plain brute-force twin and the largest difference is printed.
+
+use crate::error::{CliError, CliResult};
+use crate::input::read_point_set;
+use gls_core::multiscale::{evaluate_brute_force, MultiScale};
+use gls_core::scales::{scale_set, Spacing};
+use std::path::PathBuf;
+use std::time::Instant;
+
 #[derive(clap::Args)]
-pub struct Args {}
-pub fn run(_a: Args) -> CliResult { Ok(()) }
+pub struct Args {
+    #[command(subcommand)]
+    pub which: Which,
+}
+
+#[derive(clap::Subcommand)]
+pub enum Which {
+    /// Multi-scale GLS on the 170k-point perf cloud against Ponca's recorded time.
+    Gls {
+        #[arg(long, default_value = "../shared/oracle/clouds/perf_bumpy_noisy_170k.txt")]
+        cloud: PathBuf,
+        /// Points checked against the brute-force twin.
+        #[arg(long, default_value_t = 20)]
+        check: usize,
+        /// Only run A (33%) or B (10%).
+        #[arg(long)]
+        run: Option<String>,
+        /// Evaluate only this many points (fixed stride), for quick comparisons.
+        #[arg(long)]
+        subset: Option<usize>,
+    },
+}
+
+/// Ponca's recorded process CPU seconds (PERF.md) for runs A and B.
+const PONCA_CPU_S: [(&str, f64, f64, f64); 2] = [("A (33% diag)", 0.965142677, 692.3, 3.703e10), ("B (10% diag)", 0.292467478, 92.0, 5.327e9)];
+
+/// User + system CPU seconds of this process, from /proc/self/stat (clock ticks of 1/100 s).
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let after = stat.rsplit(')').next().unwrap_or("");
+    let f: Vec<&str> = after.split_whitespace().collect();
+    let tick = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(f64::NAN);
+    (tick(11) + tick(12)) / 100.0
+}
+
+pub fn run(a: Args) -> CliResult {
+    let Which::Gls { cloud, check, run, subset } = a.which;
+    let t0 = Instant::now();
+    let (set, _) = read_point_set::<3>(&cloud)?;
+    println!("cloud {}: {} points, read in {:.2} s", cloud.display(), set.len(), t0.elapsed().as_secs_f64());
+    let t1 = Instant::now();
+    let ms = MultiScale::new(&set);
+    println!("kd-tree + layout: {:.3} s; threads: {}", t1.elapsed().as_secs_f64(), threads());
+    let stride = subset.map_or(1, |k| (set.len() / k.max(1)).max(1));
+    let points: Vec<usize> = (0..set.len()).step_by(stride).take(subset.unwrap_or(usize::MAX)).collect();
+    if subset.is_some() {
+        println!("subset: {} points (stride {stride}); Ponca ratios scaled by the subset's share", points.len());
+    }
+    let share = points.len() as f64 / set.len() as f64;
+    println!("| run | wall s | CPU s | neighbour visits (ours) | Ponca's visits | CPU ratio Ponca/ours | max |Δ| vs brute force (τ/t, tκ, φ, v) |");
+    println!("|---|---|---|---|---|---|---|");
+    for (name, tmax, ponca_cpu, ponca_visits) in PONCA_CPU_S {
+        if let Some(r) = &run {
+            if !name.starts_with(r.as_str()) {
+                continue;
+            }
+        }
+        let scales = scale_set(0.0101, tmax, 20, Spacing::Geometric).map_err(CliError::input)?;
+        let (w0, c0) = (Instant::now(), cpu_seconds());
+        let rows = ms.evaluate_points(&points, &scales);
+        let (wall, cpu) = (w0.elapsed().as_secs_f64(), cpu_seconds() - c0);
+        let s = scales.len();
+        let visits: usize = rows.chunks(s).map(|r| r[s - 1].n_neighbors).sum();
+        let mut worst = 0.0f64;
+        let cstride = (points.len() / check.max(1)).max(1);
+        for r in (0..points.len()).step_by(cstride).take(check) {
+            let i = points[r];
+            let plain = evaluate_brute_force(&set, &set.positions[i], &scales);
+            for (d, p) in rows[r * s..(r + 1) * s].iter().zip(&plain) {
+                if d.n_neighbors != p.n_neighbors || d.status != p.status {
+                    return Err(CliError::internal(format!("point {i} t {}: neighbour count or status differs from the brute-force twin", d.t)));
+                }
+                for (a, b) in [(d.tau / d.t, p.tau / p.t), (d.t * d.kappa, p.t * p.kappa), (d.phi, p.phi), (d.v, p.v)] {
+                    if a.is_finite() || b.is_finite() {
+                        worst = worst.max((a - b).abs());
+                    }
+                }
+            }
+        }
+        println!("| {name} | {wall:.1} | {cpu:.1} | {visits:.3e} | {:.3e} | {:.1}× | {worst:.1e} |", ponca_visits * share, ponca_cpu * share / cpu);
+    }
+    Ok(())
+}
+
+fn threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
