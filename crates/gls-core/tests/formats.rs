@@ -630,7 +630,8 @@ fn fuzz_mutations_never_panic() {
     seeds.push(("text9", b"3\n1 2 3 0 0 1 0.5 0.2 1.0\n1 2 3 0 0 1 0.5 0.2 1.0\n1 2 3 0 0 1 0.5 0.2 1.0\n".to_vec()));
     seeds.push(("obj", b"v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nvn 0 0 1\nf 1//1 -2//-1 3//1\nf 1/2/1 2/2/1 3/2/1\n".to_vec()));
     let mut s = SplitMix(0x5EED_F0E5);
-    let per_seed = 3000;
+    // PHAROS_FUZZ_ITERS=N runs N mutations per seed file instead of 3000 (for a longer soak).
+    let per_seed: usize = std::env::var("PHAROS_FUZZ_ITERS").ok().and_then(|v| v.parse().ok()).unwrap_or(3000);
     for (name, src) in &seeds {
         // Every prefix (truncation at every byte).
         for cut in 0..src.len() {
