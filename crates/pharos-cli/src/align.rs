@@ -46,6 +46,13 @@ pub struct Tuning {
     pub point_term: Option<f64>,
     #[arg(long)]
     pub max_iterations: Option<usize>,
+    /// Schedules run from the taps' pose (first thresholds spread from --dT-start down to
+    /// --dT); the one with the largest contact support wins.
+    #[arg(long)]
+    pub hypotheses: Option<usize>,
+    /// Iteration cap of each coarse stage.
+    #[arg(long)]
+    pub coarse_stage_iterations: Option<usize>,
     #[arg(long)]
     pub tolerance: Option<f64>,
 }
@@ -146,6 +153,12 @@ impl Tuning {
         }
         if let Some(t) = self.tolerance {
             p.tolerance = t;
+        }
+        if let Some(h) = self.hypotheses {
+            p.hypotheses = h.clamp(1, 16);
+        }
+        if let Some(n) = self.coarse_stage_iterations {
+            p.coarse_stage_iterations = n.max(1);
         }
         p
     }

@@ -1,6 +1,6 @@
-//! A fragment prepared for matching: downsampled points with unit normals in a sphere tree,
-//! a pseudo-random rank per point (for the nested subsets of the coarse ICP stages), and the
-//! size figures the default parameters are derived from (bounding-box diagonal, spacing).
+//! A fragment prepared for matching: downsampled points with unit normals in sphere trees at
+//! a few nested resolutions (for the coarse ICP stages), and the size figures the default
+//! parameters are derived from (bounding-box diagonal, spacing).
 
 use super::downsample::voxel_downsample;
 use super::linalg::{dist2, normalized, V3};
@@ -8,6 +8,10 @@ use super::sphere_tree::SphereTree;
 
 /// Default cap on the points kept for matching ("a few tens of thousands").
 pub const DEFAULT_MAX_POINTS: usize = 30_000;
+/// Smallest level kept (points).
+pub const MIN_LEVEL_POINTS: usize = 600;
+/// Each coarser level keeps `1 / LEVEL_RATIO` of the next finer one.
+pub const LEVEL_RATIO: usize = 4;
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum FragmentError {
@@ -31,15 +35,32 @@ impl std::fmt::Display for FragmentError {
 
 impl std::error::Error for FragmentError {}
 
+/// One resolution of a fragment: a nested, spatially uniform subset of the matching points.
 #[derive(Clone, Debug)]
-pub struct Fragment {
-    /// Matching points, in tree order.
+pub struct Level {
+    /// Points in tree order.
     pub tree: SphereTree,
     /// Unit normals, in tree order.
     pub normals: Vec<V3>,
-    /// Pseudo-random rank in `[0, 1)` per tree point, a hash of its source index: the points
-    /// with `rank < f` are a spatially uniform fraction `f` (nested for growing `f`).
-    pub rank: Vec<f32>,
+    /// Typical distance between neighbouring points of this level.
+    pub spacing: f64,
+}
+
+impl Level {
+    pub fn len(&self) -> usize {
+        self.tree.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.tree.is_empty()
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Fragment {
+    /// `levels[0]` holds all matching points; each next level about a quarter of the previous,
+    /// chosen by a pseudo-random rank (a hash of the source index), so the subsets are nested,
+    /// uniform and do not depend on the point order.
+    pub levels: Vec<Level>,
     /// Axis-aligned bounding-box diagonal of the source points.
     pub diag: f64,
     /// Typical distance between neighbouring matching points (2 × median nearest distance).
@@ -48,12 +69,11 @@ pub struct Fragment {
     pub source_len: usize,
 }
 
-fn hash_rank(i: u64) -> f32 {
+fn hash_rank(i: u64) -> u64 {
     let mut x = i.wrapping_add(0x9E37_79B9_7F4A_7C15);
     x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    x ^= x >> 31;
-    ((x >> 40) as f32) / ((1u64 << 24) as f32)
+    x ^ (x >> 31)
 }
 
 impl Fragment {
@@ -101,31 +121,65 @@ impl Fragment {
         }
         let diag = dist2(&lo, &hi).sqrt();
         let keep = voxel_downsample(&pts, max_points);
-        let kp: Vec<V3> = keep.iter().map(|&i| pts[i]).collect();
-        let tree = SphereTree::new(&kp);
-        let normals_t: Vec<V3> = tree.original.iter().map(|&k| nrm[keep[k as usize]]).collect();
-        let rank: Vec<f32> = tree.original.iter().map(|&k| hash_rank(src[keep[k as usize]] as u64)).collect();
-        // spacing from up to 512 evenly spread tree points
-        let step = (tree.len() / 512).max(1);
-        let mut d: Vec<f64> = (0..tree.len())
-            .step_by(step)
-            .filter_map(|i| tree.nearest_excluding(&tree.points[i], f64::INFINITY, i).map(|(_, d2)| d2.sqrt()))
-            .collect();
-        let spacing = if d.is_empty() {
-            diag * 0.01
-        } else {
-            let m = d.len() / 2;
-            d.select_nth_unstable_by(m, |a, b| a.partial_cmp(b).unwrap());
-            2.0 * d[m]
-        };
-        Ok(Fragment { tree, normals: normals_t, rank, diag, spacing, source_len: positions.len() })
+        // order the kept points by rank: every level is a prefix of this order
+        let mut order: Vec<(u64, usize)> = keep.iter().map(|&k| (hash_rank(src[k] as u64), k)).collect();
+        order.sort_unstable();
+        let mut levels = Vec::new();
+        let mut n = order.len();
+        loop {
+            let p: Vec<V3> = order[..n].iter().map(|&(_, k)| pts[k]).collect();
+            let tree = SphereTree::new(&p);
+            let normals = tree.original.iter().map(|&i| nrm[order[i as usize].1]).collect();
+            let spacing = spacing_of(&tree, diag);
+            levels.push(Level { tree, normals, spacing });
+            if n / LEVEL_RATIO < MIN_LEVEL_POINTS {
+                break;
+            }
+            n /= LEVEL_RATIO;
+        }
+        let spacing = levels[0].spacing;
+        Ok(Fragment { levels, diag, spacing, source_len: positions.len() })
     }
 
+    /// Matching points (of the finest level).
     pub fn len(&self) -> usize {
-        self.tree.len()
+        self.levels[0].len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.tree.is_empty()
+        self.levels[0].is_empty()
     }
+
+    /// The finest level.
+    pub fn full(&self) -> &Level {
+        &self.levels[0]
+    }
+
+    /// The level whose size is nearest to `points` (ratio-wise).
+    pub fn level_near(&self, points: usize) -> &Level {
+        let want = (points.max(1) as f64).ln();
+        self.levels
+            .iter()
+            .min_by(|x, y| {
+                let dx = ((x.len().max(1) as f64).ln() - want).abs();
+                let dy = ((y.len().max(1) as f64).ln() - want).abs();
+                dx.partial_cmp(&dy).unwrap()
+            })
+            .unwrap()
+    }
+}
+
+/// 2 × the median nearest-neighbour distance of up to 512 evenly spread points.
+fn spacing_of(tree: &SphereTree, diag: f64) -> f64 {
+    let step = (tree.len() / 512).max(1);
+    let mut d: Vec<f64> = (0..tree.len())
+        .step_by(step)
+        .filter_map(|i| tree.nearest_excluding(&tree.points[i], f64::INFINITY, i).map(|(_, d2)| d2.sqrt()))
+        .collect();
+    if d.is_empty() {
+        return diag * 0.01;
+    }
+    let m = d.len() / 2;
+    d.select_nth_unstable_by(m, |a, b| a.partial_cmp(b).unwrap());
+    2.0 * d[m]
 }

@@ -15,7 +15,7 @@
 //! the small last threshold drops the pairs across eroded gaps, which otherwise pull the
 //! faces into each other.
 
-use super::fragment::Fragment;
+use super::fragment::{Fragment, Level};
 use super::horn::horn_unchecked;
 use super::linalg::{add, cross, dot, normalized, scale, solve, sub, V3};
 use super::rigid::Rigid;
@@ -54,10 +54,15 @@ pub struct IcpParams {
     pub symmetric_pairs: bool,
     /// Weight of the point-to-point term added to the plane minimisers.
     pub point_term: f64,
-    /// Matching points of B used per coarse stage / in the last stage (subsets by rank).
+    /// Number of schedules run from the start pose, their first thresholds spread
+    /// geometrically from `d_t_start` down to `d_t`; the one with the largest contact support
+    /// at `d_t` wins (1: a single schedule).
+    pub hypotheses: usize,
+    /// Size of the fragment level (points) used in the coarse stages / in the last stage.
     pub coarse_points: usize,
     pub fine_points: usize,
-    /// Iteration caps: per stage and in total.
+    /// Iteration caps: per coarse stage, in the last stage, and per hypothesis.
+    pub coarse_stage_iterations: usize,
     pub stage_iterations: usize,
     pub max_iterations: usize,
     /// A stage has converged when a step moves B by less than `tolerance · d_T` (rotation
@@ -79,10 +84,12 @@ impl IcpParams {
             alpha: 0.5,
             minimizer: Minimizer::SymmetricPlane,
             symmetric_pairs: false,
-            point_term: 0.05,
-            coarse_points: 4000,
-            fine_points: 12000,
+            point_term: 0.0,
+            coarse_points: 2000,
+            fine_points: 8000,
+            coarse_stage_iterations: 30,
             stage_iterations: 30,
+            hypotheses: 1,
             max_iterations: 100,
             tolerance: 1e-3,
         }
@@ -90,13 +97,32 @@ impl IcpParams {
 
     /// The thresholds of the schedule, from `d_t_start` halving down to `d_t`.
     pub fn schedule(&self) -> Vec<f64> {
+        schedule_from(self.d_t_start, self.d_t)
+    }
+
+    /// The schedules of the hypotheses (see [`IcpParams::hypotheses`]).
+    pub fn hypothesis_schedules(&self) -> Vec<Vec<f64>> {
+        let n = self.hypotheses.max(1);
+        let hi = self.d_t_start.max(self.d_t);
+        (0..n)
+            .map(|k| {
+                let f = if n == 1 { 0.0 } else { k as f64 / (n - 1) as f64 };
+                schedule_from(hi * (self.d_t / hi).powf(f), self.d_t)
+            })
+            .collect()
+    }
+}
+
+fn schedule_from(start: f64, d_t: f64) -> Vec<f64> {
+    {
         let mut v = Vec::new();
-        let mut d = self.d_t_start.max(self.d_t);
-        while d > self.d_t * 1.5 {
+        let mut d = start.max(d_t);
+        let d_t = d_t;
+        while d > d_t * 1.5 {
             v.push(d);
             d *= 0.5;
         }
-        v.push(self.d_t);
+        v.push(d_t);
         v
     }
 }
@@ -110,8 +136,26 @@ pub struct IcpResult {
     pub iterations: usize,
     /// Pairs with a non-zero weight in the last iteration.
     pub pairs_used: usize,
+    /// Their summed weight, the contact support that picks among the hypotheses.
+    pub support: f64,
     /// The last stage met its convergence test before its cap.
     pub converged: bool,
+}
+
+/// One iteration, for traces and benchmarks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IterationReport {
+    pub hypothesis: usize,
+    pub stage: usize,
+    pub d_t: f64,
+    pub pairs: usize,
+    /// Weighted RMS of the pairs before the step.
+    pub rms: f64,
+    /// Sum of the pair weights before the step.
+    pub support: f64,
+    /// How far the step moved B's centre, and its rotation times B's radius.
+    pub step_translation: f64,
+    pub step_rotation: f64,
 }
 
 /// One weighted pair: `a` in A's frame, `b` in B's frame, normals likewise, weight `w`.
@@ -131,16 +175,14 @@ struct Scratch {
     pairs: Vec<Pair>,
 }
 
-fn collect_pairs(a: &Fragment, b: &Fragment, pose: &Rigid, d_t: f64, frac: f32, p: &IcpParams, s: &mut Scratch) {
+fn collect_pairs(a: &Level, b: &Level, pose: &Rigid, d_t: f64, p: &IcpParams, s: &mut Scratch) {
     s.pairs.clear();
+    let inv = pose.inverse();
     // B's contact points against A
-    b.tree.contact_leaves(&a.tree, &pose.inverse(), d_t, &mut s.leaves);
+    b.tree.contact_leaves(&a.tree, &inv, d_t, &mut s.leaves);
     for &leaf in &s.leaves {
         let n = b.tree.nodes[leaf as usize];
         for i in n.start as usize..n.end as usize {
-            if b.rank[i] >= frac {
-                continue;
-            }
             let pb = b.tree.points[i];
             let q = pose.apply(&pb);
             if let Some((j, d2)) = a.tree.nearest(&q, d_t) {
@@ -154,14 +196,10 @@ fn collect_pairs(a: &Fragment, b: &Fragment, pose: &Rigid, d_t: f64, frac: f32, 
         }
     }
     if p.symmetric_pairs {
-        let inv = pose.inverse();
         a.tree.contact_leaves(&b.tree, pose, d_t, &mut s.leaves);
         for &leaf in &s.leaves {
             let n = a.tree.nodes[leaf as usize];
             for j in n.start as usize..n.end as usize {
-                if a.rank[j] >= frac {
-                    continue;
-                }
                 let pa = a.tree.points[j];
                 let q = inv.apply(&pa);
                 if let Some((i, d2)) = b.tree.nearest(&q, d_t) {
@@ -256,7 +294,17 @@ fn minimise(pose: &Rigid, pairs: &[Pair], p: &IcpParams) -> Option<Rigid> {
     }
 }
 
-fn rms_of(pose: &Rigid, pairs: &[Pair]) -> (f64, usize) {
+/// The contact support of a pose: the sum of the pair weights `Σ B(d, c, α)` at threshold
+/// `d_t` on the level nearest `points` — a smooth measure of how much surface touches with
+/// opposed normals (larger is better; comparable between poses of the same pair).
+pub fn contact_support(a: &Fragment, b: &Fragment, pose: &Rigid, d_t: f64, points: usize, p: &IcpParams) -> f64 {
+    let mut s = Scratch::default();
+    collect_pairs(a.level_near(points), b.level_near(points), pose, d_t, p, &mut s);
+    s.pairs.iter().map(|q| q.w).sum()
+}
+
+/// (weighted RMS distance, number of pairs, sum of weights).
+fn rms_of(pose: &Rigid, pairs: &[Pair]) -> (f64, usize, f64) {
     let mut s = 0.0;
     let mut sw = 0.0;
     for pr in pairs {
@@ -264,42 +312,70 @@ fn rms_of(pose: &Rigid, pairs: &[Pair]) -> (f64, usize) {
         s += pr.w * dot(&d, &d);
         sw += pr.w;
     }
-    (if sw > 0.0 { (s / sw).sqrt() } else { f64::NAN }, pairs.len())
+    (if sw > 0.0 { (s / sw).sqrt() } else { f64::NAN }, pairs.len(), sw)
 }
 
 /// Runs the weighted ICP from `init` (B's coordinates into A's frame).
 pub fn icp(a: &Fragment, b: &Fragment, init: &Rigid, p: &IcpParams) -> IcpResult {
-    let mut pose = *init;
+    icp_traced(a, b, init, p, None)
+}
+
+/// [`icp`], appending one [`IterationReport`] per iteration to `trace` when given.
+pub fn icp_traced(a: &Fragment, b: &Fragment, init: &Rigid, p: &IcpParams, mut trace: Option<&mut Vec<IterationReport>>) -> IcpResult {
     let mut s = Scratch::default();
+    let mut best: Option<IcpResult> = None;
+    let mut total = 0;
+    for (h, stages) in p.hypothesis_schedules().iter().enumerate() {
+        let mut r = run_schedule(a, b, init, p, stages, h, trace.as_deref_mut(), &mut s);
+        total += r.iterations;
+        r.iterations = total;
+        if best.map_or(true, |b| r.support > b.support) {
+            best = Some(r);
+        }
+    }
+    let mut r = best.unwrap();
+    r.iterations = total;
+    r
+}
+
+/// One coarse-to-fine run from `init` through the thresholds `stages`.
+#[allow(clippy::too_many_arguments)]
+fn run_schedule(a: &Fragment, b: &Fragment, init: &Rigid, p: &IcpParams, stages: &[f64], hypothesis: usize, mut trace: Option<&mut Vec<IterationReport>>, s: &mut Scratch) -> IcpResult {
+    let mut pose = *init;
     let radius = 0.5 * b.diag.max(1e-300);
     let centre_b = {
         let mut c = [0.0; 3];
-        for q in &b.tree.points {
+        for q in &b.full().tree.points {
             c = add(&c, q);
         }
         scale(&c, 1.0 / b.len().max(1) as f64)
     };
-    let stages = p.schedule();
     let mut iterations = 0;
     let mut converged = false;
-    let mut last = (f64::NAN, 0usize);
+    let mut last = (f64::NAN, 0usize, 0.0f64);
     for (si, &d_t) in stages.iter().enumerate() {
         let final_stage = si + 1 == stages.len();
         let budget = if final_stage { p.fine_points } else { p.coarse_points };
-        let frac = (budget as f64 / b.len().max(1) as f64).min(1.0) as f32;
-        let frac = if frac >= 1.0 { 1.01 } else { frac };
+        let cap = if final_stage { p.stage_iterations } else { p.coarse_stage_iterations };
+        let (la, lb) = (a.level_near(budget), b.level_near(budget));
         converged = false;
         let tol = p.tolerance * d_t;
-        for _ in 0..p.stage_iterations {
+        for _ in 0..cap {
             if iterations >= p.max_iterations {
                 break;
             }
             iterations += 1;
-            collect_pairs(a, b, &pose, d_t, frac, p, &mut s);
+            collect_pairs(la, lb, &pose, d_t, p, s);
             last = rms_of(&pose, &s.pairs);
-            let Some(next) = minimise(&pose, &s.pairs, p) else { break };
-            let step_t = next.displacement_at(&pose, &centre_b);
-            let step_r = next.rotation_angle_to(&pose) * radius;
+            let next = minimise(&pose, &s.pairs, p);
+            let (step_t, step_r) = match &next {
+                Some(n) => (n.displacement_at(&pose, &centre_b), n.rotation_angle_to(&pose) * radius),
+                None => (f64::NAN, f64::NAN),
+            };
+            if let Some(t) = trace.as_deref_mut() {
+                t.push(IterationReport { hypothesis, stage: si, d_t, pairs: s.pairs.len(), rms: last.0, support: last.2, step_translation: step_t, step_rotation: step_r });
+            }
+            let Some(next) = next else { break };
             pose = next;
             if step_t < tol && step_r < tol {
                 converged = true;
@@ -310,5 +386,5 @@ pub fn icp(a: &Fragment, b: &Fragment, init: &Rigid, p: &IcpParams) -> IcpResult
             break;
         }
     }
-    IcpResult { pose, rms: last.0, iterations, pairs_used: last.1, converged }
+    IcpResult { pose, rms: last.0, iterations, pairs_used: last.1, support: last.2, converged }
 }

@@ -27,7 +27,7 @@ pub mod pipeline;
 
 pub use fragment::{Fragment, FragmentError, DEFAULT_MAX_POINTS};
 pub use horn::{horn, pose_from_taps, PairsError, PairsMethod, PairsPose, Tap};
-pub use icp::{icp, IcpParams, IcpResult, Minimizer};
+pub use icp::{icp, icp_traced, IcpParams, IcpResult, IterationReport, Minimizer};
 pub use pipeline::{align, Alignment};
 pub use rigid::Rigid;
 

@@ -58,7 +58,10 @@ fn json_number(text: &str, key: &str) -> f64 {
 }
 
 pub(crate) fn load_case(name: &str) -> Case {
-    let dir = sample_dir().join(name);
+    load_case_from(&sample_dir().join(name))
+}
+
+pub(crate) fn load_case_from(dir: &std::path::Path) -> Case {
     let text = std::fs::read_to_string(dir.join("case.json")).unwrap();
     let a = parse_ply(&std::fs::read(dir.join("fragA.ply")).unwrap()).unwrap();
     let b = parse_ply(&std::fs::read(dir.join("fragB.ply")).unwrap()).unwrap();
@@ -144,10 +147,10 @@ fn interpenetrating_start_is_resolved() {
     let p = IcpParams::defaults_for(&fa, &fb);
     // mean outward normal of B's points that touch A at the truth, in A's frame
     let mut n = [0.0; 3];
-    for (i, pb) in fb.tree.points.iter().enumerate() {
+    for (i, pb) in fb.full().tree.points.iter().enumerate() {
         let q = case.gt.apply(pb);
-        if fa.tree.nearest(&q, 0.01 * case.diag).is_some() {
-            n = linalg::add(&n, &case.gt.rotate(&fb.normals[i]));
+        if fa.full().tree.nearest(&q, 0.01 * case.diag).is_some() {
+            n = linalg::add(&n, &case.gt.rotate(&fb.full().normals[i]));
         }
     }
     let n = linalg::normalized(&n).unwrap();
@@ -211,5 +214,72 @@ fn icp_from_the_truth_stays_there_on_noise_free_synthetic_contact() {
         // before it arrives, so the step test stops it early): the reason it is not the default.
         let (max_rot, max_tr) = if m == Minimizer::PointToPoint { (3.0, 0.5) } else { (0.3, 0.15) };
         assert!(rot < max_rot && tr < max_tr, "{m:?}: {rot} deg {tr}");
+    }
+}
+
+/// Prints the per-iteration trace of one sample case (run with `--ignored --nocapture`).
+#[test]
+#[ignore]
+fn trace_one_case() {
+    let name = std::env::var("CASE").unwrap_or_else(|_| "easy_bunny_01".into());
+    let dir = std::env::var("CASE_DIR").ok();
+    let case = match dir {
+        Some(d) => load_case_from(&PathBuf::from(d).join(&name)),
+        None => load_case(&name),
+    };
+    let (fa, fb) = fragments(&case);
+    let init = pose_from_taps(&taps(&case, &case.pairs)).unwrap();
+    let p = IcpParams::defaults_for(&fa, &fb);
+    let mut tr = Vec::new();
+    let t0 = std::time::Instant::now();
+    let r = icp_traced(&fa, &fb, &init.pose, &p, Some(&mut tr));
+    let ms = t0.elapsed().as_secs_f64() * 1e3;
+    for it in &tr {
+        eprintln!("{it:?}");
+    }
+    eprintln!("{} it {ms:.1} ms; errors {:?} from {:?}", r.iterations, errors(&case, &r.pose), errors(&case, &init.pose));
+    let g = icp(&fa, &fb, &case.gt, &p);
+    eprintln!("from the truth: {} it, errors {:?}", g.iterations, errors(&case, &g.pose));
+    let single = IcpParams { d_t_start: p.d_t, ..p };
+    let g = icp(&fa, &fb, &case.gt, &single);
+    eprintln!("from the truth, final threshold only: {} it, errors {:?}", g.iterations, errors(&case, &g.pose));
+    for f in [0.02, 0.03, 0.04, 0.06, 0.08] {
+        let one = IcpParams { d_t_start: f * case.diag, d_t: f * case.diag, ..p };
+        let g = icp(&fa, &fb, &case.gt, &one);
+        let h = icp(&fa, &fb, &init.pose, &IcpParams { d_t_start: f * case.diag, ..p });
+        eprintln!("  single stage {f}: from truth {:?}; schedule from {f} from init {:?}", errors(&case, &g.pose), errors(&case, &h.pose));
+    }
+    let sup = |q: &Rigid| icp::contact_support(&fa, &fb, q, p.d_t, p.fine_points, &p);
+    eprintln!("support: result {:.1}, truth-refined {:.1}, truth {:.1}, init {:.1}", sup(&r.pose), sup(&g.pose), sup(&case.gt), sup(&init.pose));
+}
+
+/// Timing of the two halves of an iteration (run with `--ignored --nocapture`).
+#[test]
+#[ignore]
+fn time_iteration_parts() {
+    let case = load_case("easy_bunny_01");
+    let (fa0, fb0) = fragments(&case);
+    let inv = case.gt.inverse();
+    for (d_t, size) in [(7.8, 2000), (3.9, 2000), (1.6, 8000), (1.6, 30000)] {
+        let (fa, fb) = (fa0.level_near(size), fb0.level_near(size));
+        let mut leaves = Vec::new();
+        let t0 = std::time::Instant::now();
+        for _ in 0..20 {
+            fb.tree.contact_leaves(&fa.tree, &inv, d_t, &mut leaves);
+        }
+        let tc = t0.elapsed().as_secs_f64() * 1e3 / 20.0;
+        let pts: usize = leaves.iter().map(|&l| (fb.tree.nodes[l as usize].end - fb.tree.nodes[l as usize].start) as usize).sum();
+        let t1 = std::time::Instant::now();
+        let mut found = 0;
+        for &l in &leaves {
+            let n = fb.tree.nodes[l as usize];
+            for i in n.start as usize..n.end as usize {
+                if fa.tree.nearest(&case.gt.apply(&fb.tree.points[i]), d_t).is_some() {
+                    found += 1;
+                }
+            }
+        }
+        let tn = t1.elapsed().as_secs_f64() * 1e3;
+        eprintln!("d_t {d_t} level {} points: contact {tc:.2} ms ({} leaves, {pts} points), NN queries {tn:.2} ms ({found} found)", fb.len(), leaves.len());
     }
 }
