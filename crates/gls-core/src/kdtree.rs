@@ -60,6 +60,15 @@ impl<const D: usize> Node<D> {
     }
 }
 
+/// What [`KdTree::walk`] does with a node.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Visit {
+    /// The node was handled whole.
+    Take,
+    /// Look at its children (a leaf is handled whole either way).
+    Descend,
+}
+
 /// A neighbour found by a query: the caller's point index and its squared distance.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Neighbor {
@@ -146,6 +155,32 @@ impl<const D: usize> KdTree<D> {
             if node.is_leaf() {
                 f(node.start as usize, node.end as usize, dmin, node.max_distance_squared(p));
             } else {
+                stack[top] = node.right;
+                stack[top + 1] = node.left;
+                top += 2;
+            }
+        }
+    }
+
+    /// Depth-first walk over the nodes that come closer than `radius` to `p`: `visit(node,
+    /// min_d², max_d²)` says whether to take the node whole ([`Visit::Take`]) or to descend into
+    /// its children ([`Visit::Descend`], which takes a leaf whole).
+    pub fn walk(&self, p: &Vector<D>, radius: Real, mut visit: impl FnMut(&Node<D>, Real, Real) -> Visit) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let r2 = radius * radius;
+        let mut stack: [u32; 64] = [0; 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let node = &self.nodes[stack[top] as usize];
+            let dmin = node.min_distance_squared(p);
+            if dmin >= r2 {
+                continue;
+            }
+            let dmax = node.max_distance_squared(p);
+            if visit(node, dmin, dmax) == Visit::Descend && !node.is_leaf() {
                 stack[top] = node.right;
                 stack[top + 1] = node.left;
                 top += 2;

@@ -15,16 +15,15 @@
 //! neighbour within t) for independent per-scale queries.
 
 use crate::fit::{descriptor, Descriptor};
-use crate::kdtree::KdTree;
+use crate::kdtree::{KdTree, Visit};
 use crate::math::{Real, Vector};
 use crate::point_set::PointSet;
 use crate::sums::Sums;
 use crate::dual::Dual;
 
-/// Leaf size of the multi-scale tree: larger than the default, since each leaf visit has a
-/// fixed cost (bin search, per-bin lane sums) that more points amortise (measured by
-/// `pharos bench gls`: 128 beats 32 by 20% on run A).
-pub const MULTISCALE_LEAF_SIZE: usize = 128;
+/// Leaf size of the multi-scale tree. Nodes wholly inside one bin are taken whole whatever
+/// their size, so small leaves only matter where a node straddles bins (masked passes).
+pub const MULTISCALE_LEAF_SIZE: usize = 32;
 
 /// Lanes of the vectorised leaf loop.
 const LANES: usize = 4;
@@ -87,7 +86,7 @@ fn sums_from_bins<'a, const D: usize>(bins: &'a [Moments<D>], scales: &'a [Real]
 /// Per-query working memory, reused across the queries of one thread.
 #[derive(Default)]
 struct Scratch<const D: usize> {
-    lanes: Vec<LaneSums<D>>,
+    ranges: Vec<Vec<Range>>,
     bins: Vec<Moments<D>>,
 }
 
@@ -192,42 +191,68 @@ impl<const D: usize> MultiScale<D> {
         out.extend(sums_from_bins(&scratch.bins, scales).zip(scales).map(|(s, &t)| descriptor(&s, t)));
     }
 
-    /// Fills `bins[k]` with the moments of the points whose smallest enclosing scale is t_k.
+    /// Fills `scratch.bins[k]` with the moments of the points whose smallest enclosing scale is
+    /// t_k. First the walk lists, per bin, the slot ranges that can hold its points (a node wholly
+    /// inside one bin is listed whole, however large; a leaf that straddles bins is listed under
+    /// each, to be masked); then each bin's ranges are summed in one pass whose lane sums stay
+    /// in registers.
     fn traverse(&self, p: &Vector<D>, scales: &[Real], scratch: &mut Scratch<D>) {
         let s = scales.len();
-        scratch.lanes.clear();
-        scratch.lanes.resize(s, LaneSums::ZERO);
         scratch.bins.clear();
+        scratch.ranges.resize_with(s, Vec::new);
+        scratch.ranges.iter_mut().for_each(Vec::clear);
         if s == 0 {
             return;
         }
-        let lanes = &mut scratch.lanes;
         let t2: Vec<Real> = scales.iter().map(|t| t * t).collect();
         let bin_of = |d2: Real| t2.partition_point(|&x| x <= d2);
-        let tmax = scales[s - 1];
-        self.tree.leaves_within(p, tmax, |start, end, dmin2, dmax2| {
-            // The bins this leaf's points can fall in (margins cover rounding of the box bounds).
+        let ranges = &mut scratch.ranges;
+        self.tree.walk(p, scales[s - 1], |node, dmin2, dmax2| {
+            // The bins this node's points can fall in (margins cover rounding of the box bounds).
             let lo = bin_of(dmin2 * (1.0 - 1e-10));
-            let hi = bin_of(dmax2 * (1.0 + 1e-10)).min(s - 1);
-            if lo < s {
-                self.accumulate_leaf(start, end, p, &t2, lo, hi, lanes);
+            let hi = bin_of(dmax2 * (1.0 + 1e-10));
+            if lo == hi && hi < s {
+                ranges[lo].push(Range { start: node.start, end: node.end, masked: false });
+                Visit::Take
+            } else if node.is_leaf() {
+                for b in lo..=hi.min(s - 1) {
+                    ranges[b].push(Range { start: node.start, end: node.end, masked: true });
+                }
+                Visit::Take
+            } else {
+                Visit::Descend
             }
         });
-        scratch.bins.extend(scratch.lanes.iter().map(LaneSums::reduce));
+        for b in 0..s {
+            let lower = if b == 0 { Real::NEG_INFINITY } else { t2[b - 1] };
+            scratch.bins.push(self.accumulate_bin(&scratch.ranges[b], p, lower, t2[b]).reduce());
+        }
     }
 
-    /// Moments of the points of one leaf, whose bins lie in `lo..=hi`, in `LANES` independent
-    /// lanes that the compiler maps to vector registers. One pass per bin; in a leaf that
-    /// straddles bins each pass keeps its bin's points by a 0/1 mask, and the last block of the
-    /// leaf is padded with masked lanes.
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn accumulate_leaf(&self, start: usize, end: usize, p: &Vector<D>, t2: &[Real], lo: usize, hi: usize, lanes: &mut [LaneSums<D>]) {
-        for b in lo..=hi {
-            // Points of bin b: t_{b−1}² ≤ d² < t_b² (bin 0 has no lower bound).
-            let lower = if b == 0 { Real::NEG_INFINITY } else { t2[b - 1] };
-            let upper = t2[b];
-            let mut acc = LaneSums::<D>::ZERO;
+    /// The moments of bin b (`lower ≤ d² < upper = t_b²`) over its slot ranges, in `LANES`
+    /// independent lanes that the compiler maps to vector registers. Two passes over the same
+    /// ranges (the scalar and position moments, then the normal moments) keep every partial
+    /// sum in a register. Masked ranges keep only the points of the bin by a 0/1 mask; the
+    /// last block of a range is padded with masked lanes.
+    fn accumulate_bin(&self, ranges: &[Range], p: &Vector<D>, lower: Real, upper: Real) -> LaneSums<D> {
+        let mut acc = LaneSums::<D>::ZERO;
+        let (scalar, x) = self.pass::<false>(ranges, p, lower, upper);
+        let (_, n) = self.pass::<true>(ranges, p, lower, upper);
+        acc.scalar = scalar;
+        acc.x = x;
+        acc.n = n;
+        acc
+    }
+
+    /// One pass of [`MultiScale::accumulate_bin`]: `NORMALS = false` sums
+    /// `s^j·(1, d², x·n)` and `s^j·x`; `NORMALS = true` sums `s^j·n` (in the second result).
+    #[inline(never)]
+    #[allow(clippy::type_complexity)]
+    fn pass<const NORMALS: bool>(&self, ranges: &[Range], p: &Vector<D>, lower: Real, upper: Real) -> ([[[Real; LANES]; 3]; 3], [[[Real; LANES]; D]; 3]) {
+        let mut sc = [[[0.0; LANES]; 3]; 3];
+        let mut vec = [[[0.0; LANES]; D]; 3];
+        for r in ranges {
+            let (start, end) = (r.start as usize, r.end as usize);
             let mut i = start;
             while i < end {
                 let valid = (end - i).min(LANES);
@@ -249,35 +274,65 @@ impl<const D: usize> MultiScale<D> {
                     }
                 }
                 let mut d2 = [0.0; LANES];
-                let mut xn = [0.0; LANES];
                 for k in 0..D {
                     for l in 0..LANES {
                         d2[l] = mul_add(x[k][l], x[k][l], d2[l]);
-                        xn[l] = mul_add(x[k][l], n[k][l], xn[l]);
                     }
                 }
-                let mut mask = [0.0; LANES];
-                for l in 0..LANES {
-                    mask[l] = (l < valid && d2[l] >= lower && d2[l] < upper) as u8 as Real;
+                let mut mask = [1.0; LANES];
+                if r.masked || valid < LANES {
+                    for l in 0..LANES {
+                        mask[l] = (l < valid && (!r.masked || (d2[l] >= lower && d2[l] < upper))) as u8 as Real;
+                    }
                 }
+                let mut pw = [[0.0; LANES]; 3];
                 for l in 0..LANES {
                     let s = upper - d2[l];
-                    let pw = [mask[l], mask[l] * s, mask[l] * s * s];
+                    pw[0][l] = mask[l];
+                    pw[1][l] = mask[l] * s;
+                    pw[2][l] = pw[1][l] * s;
+                }
+                if NORMALS {
                     for j in 0..3 {
-                        acc.scalar[j][0][l] += pw[j];
-                        acc.scalar[j][1][l] = mul_add(pw[j], d2[l], acc.scalar[j][1][l]);
-                        acc.scalar[j][2][l] = mul_add(pw[j], xn[l], acc.scalar[j][2][l]);
                         for k in 0..D {
-                            acc.x[j][k][l] = mul_add(pw[j], x[k][l], acc.x[j][k][l]);
-                            acc.n[j][k][l] = mul_add(pw[j], n[k][l], acc.n[j][k][l]);
+                            for l in 0..LANES {
+                                vec[j][k][l] = mul_add(pw[j][l], n[k][l], vec[j][k][l]);
+                            }
+                        }
+                    }
+                } else {
+                    let mut xn = [0.0; LANES];
+                    for k in 0..D {
+                        for l in 0..LANES {
+                            xn[l] = mul_add(x[k][l], n[k][l], xn[l]);
+                        }
+                    }
+                    for j in 0..3 {
+                        for l in 0..LANES {
+                            sc[j][0][l] += pw[j][l];
+                            sc[j][1][l] = mul_add(pw[j][l], d2[l], sc[j][1][l]);
+                            sc[j][2][l] = mul_add(pw[j][l], xn[l], sc[j][2][l]);
+                        }
+                        for k in 0..D {
+                            for l in 0..LANES {
+                                vec[j][k][l] = mul_add(pw[j][l], x[k][l], vec[j][k][l]);
+                            }
                         }
                     }
                 }
                 i += LANES;
             }
-            lanes[b].add(&acc);
         }
+        (sc, vec)
     }
+}
+
+/// A run of tree slots listed for one bin; `masked` when its points may belong to other bins.
+#[derive(Clone, Copy, Debug)]
+struct Range {
+    start: u32,
+    end: u32,
+    masked: bool,
 }
 
 /// `a·b + c`, fused where the target has FMA (not in wasm32, where `mul_add` is a slow call).
@@ -303,22 +358,6 @@ struct LaneSums<const D: usize> {
 
 impl<const D: usize> LaneSums<D> {
     const ZERO: Self = LaneSums { scalar: [[[0.0; LANES]; 3]; 3], x: [[[0.0; LANES]; D]; 3], n: [[[0.0; LANES]; D]; 3] };
-
-    fn add(&mut self, o: &Self) {
-        for j in 0..3 {
-            for f in 0..3 {
-                for l in 0..LANES {
-                    self.scalar[j][f][l] += o.scalar[j][f][l];
-                }
-            }
-            for k in 0..D {
-                for l in 0..LANES {
-                    self.x[j][k][l] += o.x[j][k][l];
-                    self.n[j][k][l] += o.n[j][k][l];
-                }
-            }
-        }
-    }
 
     /// The horizontal sum: the bin's moments.
     fn reduce(&self) -> Moments<D> {
