@@ -3,6 +3,7 @@
 //! - [`analysis_object`]: a curved tablet with raised letters and a fine egg-crate texture, with
 //!   exact analytic normals: features at three documented scales for the analysis view.
 pub mod analysis_object;
+pub mod reassembly_scene;
 
 pub use analysis_object::analysis_object;
 
