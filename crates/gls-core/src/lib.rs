@@ -11,6 +11,8 @@
 //! - [`multiscale`]: many points × many scales from one traversal at the largest scale.
 //! - [`scales`]: scale sets (geometric, quadratic, linear).
 //! - [`formats`]: PLY / XYZ text / OBJ parsed from bytes, PLY written to bytes.
+//! - [`pertinence`]: the feature function f_v and the pertinent scales of a v profile.
+//! - [`similarity`]: per-scale and multi-scale dissimilarity, compact descriptor tables for queries.
 pub mod math;
 pub mod point_set;
 pub mod kdtree;
@@ -24,3 +26,5 @@ pub mod normals;
 pub mod demo;
 pub mod registration;
 pub mod dual;
+pub mod pertinence;
+pub mod similarity;
