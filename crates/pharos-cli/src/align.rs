@@ -12,8 +12,8 @@ use std::time::Instant;
 /// Overrides of the ICP defaults (which are derived from the fragments' size and spacing).
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct Tuning {
-    /// Final distance threshold d_T, in the fragments' units (default: max(1.5 % of the larger
-    /// bounding-box diagonal, 3 point spacings)).
+    /// Final distance threshold d_T, in the fragments' units (default: max(1.2 % of the larger
+    /// bounding-box diagonal, 2 point spacings)).
     #[arg(long = "dT")]
     pub d_t: Option<f64>,
     /// First threshold of the coarse-to-fine schedule (default: 8 % of the diagonal; set it
@@ -24,7 +24,7 @@ pub struct Tuning {
     /// rejected (default 0.7).
     #[arg(long = "oT")]
     pub o_t: Option<f64>,
-    /// α of the combined weight B(d, c, α): 1 distance only, 0 normals only (default 0.5).
+    /// α of the combined weight B(d, c, α): 1 distance only, 0 normals only (default 0.8).
     #[arg(long)]
     pub alpha: Option<f64>,
     /// symmetric (default), plane or point (the thesis's point-to-point by quaternion).
@@ -271,7 +271,7 @@ fn find_cases(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         }
         let Ok(rd) = std::fs::read_dir(&d) else { continue };
         for e in rd.flatten() {
-            if e.file_type().map(|t| t.is_dir()).unwrap_or(false) {
+            if e.path().is_dir() {
                 stack.push(e.path());
             }
         }

@@ -71,25 +71,28 @@ pub struct IcpParams {
 }
 
 impl IcpParams {
-    /// Defaults from the fragments' size and spacing: `d_T` = max(1.5 % of the larger
-    /// bounding-box diagonal, 3 spacings), start at 8 % of the diagonal, `o_T` = 0.7, `α` = 0.5.
+    /// Defaults from the fragments' size and spacing (measured on the benchmark ladder, see
+    /// the registration notes): `d_T` = max(1.2 % of the larger bounding-box diagonal,
+    /// 2 point spacings), the schedule starting at 8 % of the diagonal, `o_T` = 0.7
+    /// (normals within 46° of opposite), `α` = 0.8, the symmetric plane minimiser, two
+    /// hypotheses (schedules from 8 % and from `d_T`).
     pub fn defaults_for(a: &Fragment, b: &Fragment) -> IcpParams {
         let size = a.diag.max(b.diag);
         let spacing = a.spacing.max(b.spacing);
-        let d_t = (0.015 * size).max(3.0 * spacing);
+        let d_t = (0.012 * size).max(2.0 * spacing);
         IcpParams {
             d_t,
             d_t_start: (0.08 * size).max(d_t),
             o_t: 0.7,
-            alpha: 0.5,
+            alpha: 0.8,
             minimizer: Minimizer::SymmetricPlane,
             symmetric_pairs: false,
             point_term: 0.0,
             coarse_points: 2000,
             fine_points: 8000,
-            coarse_stage_iterations: 30,
+            coarse_stage_iterations: 10,
             stage_iterations: 30,
-            hypotheses: 1,
+            hypotheses: 2,
             max_iterations: 100,
             tolerance: 1e-3,
         }
