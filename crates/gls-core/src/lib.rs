@@ -9,6 +9,7 @@
 //! - [`sums`]: the weighted sums of one neighbourhood (and their t-derivatives).
 //! - [`fit`]: the oriented algebraic sphere fit, its status and the GLS descriptor with exact scale derivatives.
 //! - [`multiscale`]: many points × many scales from one traversal at the largest scale.
+//! - [`lod`]: the level-of-detail pyramid (points merged per cell) and its multi-scale evaluator for coarse scales.
 //! - [`scales`]: scale sets (geometric, quadratic, linear).
 //! - [`formats`]: PLY / XYZ text / OBJ parsed from bytes, PLY written to bytes.
 //! - [`pertinence`]: the feature function f_v and the pertinent scales of a v profile.
@@ -20,6 +21,7 @@ pub mod weight;
 pub mod sums;
 pub mod fit;
 pub mod multiscale;
+pub mod lod;
 pub mod scales;
 pub mod formats;
 pub mod normals;

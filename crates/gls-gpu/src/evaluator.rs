@@ -1,0 +1,359 @@
+//! The work: a pyramid uploaded as flat buffers ([`GpuCloud`]) and the two-kernel multi-scale
+//! evaluation ([`Evaluator`]), exact (every scale on level 0) or level of detail, following a
+//! [`gls_core::lod::ScalePlan`] computed on the CPU. Results come back as
+//! [`gls_core::fit::Descriptor`]s in f64, like the CPU paths, so callers switch backends freely.
+//!
+//! Chunking follows the device's limits: the bins of one chunk (`n × S × 144` bytes) must fit
+//! one storage binding, the workgroup grid is split along y past the per-dimension limit.
+
+use crate::device::{Gpu, GpuError};
+use crate::kernels::{workgroup_size, FitKernel, MomentsKernel};
+use crate::layout::*;
+use gls_core::fit::{Descriptor, FitStatus};
+use gls_core::lod::{Pyramid, ScalePlan};
+use gls_core::math::{Real, Vector};
+use std::sync::{Arc, Mutex};
+use std::task::{Poll, Waker};
+
+/// Upper bound on the evaluation points of one chunk (also bounded by the device's limits).
+pub const DEFAULT_MAX_CHUNK: usize = 16384;
+
+/// A pyramid's levels on the device: every level's nodes and samples concatenated.
+pub struct GpuCloud {
+    pub nodes: wgpu::Buffer,
+    pub samples: wgpu::Buffer,
+    /// Root node of each level.
+    pub roots: Vec<u32>,
+    /// Cell size of each level (0 for level 0).
+    pub cells: Vec<Real>,
+    /// The frame of the f32 positions: every position is stored relative to this point.
+    pub centre: [f64; 3],
+    pub dim: usize,
+    /// Level-0 kd-tree slot of each point: queries are sorted by it for coherent traversal.
+    slot_of: Vec<u32>,
+    pub sample_count: usize,
+    pub node_count: usize,
+}
+
+fn split(v: f64) -> (f32, f32) {
+    let hi = v as f32;
+    (hi, (v - hi as f64) as f32)
+}
+
+fn embed<const D: usize>(p: &Vector<D>) -> [f64; 3] {
+    let mut out = [0.0; 3];
+    out[..D].copy_from_slice(p);
+    out
+}
+
+/// f32 at or below `v`.
+fn round_down(v: f64) -> f32 {
+    let f = v as f32;
+    if f as f64 > v { f.next_down() } else { f }
+}
+
+/// f32 at or above `v`.
+fn round_up(v: f64) -> f32 {
+    let f = v as f32;
+    if (f as f64) < v { f.next_up() } else { f }
+}
+
+fn tree_depth<const D: usize>(tree: &gls_core::kdtree::KdTree<D>) -> usize {
+    if tree.nodes.is_empty() {
+        return 0;
+    }
+    let mut best = 0;
+    let mut stack = vec![(0u32, 1usize)];
+    while let Some((id, depth)) = stack.pop() {
+        best = best.max(depth);
+        let n = &tree.nodes[id as usize];
+        if !n.is_leaf() {
+            stack.push((n.left, depth + 1));
+            stack.push((n.right, depth + 1));
+        }
+    }
+    best
+}
+
+fn create_buffer(gpu: &Gpu, label: &str, bytes: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size: bytes.len().max(16) as u64, usage: usage | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+    gpu.queue.write_buffer(&buffer, 0, bytes);
+    buffer
+}
+
+fn binding_limit(gpu: &Gpu) -> u64 {
+    (gpu.limits.max_storage_buffer_binding_size as u64).min(gpu.limits.max_buffer_size)
+}
+
+impl GpuCloud {
+    /// Uploads every level of `pyramid` (use [`Pyramid::exact`] for exact evaluation only).
+    pub fn upload<const D: usize>(gpu: &Gpu, pyramid: &Pyramid<D>) -> Result<GpuCloud, GpuError> {
+        assert!(D == 2 || D == 3, "the GPU path handles 2D and 3D point sets");
+        let level0 = &pyramid.levels[0];
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for q in &level0.tree.positions {
+            let q = embed(q);
+            for k in 0..3 {
+                lo[k] = lo[k].min(q[k]);
+                hi[k] = hi[k].max(q[k]);
+            }
+        }
+        let centre: [f64; 3] = std::array::from_fn(|k| if lo[k].is_finite() { 0.5 * (lo[k] + hi[k]) } else { 0.0 });
+        let mut nodes: Vec<GpuNode> = Vec::new();
+        let mut samples: Vec<GpuSample> = Vec::new();
+        let mut roots = Vec::new();
+        for level in &pyramid.levels {
+            let depth = tree_depth(&level.tree);
+            if depth >= STACK {
+                return Err(GpuError::Work(format!("kd-tree depth {depth} exceeds the kernels' stack ({STACK})")));
+            }
+            let node_base = nodes.len() as u32;
+            let slot_base = samples.len() as u32;
+            roots.push(node_base);
+            for n in &level.tree.nodes {
+                let (l, h) = (embed(&n.lo), embed(&n.hi));
+                let leaf = n.is_leaf();
+                nodes.push(GpuNode {
+                    lo: std::array::from_fn(|k| round_down(l[k] - centre[k])),
+                    start: slot_base + n.start,
+                    hi: std::array::from_fn(|k| round_up(h[k] - centre[k])),
+                    end: slot_base + n.end,
+                    left: if leaf { 0 } else { node_base + n.left },
+                    right: if leaf { 0 } else { node_base + n.right },
+                    _pad0: 0,
+                    _pad1: 0,
+                });
+            }
+            for s in &level.samples {
+                let (q, m) = (embed(&s.position), embed(&s.normal));
+                let parts: [(f32, f32); 3] = std::array::from_fn(|k| split(q[k] - centre[k]));
+                samples.push(GpuSample {
+                    hi: std::array::from_fn(|k| parts[k].0),
+                    weight: s.weight as f32,
+                    lo: std::array::from_fn(|k| parts[k].1),
+                    spread: s.spread as f32,
+                    normal: std::array::from_fn(|k| m[k] as f32),
+                    qn: s.qn as f32,
+                });
+            }
+        }
+        let limit = binding_limit(gpu);
+        for (what, bytes) in [("samples", std::mem::size_of_val(samples.as_slice())), ("nodes", std::mem::size_of_val(nodes.as_slice()))] {
+            if bytes as u64 > limit {
+                return Err(GpuError::Work(format!("{what}: {bytes} bytes exceed the device's storage binding limit ({limit} bytes)")));
+            }
+        }
+        let mut slot_of = vec![0u32; level0.tree.len()];
+        for (slot, &i) in level0.tree.order.iter().enumerate() {
+            slot_of[i as usize] = slot as u32;
+        }
+        Ok(GpuCloud {
+            nodes: create_buffer(gpu, "gls nodes", bytemuck::cast_slice(&nodes), wgpu::BufferUsages::STORAGE),
+            samples: create_buffer(gpu, "gls samples", bytemuck::cast_slice(&samples), wgpu::BufferUsages::STORAGE),
+            roots,
+            cells: pyramid.levels.iter().map(|l| l.cell).collect(),
+            centre,
+            dim: D,
+            slot_of,
+            sample_count: samples.len(),
+            node_count: nodes.len(),
+        })
+    }
+}
+
+/// The two kernels and the uniform they share.
+pub struct Evaluator {
+    pub moments: MomentsKernel,
+    pub fit: FitKernel,
+    params: wgpu::Buffer,
+    /// Upper bound on the points of one chunk.
+    pub max_chunk: usize,
+}
+
+/// A oneshot future for `map_async`: natively the callback has already run when the device
+/// poll returns; in the browser it runs from the event loop.
+struct MapFuture(Arc<Mutex<(Option<Result<(), wgpu::BufferAsyncError>>, Option<Waker>)>>);
+
+impl std::future::Future for MapFuture {
+    type Output = Result<(), wgpu::BufferAsyncError>;
+    fn poll(self: std::pin::Pin<&mut Self>, cx: &mut std::task::Context<'_>) -> Poll<Self::Output> {
+        let mut state = self.0.lock().expect("map state");
+        match state.0.take() {
+            Some(r) => Poll::Ready(r),
+            None => {
+                state.1 = Some(cx.waker().clone());
+                Poll::Pending
+            }
+        }
+    }
+}
+
+async fn read_back<T: bytemuck::Pod>(gpu: &Gpu, buffer: &wgpu::Buffer, count: usize) -> Result<Vec<T>, GpuError> {
+    let bytes = (count * std::mem::size_of::<T>()) as u64;
+    let slice = buffer.slice(..bytes);
+    let state = Arc::new(Mutex::new((None, None::<Waker>)));
+    let cb = state.clone();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let mut s = cb.lock().expect("map state");
+        s.0 = Some(r);
+        if let Some(w) = s.1.take() {
+            w.wake();
+        }
+    });
+    #[cfg(not(target_arch = "wasm32"))]
+    gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| GpuError::Work(e.to_string()))?;
+    #[cfg(target_arch = "wasm32")]
+    let _ = gpu;
+    MapFuture(state).await.map_err(|e| GpuError::Work(format!("map_async: {e}")))?;
+    let view = slice.get_mapped_range().map_err(|e| GpuError::Work(format!("mapped range: {e:?}")))?;
+    let out = bytemuck::cast_slice::<u8, T>(&view).to_vec();
+    drop(view);
+    buffer.unmap();
+    Ok(out)
+}
+
+impl Evaluator {
+    pub fn new(gpu: &Gpu) -> Evaluator {
+        let wg = workgroup_size(&gpu.limits);
+        let params = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("gls params"),
+            size: std::mem::size_of::<GpuParams>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Evaluator { moments: MomentsKernel::new(&gpu.device, wg), fit: FitKernel::new(&gpu.device, wg), params, max_chunk: DEFAULT_MAX_CHUNK }
+    }
+
+    /// The points of one chunk for `n_scales` scales on this device.
+    pub fn chunk_size(&self, gpu: &Gpu, n_scales: usize) -> usize {
+        let per_point = (n_scales * std::mem::size_of::<GpuBin>()) as u64;
+        let by_limit = (binding_limit(gpu) / per_point.max(1)) as usize;
+        self.max_chunk.min(by_limit).max(1)
+    }
+
+    /// Descriptors of the points `points` (positions `positions[i]`, the cloud the pyramid was
+    /// built from) at every scale, point-major, following `plan` (`Pyramid::plan` for level of
+    /// detail, `Pyramid::exact_plan` for exact evaluation).
+    pub async fn evaluate_points<const D: usize>(
+        &self,
+        gpu: &Gpu,
+        cloud: &GpuCloud,
+        positions: &[Vector<D>],
+        points: &[usize],
+        scales: &[Real],
+        plan: &[ScalePlan],
+    ) -> Result<Vec<Descriptor<D>>, GpuError> {
+        let s = scales.len();
+        if s == 0 || s > MAX_SCALES {
+            return Err(GpuError::Work(format!("{s} scales: the GPU path takes 1 to {MAX_SCALES}")));
+        }
+        if plan.len() != s {
+            return Err(GpuError::Work("one plan entry per scale".into()));
+        }
+        if let Some(bad) = plan.iter().find(|p| p.level >= cloud.roots.len()) {
+            return Err(GpuError::Work(format!("the plan uses level {} but the cloud has {} levels", bad.level, cloud.roots.len())));
+        }
+        let mut table = [GpuScale::default(); MAX_SCALES];
+        for k in 0..s {
+            let t2 = (scales[k] * scales[k]) as f32;
+            table[k] = GpuScale {
+                t: scales[k] as f32,
+                t2,
+                r_in2: if plan[k].segment_start == k { 0.0 } else { table[k - 1].t2 },
+                root: cloud.roots[plan[k].level],
+                segment_start: plan[k].segment_start as u32,
+                ..Default::default()
+            };
+        }
+        // Queries in level-0 tree order.
+        let mut order: Vec<u32> = (0..points.len() as u32).collect();
+        order.sort_by_key(|&r| cloud.slot_of.get(points[r as usize]).copied().unwrap_or(u32::MAX));
+        let chunk = self.chunk_size(gpu, s);
+        let max_dim = gpu.limits.max_compute_workgroups_per_dimension;
+        let n_max = chunk.min(points.len()).max(1);
+        let usage_rw = wgpu::BufferUsages::STORAGE;
+        let queries_buf = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("gls queries"), size: (n_max * std::mem::size_of::<GpuQuery>()) as u64, usage: usage_rw | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+        let bins_buf = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("gls bins"), size: (n_max * s * std::mem::size_of::<GpuBin>()) as u64, usage: usage_rw, mapped_at_creation: false });
+        let out_bytes = (n_max * s * std::mem::size_of::<GpuDescriptor>()) as u64;
+        let out_buf = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("gls out"), size: out_bytes, usage: usage_rw | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
+        let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("gls staging"), size: out_bytes, usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+        let moments_bg = self.moments.bind(&gpu.device, &self.params, &cloud.nodes, &cloud.samples, &queries_buf, &bins_buf);
+        let fit_bg = self.fit.bind(&gpu.device, &self.params, &bins_buf, &out_buf);
+
+        let mut rows: Vec<Option<Descriptor<D>>> = vec![None; points.len() * s];
+        for part in order.chunks(chunk) {
+            let n = part.len();
+            let queries: Vec<GpuQuery> = part
+                .iter()
+                .map(|&r| {
+                    let p = embed(&positions[points[r as usize]]);
+                    let parts: [(f32, f32); 3] = std::array::from_fn(|k| split(p[k] - cloud.centre[k]));
+                    GpuQuery { hi: std::array::from_fn(|k| parts[k].0), lo: std::array::from_fn(|k| parts[k].1), ..Default::default() }
+                })
+                .collect();
+            let params = GpuParams { n_queries: n as u32, n_scales: s as u32, dim: D as u32, _pad0: 0, scales: table };
+            gpu.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
+            gpu.queue.write_buffer(&queries_buf, 0, bytemuck::cast_slice(&queries));
+            let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("gls chunk") });
+            {
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("gls"), timestamp_writes: None });
+                let invocations = (n * s) as u64;
+                self.moments.dispatch(&mut pass, &moments_bg, invocations, max_dim);
+                self.fit.dispatch(&mut pass, &fit_bg, invocations, max_dim);
+            }
+            let bytes = (n * s * std::mem::size_of::<GpuDescriptor>()) as u64;
+            encoder.copy_buffer_to_buffer(&out_buf, 0, &staging, 0, bytes);
+            gpu.queue.submit([encoder.finish()]);
+            let out: Vec<GpuDescriptor> = read_back(gpu, &staging, n * s).await?;
+            for (j, &r) in part.iter().enumerate() {
+                for k in 0..s {
+                    rows[r as usize * s + k] = Some(to_descriptor(&out[j * s + k], scales[k]));
+                }
+            }
+        }
+        Ok(rows.into_iter().map(|r| r.expect("every row written")).collect())
+    }
+
+    /// [`Evaluator::evaluate_points`], blocking (native only).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn evaluate_points_blocking<const D: usize>(
+        &self,
+        gpu: &Gpu,
+        cloud: &GpuCloud,
+        positions: &[Vector<D>],
+        points: &[usize],
+        scales: &[Real],
+        plan: &[ScalePlan],
+    ) -> Result<Vec<Descriptor<D>>, GpuError> {
+        pollster::block_on(self.evaluate_points(gpu, cloud, positions, points, scales, plan))
+    }
+}
+
+/// A GPU row as the CPU's descriptor (f64; NaN and `Undefined` where the GPU said undefined or
+/// produced a non-finite value).
+pub fn to_descriptor<const D: usize>(g: &GpuDescriptor, t: Real) -> Descriptor<D> {
+    let count = g.count.max(0.0).round() as usize;
+    let status = match g.status {
+        STATUS_STABLE => FitStatus::Stable,
+        STATUS_UNSTABLE => FitStatus::Unstable,
+        _ => FitStatus::Undefined,
+    };
+    if status == FitStatus::Undefined {
+        return Descriptor::undefined(t, count);
+    }
+    let d = Descriptor {
+        t,
+        tau: g.tau as Real,
+        eta: std::array::from_fn(|k| g.eta[k] as Real),
+        kappa: g.kappa as Real,
+        phi: g.phi as Real,
+        dtau: g.dtau as Real,
+        deta: std::array::from_fn(|k| g.deta[k] as Real),
+        dkappa: g.dkappa as Real,
+        v: g.v as Real,
+        n_neighbors: count,
+        status,
+    };
+    let finite = [d.tau, d.kappa, d.phi, d.dtau, d.dkappa, d.v].iter().chain(d.eta.iter()).chain(d.deta.iter()).all(|x| x.is_finite());
+    if finite { d } else { Descriptor::undefined(t, count) }
+}

@@ -1,0 +1,179 @@
+// gls_moments.wgsl: per-bin moments of the GLS neighbourhood sums, one invocation per
+// (evaluation point, scale). CPU twin: gls_core::lod::Pyramid::fill_bins (exact mode is the
+// plan with every scale on level 0, the pyramid's point set itself).
+//
+// Purpose. Invocation (query i, scale k) walks the kd-tree of scale k's pyramid level (flat
+// buffers: nodes with a box, a contiguous range of sample slots and child links) and, over the
+// samples with r_in(k) <= d < t_k, accumulates for j = 0, 1, 2 and s = t_k^2 - d^2
+//     a_j = sum s^j N (1, d^2 + spread, x.m + qn),   x_j = sum s^j N x,   n_j = sum s^j N m
+// where N is the sample's weight (its merged point count, 1 on level 0), m its mean normal and
+// x its position in the local frame centred at the query. r_in(k) = t_{k-1} inside a segment of
+// scales on the same level, 0 at a segment's first scale. gls_fit.wgsl combines the bins.
+// The local frame keeps f32 accurate: every position is stored as two f32 (hi + lo, relative
+// to the cloud's centre) and x = (q.hi - p.hi) + (q.lo - p.lo), whose first difference is
+// exact for nearby points, so x carries f32 precision relative to |x| (not to the cloud size).
+//
+// Bindings (group 0; host structs in crates/gls-gpu/src/layout.rs):
+//   0  uniform               params:  Params         counts and the per-scale table
+//   1  storage, read         nodes:   array<Node>    every level, absolute child/slot indices
+//   2  storage, read         samples: array<Sample>  every level, in kd-tree slot order
+//   3  storage, read         queries: array<Query>   evaluation points of this chunk
+//   4  storage, read_write   bins:    array<Bin>     scale-major: bins[k * n_queries + i]
+// Workgroup size: WG invocations along x (pipeline-overridable, default 64; the host lowers it
+// to the adapter's max_compute_invocations_per_workgroup). Dispatch: ceil(n_queries * n_scales
+// / WG) workgroups, laid out along x then y when x would pass max_compute_workgroups_per_dimension.
+// Invocations are scale-major, so the lanes of one SIMD group walk the same level at the same
+// radius for neighbouring queries (coherent traversal).
+
+override WG: u32 = 64u;
+
+const MAX_SCALES: u32 = 64u;
+const STACK: u32 = 32u;
+// Relative margin of the box culling tests (the sample test itself is exact in f32).
+const MARGIN: f32 = 1.0001;
+
+struct Scale {
+    t: f32,
+    t2: f32,
+    r_in2: f32,
+    root: u32,
+    segment_start: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+struct Params {
+    n_queries: u32,
+    n_scales: u32,
+    dim: u32,
+    _pad0: u32,
+    scales: array<Scale, MAX_SCALES>,
+}
+
+struct Node {
+    lo: vec3<f32>,
+    start: u32,
+    hi: vec3<f32>,
+    end: u32,
+    left: u32,
+    right: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+struct Sample {
+    hi: vec3<f32>,
+    weight: f32,
+    lo: vec3<f32>,
+    spread: f32,
+    normal: vec3<f32>,
+    qn: f32,
+}
+
+struct Query {
+    hi: vec3<f32>,
+    _pad0: f32,
+    lo: vec3<f32>,
+    _pad1: f32,
+}
+
+// a[j] = (sum s^j N, sum s^j N (d^2 + spread), sum s^j N (x.m + qn), 0); x[j], n[j] = (sum, 0).
+struct Bin {
+    a: array<vec4<f32>, 3>,
+    x: array<vec4<f32>, 3>,
+    n: array<vec4<f32>, 3>,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> nodes: array<Node>;
+@group(0) @binding(2) var<storage, read> samples: array<Sample>;
+@group(0) @binding(3) var<storage, read> queries: array<Query>;
+@group(0) @binding(4) var<storage, read_write> bins: array<Bin>;
+
+@compute @workgroup_size(WG)
+fn moments(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let g = gid.x + gid.y * groups.x * WG;
+    let n = params.n_queries;
+    if (g >= n * params.n_scales) {
+        return;
+    }
+    let k = g / n;
+    let i = g - k * n;
+    let sc = params.scales[k];
+    let p_hi = queries[i].hi;
+    let p_lo = queries[i].lo;
+    let r2 = sc.t2;
+    let rin2 = sc.r_in2;
+
+    var a0 = vec3<f32>(0.0);
+    var a1 = vec3<f32>(0.0);
+    var a2 = vec3<f32>(0.0);
+    var x0 = vec3<f32>(0.0);
+    var x1 = vec3<f32>(0.0);
+    var x2 = vec3<f32>(0.0);
+    var n0 = vec3<f32>(0.0);
+    var n1 = vec3<f32>(0.0);
+    var n2 = vec3<f32>(0.0);
+
+    var stack: array<u32, STACK>;
+    stack[0] = sc.root;
+    var top = 1u;
+    loop {
+        if (top == 0u) {
+            break;
+        }
+        top = top - 1u;
+        let node = nodes[stack[top]];
+        // The box in the local frame.
+        let lo = (node.lo - p_hi) - p_lo;
+        let hi = (node.hi - p_hi) - p_lo;
+        let dmin = max(max(lo, -hi), vec3<f32>(0.0));
+        if (dot(dmin, dmin) >= r2 * MARGIN) {
+            continue;
+        }
+        let dmax = max(abs(lo), abs(hi));
+        if (dot(dmax, dmax) * MARGIN < rin2) {
+            continue;
+        }
+        if (node.left == 0u) {
+            for (var s = node.start; s < node.end; s = s + 1u) {
+                let q = samples[s];
+                let x = (q.hi - p_hi) + (q.lo - p_lo);
+                let d2 = dot(x, x);
+                if (d2 < r2 && d2 >= rin2) {
+                    let sv = r2 - d2;
+                    let w0 = q.weight;
+                    let w1 = w0 * sv;
+                    let w2 = w1 * sv;
+                    let f = vec3<f32>(1.0, d2 + q.spread, dot(x, q.normal) + q.qn);
+                    a0 = a0 + w0 * f;
+                    a1 = a1 + w1 * f;
+                    a2 = a2 + w2 * f;
+                    x0 = x0 + w0 * x;
+                    x1 = x1 + w1 * x;
+                    x2 = x2 + w2 * x;
+                    n0 = n0 + w0 * q.normal;
+                    n1 = n1 + w1 * q.normal;
+                    n2 = n2 + w2 * q.normal;
+                }
+            }
+        } else if (top + 2u <= STACK) {
+            stack[top] = node.right;
+            stack[top + 1u] = node.left;
+            top = top + 2u;
+        }
+    }
+
+    var b: Bin;
+    b.a[0] = vec4<f32>(a0, 0.0);
+    b.a[1] = vec4<f32>(a1, 0.0);
+    b.a[2] = vec4<f32>(a2, 0.0);
+    b.x[0] = vec4<f32>(x0, 0.0);
+    b.x[1] = vec4<f32>(x1, 0.0);
+    b.x[2] = vec4<f32>(x2, 0.0);
+    b.n[0] = vec4<f32>(n0, 0.0);
+    b.n[1] = vec4<f32>(n1, 0.0);
+    b.n[2] = vec4<f32>(n2, 0.0);
+    bins[g] = b;
+}
