@@ -22,12 +22,16 @@
 //! - Minimiser: the symmetric point-to-plane step (plane normal `n_a − R n_b`) is the default.
 //!   Point-to-point by quaternion (the thesis) creeps along sliding directions: its steps shrink
 //!   before it arrives, so the step test stops it early (1.1° off on the synthetic slab test,
-//!   where both plane variants reach < 0.01° in 4–5 iterations). Plain and symmetric
-//!   point-to-plane score alike on the ladder; the symmetric one converges in fewer iterations.
-//!   A point-to-point term in the plane step only slowed convergence (default weight 0).
+//!   where both plane variants reach < 0.01° in 4–5 iterations); on the ladder, with the
+//!   same schedule and hypotheses, point-to-point scores easy 100 | 100, medium 75 | 92, hard
+//!   21 | 33 at 50 ms, point-to-plane 100 | 100, 96 | 96, 62.5 | 75 and symmetric
+//!   100 | 100, 96 | 96, 62.5 | 83 at 16.5 ms (strict | loose %). A point-to-point term in the
+//!   plane step only slowed convergence (default weight 0).
 //! - Schedule: `d_T` from 8 % of the diagonal, halving to max(1.2 % of the diagonal, 2 point
 //!   spacings); the thesis's single stage at the final threshold fails from an interpenetrating
-//!   start (no pairs within `d_T`: the pose does not move), the schedule recovers it.
+//!   start (no pairs within `d_T`: the pose does not move), the schedule recovers it. On the
+//!   ladder alone the schedule matters little (one hypothesis: schedule 100 | 100, 92 | 92,
+//!   62.5 | 79; final threshold only 100 | 100, 96 | 96, 58 | 79), hence the two hypotheses.
 //! - Resolution: coarse stages run on a ~2 000-point level of each fragment, the last one on a
 //!   ~8 000-point level (30 000-point fragments): 10× faster than full resolution, same scores.
 //! - Two hypotheses (schedules starting at 8 % and at the final `d_T`), the larger contact
