@@ -13,7 +13,8 @@
 //! - **Normalised log-scale axis**: `x_k = ln(t_k / t_1) / ln(t_S / t_1) ∈ [0, 1]`, the axis on
 //!   which the smoothing width σ is given (σ = 0.1, as in the thesis's Figure 4.22).
 //! - **Normalised profile**: `v̄_k = (v_k − min v) / (max v − min v)` over the defined scales. A
-//!   flat profile (max = min) or fewer than three defined scales has no pertinent scale (μ = 0).
+//!   flat profile (max − min below [`MIN_V_RANGE`], e.g. a sphere, where v is rounding noise) or
+//!   fewer than three defined scales has no pertinent scale (μ = 0).
 //! - **Smoothing**: `v̄σ(x) = Σ_k G_σ(x − x_k) v̄_k / Σ_k G_σ(x − x_k)` over the defined scales
 //!   (Gaussian kernel regression: a Gaussian convolution whose weights are renormalised, so the
 //!   ends of the range and undefined scales do not pull the curve towards 0).
@@ -35,6 +36,9 @@ pub const SIGMA: Real = 0.1;
 pub const DELTA: Real = SIGMA;
 /// The weakest local maximum of μ that counts as a pertinent scale.
 pub const MIN_MU: Real = 0.05;
+/// Profiles whose v varies by less than this (v is dimension-less) are flat: normalising them
+/// would only amplify rounding noise.
+pub const MIN_V_RANGE: Real = 1e-9;
 
 /// One pertinent scale of a point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -112,7 +116,7 @@ pub fn pertinence_with(scales: &[Real], v: &[Real], sigma: Real, delta: Real) ->
     }
     let lo = defined.iter().copied().fold(Real::INFINITY, Real::min);
     let hi = defined.iter().copied().fold(Real::NEG_INFINITY, Real::max);
-    if !(hi > lo) {
+    if !(hi - lo >= MIN_V_RANGE) {
         return none;
     }
     let xs = log_axis(scales);
@@ -207,6 +211,9 @@ mod tests {
     fn flat_short_or_undefined_profiles_have_no_pertinent_scale() {
         let t = geometric(10);
         assert!(pertinence(&t, &[0.3; 10]).scales.is_empty());
+        // Rounding noise on a sphere is not variation.
+        let noise: Vec<Real> = (0..10).map(|k| 1e-20 * ((k * 7) % 5) as Real).collect();
+        assert!(pertinence(&t, &noise).scales.is_empty());
         assert!(pertinence(&t[..2], &[0.0, 1.0]).scales.is_empty());
         let mut v = vec![Real::NAN; 10];
         v[3] = 1.0;
@@ -227,5 +234,37 @@ mod tests {
         v[1] = Real::NAN;
         let p = pertinence(&t, &v);
         assert!((10..=11).contains(&p.scales[0].index), "{p:?}");
+    }
+
+    /// The demo object (full density, 20 scales from the 15-neighbour scale to 10 times it): off
+    /// the letters, the strongest pertinent scale is that of the fine texture (bumps 0.0125
+    /// across); on the letters' tops, that of the strokes (0.024 wide at the top, 0.048 at the foot).
+    #[test]
+    fn on_the_demo_the_strongest_pertinent_scale_is_the_feature_size() {
+        use crate::demo::analysis_object::{analysis_object_with_letters, DEFAULT_POINTS};
+        use crate::multiscale::MultiScale;
+        use crate::point_set::PointSet;
+        let (pos, nrm, letter) = analysis_object_with_letters(DEFAULT_POINTS);
+        let set = PointSet::new(pos, nrm).unwrap();
+        let tmin = crate::scales::default_scales(&set).unwrap()[0];
+        let scales = scale_set(tmin, 10.0 * tmin, 20, Spacing::Geometric).unwrap();
+        let ms = MultiScale::new(&set);
+        let points: Vec<usize> = (0..DEFAULT_POINTS).step_by(50).collect();
+        let rows = ms.evaluate_points(&points, &scales);
+        let (mut base, mut base_hit, mut top, mut top_hit) = (0, 0, 0, 0);
+        for (r, &i) in points.iter().enumerate() {
+            let v: Vec<Real> = rows[r * 20..(r + 1) * 20].iter().map(|d| d.v).collect();
+            let best = pertinence(&scales, &v).scales.first().map(|p| p.t);
+            if letter[i] == 0.0 {
+                base += 1;
+                base_hit += usize::from(best.is_some_and(|t| (0.008..=0.014).contains(&t)));
+            } else if letter[i] == 1.0 {
+                top += 1;
+                top_hit += usize::from(best.is_some_and(|t| (0.017..=0.046).contains(&t)));
+            }
+        }
+        let (fb, ft) = (base_hit as Real / base as Real, top_hit as Real / top as Real);
+        println!("texture scale off the letters: {:.1}% of {base}; stroke scale on letter tops: {:.1}% of {top}", 100.0 * fb, 100.0 * ft);
+        assert!(fb > 0.6 && ft > 0.5, "{fb} {ft}");
     }
 }

@@ -11,7 +11,8 @@ use gls_core::fit::{Descriptor, FitStatus};
 use gls_core::math::to_points;
 use gls_core::multiscale::MultiScale;
 use gls_core::point_set::PointSet;
-use gls_core::scales::{default_scales, validate};
+use gls_core::scales::{default_scales, scale_set, validate, Spacing, DEFAULT_NEIGHBORS};
+use gls_core::similarity::{box_prior_indices, DescriptorTable, Field};
 use wasm_bindgen::prelude::*;
 
 /// The version of this crate (= the workspace version), e.g. "0.1.0".
@@ -34,6 +35,8 @@ pub struct Analyzer {
     ms: MultiScale<3>,
     scales: Vec<f64>,
     n: usize,
+    /// Compact descriptors stored by [`Analyzer::store_range`] (allocated on first use).
+    table: Option<DescriptorTable>,
 }
 
 #[wasm_bindgen]
@@ -52,7 +55,7 @@ impl Analyzer {
         let set = PointSet::new(to_points::<3>(positions), to_points::<3>(normals)).map_err(|e| JsError::new(&e.to_string()))?;
         let scales = if scales.is_empty() { default_scales(&set).map_err(|e| JsError::new(&e))? } else { scales.to_vec() };
         validate(&scales).map_err(|e| JsError::new(&e))?;
-        Ok(Analyzer { n: set.len(), ms: MultiScale::new(&set), scales })
+        Ok(Analyzer { n: set.len(), ms: MultiScale::new(&set), scales, table: None })
     }
 
     #[wasm_bindgen(getter)]
@@ -82,6 +85,297 @@ impl Analyzer {
         let rows = self.ms.evaluate_points(&[index], &self.scales);
         Ok(rows.iter().flat_map(full_row).collect())
     }
+}
+
+/// The browser's additions to [`Analyzer`]: a compact store of every point's descriptors
+/// (gls_core::similarity::DescriptorTable: f32, scale-major, fields τ/t, tκ, φ, v) filled chunk by
+/// chunk, and the queries the views need from it.
+#[wasm_bindgen]
+impl Analyzer {
+    /// The analyzer of a [`PointCloud`] (which must have normals), without copying through JS.
+    pub fn from_cloud(cloud: &PointCloud, scales: &[f64]) -> Result<Analyzer, JsError> {
+        let Some(normals) = &cloud.normals else {
+            return Err(JsError::new("the point cloud has no normals (estimate them first)"));
+        };
+        Analyzer::new(&cloud.positions, normals, scales)
+    }
+
+    /// Evaluates points `start..end` (clamped) at every scale and stores them; returns how many.
+    pub fn store_range(&mut self, start: usize, end: usize) -> usize {
+        let end = end.min(self.n);
+        let start = start.min(end);
+        let points: Vec<usize> = (start..end).collect();
+        let rows = self.ms.evaluate_points(&points, &self.scales);
+        let (n, scales) = (self.n, &self.scales);
+        self.table.get_or_insert_with(|| DescriptorTable::new(n, scales)).set_rows(start, &rows);
+        end - start
+    }
+
+    /// One stored field at scale index `scale`, for every point (NaN where undefined or not yet
+    /// stored). `field`: 0 τ/t, 1 tκ, 2 φ, 3 v.
+    pub fn field(&self, field: u32, scale: usize) -> Result<Vec<f32>, JsError> {
+        let f = Field::from_index(field).ok_or_else(|| JsError::new(&format!("unknown field {field} (0 tau/t, 1 kappa*t, 2 phi, 3 v)")))?;
+        if scale >= self.scales.len() {
+            return Err(JsError::new(&format!("scale index {scale} is out of range ({} scales)", self.scales.len())));
+        }
+        Ok(match &self.table {
+            Some(t) => t.field(f, scale).to_vec(),
+            None => vec![f32::NAN; self.n],
+        })
+    }
+
+    /// f_v of every stored point (gls_core::pertinence::feature_value, log-t measure).
+    pub fn feature_values(&self) -> Vec<f32> {
+        match &self.table {
+            Some(t) => t.feature_values(),
+            None => vec![0.0; self.n],
+        }
+    }
+
+    /// The multi-scale dissimilarity D from point `point` to every point, with the box prior
+    /// over the scale indices `lo..=hi` (gls_core::similarity), from the stored descriptors.
+    pub fn similarity(&self, point: usize, lo: usize, hi: usize) -> Result<Vec<f32>, JsError> {
+        if point >= self.n {
+            return Err(JsError::new(&format!("point {point} is out of range ({} points)", self.n)));
+        }
+        let Some(t) = &self.table else {
+            return Err(JsError::new("no descriptors are stored yet (run store_range first)"));
+        };
+        Ok(t.dissimilarity_from(point, &box_prior_indices(self.scales.len(), lo, hi)))
+    }
+}
+
+/// A 3D point cloud in the engine: positions, unit normals when known (from the file, estimated,
+/// or exact for the demo) and the file's colours.
+#[wasm_bindgen]
+pub struct PointCloud {
+    positions: Vec<f64>,
+    normals: Option<Vec<f64>>,
+    colors: Option<Vec<u8>>,
+    format: String,
+    normals_source: String,
+    note: String,
+}
+
+#[wasm_bindgen]
+impl PointCloud {
+    #[wasm_bindgen(getter)]
+    pub fn len(&self) -> usize {
+        self.positions.len() / 3
+    }
+
+    /// Flat xyz (f64).
+    #[wasm_bindgen(getter)]
+    pub fn positions(&self) -> Vec<f64> {
+        self.positions.clone()
+    }
+
+    /// Flat unit normals (f64), empty when the cloud has none yet.
+    #[wasm_bindgen(getter)]
+    pub fn normals(&self) -> Vec<f64> {
+        self.normals.clone().unwrap_or_default()
+    }
+
+    /// RGB bytes per point, empty when the file had no colours.
+    #[wasm_bindgen(getter)]
+    pub fn colors(&self) -> Vec<u8> {
+        self.colors.clone().unwrap_or_default()
+    }
+
+    /// "ply", "obj", "text" or "demo".
+    #[wasm_bindgen(getter)]
+    pub fn format(&self) -> String {
+        self.format.clone()
+    }
+
+    /// Where the normals come from: "file", "estimated", "exact" (the demo), or "none".
+    #[wasm_bindgen(getter)]
+    pub fn normals_source(&self) -> String {
+        self.normals_source.clone()
+    }
+
+    /// Why the normals were estimated (empty when they were not).
+    #[wasm_bindgen(getter)]
+    pub fn note(&self) -> String {
+        self.note.clone()
+    }
+
+    /// Estimates the normals (gls_core::normals: PCA over the `k` nearest points, then
+    /// minimum-spanning-tree orientation), replacing any the cloud had.
+    pub fn estimate_normals(&mut self, k: usize) -> Result<(), JsError> {
+        let normals = gls_core::normals::estimate_normals(&to_points::<3>(&self.positions), k).map_err(|e| JsError::new(&e.to_string()))?;
+        self.normals = Some(normals.into_iter().flatten().collect());
+        self.normals_source = "estimated".into();
+        Ok(())
+    }
+}
+
+/// The built-in analysis object (gls_core::demo::analysis_object) with `n` points and exact normals.
+pub fn demo_cloud(n: usize) -> PointCloud {
+    let set = gls_core::demo::analysis_object(n.max(1));
+    PointCloud {
+        positions: set.positions.into_iter().flatten().collect(),
+        normals: Some(set.normals.into_iter().flatten().collect()),
+        colors: None,
+        format: "demo".into(),
+        normals_source: "exact".into(),
+        note: String::new(),
+    }
+}
+
+/// [`demo_cloud`] for JavaScript.
+#[wasm_bindgen]
+pub fn demo_analysis_object(n: usize) -> PointCloud {
+    demo_cloud(n)
+}
+
+/// Parses a point-cloud file: PLY (by its `ply` magic, ascii or binary), OBJ (`.obj`: v, vn, f)
+/// or whitespace text (`.xyz .txt .pts .asc .xyzn .xyzrgb .csv`: `x y z [nx ny nz] [r g b]`). Normals
+/// read from the file are renormalised; when the file has none, or one of them is zero or not
+/// finite, the cloud comes back without normals and [`PointCloud::note`] says why, for the caller
+/// to run [`PointCloud::estimate_normals`]. Errors are one line, naming the file.
+#[wasm_bindgen]
+pub fn parse_point_cloud(bytes: &[u8], file_name: &str) -> Result<PointCloud, JsError> {
+    parse_cloud(bytes, file_name).map_err(|e| JsError::new(&e))
+}
+
+/// The extensions [`parse_point_cloud`] reads as text.
+pub const TEXT_EXTENSIONS: [&str; 7] = ["xyz", "txt", "pts", "asc", "xyzn", "xyzrgb", "csv"];
+
+/// [`parse_point_cloud`] with a plain error.
+pub fn parse_cloud(bytes: &[u8], file_name: &str) -> Result<PointCloud, String> {
+    use gls_core::formats::{parse_obj, parse_ply, parse_text};
+    let ext = file_name.rsplit_once('.').map(|(_, e)| e.to_ascii_lowercase()).unwrap_or_default();
+    let (parsed, format) = if bytes.starts_with(b"ply") {
+        (parse_ply(bytes), "ply")
+    } else if ext == "ply" {
+        return Err(format!("{file_name}: not a PLY file (it does not start with 'ply')"));
+    } else if ext == "obj" {
+        (parse_obj(bytes), "obj")
+    } else if TEXT_EXTENSIONS.contains(&ext.as_str()) {
+        (parse_text(bytes, 3), "text")
+    } else {
+        return Err(format!(
+            "{file_name}: unsupported file type{} (Pharos reads PLY, OBJ and XYZ-like text: .xyz .txt .pts .asc)",
+            if ext.is_empty() { String::new() } else { format!(" .{ext}") }
+        ));
+    };
+    let cloud = parsed.map_err(|e| format!("{file_name}: {e}"))?;
+    if cloud.dim != 3 {
+        return Err(format!("{file_name}: {}D points; the app analyses 3D point sets", cloud.dim));
+    }
+    let n = cloud.len();
+    let mut out = PointCloud {
+        positions: cloud.positions,
+        normals: None,
+        colors: cloud.colors,
+        format: format.into(),
+        normals_source: "none".into(),
+        note: "the file has no normals".into(),
+    };
+    if let Some(mut normals) = cloud.normals {
+        let bad = normals.chunks_exact(3).position(|v| {
+            let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            !(l > 0.0 && l.is_finite())
+        });
+        match bad {
+            Some(i) => out.note = format!("the file's normal of point {i} is zero or not finite"),
+            None => {
+                for v in normals.chunks_exact_mut(3) {
+                    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                    v.iter_mut().for_each(|x| *x /= l);
+                }
+                out.normals = Some(normals);
+                out.normals_source = "file".into();
+                out.note = String::new();
+            }
+        }
+    }
+    debug_assert_eq!(out.len(), n);
+    Ok(out)
+}
+
+/// The browser's default scale set: [`gls_core::scales::DEFAULT_COUNT`] geometric scales from
+/// the default t_min (the scale holding about 15 neighbours) to
+/// `min(33% of the diagonal, t_min · √(neighbour_budget / 15))`: on a surface the neighbour count
+/// grows as t², so the largest scale holds about `neighbour_budget` neighbours, which bounds the
+/// cost of a single-threaded analysis to about n × budget neighbour visits.
+#[wasm_bindgen]
+pub fn browser_default_scales(positions: &[f64], neighbour_budget: f64) -> Result<Vec<f64>, JsError> {
+    budget_scales(positions, neighbour_budget).map_err(|e| JsError::new(&e))
+}
+
+/// [`browser_default_scales`] with a plain error.
+pub fn budget_scales(positions: &[f64], neighbour_budget: f64) -> Result<Vec<f64>, String> {
+    if positions.len() % 3 != 0 {
+        return Err(format!("{} coordinates are not a multiple of 3", positions.len()));
+    }
+    let pts = to_points::<3>(positions);
+    let normals = vec![[0.0, 0.0, 1.0]; pts.len()];
+    let set = PointSet::new(pts, normals).map_err(|e| e.to_string())?;
+    let full = default_scales(&set)?;
+    let (tmin, tmax) = (full[0], full[full.len() - 1]);
+    let capped = tmin * (neighbour_budget.max(DEFAULT_NEIGHBORS as f64) / DEFAULT_NEIGHBORS as f64).sqrt();
+    if capped >= tmax {
+        return Ok(full);
+    }
+    scale_set(tmin, capped.max(tmin * 1.5), full.len(), Spacing::Geometric)
+}
+
+/// The pertinence of one profile (gls_core::pertinence): f_v, μ per scale, ranked pertinent scales.
+#[wasm_bindgen]
+pub struct ProfilePertinence {
+    feature: f64,
+    mu: Vec<f64>,
+    smoothed: Vec<f64>,
+    indices: Vec<u32>,
+    values: Vec<f64>,
+}
+
+#[wasm_bindgen]
+impl ProfilePertinence {
+    /// f_v = ∫ tanh(v) d(ln t).
+    #[wasm_bindgen(getter)]
+    pub fn feature(&self) -> f64 {
+        self.feature
+    }
+    /// μ at each analysed scale.
+    #[wasm_bindgen(getter)]
+    pub fn mu(&self) -> Vec<f64> {
+        self.mu.clone()
+    }
+    /// The normalised, smoothed v̄σ at each analysed scale.
+    #[wasm_bindgen(getter)]
+    pub fn smoothed(&self) -> Vec<f64> {
+        self.smoothed.clone()
+    }
+    /// Scale indices of the pertinent scales, strongest first.
+    #[wasm_bindgen(getter)]
+    pub fn indices(&self) -> Vec<u32> {
+        self.indices.clone()
+    }
+    /// Their μ values, in the same order.
+    #[wasm_bindgen(getter)]
+    pub fn values(&self) -> Vec<f64> {
+        self.values.clone()
+    }
+}
+
+/// Pertinence of the profile `v` (one value per scale of `scales`, NaN where undefined).
+#[wasm_bindgen]
+pub fn pertinence_of(scales: &[f64], v: &[f64]) -> Result<ProfilePertinence, JsError> {
+    if scales.len() != v.len() {
+        return Err(JsError::new(&format!("{} scales but {} values of v", scales.len(), v.len())));
+    }
+    validate(scales).map_err(|e| JsError::new(&e))?;
+    let p = gls_core::pertinence::pertinence(scales, v);
+    Ok(ProfilePertinence {
+        feature: p.feature,
+        mu: p.mu,
+        smoothed: p.smoothed,
+        indices: p.scales.iter().map(|s| s.index as u32).collect(),
+        values: p.scales.iter().map(|s| s.mu).collect(),
+    })
 }
 
 fn full_row(d: &Descriptor<3>) -> [f64; 14] {
@@ -123,5 +417,56 @@ mod tests {
         let full = an.evaluate_full(3).unwrap_or_else(|_| panic!("full"));
         assert_eq!(full.len(), 2 * 14);
         assert!((full[4] - 1.0).abs() < 1e-9 && full[13] == 0.0);
+    }
+
+    #[test]
+    fn stored_descriptors_answer_fields_and_similarity() {
+        let cloud = super::demo_cloud(3000);
+        let scales = super::budget_scales(&cloud.positions, 200.0).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(scales.len(), 20);
+        let mut an = super::Analyzer::from_cloud(&cloud, &scales).unwrap_or_else(|_| panic!("analyzer"));
+        assert_eq!(an.store_range(0, 1000) + an.store_range(1000, 5000), 3000);
+        let kt = an.field(1, 5).unwrap_or_else(|_| panic!("field"));
+        let compact = an.evaluate_range(7, 8);
+        assert!((kt[7] - compact[5 * 4 + 1] * scales[5] as f32).abs() < 1e-5 * kt[7].abs().max(1.0));
+        let d = an.similarity(7, 0, 19).unwrap_or_else(|_| panic!("similarity"));
+        assert_eq!(d.len(), 3000);
+        assert_eq!(d[7], 0.0);
+        assert!(d.iter().filter(|x| x.is_finite()).count() > 2900);
+        assert_eq!(an.feature_values().len(), 3000);
+        let full = an.evaluate_full(7).unwrap_or_else(|_| panic!("full"));
+        let v: Vec<f64> = full.chunks(14).map(|r| r[11]).collect();
+        let p = super::pertinence_of(&scales, &v).unwrap_or_else(|_| panic!("pertinence"));
+        assert_eq!(p.mu().len(), 20);
+        assert!((p.feature() - an.feature_values()[7] as f64).abs() < 1e-4);
+    }
+
+    #[test]
+    fn budget_scales_cap_the_largest_scale() {
+        let cloud = super::demo_cloud(20000);
+        let capped = super::budget_scales(&cloud.positions, 1500.0).unwrap_or_else(|e| panic!("{e}"));
+        let ratio = capped[19] / capped[0];
+        assert!((ratio - 10.0).abs() < 1e-9, "{ratio}");
+        let huge = super::budget_scales(&cloud.positions, 1e12).unwrap_or_else(|e| panic!("{e}"));
+        assert!(huge[19] > 0.7, "falls back to 33% of the diagonal: {}", huge[19]);
+    }
+
+    #[test]
+    fn parsing_detects_formats_and_reports_missing_normals() {
+        let text = b"0 0 0\n1 0 0\n0 1 0\n1 1 0.1\n";
+        let c = super::parse_cloud(text, "a.xyz").unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!((c.len(), c.format().as_str(), c.normals_source().as_str()), (4, "text", "none"));
+        let c = super::parse_cloud(b"0 0 0 0 0 2.0\n1 0 0 0 0 3.0\n", "b.txt").unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(c.normals_source(), "file");
+        assert_eq!(c.normals()[2], 1.0);
+        let c = super::parse_cloud(b"0 0 0 0 0 0.0\n1 0 0 0 0 3.0\n", "z.txt").unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(c.normals_source(), "none");
+        assert!(c.note().contains("point 0"), "{}", c.note());
+        let e = super::parse_cloud(b"solid x\n", "part.stl").err().unwrap_or_default();
+        assert!(e.contains("unsupported file type .stl"), "{e}");
+        let e = super::parse_cloud(b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n", "t.ply").err().unwrap_or_default();
+        assert!(e.starts_with("t.ply: "), "{e}");
+        let e = super::parse_cloud(b"hello", "x.ply").err().unwrap_or_default();
+        assert!(e.contains("not a PLY file"), "{e}");
     }
 }

@@ -10,7 +10,9 @@ mod demo_analysis;
 mod demo_reassembly;
 mod error;
 mod input;
+mod pertinence;
 mod serve;
+mod similar;
 
 #[derive(Parser)]
 #[command(name = "pharos", version, about = "Multi-scale point-set analysis (GLS) and fragment reassembly")]
@@ -33,6 +35,10 @@ enum Command {
     AlignCases(align::CasesArgs),
     /// Write the built-in demo content.
     Demo(demo::Args),
+    /// Feature function f_v and the three strongest pertinent scales of every point (CSV).
+    Pertinence(pertinence::Args),
+    /// Multi-scale dissimilarity D from one point to every point, box prior [tlo, thi] (CSV).
+    Similar(similar::Args),
 }
 
 fn main() {
@@ -44,6 +50,8 @@ fn main() {
         Command::Align(a) => align::run(a),
         Command::AlignCases(a) => align::run_cases(a),
         Command::Demo(a) => demo::run(a),
+        Command::Pertinence(a) => pertinence::run(a),
+        Command::Similar(a) => similar::run(a),
     };
     if let Err(e) = result {
         eprintln!("pharos: {e}");
