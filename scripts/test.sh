@@ -18,7 +18,7 @@ suite() {
   fi
 }
 
-suite "rust" cargo test --workspace --release
+suite "rust" cargo test --workspace --release --no-fail-fast
 suite "web unit" npm run --silent test -w web
 suite "web types" npm run --silent typecheck -w web
 suite "e2e types" npm run --silent typecheck -w e2e
