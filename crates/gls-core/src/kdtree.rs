@@ -139,27 +139,12 @@ impl<const D: usize> KdTree<D> {
     /// to `p`, with the box's smallest and largest squared distance to `p`. Slots `start..end`
     /// index [`KdTree::positions`] and [`KdTree::order`].
     pub fn leaves_within(&self, p: &Vector<D>, radius: Real, mut f: impl FnMut(usize, usize, Real, Real)) {
-        if self.nodes.is_empty() {
-            return;
-        }
-        let r2 = radius * radius;
-        let mut stack: [u32; 64] = [0; 64];
-        let mut top = 1;
-        while top > 0 {
-            top -= 1;
-            let node = &self.nodes[stack[top] as usize];
-            let dmin = node.min_distance_squared(p);
-            if dmin >= r2 {
-                continue;
-            }
+        self.walk(p, radius, |node, dmin, dmax| {
             if node.is_leaf() {
-                f(node.start as usize, node.end as usize, dmin, node.max_distance_squared(p));
-            } else {
-                stack[top] = node.right;
-                stack[top + 1] = node.left;
-                top += 2;
+                f(node.start as usize, node.end as usize, dmin, dmax);
             }
-        }
+            Visit::Descend
+        });
     }
 
     /// Depth-first walk over the nodes that come closer than `radius` to `p`: `visit(node,
