@@ -15,6 +15,7 @@ use gls_core::scales::{default_scales, scale_set, validate, Spacing, DEFAULT_NEI
 use gls_core::similarity::{box_prior_indices, DescriptorTable, Field};
 use wasm_bindgen::prelude::*;
 
+pub mod align;
 mod scene;
 
 /// The version of this crate (= the workspace version), e.g. "0.1.0".
