@@ -362,13 +362,8 @@ fn sample_surface(f: &dyn Fn(&V3) -> f64, lo: &V3, hi: &V3, n: usize, rng: &mut 
 /// The scene with `points_per_fragment` points on each fragment.
 pub fn reassembly_scene(points_per_fragment: usize) -> ReassemblyScene {
     let model = Model::new();
-    let mut rng = SplitMix64::new(SEED ^ 0xF0F0);
-    let seeds: Vec<u64> = (0..FRAGMENTS).map(|_| rng.next_u64()).collect();
-    let build = |i: usize| -> (Vec<V3>, Vec<V3>) {
-        let mut r = SplitMix64::new(seeds[i]);
-        let f = |p: &V3| model.fragment(i, p);
-        sample_surface(&f, &[-27.0, -16.0, -2.0], &[27.0, 16.0, 74.0], points_per_fragment, &mut r)
-    };
+    let seeds = fragment_seeds();
+    let build = |i: usize| -> (Vec<V3>, Vec<V3>) { sample_fragment(&model, seeds[i], i, points_per_fragment) };
     #[cfg(feature = "parallel")]
     let sampled: Vec<(Vec<V3>, Vec<V3>)> = {
         use rayon::prelude::*;
@@ -376,28 +371,70 @@ pub fn reassembly_scene(points_per_fragment: usize) -> ReassemblyScene {
     };
     #[cfg(not(feature = "parallel"))]
     let sampled: Vec<(Vec<V3>, Vec<V3>)> = (0..FRAGMENTS).map(build).collect();
-
-    let mut fragments = Vec::with_capacity(FRAGMENTS);
-    let ring = 85.0;
-    for (i, (world_p, world_n)) in sampled.into_iter().enumerate() {
-        let c = scale(&world_p.iter().fold([0.0; 3], |s, p| add(&s, p)), 1.0 / world_p.len().max(1) as f64);
-        // file frame: centred on the centroid, randomly turned
-        let turn = random_rotation(&mut rng);
-        let reference = Rigid::new(turn.rotation, c); // file → world (assembled)
-        let to_file = reference.inverse();
-        let positions: Vec<V3> = world_p.iter().map(|p| to_file.apply(p)).collect();
-        let normals: Vec<V3> = world_n.iter().map(|n| to_file.rotate(n)).collect();
-        // scattered: on a ring around the plinth, resting above the ground, turned at random
-        let lowest = {
-            let lay = random_rotation(&mut rng);
-            (lay, positions.iter().map(|p| lay.apply(p)[2]).fold(f64::INFINITY, f64::min))
-        };
-        let a = 2.0 * std::f64::consts::PI * i as f64 / FRAGMENTS as f64;
-        let place = [ring * a.cos(), ring * a.sin(), -lowest.1];
-        let pose = Rigid::new(lowest.0.rotation, place);
-        fragments.push(SceneFragment { id: format!("fragment-{:02}", i + 1), positions, normals, pose, reference_pose: reference });
-    }
+    let mut rng = pose_rng();
+    let fragments = sampled.into_iter().enumerate().map(|(i, (p, n))| place_fragment(i, &p, &n, &mut rng)).collect();
     ReassemblyScene { fragments }
+}
+
+/// Fragment `index` (0-based, `< FRAGMENTS`) of [`reassembly_scene`], alone: the same points,
+/// normals and poses, without sampling the other fragments (so that a single-threaded caller,
+/// the browser's engine worker, can build the scene one fragment at a time or spread it over
+/// several workers).
+pub fn reassembly_fragment(index: usize, points_per_fragment: usize) -> Option<SceneFragment> {
+    if index >= FRAGMENTS {
+        return None;
+    }
+    let model = Model::new();
+    let (p, n) = sample_fragment(&model, fragment_seeds()[index], index, points_per_fragment);
+    let mut rng = pose_rng();
+    // The pose generator draws the same numbers for every fragment (nothing depends on the
+    // points), so the draws of the fragments before `index` are skipped by replaying them.
+    for _ in 0..index {
+        random_rotation(&mut rng);
+        random_rotation(&mut rng);
+    }
+    Some(place_fragment(index, &p, &n, &mut rng))
+}
+
+/// The sampling seed of each fragment; the generator left after drawing them places the fragments.
+fn fragment_seeds() -> Vec<u64> {
+    let mut rng = SplitMix64::new(SEED ^ 0xF0F0);
+    (0..FRAGMENTS).map(|_| rng.next_u64()).collect()
+}
+
+fn pose_rng() -> SplitMix64 {
+    let mut rng = SplitMix64::new(SEED ^ 0xF0F0);
+    for _ in 0..FRAGMENTS {
+        rng.next_u64();
+    }
+    rng
+}
+
+fn sample_fragment(model: &Model, seed: u64, i: usize, points_per_fragment: usize) -> (Vec<V3>, Vec<V3>) {
+    let mut r = SplitMix64::new(seed);
+    let f = |p: &V3| model.fragment(i, p);
+    sample_surface(&f, &[-27.0, -16.0, -2.0], &[27.0, 16.0, 74.0], points_per_fragment, &mut r)
+}
+
+/// The file frame and the two poses of fragment `i` from its world points; draws two rotations.
+fn place_fragment(i: usize, world_p: &[V3], world_n: &[V3], rng: &mut SplitMix64) -> SceneFragment {
+    let ring = 85.0;
+    let c = scale(&world_p.iter().fold([0.0; 3], |s, p| add(&s, p)), 1.0 / world_p.len().max(1) as f64);
+    // file frame: centred on the centroid, randomly turned
+    let turn = random_rotation(rng);
+    let reference = Rigid::new(turn.rotation, c); // file → world (assembled)
+    let to_file = reference.inverse();
+    let positions: Vec<V3> = world_p.iter().map(|p| to_file.apply(p)).collect();
+    let normals: Vec<V3> = world_n.iter().map(|n| to_file.rotate(n)).collect();
+    // scattered: on a ring around the plinth, resting above the ground, turned at random
+    let lowest = {
+        let lay = random_rotation(rng);
+        (lay, positions.iter().map(|p| lay.apply(p)[2]).fold(f64::INFINITY, f64::min))
+    };
+    let a = 2.0 * std::f64::consts::PI * i as f64 / FRAGMENTS as f64;
+    let place = [ring * a.cos(), ring * a.sin(), -lowest.1];
+    let pose = Rigid::new(lowest.0.rotation, place);
+    SceneFragment { id: format!("fragment-{:02}", i + 1), positions, normals, pose, reference_pose: reference }
 }
 
 #[cfg(test)]
@@ -447,6 +484,22 @@ mod tests {
                 assert!(d > 30.0);
             }
         }
+    }
+
+    #[test]
+    fn one_fragment_alone_equals_the_scene_s() {
+        let n = 800;
+        let s = reassembly_scene(n);
+        for i in [0, 3, FRAGMENTS - 1] {
+            let f = reassembly_fragment(i, n).unwrap();
+            let g = &s.fragments[i];
+            assert_eq!(f.id, g.id);
+            assert_eq!(f.positions, g.positions);
+            assert_eq!(f.normals, g.normals);
+            assert_eq!(f.pose, g.pose);
+            assert_eq!(f.reference_pose, g.reference_pose);
+        }
+        assert!(reassembly_fragment(FRAGMENTS, n).is_none());
     }
 
     #[test]
