@@ -2,7 +2,8 @@
 // gls_moments.wgsl, one invocation per (evaluation point, scale). CPU twin:
 // gls_core::lod (sums_from_bins, BinMoments::add_to) followed by gls_core::fit::descriptor.
 //
-// Purpose. Invocation (query i, scale k) adds the bins b of k's segment up to k into the
+// Purpose. Invocation (query i, scale k) adds the bins b of k's segment up to k (each bin the
+// sum of its work slots' parts) into the
 // weighted sums W, Sx, Sn, Sxn, Sxx at scale t = t_k, each with its t-derivative (dual numbers
 // v + d eps held in vec2 / pairs of vec3). With Delta = t^2 - t_b^2 the kernel is
 // w = (Delta + s)^2 / t^4 and dw/dt = 4 (t_b^2 - s)(Delta + s) / t^5, so each bin adds
@@ -14,12 +15,13 @@
 //   v = (dtau/dt)^2 + (t |deta/dt|)^2 + (t^2 dkappa/dt)^2,
 // all in f32 in the local frame of the query. Status (Ponca's rule, as gls_core::fit):
 // undefined (0) when the count N < dim, W <= 0, P <= 0 or the plane fallback has no gradient;
-// unstable (1) when N < 2 dim; stable (2) otherwise. Undefined rows hold zeros (the host turns
-// them into NaN; WGSL has no portable NaN).
+// unstable (1) when N < 2 dim; stable (2) otherwise; truncated (3) when a walk feeding the row
+// reached ITERATION_CAP loop iterations (lavapipe stops it at 65535: the host reports an error).
+// Undefined and truncated rows hold zeros (the host turns them into NaN; WGSL has no portable NaN).
 //
 // Bindings (group 0; host structs in crates/gls-gpu/src/layout.rs):
 //   0  uniform               params: Params            same struct as gls_moments.wgsl
-//   1  storage, read         bins:   array<Bin>        scale-major: bins[k * n_queries + i]
+//   1  storage, read         bins:   array<Bin>        slot-major: bins[slot * n_queries + i]
 //   2  storage, read_write   out:    array<Descriptor> point-major: out[i * n_scales + k]
 // Workgroup size: WG invocations along x (pipeline-overridable, default 64, lowered by the host
 // to the adapter's limit). Dispatch: ceil(n_queries * n_scales / WG) workgroups, along x then y.
@@ -27,26 +29,31 @@
 override WG: u32 = 64u;
 
 const MAX_SCALES: u32 = 64u;
+const MAX_SLOTS: u32 = 256u;
 // Plane fallback when |Sxx - |Sx|^2/W| < PLANE_EPS * max(Sxx, |Sx|^2/W) (f64 CPU: 1e-12).
 const PLANE_EPS: f32 = 1e-6;
+// A walk with this many loop iterations may have been stopped by the driver (lavapipe: 65535).
+const ITERATION_CAP: f32 = 60000.0;
 
 struct Scale {
     t: f32,
     t2: f32,
     r_in2: f32,
-    root: u32,
     segment_start: u32,
+    slot_begin: u32,
+    slot_count: u32,
     _pad0: u32,
     _pad1: u32,
-    _pad2: u32,
 }
 
+// A work slot: (scale k, root node of the subtree this part walks, 0, 0).
 struct Params {
     n_queries: u32,
     n_scales: u32,
     dim: u32,
-    _pad0: u32,
+    n_slots: u32,
     scales: array<Scale, MAX_SCALES>,
+    slots: array<vec4<u32>, MAX_SLOTS>,
 }
 
 struct Bin {
@@ -134,25 +141,36 @@ fn fit(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) g
     var sn_v = vec3<f32>(0.0);
     var sn_d = vec3<f32>(0.0);
     var count = 0.0;
+    var most = 0.0;
     for (var b = params.scales[k].segment_start; b <= k; b = b + 1u) {
-        let m = bins[b * n + i];
-        count = count + m.a[0].x;
-        let tb2 = params.scales[b].t2;
-        let delta = max(t2 - tb2, 0.0);
-        let cw = vec3<f32>(delta * delta * inv_t4, 2.0 * delta * inv_t4, inv_t4);
-        let cd = vec3<f32>(c * tb2 * delta, c * (tb2 - delta), -c);
-        let a = cw.x * m.a[0].xyz + cw.y * m.a[1].xyz + cw.z * m.a[2].xyz;
-        let ad = cd.x * m.a[0].xyz + cd.y * m.a[1].xyz + cd.z * m.a[2].xyz;
-        w = w + vec2<f32>(a.x, ad.x);
-        sxx = sxx + vec2<f32>(a.y, ad.y);
-        sxn = sxn + vec2<f32>(a.z, ad.z);
-        sx_v = sx_v + cw.x * m.x[0].xyz + cw.y * m.x[1].xyz + cw.z * m.x[2].xyz;
-        sx_d = sx_d + cd.x * m.x[0].xyz + cd.y * m.x[1].xyz + cd.z * m.x[2].xyz;
-        sn_v = sn_v + cw.x * m.n[0].xyz + cw.y * m.n[1].xyz + cw.z * m.n[2].xyz;
-        sn_d = sn_d + cd.x * m.n[0].xyz + cd.y * m.n[1].xyz + cd.z * m.n[2].xyz;
+        let first = params.scales[b].slot_begin;
+        for (var part = first; part < first + params.scales[b].slot_count; part = part + 1u) {
+            let m = bins[part * n + i];
+            count = count + m.a[0].x;
+            most = max(most, m.a[0].w);
+            let tb2 = params.scales[b].t2;
+            let delta = max(t2 - tb2, 0.0);
+            let cw = vec3<f32>(delta * delta * inv_t4, 2.0 * delta * inv_t4, inv_t4);
+            let cd = vec3<f32>(c * tb2 * delta, c * (tb2 - delta), -c);
+            let a = cw.x * m.a[0].xyz + cw.y * m.a[1].xyz + cw.z * m.a[2].xyz;
+            let ad = cd.x * m.a[0].xyz + cd.y * m.a[1].xyz + cd.z * m.a[2].xyz;
+            w = w + vec2<f32>(a.x, ad.x);
+            sxx = sxx + vec2<f32>(a.y, ad.y);
+            sxn = sxn + vec2<f32>(a.z, ad.z);
+            sx_v = sx_v + cw.x * m.x[0].xyz + cw.y * m.x[1].xyz + cw.z * m.x[2].xyz;
+            sx_d = sx_d + cd.x * m.x[0].xyz + cd.y * m.x[1].xyz + cd.z * m.x[2].xyz;
+            sn_v = sn_v + cw.x * m.n[0].xyz + cw.y * m.n[1].xyz + cw.z * m.n[2].xyz;
+            sn_d = sn_d + cd.x * m.n[0].xyz + cd.y * m.n[1].xyz + cd.z * m.n[2].xyz;
+        }
     }
     count = round(count);
     let o = i * ns + k;
+    if (most >= ITERATION_CAP) {
+        var d = undefined_row(count);
+        d.status = 3u;
+        out[o] = d;
+        return;
+    }
     let dim = f32(params.dim);
     if (count < dim || !(w.x > 0.0)) {
         out[o] = undefined_row(count);

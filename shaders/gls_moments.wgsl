@@ -1,33 +1,39 @@
 // gls_moments.wgsl: per-bin moments of the GLS neighbourhood sums, one invocation per
-// (evaluation point, scale). CPU twin: gls_core::lod::Pyramid::fill_bins (exact mode is the
+// (evaluation point, work slot). CPU twin: gls_core::lod::Pyramid::fill_bins (exact mode is the
 // plan with every scale on level 0, the pyramid's point set itself).
 //
-// Purpose. Invocation (query i, scale k) walks the kd-tree of scale k's pyramid level (flat
-// buffers: nodes with a box, a contiguous range of sample slots and child links) and, over the
-// samples with r_in(k) <= d < t_k, accumulates for j = 0, 1, 2 and s = t_k^2 - d^2
+// Purpose. A work slot is (scale k, subtree): the host splits the kd-tree of scale k's pyramid
+// level into parts (subtrees) when one walk could exceed the iteration budget (Mesa's lavapipe
+// stops any invocation after 65535 loop iterations in all: gallivm's loop limiter; the host
+// keeps every part under its budget and this kernel reports its count (an upper bound) so that gls_fit.wgsl flags a
+// row that hit the cap). Invocation (query i, slot) walks its subtree (flat buffers: nodes with
+// a box, a contiguous range of sample slots and child links) and, over the samples with
+// r_in(k) <= d < t_k, accumulates for j = 0, 1, 2 and s = t_k^2 - d^2
 //     a_j = sum s^j N (1, d^2 + spread, x.m + qn),   x_j = sum s^j N x,   n_j = sum s^j N m
 // where N is the sample's weight (its merged point count, 1 on level 0), m its mean normal and
 // x its position in the local frame centred at the query. r_in(k) = t_{k-1} inside a segment of
-// scales on the same level, 0 at a segment's first scale. gls_fit.wgsl combines the bins.
+// scales on the same level, 0 at a segment's first scale. gls_fit.wgsl adds the parts and the
+// bins. The 4th lane of a_0 carries the walk's loop iteration count.
 // The local frame keeps f32 accurate: every position is stored as two f32 (hi + lo, relative
 // to the cloud's centre) and x = (q.hi - p.hi) + (q.lo - p.lo), whose first difference is
 // exact for nearby points, so x carries f32 precision relative to |x| (not to the cloud size).
 //
 // Bindings (group 0; host structs in crates/gls-gpu/src/layout.rs):
-//   0  uniform               params:  Params         counts and the per-scale table
+//   0  uniform               params:  Params         counts, the per-scale and per-slot tables
 //   1  storage, read         nodes:   array<Node>    every level, absolute child/slot indices
 //   2  storage, read         samples: array<Sample>  every level, in kd-tree slot order
 //   3  storage, read         queries: array<Query>   evaluation points of this chunk
-//   4  storage, read_write   bins:    array<Bin>     scale-major: bins[k * n_queries + i]
+//   4  storage, read_write   bins:    array<Bin>     slot-major: bins[slot * n_queries + i]
 // Workgroup size: WG invocations along x (pipeline-overridable, default 64; the host lowers it
-// to the adapter's max_compute_invocations_per_workgroup). Dispatch: ceil(n_queries * n_scales
+// to the adapter's max_compute_invocations_per_workgroup). Dispatch: ceil(n_queries * n_slots
 // / WG) workgroups, laid out along x then y when x would pass max_compute_workgroups_per_dimension.
-// Invocations are scale-major, so the lanes of one SIMD group walk the same level at the same
+// Invocations are slot-major, so the lanes of one SIMD group walk the same subtree at the same
 // radius for neighbouring queries (coherent traversal).
 
 override WG: u32 = 64u;
 
 const MAX_SCALES: u32 = 64u;
+const MAX_SLOTS: u32 = 256u;
 const STACK: u32 = 32u;
 // Relative margin of the box culling tests (the sample test itself is exact in f32).
 const MARGIN: f32 = 1.0001;
@@ -36,19 +42,21 @@ struct Scale {
     t: f32,
     t2: f32,
     r_in2: f32,
-    root: u32,
     segment_start: u32,
+    slot_begin: u32,
+    slot_count: u32,
     _pad0: u32,
     _pad1: u32,
-    _pad2: u32,
 }
 
+// A work slot: (scale k, root node of the subtree this part walks, 0, 0).
 struct Params {
     n_queries: u32,
     n_scales: u32,
     dim: u32,
-    _pad0: u32,
+    n_slots: u32,
     scales: array<Scale, MAX_SCALES>,
+    slots: array<vec4<u32>, MAX_SLOTS>,
 }
 
 struct Node {
@@ -78,7 +86,8 @@ struct Query {
     _pad1: f32,
 }
 
-// a[j] = (sum s^j N, sum s^j N (d^2 + spread), sum s^j N (x.m + qn), 0); x[j], n[j] = (sum, 0).
+// a[j] = (sum s^j N, sum s^j N (d^2 + spread), sum s^j N (x.m + qn), 0); x[j], n[j] = (sum, 0);
+// a[0].w = the walk's loop iterations.
 struct Bin {
     a: array<vec4<f32>, 3>,
     x: array<vec4<f32>, 3>,
@@ -95,11 +104,12 @@ struct Bin {
 fn moments(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let g = gid.x + gid.y * groups.x * WG;
     let n = params.n_queries;
-    if (g >= n * params.n_scales) {
+    if (g >= n * params.n_slots) {
         return;
     }
-    let k = g / n;
-    let i = g - k * n;
+    let slot = g / n;
+    let i = g - slot * n;
+    let k = params.slots[slot].x;
     let sc = params.scales[k];
     let p_hi = queries[i].hi;
     let p_lo = queries[i].lo;
@@ -116,13 +126,15 @@ fn moments(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroup
     var n1 = vec3<f32>(0.0);
     var n2 = vec3<f32>(0.0);
 
+    var iterations = 0u;
     var stack: array<u32, STACK>;
-    stack[0] = sc.root;
+    stack[0] = params.slots[slot].y;
     var top = 1u;
     loop {
         if (top == 0u) {
             break;
         }
+        iterations = iterations + 1u;
         top = top - 1u;
         let node = nodes[stack[top]];
         // The box in the local frame.
@@ -137,6 +149,7 @@ fn moments(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroup
             continue;
         }
         if (node.left == 0u) {
+            iterations = iterations + (node.end - node.start) + 1u;
             for (var s = node.start; s < node.end; s = s + 1u) {
                 let q = samples[s];
                 let x = (q.hi - p_hi) + (q.lo - p_lo);
@@ -166,7 +179,7 @@ fn moments(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroup
     }
 
     var b: Bin;
-    b.a[0] = vec4<f32>(a0, 0.0);
+    b.a[0] = vec4<f32>(a0, f32(iterations));
     b.a[1] = vec4<f32>(a1, 0.0);
     b.a[2] = vec4<f32>(a2, 0.0);
     b.x[0] = vec4<f32>(x0, 0.0);

@@ -3,8 +3,16 @@
 //! [`gls_core::lod::ScalePlan`] computed on the CPU. Results come back as
 //! [`gls_core::fit::Descriptor`]s in f64, like the CPU paths, so callers switch backends freely.
 //!
-//! Chunking follows the device's limits: the bins of one chunk (`n × S × 144` bytes) must fit
+//! Chunking follows the device's limits: the bins of one chunk (`n × slots × 144` bytes) must fit
 //! one storage binding, the workgroup grid is split along y past the per-dimension limit.
+//!
+//! Walk splitting: Mesa's lavapipe stops an invocation after 65535 loop iterations in all
+//! (gallivm's loop limiter), which a walk over a large ball passes (100k neighbours at 33% of the
+//! diagonal on the 170k cloud). So each scale's walk is split into subtrees (work slots) whose
+//! walks, costed on the host for a stride of the queries with the kernel's own culling tests,
+//! stay within [`WALK_BUDGET`]; the kernel counts its iterations, the fit flags any row fed by a
+//! walk that reached [`ITERATION_CAP`], and the host then halves the budget and reruns. Splitting
+//! also balances the work of the large scales on real GPUs.
 
 use crate::device::{Gpu, GpuError};
 use crate::kernels::{workgroup_size, FitKernel, MomentsKernel};
@@ -17,6 +25,15 @@ use std::task::{Poll, Waker};
 
 /// Upper bound on the evaluation points of one chunk (also bounded by the device's limits).
 pub const DEFAULT_MAX_CHUNK: usize = 16384;
+
+/// Loop iterations planned per walk (below [`ITERATION_CAP`], which lavapipe's 65535 bounds).
+pub const WALK_BUDGET: u64 = 40000;
+
+/// Queries (a fixed stride of the evaluated points) whose walks are costed to plan the split.
+const PLAN_QUERIES: usize = 48;
+
+/// At most 2^8 parts per scale.
+const MAX_SPLIT_DEPTH: usize = 8;
 
 /// A pyramid's levels on the device: every level's nodes and samples concatenated.
 pub struct GpuCloud {
@@ -31,6 +48,11 @@ pub struct GpuCloud {
     pub dim: usize,
     /// Level-0 kd-tree slot of each point: queries are sorted by it for coherent traversal.
     slot_of: Vec<u32>,
+    /// Host copy of the node buffer, for planning the walks.
+    host_nodes: Vec<GpuNode>,
+    /// Loop iterations of a walk that visits the whole subtree of each node (as the kernel
+    /// counts them: 1 per node popped, `end − start + 1` per leaf).
+    subtree_cost: Vec<u64>,
     pub sample_count: usize,
     pub node_count: usize,
 }
@@ -143,6 +165,7 @@ impl GpuCloud {
                 return Err(GpuError::Work(format!("{what}: {bytes} bytes exceed the device's storage binding limit ({limit} bytes)")));
             }
         }
+        let subtree_cost = subtree_costs(&nodes, &roots);
         let mut slot_of = vec![0u32; level0.tree.len()];
         for (slot, &i) in level0.tree.order.iter().enumerate() {
             slot_of[i as usize] = slot as u32;
@@ -155,10 +178,71 @@ impl GpuCloud {
             centre,
             dim: D,
             slot_of,
+            subtree_cost,
             sample_count: samples.len(),
             node_count: nodes.len(),
+            host_nodes: nodes,
         })
     }
+
+    /// The loop iterations of the kernel's walk from `root` for a query at `p` (relative to the
+    /// centre) over the annulus `r_in2 ≤ d² < r2`, with the kernel's culling tests.
+    pub fn walk_cost(&self, root: u32, p: &[f64; 3], r2: f64, r_in2: f64) -> u64 {
+        let margin = 1.0001;
+        let mut cost = 0;
+        let mut stack = vec![root];
+        while let Some(id) = stack.pop() {
+            cost += 1;
+            let n = &self.host_nodes[id as usize];
+            let (mut dmin2, mut dmax2) = (0.0, 0.0);
+            for k in 0..3 {
+                let (lo, hi) = (n.lo[k] as f64 - p[k], n.hi[k] as f64 - p[k]);
+                let dmin = lo.max(-hi).max(0.0);
+                let dmax = lo.abs().max(hi.abs());
+                dmin2 += dmin * dmin;
+                dmax2 += dmax * dmax;
+            }
+            if dmin2 >= r2 * margin || dmax2 * margin < r_in2 {
+                continue;
+            }
+            if n.left == 0 {
+                cost += (n.end - n.start) as u64 + 1;
+            } else if dmax2 < r2 / margin && dmin2 >= r_in2 * margin {
+                // Wholly inside the annulus: the kernel walks all of it.
+                cost += self.subtree_cost[id as usize] - 1;
+            } else {
+                stack.push(n.right);
+                stack.push(n.left);
+            }
+        }
+        cost
+    }
+
+    /// The subtrees `m` levels below `root` (leaves above that depth stay themselves): a
+    /// partition of `root`'s samples.
+    pub fn frontier(&self, root: u32, m: usize) -> Vec<u32> {
+        let mut f = vec![root];
+        for _ in 0..m {
+            f = f
+                .iter()
+                .flat_map(|&id| {
+                    let n = &self.host_nodes[id as usize];
+                    if n.left == 0 { vec![id] } else { vec![n.left, n.right] }
+                })
+                .collect();
+        }
+        f
+    }
+}
+
+/// `subtree_cost` of every node (children come after their parent in depth-first order).
+fn subtree_costs(nodes: &[GpuNode], _roots: &[u32]) -> Vec<u64> {
+    let mut cost = vec![0u64; nodes.len()];
+    for id in (0..nodes.len()).rev() {
+        let n = &nodes[id];
+        cost[id] = 1 + if n.left == 0 { (n.end - n.start) as u64 + 1 } else { cost[n.left as usize] + cost[n.right as usize] };
+    }
+    cost
 }
 
 /// The two kernels and the uniform they share.
@@ -224,9 +308,9 @@ impl Evaluator {
         Evaluator { moments: MomentsKernel::new(&gpu.device, wg), fit: FitKernel::new(&gpu.device, wg), params, max_chunk: DEFAULT_MAX_CHUNK }
     }
 
-    /// The points of one chunk for `n_scales` scales on this device.
-    pub fn chunk_size(&self, gpu: &Gpu, n_scales: usize) -> usize {
-        let per_point = (n_scales * std::mem::size_of::<GpuBin>()) as u64;
+    /// The points of one chunk with `n_slots` work slots (bins) per point on this device.
+    pub fn chunk_size(&self, gpu: &Gpu, n_slots: usize) -> usize {
+        let per_point = (n_slots * std::mem::size_of::<GpuBin>()) as u64;
         let by_limit = (binding_limit(gpu) / per_point.max(1)) as usize;
         self.max_chunk.min(by_limit).max(1)
     }
@@ -253,27 +337,101 @@ impl Evaluator {
         if let Some(bad) = plan.iter().find(|p| p.level >= cloud.roots.len()) {
             return Err(GpuError::Work(format!("the plan uses level {} but the cloud has {} levels", bad.level, cloud.roots.len())));
         }
+        let mut budget = WALK_BUDGET;
+        loop {
+            let (table, slots) = self.plan_slots(cloud, positions, points, scales, plan, budget)?;
+            match self.run(gpu, cloud, positions, points, scales, &table, &slots).await? {
+                Some(rows) => return Ok(rows),
+                None if budget > 1000 => budget /= 2,
+                None => return Err(GpuError::Work("a walk still reaches the iteration cap with the smallest budget".into())),
+            }
+        }
+    }
+
+    /// The scale table and the work slots: every scale's walk split into subtrees so that the
+    /// walks of sampled queries stay within `budget` loop iterations.
+    fn plan_slots<const D: usize>(
+        &self,
+        cloud: &GpuCloud,
+        positions: &[Vector<D>],
+        points: &[usize],
+        scales: &[Real],
+        plan: &[ScalePlan],
+        budget: u64,
+    ) -> Result<([GpuScale; MAX_SCALES], Vec<[u32; 4]>), GpuError> {
+        let s = scales.len();
+        let stride = (points.len() / PLAN_QUERIES).max(1);
+        let probes: Vec<[f64; 3]> = points
+            .iter()
+            .step_by(stride)
+            .map(|&i| {
+                let p = embed(&positions[i]);
+                std::array::from_fn(|k| p[k] - cloud.centre[k])
+            })
+            .collect();
         let mut table = [GpuScale::default(); MAX_SCALES];
+        let mut slots: Vec<[u32; 4]> = Vec::new();
         for k in 0..s {
             let t2 = (scales[k] * scales[k]) as f32;
+            let r_in2 = if plan[k].segment_start == k { 0.0 } else { table[k - 1].t2 };
+            let root = cloud.roots[plan[k].level];
+            let worst = |part: u32| -> u64 {
+                if cloud.subtree_cost[part as usize] <= budget {
+                    return 0;
+                }
+                let est = probes.iter().map(|p| cloud.walk_cost(part, p, t2 as f64, r_in2 as f64)).max().unwrap_or(0);
+                est + est / 2
+            };
+            let mut parts = vec![root];
+            for m in 0..=MAX_SPLIT_DEPTH {
+                let f = cloud.frontier(root, m);
+                parts = f;
+                if parts.iter().all(|&p| worst(p) <= budget) {
+                    break;
+                }
+            }
             table[k] = GpuScale {
                 t: scales[k] as f32,
                 t2,
-                r_in2: if plan[k].segment_start == k { 0.0 } else { table[k - 1].t2 },
-                root: cloud.roots[plan[k].level],
+                r_in2,
                 segment_start: plan[k].segment_start as u32,
+                slot_begin: slots.len() as u32,
+                slot_count: parts.len() as u32,
                 ..Default::default()
             };
+            slots.extend(parts.iter().map(|&p| [k as u32, p, 0, 0]));
         }
+        if slots.len() > MAX_SLOTS {
+            return Err(GpuError::Work(format!("{} work slots (more than {MAX_SLOTS}): too many scales or too large a cloud for one pass", slots.len())));
+        }
+        Ok((table, slots))
+    }
+
+    /// One pass over every chunk; `None` if a row reports a truncated walk.
+    #[allow(clippy::too_many_arguments)]
+    async fn run<const D: usize>(
+        &self,
+        gpu: &Gpu,
+        cloud: &GpuCloud,
+        positions: &[Vector<D>],
+        points: &[usize],
+        scales: &[Real],
+        table: &[GpuScale; MAX_SCALES],
+        slot_list: &[[u32; 4]],
+    ) -> Result<Option<Vec<Descriptor<D>>>, GpuError> {
+        let s = scales.len();
+        let n_slots = slot_list.len();
+        let mut slots = [[0u32; 4]; MAX_SLOTS];
+        slots[..n_slots].copy_from_slice(slot_list);
         // Queries in level-0 tree order.
         let mut order: Vec<u32> = (0..points.len() as u32).collect();
         order.sort_by_key(|&r| cloud.slot_of.get(points[r as usize]).copied().unwrap_or(u32::MAX));
-        let chunk = self.chunk_size(gpu, s);
+        let chunk = self.chunk_size(gpu, n_slots);
         let max_dim = gpu.limits.max_compute_workgroups_per_dimension;
         let n_max = chunk.min(points.len()).max(1);
         let usage_rw = wgpu::BufferUsages::STORAGE;
         let queries_buf = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("gls queries"), size: (n_max * std::mem::size_of::<GpuQuery>()) as u64, usage: usage_rw | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
-        let bins_buf = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("gls bins"), size: (n_max * s * std::mem::size_of::<GpuBin>()) as u64, usage: usage_rw, mapped_at_creation: false });
+        let bins_buf = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("gls bins"), size: (n_max * n_slots * std::mem::size_of::<GpuBin>()) as u64, usage: usage_rw, mapped_at_creation: false });
         let out_bytes = (n_max * s * std::mem::size_of::<GpuDescriptor>()) as u64;
         let out_buf = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("gls out"), size: out_bytes, usage: usage_rw | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
         let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("gls staging"), size: out_bytes, usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
@@ -291,27 +449,29 @@ impl Evaluator {
                     GpuQuery { hi: std::array::from_fn(|k| parts[k].0), lo: std::array::from_fn(|k| parts[k].1), ..Default::default() }
                 })
                 .collect();
-            let params = GpuParams { n_queries: n as u32, n_scales: s as u32, dim: D as u32, _pad0: 0, scales: table };
+            let params = GpuParams { n_queries: n as u32, n_scales: s as u32, dim: D as u32, n_slots: n_slots as u32, scales: *table, slots };
             gpu.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
             gpu.queue.write_buffer(&queries_buf, 0, bytemuck::cast_slice(&queries));
             let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("gls chunk") });
             {
                 let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("gls"), timestamp_writes: None });
-                let invocations = (n * s) as u64;
-                self.moments.dispatch(&mut pass, &moments_bg, invocations, max_dim);
-                self.fit.dispatch(&mut pass, &fit_bg, invocations, max_dim);
+                self.moments.dispatch(&mut pass, &moments_bg, (n * n_slots) as u64, max_dim);
+                self.fit.dispatch(&mut pass, &fit_bg, (n * s) as u64, max_dim);
             }
             let bytes = (n * s * std::mem::size_of::<GpuDescriptor>()) as u64;
             encoder.copy_buffer_to_buffer(&out_buf, 0, &staging, 0, bytes);
             gpu.queue.submit([encoder.finish()]);
             let out: Vec<GpuDescriptor> = read_back(gpu, &staging, n * s).await?;
+            if out.iter().any(|d| d.status == STATUS_TRUNCATED) {
+                return Ok(None);
+            }
             for (j, &r) in part.iter().enumerate() {
                 for k in 0..s {
                     rows[r as usize * s + k] = Some(to_descriptor(&out[j * s + k], scales[k]));
                 }
             }
         }
-        Ok(rows.into_iter().map(|r| r.expect("every row written")).collect())
+        Ok(Some(rows.into_iter().map(|r| r.expect("every row written")).collect()))
     }
 
     /// [`Evaluator::evaluate_points`], blocking (native only).

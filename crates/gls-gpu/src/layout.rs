@@ -9,6 +9,13 @@ use bytemuck::{Pod, Zeroable};
 /// Scales per dispatch: the length of the uniform `Params::scales` table.
 pub const MAX_SCALES: usize = 64;
 
+/// Work slots per dispatch (a scale's walk split in parts): the length of `Params::slots`.
+pub const MAX_SLOTS: usize = 256;
+
+/// The kernels flag a row fed by a walk of at least this many loop iterations
+/// (`ITERATION_CAP` in gls_fit.wgsl): Mesa's lavapipe stops an invocation after 65535.
+pub const ITERATION_CAP: u64 = 60000;
+
 /// Depth limit of the kernels' traversal stack (`STACK` in gls_moments.wgsl): a kd-tree
 /// deeper than `STACK − 1` is refused by the host.
 pub const STACK: usize = 32;
@@ -17,8 +24,10 @@ pub const STACK: usize = 32;
 pub const STATUS_UNDEFINED: u32 = 0;
 pub const STATUS_UNSTABLE: u32 = 1;
 pub const STATUS_STABLE: u32 = 2;
+/// A walk feeding the row reached [`ITERATION_CAP`]: the host splits the walks further and reruns.
+pub const STATUS_TRUNCATED: u32 = 3;
 
-/// One scale of the dispatch. 32 bytes: 5 used words, 3 words of padding (the uniform
+/// One scale of the dispatch. 32 bytes: 6 used words, 2 words of padding (the uniform
 /// array stride must be a multiple of 16).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -29,17 +38,18 @@ pub struct GpuScale {
     pub t2: f32,
     /// Inner radius² of the scale's bin: t_{k−1}² inside a segment, 0 at its first scale.
     pub r_in2: f32,
-    /// Root node (index into the node buffer) of the scale's pyramid level.
-    pub root: u32,
     /// First scale of the segment (consecutive scales on one level).
     pub segment_start: u32,
+    /// The scale's work slots: `slots[slot_begin .. slot_begin + slot_count]`.
+    pub slot_begin: u32,
+    pub slot_count: u32,
     pub _pad0: u32,
     pub _pad1: u32,
-    pub _pad2: u32,
 }
 
-/// The uniform of both kernels: 16 bytes of counts, then the scale table.
-/// Size 16 + 64 × 32 = 2064 bytes.
+/// The uniform of both kernels: 16 bytes of counts, the scale table, the work-slot table
+/// (`[scale, subtree root node, 0, 0]`; a vec4 each for the 16-byte uniform stride, the last two
+/// words padding). Size 16 + 64 × 32 + 256 × 16 = 6160 bytes.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct GpuParams {
@@ -48,8 +58,9 @@ pub struct GpuParams {
     pub n_scales: u32,
     /// 2 or 3: the dimension of the status thresholds (a 2D set is embedded with z = 0).
     pub dim: u32,
-    pub _pad0: u32,
+    pub n_slots: u32,
     pub scales: [GpuScale; MAX_SCALES],
+    pub slots: [[u32; 4]; MAX_SLOTS],
 }
 
 /// A kd-tree node (all levels in one buffer). 48 bytes: `start` fills the last lane of `lo`,
@@ -101,7 +112,7 @@ pub struct GpuQuery {
 
 /// The moments of one (query, scale) bin. 144 bytes: nine vec4, the 4th lane of each is padding
 /// (written 0). `a[j] = (Σ s^j N, Σ s^j N (d² + spread), Σ s^j N (x·m + qn))`, `x[j] = Σ s^j N x`,
-/// `n[j] = Σ s^j N m`.
+/// `n[j] = Σ s^j N m`; `a[0][3]` is the walk's loop iteration count (an upper bound).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuBin {
@@ -133,7 +144,7 @@ pub struct GpuDescriptor {
 
 const _: () = {
     assert!(std::mem::size_of::<GpuScale>() == 32);
-    assert!(std::mem::size_of::<GpuParams>() == 16 + 32 * MAX_SCALES);
+    assert!(std::mem::size_of::<GpuParams>() == 16 + 32 * MAX_SCALES + 16 * MAX_SLOTS);
     assert!(std::mem::size_of::<GpuNode>() == 48);
     assert!(std::mem::size_of::<GpuSample>() == 48);
     assert!(std::mem::size_of::<GpuQuery>() == 32);

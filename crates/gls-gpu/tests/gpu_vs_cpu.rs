@@ -133,3 +133,38 @@ fn limits_are_read_from_the_adapter() {
     assert_eq!(gls_gpu::kernels::workgroup_size(&small), 32);
     assert_eq!(gls_gpu::kernels::grid(10_000_000, 64, 65535), (65535u32.min(156250u32.div_ceil(3)), 3));
 }
+
+/// Regression: lavapipe stops an invocation after 65535 loop iterations; a ball holding
+/// 90,000 points must still be counted whole (the host splits the walk into subtrees).
+#[test]
+fn walks_longer_than_lavapipes_loop_cap_are_split() {
+    let Some((gpu, ev)) = gpu() else { return };
+    let side = 300;
+    let mut pos = Vec::new();
+    let mut nrm = Vec::new();
+    for i in 0..side {
+        for j in 0..side {
+            let (x, y) = (i as f64 / side as f64, j as f64 / side as f64);
+            pos.push([x, y, 0.1 * (x * 3.0).sin()]);
+            nrm.push([0.0, 0.0, 1.0]);
+        }
+    }
+    let set = PointSet::new(pos, nrm).unwrap();
+    let scales = [0.051_73, 0.512_3, 2.0];
+    let points: Vec<usize> = (0..set.len()).step_by(4999).collect();
+    let pyr = Pyramid::exact(&set);
+    let cloud = GpuCloud::upload(gpu, &pyr).unwrap();
+    let plan = Pyramid::<3>::exact_plan(&scales);
+    let got = ev.evaluate_points_blocking(gpu, &cloud, &set.positions, &points, &scales, &plan).unwrap();
+    let want = MultiScale::new(&set).evaluate_points(&points, &scales);
+    for (r, (g, w)) in got.iter().zip(&want).enumerate() {
+        assert_eq!(g.n_neighbors, w.n_neighbors, "row {r}");
+        if r % 3 == 2 {
+            assert_eq!(g.n_neighbors, set.len());
+        }
+    }
+    check_stats("90k-point ball", &compare(&got, &want, FitStatus::Stable), false);
+    // The plan splits the largest walk: its whole-tree cost exceeds the budget.
+    let root_cost = cloud.walk_cost(0, &[0.0; 3], 4.0, 0.0);
+    assert!(root_cost > gls_gpu::evaluator::WALK_BUDGET, "{root_cost}");
+}
