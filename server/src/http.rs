@@ -69,6 +69,8 @@ pub enum Body {
     Bytes(Vec<u8>),
     /// A file streamed from disk; `len` bytes are sent (the Content-Length).
     File { file: File, len: u64 },
+    /// A stream (a blob store that is not local files); `len` bytes are sent.
+    Reader { reader: Box<dyn Read + Send>, len: u64 },
 }
 
 impl Body {
@@ -76,7 +78,7 @@ impl Body {
         match self {
             Body::Empty => 0,
             Body::Bytes(b) => b.len() as u64,
-            Body::File { len, .. } => *len,
+            Body::File { len, .. } | Body::Reader { len, .. } => *len,
         }
     }
     pub fn is_empty(&self) -> bool {

@@ -1,24 +1,29 @@
 //! pharos-server: the HTTP side of Pharos.
 //!
-//! Today it hosts the built web app (`web/dist`) with the headers a cross-origin isolated
-//! page needs (COOP/COEP, so that `SharedArrayBuffer` and wasm threads are allowed).
-//! `/api/...` is reserved for the scenes API (a later issue): it already has its own
-//! branch in [`router`], so adding endpoints does not touch static hosting.
+//! It hosts the built web app (`web/dist`) with the headers a cross-origin isolated page
+//! needs (COOP/COEP, so that `SharedArrayBuffer` and wasm threads are allowed), and the API
+//! under `/api/`: fragments (PLY blobs, content-addressed) and scenes (JSON documents in the
+//! `pharos-scene` format, with every revision kept). See the README, "API".
 //!
 //! Layers, each in its own module:
-//! - [`http`]: our own `Request` / `Response` types (no HTTP library types leak out);
-//! - [`router`]: `Request -> Response`, pure apart from reading files; tested without sockets too;
-//! - [`static_files`]: path resolution under the dist root (traversal refused), SPA fallback;
-//! - [`mime`]: file extension -> Content-Type;
-//! - [`api`]: the `/api/` branch (for now: JSON 404 for every path);
-//! - `transport`: the socket, a fixed pool of worker threads, conversion to and from `tiny_http`.
+//! - [`http`]: our own `Request` / `Response` types;
+//! - `transport`: HTTP/1.1 on `std::net` with limits on everything it reads (431, 413, …);
+//! - [`router`]: `Request -> Response`; `/api/...` to [`api`], the rest to [`static_files`];
+//!   a panic in a handler becomes a JSON 500, never a dead connection thread;
+//! - [`api`]: the endpoints, on two storage interfaces ([`storage::BlobStore`],
+//!   [`storage::SceneStore`]);
+//! - [`storage`]: blobs as files named by hash, scenes in SQLite;
+//! - [`static_files`], [`mime`], [`ids`].
 pub mod api;
 pub mod http;
+pub mod ids;
 pub mod mime;
 pub mod router;
 pub mod static_files;
+pub mod storage;
 mod transport;
 
+pub use api::ApiLimits;
 pub use router::App;
 pub use transport::{Running, Server};
 
@@ -32,12 +37,22 @@ pub struct Config {
     pub dist: PathBuf,
     /// Address to listen on; port 0 picks a free port (see [`Server::local_addr`]).
     pub addr: SocketAddr,
-    /// Worker threads answering requests (connections are accepted by tiny_http's own pool).
-    pub workers: usize,
+    /// Connections answered at once (one thread each); more are answered 503.
+    pub max_connections: usize,
+    /// Where fragments and scenes are stored; `None`: static hosting only (the API answers 503).
+    pub data: Option<PathBuf>,
+    pub limits: ApiLimits,
+    /// One line per request on stdout (method, path without query, status, time; never headers).
+    pub log: bool,
 }
 
 impl Config {
     pub fn new(dist: impl Into<PathBuf>, addr: SocketAddr) -> Self {
-        Config { dist: dist.into(), addr, workers: 4 }
+        Config { dist: dist.into(), addr, max_connections: 256, data: None, limits: ApiLimits::default(), log: false }
+    }
+
+    pub fn with_data(mut self, data: impl Into<PathBuf>) -> Self {
+        self.data = Some(data.into());
+        self
     }
 }

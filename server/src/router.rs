@@ -1,10 +1,12 @@
 //! `Request -> Response` for the whole server: `/api` and `/api/...` go to [`crate::api`],
 //! everything else to static hosting. Every response gets the cross-origin isolation
 //! headers (the app uses wasm in a worker and may use `SharedArrayBuffer`).
+use crate::api::{self, Api};
 use crate::http::{Request, Response};
 use crate::static_files::StaticFiles;
-use crate::{api, Config};
+use crate::Config;
 use std::io;
+use std::panic::{catch_unwind, AssertUnwindSafe};
 
 /// Headers added to every response.
 pub const COMMON_HEADERS: [(&str, &str); 4] = [
@@ -16,11 +18,17 @@ pub const COMMON_HEADERS: [(&str, &str); 4] = [
 
 pub struct App {
     files: StaticFiles,
+    api: Option<Api>,
 }
 
 impl App {
     pub fn new(config: &Config) -> io::Result<App> {
-        Ok(App { files: StaticFiles::open(&config.dist)? })
+        let files = StaticFiles::open(&config.dist)?;
+        let api = match &config.data {
+            Some(dir) => Some(Api::open(dir, config.limits.clone())?),
+            None => None,
+        };
+        Ok(App { files, api })
     }
 
     pub fn files(&self) -> &StaticFiles {
@@ -28,7 +36,20 @@ impl App {
     }
 
     pub fn handle(&self, req: &mut Request) -> Response {
-        let mut res = if is_api(&req.path) { api::handle(req) } else { self.files.respond(req) };
+        let result = catch_unwind(AssertUnwindSafe(|| {
+            if is_api(&req.path) {
+                match &self.api {
+                    Some(api) => api.handle(req),
+                    None => api::handle_without_storage(req),
+                }
+            } else {
+                self.files.respond(req)
+            }
+        }));
+        let mut res = result.unwrap_or_else(|_| {
+            // The panic message went to stderr (the default hook); the client gets JSON.
+            Response::json_error(500, "internal error (a bug: the server log has the details)")
+        });
         for (k, v) in COMMON_HEADERS {
             res.set_header(k, v);
         }

@@ -129,7 +129,7 @@ fn missing_files_with_an_extension_are_404_not_html() {
 #[test]
 fn api_paths_never_fall_back_to_the_app() {
     let (_f, addr) = start("api");
-    for target in ["/api", "/api/", "/api/scenes/1"] {
+    for target in ["/api", "/api/", "/api/nothing/1"] {
         let r = get(addr, target);
         assert_eq!(r.status, 404, "{target}");
         assert_eq!(r.header("Content-Type"), Some("application/json"), "{target}");

@@ -23,7 +23,7 @@ mod validate;
 
 pub use doc::*;
 pub use migrate::migrate;
-pub use validate::{validate, Limits};
+pub use validate::{check_rigid, is_valid_hash, is_valid_id, validate, Limits};
 
 use std::fmt;
 

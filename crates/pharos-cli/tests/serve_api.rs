@@ -1,0 +1,404 @@
+//! The HTTP API of `pharos serve`, against a real server process on a temporary data
+//! directory: fragments (upload, dedup, range, 413, 400), scenes (create, read, update, 409 on
+//! a stale revision, 403 without the key, every revision kept), hostile requests, restart.
+mod serve_support;
+use serve_support::*;
+use std::io::{Read, Write};
+use std::net::TcpStream;
+use std::time::{Duration, Instant};
+
+fn upload(s: &Serve, bytes: &[u8]) -> Reply {
+    request(s.addr, "POST", "/api/fragments", &[("Content-Type", "application/octet-stream")], bytes)
+}
+
+fn create(s: &Serve, doc: &str) -> Reply {
+    request(s.addr, "POST", "/api/scenes", &[("Content-Type", "application/json")], doc.as_bytes())
+}
+
+fn put(s: &Serve, id: &str, key: Option<&str>, if_match: Option<&str>, doc: &str) -> Reply {
+    let auth = key.map(|k| format!("Bearer {k}"));
+    let mut h: Vec<(&str, &str)> = vec![("Content-Type", "application/json")];
+    if let Some(a) = &auth {
+        h.push(("Authorization", a));
+    }
+    if let Some(m) = if_match {
+        h.push(("If-Match", m));
+    }
+    request(s.addr, "PUT", &format!("/api/scenes/{id}"), &h, doc.as_bytes())
+}
+
+#[test]
+fn fragments_upload_dedup_get_range() {
+    let dir = TempDir::new("fragments");
+    let s = Serve::start(&dir, &[]);
+    let bytes = ply(500, 1);
+    let r = upload(&s, &bytes);
+    assert_eq!(r.status, 201, "{}", r.text());
+    let j = r.json();
+    let id = sha256_hex(&bytes);
+    assert_eq!(j["id"], id.as_str());
+    assert_eq!(j["points"], 500);
+    assert_eq!(j["hasNormals"], true);
+    assert_eq!(j["hasColor"], false);
+
+    // The same bytes again: nothing new stored.
+    let r = upload(&s, &bytes);
+    assert_eq!(r.status, 200, "{}", r.text());
+    assert_eq!(r.json()["id"], id.as_str());
+    assert_eq!(r.json()["stored"], false);
+    let blobs = files_under(&dir.data().join("blobs"));
+    assert_eq!(blobs.len(), 1, "{blobs:?}");
+    assert_eq!(blobs[0].file_name().unwrap().to_str().unwrap(), id, "blobs are named by hash");
+    assert!(files_under(&dir.data().join("tmp")).is_empty(), "staging is cleaned");
+
+    let r = get(s.addr, &format!("/api/fragments/{id}"));
+    assert_eq!(r.status, 200);
+    assert_eq!(r.body, bytes);
+    let etag = format!("\"{id}\"");
+    assert_eq!(r.header("ETag"), Some(etag.as_str()));
+    assert!(r.header("Cache-Control").unwrap().contains("immutable"));
+    assert_eq!(r.header("Accept-Ranges"), Some("bytes"));
+
+    let r = request(s.addr, "GET", &format!("/api/fragments/{id}"), &[("If-None-Match", &etag)], b"");
+    assert_eq!(r.status, 304);
+    assert!(r.body.is_empty());
+
+    let r = request(s.addr, "GET", &format!("/api/fragments/{id}"), &[("Range", "bytes=10-19")], b"");
+    assert_eq!(r.status, 206);
+    assert_eq!(r.body, &bytes[10..20]);
+    let want = format!("bytes 10-19/{}", bytes.len());
+    assert_eq!(r.header("Content-Range"), Some(want.as_str()));
+    let r = request(s.addr, "GET", &format!("/api/fragments/{id}"), &[("Range", "bytes=-7")], b"");
+    assert_eq!(r.status, 206);
+    assert_eq!(r.body, &bytes[bytes.len() - 7..]);
+    let r = request(s.addr, "GET", &format!("/api/fragments/{id}"), &[("Range", "bytes=999999-")], b"");
+    assert_eq!(r.status, 416);
+    let want = format!("bytes */{}", bytes.len());
+    assert_eq!(r.header("Content-Range"), Some(want.as_str()));
+
+    let r = request(s.addr, "HEAD", &format!("/api/fragments/{id}"), &[], b"");
+    assert_eq!(r.status, 200);
+    assert_eq!(r.header("Content-Length"), Some(bytes.len().to_string().as_str()));
+    assert!(r.body.is_empty());
+
+    let r = get(s.addr, &format!("/api/fragments/{}", "0".repeat(64)));
+    assert_eq!(r.status, 404);
+    assert!(r.error().contains("no fragment"));
+}
+
+#[test]
+fn too_large_uploads_are_413_without_reading_the_body() {
+    let dir = TempDir::new("too-large");
+    let s = Serve::start(&dir, &["--max-upload", "64KiB"]);
+    // A declared 10 GiB: answered from the headers alone, no byte of the body is sent.
+    let t0 = Instant::now();
+    let r = raw(s.addr, "POST /api/fragments HTTP/1.1\r\nHost: x\r\nContent-Length: 10737418240", b"");
+    assert_eq!(r.status, 413, "{}", r.text());
+    assert!(r.error().contains("65536"), "{}", r.text());
+    assert_eq!(r.header("Connection"), Some("close"));
+    assert!(t0.elapsed() < Duration::from_secs(5));
+
+    // With Expect: 100-continue the client is told before it sends anything.
+    let mut c = TcpStream::connect(s.addr).unwrap();
+    c.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+    c.write_all(b"POST /api/fragments HTTP/1.1\r\nHost: x\r\nExpect: 100-continue\r\nContent-Length: 1000000\r\n\r\n").unwrap();
+    let mut buf = Vec::new();
+    let _ = c.read_to_end(&mut buf);
+    let r = parse_reply(&buf);
+    assert_eq!(r.status, 413, "no 100 Continue before the 413");
+
+    // Chunked, no length: cut at the limit while streaming.
+    let big = ply(5000, 2); // > 64 KiB
+    assert!(big.len() > 65536);
+    let mut body = Vec::new();
+    for chunk in big.chunks(10_000) {
+        body.extend_from_slice(format!("{:x}\r\n", chunk.len()).as_bytes());
+        body.extend_from_slice(chunk);
+        body.extend_from_slice(b"\r\n");
+    }
+    body.extend_from_slice(b"0\r\n\r\n");
+    let r = raw(s.addr, "POST /api/fragments HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked", &body);
+    assert_eq!(r.status, 413, "{}", r.text());
+    assert!(files_under(&dir.data().join("blobs")).is_empty());
+    assert!(files_under(&dir.data().join("tmp")).is_empty(), "the partial upload is removed");
+
+    // Under the limit, chunked works.
+    let small = ply(100, 3);
+    let mut body = Vec::new();
+    for chunk in small.chunks(333) {
+        body.extend_from_slice(format!("{:x}\r\n", chunk.len()).as_bytes());
+        body.extend_from_slice(chunk);
+        body.extend_from_slice(b"\r\n");
+    }
+    body.extend_from_slice(b"0\r\n\r\n");
+    let r = raw(s.addr, "POST /api/fragments HTTP/1.1\r\nHost: x\r\nConnection: close\r\nTransfer-Encoding: chunked", &body);
+    assert_eq!(r.status, 201, "{}", r.text());
+    assert_eq!(r.json()["id"], sha256_hex(&small).as_str());
+}
+
+#[test]
+fn invalid_point_sets_are_400_and_not_stored() {
+    let dir = TempDir::new("invalid");
+    let s = Serve::start(&dir, &[]);
+    let good = ply(50, 4);
+    let cases: Vec<(&str, Vec<u8>)> = vec![
+        ("garbage", b"this is not a point set at all".to_vec()),
+        ("truncated", good[..good.len() - 10].to_vec()),
+        ("no vertices", b"ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n".to_vec()),
+        ("nan", b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\nnan 0 0\n".to_vec()),
+    ];
+    for (name, bytes) in cases {
+        let r = upload(&s, &bytes);
+        assert_eq!(r.status, 400, "{name}: {}", r.text());
+        assert!(r.error().starts_with("not a valid PLY point set: "), "{name}: {}", r.text());
+    }
+    let r = request(s.addr, "POST", "/api/fragments", &[], b"");
+    assert_eq!(r.status, 400);
+    assert!(r.error().contains("empty body"));
+    assert!(files_under(&dir.data().join("blobs")).is_empty());
+    assert!(files_under(&dir.data().join("tmp")).is_empty());
+    // ASCII PLY is fine.
+    let r = upload(&s, b"ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 1 1\n");
+    assert_eq!(r.status, 201, "{}", r.text());
+    assert_eq!(r.json()["points"], 2);
+}
+
+#[test]
+fn scenes_create_read_update_conflict_forbidden_revisions() {
+    let dir = TempDir::new("scenes");
+    let s = Serve::start(&dir, &[]);
+    let bytes = ply(40, 5);
+    let hash = sha256_hex(&bytes);
+
+    // A scene naming a fragment the server does not have is refused, and says which.
+    let doc1 = scene(&[(&hash, 40)], 1);
+    let r = create(&s, &doc1);
+    assert_eq!(r.status, 400, "{}", r.text());
+    assert_eq!(r.json()["missing"][0], hash.as_str());
+    assert_eq!(upload(&s, &bytes).status, 201);
+    // ... and one that claims the wrong point count.
+    let r = create(&s, &scene(&[(&hash, 41)], 1));
+    assert_eq!(r.status, 400);
+    assert!(r.error().contains("claims 41 points"), "{}", r.text());
+
+    let r = create(&s, &doc1);
+    assert_eq!(r.status, 201, "{}", r.text());
+    let j = r.json();
+    let id = j["id"].as_str().unwrap().to_string();
+    let key = j["editKey"].as_str().unwrap().to_string();
+    assert_eq!(j["revision"], 1);
+    assert!(key.len() >= 40);
+    assert_eq!(r.header("Location"), Some(format!("/api/scenes/{id}").as_str()));
+
+    let r = get(s.addr, &format!("/api/scenes/{id}"));
+    assert_eq!(r.status, 200);
+    let j = r.json();
+    assert_eq!(j["revision"], 1);
+    assert_eq!(j["scene"], serde_json::from_str::<serde_json::Value>(&pharos_scene::normalize(&doc1).unwrap()).unwrap());
+    assert_eq!(r.header("ETag"), Some("\"1\""));
+    assert!(r.text().find(&key).is_none(), "the key is never served");
+
+    // Update: key and If-Match.
+    let doc2 = scene(&[(&hash, 40)], 2);
+    let r = put(&s, &id, Some(&key), Some("1"), &doc2);
+    assert_eq!(r.status, 200, "{}", r.text());
+    assert_eq!(r.json()["revision"], 2);
+    assert_eq!(r.header("ETag"), Some("\"2\""));
+
+    // Stale base: 409 with the current revision and scene; nothing written.
+    let doc3 = scene(&[(&hash, 40)], 3);
+    let r = put(&s, &id, Some(&key), Some("\"1\""), &doc3);
+    assert_eq!(r.status, 409, "{}", r.text());
+    let j = r.json();
+    assert_eq!(j["revision"], 2);
+    assert_eq!(j["scene"]["view"]["marker"], 2);
+    assert!(j["error"].as_str().unwrap().contains("stale revision"));
+
+    // No key, a wrong key, a key of another scene: 403, nothing written.
+    let r = put(&s, &id, None, Some("2"), &doc3);
+    assert_eq!(r.status, 403, "{}", r.text());
+    assert!(r.error().contains("edit key"));
+    let r = put(&s, &id, Some("not-the-key"), Some("2"), &doc3);
+    assert_eq!(r.status, 403);
+    let other = create(&s, &doc1).json();
+    let r = put(&s, &id, Some(other["editKey"].as_str().unwrap()), Some("2"), &doc3);
+    assert_eq!(r.status, 403);
+    let r = request(s.addr, "PUT", &format!("/api/scenes/{id}"), &[("Authorization", &format!("Basic {key}")), ("If-Match", "2")], doc3.as_bytes());
+    assert_eq!(r.status, 403, "only Bearer");
+    // No If-Match: 428; If-Match * : 400 (never a blind overwrite).
+    let r = put(&s, &id, Some(&key), None, &doc3);
+    assert_eq!(r.status, 428, "{}", r.text());
+    let r = put(&s, &id, Some(&key), Some("*"), &doc3);
+    assert_eq!(r.status, 400);
+    // An invalid document with a good key and base: 400 with the path.
+    let r = put(&s, &id, Some(&key), Some("2"), r#"{"formatVersion":2,"fragments":[{"id":"a","hash":"x","points":1}]}"#);
+    assert_eq!(r.status, 400);
+    assert_eq!(r.json()["path"], "fragments[0].hash");
+    // Unknown scene.
+    let r = put(&s, "nosuchscene", Some(&key), Some("1"), &doc3);
+    assert_eq!(r.status, 404);
+
+    let r = put(&s, &id, Some(&key), Some("2"), &doc3);
+    assert_eq!(r.status, 200);
+    assert_eq!(r.json()["revision"], 3);
+
+    // Every revision is kept.
+    let r = get(s.addr, &format!("/api/scenes/{id}/revisions"));
+    assert_eq!(r.status, 200);
+    let j = r.json();
+    assert_eq!(j["head"], 3);
+    let revs: Vec<u64> = j["revisions"].as_array().unwrap().iter().map(|r| r["revision"].as_u64().unwrap()).collect();
+    assert_eq!(revs, vec![1, 2, 3]);
+    for (n, marker) in [(1, 1), (2, 2), (3, 3)] {
+        let r = get(s.addr, &format!("/api/scenes/{id}/revisions/{n}"));
+        assert_eq!(r.status, 200);
+        assert_eq!(r.json()["scene"]["view"]["marker"], marker, "revision {n}");
+    }
+    assert_eq!(get(s.addr, &format!("/api/scenes/{id}/revisions/9")).status, 404);
+    assert_eq!(get(s.addr, &format!("/api/scenes/{id}/revisions/0")).status, 400);
+    assert_eq!(get(s.addr, "/api/scenes/nosuchscene").status, 404);
+
+    // A restart on the same data directory keeps everything.
+    drop(s);
+    let s = Serve::start(&dir, &[]);
+    let r = get(s.addr, &format!("/api/scenes/{id}"));
+    assert_eq!(r.json()["revision"], 3);
+    assert_eq!(get(s.addr, &format!("/api/fragments/{hash}")).body, bytes);
+    let r = put(&s, &id, Some(&key), Some("3"), &doc1);
+    assert_eq!(r.json()["revision"], 4, "the key still works");
+}
+
+#[test]
+fn old_format_versions_are_migrated_on_the_way_in() {
+    let dir = TempDir::new("migrate");
+    let s = Serve::start(&dir, &[]);
+    let bytes = ply(10, 6);
+    let hash = sha256_hex(&bytes);
+    assert_eq!(upload(&s, &bytes).status, 201);
+    let v1 = format!(r#"{{"formatVersion":1,"name":"old","fragments":[{{"hash":"{hash}","points":10}}],"camera":{{"yaw":1}}}}"#);
+    let r = create(&s, &v1);
+    assert_eq!(r.status, 201, "{}", r.text());
+    let j = get(s.addr, &format!("/api/scenes/{}", r.json()["id"].as_str().unwrap())).json();
+    assert_eq!(j["scene"]["formatVersion"], pharos_scene::FORMAT_VERSION);
+    assert_eq!(j["scene"]["title"], "old");
+    assert_eq!(j["scene"]["fragments"][0]["id"], "f1");
+    let r = create(&s, r#"{"formatVersion":99}"#);
+    assert_eq!(r.status, 400);
+    assert!(r.error().contains("newer Pharos"));
+}
+
+#[test]
+fn hostile_requests_get_clear_json_errors() {
+    let dir = TempDir::new("hostile");
+    let s = Serve::start(&dir, &["--max-scene", "4KiB"]);
+    let a = s.addr;
+
+    // Headers too large, too many, malformed.
+    let huge = format!("GET /api/status HTTP/1.1\r\nHost: x\r\nX-Big: {}", "a".repeat(100_000));
+    let r = raw(a, &huge, b"");
+    assert_eq!(r.status, 431);
+    assert!(r.error().contains("headers larger than"));
+    let many: String = (0..200).map(|i| format!("\r\nX-{i}: v")).collect();
+    let r = raw(a, &format!("GET /api/status HTTP/1.1\r\nHost: x{many}"), b"");
+    assert_eq!(r.status, 431);
+    let r = raw(a, &format!("GET /{} HTTP/1.1\r\nHost: x", "a".repeat(10_000)), b"");
+    assert_eq!(r.status, 414);
+    let r = raw(a, "GET /api/status HTTP/1.1\r\nHost: x\r\nno colon here", b"");
+    assert_eq!(r.status, 400);
+    assert!(r.error().contains("no colon"));
+    let r = raw(a, "NOT A REQUEST LINE AT ALL", b"");
+    assert_eq!(r.status, 400);
+    let r = raw(a, "GET /api/status HTTP/2.0\r\nHost: x", b"");
+    assert_eq!(r.status, 505);
+    let r = raw(a, "GET http://evil/api/status HTTP/1.1\r\nHost: x", b"");
+    assert_eq!(r.status, 400);
+    let r = raw(a, "POST /api/scenes HTTP/1.1\r\nHost: x\r\nContent-Length: ten", b"");
+    assert_eq!(r.status, 400);
+    let r = raw(a, "POST /api/scenes HTTP/1.1\r\nHost: x\r\nContent-Length: 2\r\nTransfer-Encoding: chunked", b"{}");
+    assert_eq!(r.status, 400, "no request smuggling");
+    let r = raw(a, "POST /api/scenes HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: gzip", b"");
+    assert_eq!(r.status, 501);
+    let r = raw(a, "POST /api/scenes HTTP/1.1\r\nHost: x\r\nExpect: something-else\r\nContent-Length: 2", b"{}");
+    assert_eq!(r.status, 417);
+    let r = raw(a, "POST /api/scenes HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked", b"zz\r\n{}\r\n0\r\n\r\n");
+    assert_eq!(r.status, 400, "{}", r.text());
+
+    // Bodies: bad JSON, wrong shape, too large, not UTF-8.
+    for (body, want) in [
+        (&b"{not json"[..], "not valid JSON"),
+        (b"[]", "a scene document is a JSON object"),
+        (b"{\"formatVersion\":2,\"fragments\":{}}", "invalid type"),
+        (b"\xff\xfe", "not UTF-8"),
+    ] {
+        let r = request(a, "POST", "/api/scenes", &[], body);
+        assert_eq!(r.status, 400, "{}", r.text());
+        assert!(r.error().contains(want), "{} vs {want}", r.text());
+    }
+    let deep = format!("{{\"formatVersion\":2,\"view\":{{\"x\":{}1{}}}}}", "[".repeat(1000), "]".repeat(1000));
+    let r = request(a, "POST", "/api/scenes", &[], deep.as_bytes());
+    assert!(r.status == 400 || r.status == 413, "{}", r.status);
+    let r = request(a, "POST", "/api/scenes", &[], format!("{{\"formatVersion\":2,\"title\":\"{}\"}}", "x".repeat(5000)).as_bytes());
+    assert_eq!(r.status, 413);
+
+    // Path tricks: every answer is a JSON 4xx, nothing outside the data is reached.
+    for target in [
+        "/api/fragments/..%2F..%2Fpharos.sqlite",
+        "/api/fragments/../../etc/passwd",
+        "/api/fragments/%2e%2e",
+        "/api/scenes/..%2f..",
+        "/api/scenes/a%00b",
+        "/api/scenes/x/revisions/-1",
+        "/api/scenes/x/revisions/1/../../../etc",
+        "/api/../api/status/..",
+        "/api/nothing",
+    ] {
+        let r = get(a, target);
+        assert!((400..500).contains(&r.status), "{target}: {}", r.status);
+        r.error();
+    }
+
+    // Wrong methods: 405 with Allow.
+    for (m, target, allow) in [
+        ("DELETE", "/api/scenes/abc", "GET, HEAD, PUT"),
+        ("PUT", "/api/fragments", "POST"),
+        ("GET", "/api/fragments", "POST"),
+        ("POST", &format!("/api/fragments/{}", "a".repeat(64)), "GET, HEAD"),
+        ("PATCH", "/api/scenes", "POST"),
+        ("BREW", "/api/scenes/x/revisions", "GET, HEAD"),
+    ] {
+        let r = request(a, m, target, &[], b"");
+        assert_eq!(r.status, 405, "{m} {target}");
+        assert_eq!(r.header("Allow"), Some(allow), "{m} {target}");
+        r.error();
+    }
+
+    // A body cut short: the upload is abandoned, nothing stored, the server goes on.
+    let mut c = TcpStream::connect(a).unwrap();
+    c.write_all(b"POST /api/fragments HTTP/1.1\r\nHost: x\r\nContent-Length: 100000\r\n\r\nply\nformat").unwrap();
+    drop(c);
+    // Slow client that never finishes its headers does not block others.
+    let _slow = {
+        let mut c = TcpStream::connect(a).unwrap();
+        c.write_all(b"GET /api/status HTTP/1.1\r\nHost:").unwrap();
+        c
+    };
+    let r = get(a, "/api/status");
+    assert_eq!(r.status, 200);
+    assert_eq!(r.json()["ok"], true);
+    std::thread::sleep(Duration::from_millis(200));
+    assert!(files_under(&dir.data().join("tmp")).is_empty());
+}
+
+#[test]
+fn keep_alive_serves_several_requests_on_one_connection() {
+    let dir = TempDir::new("keepalive");
+    let s = Serve::start(&dir, &[]);
+    let mut c = TcpStream::connect(s.addr).unwrap();
+    c.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+    c.write_all(b"GET /api/status HTTP/1.1\r\nHost: x\r\n\r\nGET /api/nothing HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n").unwrap();
+    let mut buf = Vec::new();
+    c.read_to_end(&mut buf).unwrap();
+    let text = String::from_utf8_lossy(&buf);
+    assert!(text.starts_with("HTTP/1.1 200"), "{text}");
+    assert!(text.contains("HTTP/1.1 404"), "{text}");
+}
