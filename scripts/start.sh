@@ -5,5 +5,7 @@ set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 bash scripts/bootstrap.sh
 bash scripts/build.sh
-step "pharos serve --port 8080"
-exec "$PHAROS_BIN" serve --port 8080 "$@"
+# Fragments and scenes are kept in ./data (git-ignored); PHAROS_DATA picks another folder.
+data="${PHAROS_DATA:-$ROOT/data}"
+step "pharos serve --port 8080 --data $data"
+exec "$PHAROS_BIN" serve --port 8080 --data "$data" "$@"
