@@ -1,44 +1,51 @@
-// The composition root: the only module that knows every layer. It builds the store,
-// starts the engine worker, the view and the gestures, and installs `window.pharos`.
-import { placeholderCloud } from './app/placeholder';
-import { ROUTE_TITLES, routeFromPath } from './app/routes';
+// The composition root: the only module that knows every layer. It builds the store, starts the
+// engine worker, the view, the gestures, the panels and the controller, loads the demo, and
+// installs `window.pharos`.
+import { defaultWorkers, parseParams } from './app/params';
+import { ROUTE_TITLES, pathFromRoute, routeFromPath } from './app/routes';
 import { Scene } from './app/scene';
 import { initialState } from './app/state';
 import { createStore } from './app/store';
+import { createController } from './controller';
 import { startEngine } from './engine/client';
 import { attachGestures } from './input/gestures';
 import { createView } from './render/renderer';
 import type { PharosTestApi } from './test-api';
+import { mountAlert } from './ui/alert';
+import { mountDisplay } from './ui/display';
+import { byId } from './ui/dom';
+import { mountImport } from './ui/importer';
+import { mountInfo } from './ui/info';
+import { mountProfile } from './ui/profile';
+import { mountProgress } from './ui/progress';
+import { mountQuery } from './ui/query';
 
-function element<T extends HTMLElement>(id: string): T {
-  const el = document.getElementById(id);
-  if (!el) throw new Error(`#${id} is missing from index.html`);
-  return el as T;
-}
+const params = parseParams(location.search);
+const route = routeFromPath(location.pathname);
+if (location.pathname !== pathFromRoute(route)) history.replaceState(null, '', pathFromRoute(route) + location.search);
 
-const store = createStore(initialState(routeFromPath(location.pathname)));
+const store = createStore(initialState(route));
 const scene = new Scene();
-
-const canvas = element<HTMLCanvasElement>('view');
-const subtitle = element('subtitle');
-const status = element('engine-status');
-
+const canvas = byId<HTMLCanvasElement>('view');
 const view = createView(canvas, store, scene);
-attachGestures(canvas, store);
-
-const cloud = placeholderCloud();
-scene.add(cloud);
-store.dispatch({ type: 'cloud/added', cloud: cloud.info });
+attachGestures(canvas, store, view);
 
 const engine = startEngine();
-const engineReady = engine.ready.then(
-  (version) => store.dispatch({ type: 'engine/ready', version }),
-  (e: unknown) => {
-    store.dispatch({ type: 'engine/failed', error: e instanceof Error ? e.message : String(e) });
-    throw e;
-  },
-);
+const controller = createController(store, scene, engine, view, {
+  neighbourBudget: params.neighbourBudget,
+  workers: params.workers ?? defaultWorkers(navigator.hardwareConcurrency),
+});
 
+mountAlert(byId('alert'), store);
+mountProgress(store, controller);
+mountInfo(byId('content-info'), store, controller);
+mountDisplay(byId('display'), store);
+mountProfile(byId('profile'), store);
+mountQuery(byId('query'), store);
+mountImport(controller);
+
+const subtitle = byId('subtitle');
+const status = byId('engine-status');
 function paintChrome(): void {
   const s = store.getState();
   subtitle.textContent = ROUTE_TITLES[s.route];
@@ -50,12 +57,18 @@ store.subscribe((s, prev) => {
   if (s.route !== prev.route || s.engine !== prev.engine) paintChrome();
 });
 paintChrome();
-window.addEventListener('popstate', () => store.dispatch({ type: 'route/set', route: routeFromPath(location.pathname) }));
 
-const ready = Promise.all([engineReady, view.firstFrame]).then(() => undefined);
-ready.catch(() => undefined); // the failure is in the state (engine.status) and in ready() for callers
+engine.ready.then(
+  (version) => {
+    store.dispatch({ type: 'engine/ready', version });
+    void controller.loadDemo(params.demoPoints);
+  },
+  (e: unknown) => store.dispatch({ type: 'engine/failed', error: e instanceof Error ? e.message : String(e) }),
+);
+
 const api: PharosTestApi = {
-  ready: () => ready,
+  ready: () => view.firstFrame.then(() => controller.whenReady()),
   state: () => store.snapshot(),
+  screenPosition: (name, fragmentId, pointIndex) => (name === 'analysis' ? view.screenPosition(fragmentId, pointIndex) : null),
 };
 window.pharos = api;

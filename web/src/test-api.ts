@@ -1,12 +1,21 @@
-// `window.pharos`: the typed in-page API that the Playwright tests (and curious users in
-// the console) drive the app through. Keep it small and stable; extend it with the app.
+// `window.pharos`: the typed in-page API that the Playwright tests (and curious users in the
+// console) read the app through. It only reads: tests act through real input events.
 import type { AppState } from './app/state';
 
+/** The views `screenPosition` knows. */
+export type ViewName = 'analysis';
+
 export interface PharosTestApi {
-  /** Resolves when the engine (wasm worker) is ready and the first frame is drawn; rejects if the engine failed. */
+  /** Resolves when the engine is ready and the current content is loaded, analysed and drawn in
+   * its colours; rejects when the engine or the analysis failed or the analysis was cancelled. */
   ready(): Promise<void>;
   /** A JSON snapshot of the app state (a copy: changing it changes nothing). */
   state(): AppState;
+  /** Where point `pointIndex` of fragment `fragmentId` is drawn in view `view`, in CSS pixels of
+   * the page (the page does not scroll: these are the viewport coordinates that Playwright's
+   * mouse and touchscreen take), or null when it is hidden (off-screen, behind the camera, behind
+   * other points) or the view is unknown. */
+  screenPosition(view: ViewName, fragmentId: string, pointIndex: number): { x: number; y: number } | null;
 }
 
 declare global {

@@ -28,7 +28,7 @@ export function importsOf(code: string): string[] {
   return out;
 }
 
-/** The layer of a file or resolved import: 'app', 'engine', 'render', 'input', 'pkg', or 'root'. */
+/** The layer of a file or resolved import: 'app', 'engine', 'render', 'input', 'ui', 'pkg', or 'root'. */
 function layerOf(absPath: string): string {
   const rel = relative(SRC, absPath).split(sep);
   if (rel[0] === 'engine' && rel[1] === 'pkg') return 'pkg';
@@ -41,7 +41,8 @@ const RULES: Record<string, { layers: string[]; packages: string[] }> = {
   engine: { layers: ['engine', 'app', 'pkg'], packages: [] },
   render: { layers: ['render', 'app'], packages: ['three'] },
   input: { layers: ['input', 'app'], packages: ['hammerjs'] },
-  root: { layers: ['app', 'engine', 'render', 'input', 'root'], packages: [] },
+  ui: { layers: ['ui', 'app'], packages: [] },
+  root: { layers: ['app', 'engine', 'render', 'input', 'ui', 'root'], packages: [] },
 };
 
 const files = sources(SRC);

@@ -145,6 +145,16 @@ impl DescriptorTable {
         self.data[o + 3 * n + i] = d.v as f32;
     }
 
+    /// Stores point `i`'s dimension-less values at scale index `k` directly.
+    pub fn set_values(&mut self, i: usize, k: usize, tau_over_t: f32, kappa_t: f32, phi: f32, v: f32) {
+        let o = self.offset(k, Field::TauOverT);
+        let n = self.n;
+        self.data[o + i] = tau_over_t;
+        self.data[o + n + i] = kappa_t;
+        self.data[o + 2 * n + i] = phi;
+        self.data[o + 3 * n + i] = v;
+    }
+
     /// Stores point-major rows (`rows[r * S + k]` is point `first + r` at scale k), as returned by
     /// [`crate::multiscale::MultiScale::evaluate_points`] for consecutive points.
     pub fn set_rows<const D: usize>(&mut self, first: usize, rows: &[Descriptor<D>]) {

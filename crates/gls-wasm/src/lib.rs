@@ -114,6 +114,28 @@ impl Analyzer {
         end - start
     }
 
+    /// Stores rows computed elsewhere (by another worker's [`Analyzer::evaluate_range`] over the
+    /// same cloud and scales): points `start..`, row-major (point, scale, [`COMPACT_FIELDS`]).
+    /// Returns how many points were stored.
+    pub fn store_compact(&mut self, start: usize, rows: &[f32]) -> Result<usize, JsError> {
+        let s = self.scales.len();
+        if rows.len() % (4 * s) != 0 {
+            return Err(JsError::new(&format!("{} values are not whole rows of {s} scales x 4 fields", rows.len())));
+        }
+        let count = rows.len() / (4 * s);
+        if start + count > self.n {
+            return Err(JsError::new(&format!("points {start}..{} are out of range ({} points)", start + count, self.n)));
+        }
+        let (n, scales) = (self.n, &self.scales);
+        let table = self.table.get_or_insert_with(|| DescriptorTable::new(n, scales));
+        for (r, row) in rows.chunks_exact(4).enumerate() {
+            let (i, k) = (start + r / s, r % s);
+            let t = scales[k];
+            table.set_values(i, k, (row[0] as f64 / t) as f32, (row[1] as f64 * t) as f32, row[2], row[3]);
+        }
+        Ok(count)
+    }
+
     /// One stored field at scale index `scale`, for every point (NaN where undefined or not yet
     /// stored). `field`: 0 τ/t, 1 tκ, 2 φ, 3 v.
     pub fn field(&self, field: u32, scale: usize) -> Result<Vec<f32>, JsError> {
@@ -437,6 +459,11 @@ mod tests {
         assert_eq!(d[7], 0.0);
         assert!(d.iter().filter(|x| x.is_finite()).count() > 2900);
         assert_eq!(an.feature_values().len(), 3000);
+        // Rows from another analyzer stored as compact values give the same fields.
+        let mut other = super::Analyzer::from_cloud(&cloud, &scales).unwrap_or_else(|_| panic!("analyzer"));
+        assert_eq!(other.store_compact(7, &an.evaluate_range(7, 9)).unwrap_or_else(|_| panic!("store")), 2);
+        let kt2 = other.field(1, 5).unwrap_or_else(|_| panic!("field"));
+        assert!((kt2[8] - kt[8]).abs() <= 1e-6 * kt[8].abs().max(1.0) && kt2[9].is_nan());
         let full = an.evaluate_full(7).unwrap_or_else(|_| panic!("full"));
         let v: Vec<f64> = full.chunks(14).map(|r| r[11]).collect();
         let p = super::pertinence_of(&scales, &v).unwrap_or_else(|_| panic!("pertinence"));

@@ -1,10 +1,9 @@
-// URL paths <-> routes. Unknown paths show the home page (the server answers every
-// non-API path without an extension with index.html).
+// URL paths <-> routes. The analysis view lives at /analyze and is also the start page (until
+// the reassembly workflow exists): every other path shows it too.
 import type { Route } from './state';
 
-export function routeFromPath(pathname: string): Route {
-  const first = pathname.split('/').filter((s) => s.length > 0)[0] ?? '';
-  return first === 'analyze' ? 'analyze' : 'home';
+export function routeFromPath(_pathname: string): Route {
+  return 'analyze';
 }
 
 export function pathFromRoute(route: Route): string {
@@ -12,6 +11,5 @@ export function pathFromRoute(route: Route): string {
 }
 
 export const ROUTE_TITLES: Record<Route, string> = {
-  home: 'Multi-scale point-set analysis',
-  analyze: 'Analyze a point set',
+  analyze: 'Multi-scale analysis',
 };

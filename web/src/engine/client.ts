@@ -1,18 +1,56 @@
 // The main-thread side of the engine: starts the worker and turns requests into promises.
-import { transferables, type EngineReply, type EngineRequest } from './protocol';
+import { transferables, type CloudReply, type EngineReply, type EngineRequest, type FieldIndex } from './protocol';
 
-type Pending = { resolve: (r: EngineReply) => void; reject: (e: Error) => void };
+type Pending = { resolve: (r: EngineReply) => void; reject: (e: Error) => void; progress?: (p: Progress) => void };
 
 /** Distributes `Omit` over a union (keeps each variant's own fields). */
 type WithoutId<T> = T extends unknown ? Omit<T, 'id'> : never;
+
+export interface Progress {
+  phase: string;
+  done: number;
+  total: number;
+  scales?: number[];
+  workers?: number;
+}
+
+export type CloudData = Omit<CloudReply, 'id' | 'type'>;
+
+export interface AnalysisResult {
+  scales: number[];
+  elapsedMs: number;
+  workers: number;
+  cancelled: boolean;
+}
+
+export interface ProfileData {
+  scales: Float64Array;
+  /** 14 values per scale (protocol.ts FULL_FIELDS). */
+  rows: Float64Array;
+  mu: Float64Array;
+  feature: number;
+  pertinentIndices: Uint32Array;
+  pertinentMu: Float64Array;
+}
 
 export interface Engine {
   /** Resolves with the wasm version once the worker has loaded it; rejects if it failed. */
   readonly ready: Promise<string>;
   version(): Promise<string>;
-  /** Flat descriptor values (layout decided by gls-wasm). The input buffers are transferred. */
-  analyze(positions: Float64Array, normals: Float64Array, dim: 2 | 3, scales: Float64Array): Promise<Float64Array>;
+  loadDemo(points: number, onProgress?: (p: Progress) => void): Promise<CloudData>;
+  /** Parses a file in the worker (the bytes are transferred); the current cloud stays on failure. */
+  importFile(bytes: Uint8Array, name: string, onProgress?: (p: Progress) => void): Promise<CloudData>;
+  analyze(opts: { neighbourBudget: number; workers: number; scales?: Float64Array }, onProgress?: (p: Progress) => void): Promise<AnalysisResult>;
+  cancel(): Promise<void>;
+  field(field: FieldIndex, scale: number): Promise<{ values: Float32Array; computeMs: number }>;
+  featureValues(): Promise<{ values: Float32Array; computeMs: number }>;
+  profile(index: number): Promise<ProfileData>;
+  similarity(index: number, lo: number, hi: number): Promise<{ values: Float32Array; computeMs: number }>;
   terminate(): void;
+}
+
+function unexpected(r: EngineReply): Error {
+  return new Error(`engine: unexpected reply ${r.type}`);
 }
 
 export function startEngine(): Engine {
@@ -28,6 +66,10 @@ export function startEngine(): Engine {
     if (reply.type === 'failed') return settle.reject(new Error(reply.error));
     const p = pending.get(reply.id);
     if (!p) return;
+    if (reply.type === 'progress') {
+      p.progress?.({ phase: reply.phase, done: reply.done, total: reply.total, scales: reply.scales, workers: reply.workers });
+      return;
+    }
     pending.delete(reply.id);
     if (reply.type === 'error') p.reject(new Error(reply.error));
     else p.resolve(reply);
@@ -39,26 +81,52 @@ export function startEngine(): Engine {
     pending.clear();
   };
 
-  function call(req: WithoutId<EngineRequest>): Promise<EngineReply> {
+  function call(req: WithoutId<EngineRequest>, progress?: (p: Progress) => void): Promise<EngineReply> {
     const msg = { ...req, id: nextId++ } as EngineRequest;
     return new Promise((resolve, reject) => {
-      pending.set(msg.id, { resolve, reject });
+      pending.set(msg.id, { resolve, reject, progress });
       worker.postMessage(msg, transferables(msg));
     });
+  }
+
+  async function cloud(req: WithoutId<EngineRequest>, progress?: (p: Progress) => void): Promise<CloudData> {
+    const r = await call(req, progress);
+    if (r.type !== 'cloud') throw unexpected(r);
+    const { id: _id, type: _type, ...data } = r;
+    return data;
+  }
+
+  async function values(req: WithoutId<EngineRequest>): Promise<{ values: Float32Array; computeMs: number }> {
+    const r = await call(req);
+    if (r.type !== 'values') throw unexpected(r);
+    return { values: r.values, computeMs: r.computeMs };
   }
 
   return {
     ready,
     async version() {
       const r = await call({ type: 'version' });
-      if (r.type !== 'version') throw new Error(`unexpected reply ${r.type}`);
+      if (r.type !== 'version') throw unexpected(r);
       return r.version;
     },
-    async analyze(positions, normals, dim, scales) {
-      const r = await call({ type: 'analyze', positions, normals, dim, scales });
-      if (r.type !== 'analyze') throw new Error(`unexpected reply ${r.type}`);
-      return r.values;
+    loadDemo: (points, onProgress) => cloud({ type: 'demo', points }, onProgress),
+    importFile: (bytes, name, onProgress) => cloud({ type: 'import', bytes, name }, onProgress),
+    async analyze(opts, onProgress) {
+      const r = await call({ type: 'analyze', neighbourBudget: opts.neighbourBudget, workers: opts.workers, scales: opts.scales ?? null }, onProgress);
+      if (r.type !== 'analyzed') throw unexpected(r);
+      return { scales: r.scales, elapsedMs: r.elapsedMs, workers: r.workers, cancelled: r.cancelled };
     },
+    async cancel() {
+      await call({ type: 'cancel' });
+    },
+    field: (field, scale) => values({ type: 'field', field, scale }),
+    featureValues: () => values({ type: 'feature-values' }),
+    async profile(index) {
+      const r = await call({ type: 'profile', index });
+      if (r.type !== 'profile') throw unexpected(r);
+      return r;
+    },
+    similarity: (index, lo, hi) => values({ type: 'similarity', index, lo, hi }),
     terminate: () => worker.terminate(),
   };
 }

@@ -1,0 +1,38 @@
+// Options read from the page URL's query string (pure: the caller passes `location.search`).
+//   demo=N      points of the built-in demo (default 200000)
+//   budget=N    neighbour budget that caps the largest analysed scale (default below)
+//   workers=N   evaluation workers (default: one per core, at most 6; 0 = the engine worker alone)
+
+/** Default neighbour budget of the browser's scale set (README "Scales in the browser"). */
+export const DEFAULT_NEIGHBOUR_BUDGET = 1500;
+export const DEFAULT_DEMO_POINTS = 200_000;
+
+export interface AppParams {
+  demoPoints: number;
+  neighbourBudget: number;
+  /** null: decide from the number of cores. */
+  workers: number | null;
+}
+
+function intParam(q: URLSearchParams, name: string, lo: number, hi: number): number | null {
+  const raw = q.get(name);
+  if (raw === null || raw.trim() === '') return null;
+  const v = Number(raw);
+  if (!Number.isFinite(v)) return null;
+  return Math.min(hi, Math.max(lo, Math.round(v)));
+}
+
+export function parseParams(search: string): AppParams {
+  const q = new URLSearchParams(search);
+  return {
+    demoPoints: intParam(q, 'demo', 1000, 2_000_000) ?? DEFAULT_DEMO_POINTS,
+    neighbourBudget: intParam(q, 'budget', 15, 1_000_000) ?? DEFAULT_NEIGHBOUR_BUDGET,
+    workers: intParam(q, 'workers', 0, 16),
+  };
+}
+
+/** Evaluation workers for `cores` logical cores (the browser's hardwareConcurrency). */
+export function defaultWorkers(cores: number | undefined): number {
+  const c = Number.isFinite(cores) && cores! > 0 ? Math.floor(cores!) : 2;
+  return Math.max(1, Math.min(6, c));
+}
