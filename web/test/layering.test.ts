@@ -42,7 +42,8 @@ const RULES: Record<string, { layers: string[]; packages: string[] }> = {
   render: { layers: ['render', 'app'], packages: ['three'] },
   input: { layers: ['input', 'app'], packages: ['hammerjs'] },
   ui: { layers: ['ui', 'app'], packages: [] },
-  root: { layers: ['app', 'engine', 'render', 'input', 'ui', 'root'], packages: [] },
+  share: { layers: ['share', 'app'], packages: [] },
+  root: { layers: ['app', 'engine', 'render', 'input', 'ui', 'share', 'root'], packages: [] },
 };
 
 const files = sources(SRC);

@@ -1,0 +1,51 @@
+// Sharing, offline storage and the PWA, installed into the page by the composition root:
+// the service worker (app shell + wasm cached for offline start), persistent storage, the
+// offline store, the share session and its panel, and the scene link of the page address.
+import { httpServer } from './api';
+import type { SceneFormat } from './document';
+import type { SceneLink } from './links';
+import { mountSharePanel } from './panel';
+import { ShareSession, type ShareHost } from './session';
+import { memoryStore, openIndexedDbStore, requestPersistence } from './store';
+
+export { parseSceneLink } from './links';
+export type { SceneLink } from './links';
+export type { ShareHost, HostContent, HostFragment, ShareStatus } from './session';
+
+/** Registers /sw.js (built by web/pwa-precache.ts) in production builds. */
+export function registerServiceWorker(): void {
+  if (!import.meta.env.PROD || !('serviceWorker' in navigator)) return;
+  const go = () => navigator.serviceWorker.register('/sw.js').catch((e: unknown) => console.warn('pharos: no service worker:', e));
+  if (document.readyState === 'complete') go();
+  else window.addEventListener('load', go, { once: true });
+}
+
+export interface ShareOptions {
+  host: ShareHost;
+  /** The scene format (wasm), loaded on demand. */
+  format: () => Promise<SceneFormat>;
+  /** The page's share link, read before anything rewrote the address. */
+  link: SceneLink | null;
+  /** Where the panel goes (default: #panel, else the body). */
+  parent?: HTMLElement;
+}
+
+export async function installShare(o: ShareOptions): Promise<ShareSession> {
+  registerServiceWorker();
+  void requestPersistence();
+  const store = await openIndexedDbStore().catch(() => memoryStore());
+  const format = await o.format();
+  const session = new ShareSession({
+    host: o.host,
+    server: httpServer(),
+    store,
+    format,
+    origin: location.origin,
+    navigate: (path) => history.replaceState(history.state, '', path),
+  });
+  mountSharePanel(o.parent ?? document.getElementById('panel') ?? document.body, session);
+  window.addEventListener('online', () => session.networkBack());
+  window.addEventListener('offline', () => session.networkLost());
+  if (o.link) await session.open(o.link);
+  return session;
+}
