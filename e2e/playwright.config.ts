@@ -19,6 +19,8 @@ export default defineConfig({
   use: {
     baseURL: `http://127.0.0.1:${port}`,
     viewport: { width: 800, height: 600 },
+    // Touch emulated (touch events from the DevTools protocol); the mouse works as well.
+    hasTouch: true,
     trace: 'off',
     screenshot: 'only-on-failure',
   },
@@ -28,6 +30,7 @@ export default defineConfig({
       use: {
         ...devices['Desktop Chrome'],
         viewport: { width: 800, height: 600 },
+        hasTouch: true,
         launchOptions: {
           executablePath: chromium,
           // WebGL on the CPU (SwiftShader through ANGLE): no GPU on the test machine.

@@ -1,20 +1,72 @@
-// Page object of the Pharos app: navigation, the `window.pharos` test API, and canvas pixels.
-import { expect, type Page } from '@playwright/test';
+// Page object of the Pharos app: navigation, the `window.pharos` test API, real input events
+// (touch through the Chrome DevTools Protocol, mouse, keyboard), and canvas pixels.
+import { expect, type CDPSession, type Page } from '@playwright/test';
 import { PNG } from 'pngjs';
 
 /** Must match web/src/render/colors.ts (BACKGROUND). */
 export const BACKGROUND = { r: 0x0b, g: 0x0f, b: 0x14 };
+/** Must match web/src/app/colormap.ts (HIGHLIGHT_RGB = 0.2, 0.95, 0.35). */
+export const HIGHLIGHT = { r: 51, g: 242, b: 89 };
 
 /** The subset of the app state (web/src/app/state.ts) the tests read. */
+export interface ProfileRow {
+  t: number;
+  tau: number | null;
+  kappa: number | null;
+  phi: number | null;
+  v: number | null;
+  status: string;
+}
 export interface AppStateSnapshot {
   route: string;
   engine: { status: string; version: string | null; error: string | null };
-  clouds: { id: string; source: string; dim: number; count: number }[];
+  content: { status: string; name: string | null; phase: string | null };
+  fragments: {
+    id: string;
+    name: string;
+    source: string;
+    format: string;
+    count: number;
+    normals: string;
+    hasColors: boolean;
+    pose: { rotation: number[]; translation: number[] };
+  }[];
+  analysis: { status: string; scales: number[]; done: number; total: number; elapsedMs: number | null; workers: number; neighbourBudget: number };
+  view: { yaw: number; pitch: number; distance: number; target: number[] | null; colorBy: string; scaleIndex: number; showSphere: boolean };
+  legend: { colorBy: string; min: number; max: number } | null;
+  picked: {
+    fragmentId: string;
+    index: number;
+    status: string;
+    profile: ProfileRow[];
+    mu: number[];
+    feature: number | null;
+    pertinent: { scaleIndex: number; t: number; mu: number }[];
+  } | null;
+  query: {
+    index: number;
+    lo: number;
+    hi: number;
+    threshold: number;
+    autoThreshold: boolean;
+    status: string;
+    seq: number;
+    highlighted: number | null;
+    computeMs: number | null;
+    latencyMs: number | null;
+  } | null;
+  notice: { kind: string; message: string } | null;
   frames: number;
+}
+
+export interface Point {
+  x: number;
+  y: number;
 }
 
 export class AppPage {
   readonly errors: string[] = [];
+  private cdp: CDPSession | null = null;
 
   constructor(readonly page: Page) {
     page.on('pageerror', (e) => this.errors.push(`pageerror: ${e.message}`));
@@ -28,7 +80,7 @@ export class AppPage {
     await this.page.waitForFunction(() => typeof window.pharos?.ready === 'function');
   }
 
-  /** Waits for `window.pharos.ready()` (engine loaded, first frame drawn). */
+  /** Waits for `window.pharos.ready()` (content loaded, analysed and drawn in its colours). */
   async ready(): Promise<void> {
     await this.page.evaluate(() => window.pharos.ready());
   }
@@ -37,26 +89,130 @@ export class AppPage {
     return this.page.evaluate(() => window.pharos.state() as unknown as AppStateSnapshot);
   }
 
+  /** Polls the state until `pred` holds (the app works asynchronously: workers, frames). */
+  async waitForState(pred: (s: AppStateSnapshot) => boolean, timeout = 30_000): Promise<AppStateSnapshot> {
+    let last: AppStateSnapshot | null = null;
+    await expect
+      .poll(
+        async () => {
+          last = await this.state();
+          return pred(last);
+        },
+        { timeout, intervals: [100, 200, 500] },
+      )
+      .toBe(true);
+    return last!;
+  }
+
+  async screenPosition(fragmentId: string, index: number): Promise<Point | null> {
+    return this.page.evaluate(([f, i]) => window.pharos.screenPosition('analysis', f as string, i as number), [fragmentId, index] as const);
+  }
+
+  /** The first of `candidates` that is visible in the analysis view, with its screen position. */
+  async visiblePoint(fragmentId: string, candidates: number[]): Promise<{ index: number; at: Point }> {
+    for (const index of candidates) {
+      const at = await this.screenPosition(fragmentId, index);
+      if (at) return { index, at };
+    }
+    throw new Error(`none of ${candidates.length} candidate points is visible`);
+  }
+
   canvas() {
     return this.page.locator('canvas#view');
   }
 
+  async canvasCenter(): Promise<Point> {
+    const b = (await this.canvas().boundingBox())!;
+    return { x: b.x + b.width / 2, y: b.y + b.height / 2 };
+  }
+
+  // --- Touch, through the DevTools protocol (what a finger does) ---------------------------
+  private async session(): Promise<CDPSession> {
+    if (!this.cdp) this.cdp = await this.page.context().newCDPSession(this.page);
+    return this.cdp;
+  }
+
+  private async touch(type: 'touchStart' | 'touchMove' | 'touchEnd', points: Point[]): Promise<void> {
+    const cdp = await this.session();
+    await cdp.send('Input.dispatchTouchEvent', { type, touchPoints: points.map((p, id) => ({ x: p.x, y: p.y, id })) });
+  }
+
+  async tap(p: Point): Promise<void> {
+    await this.page.touchscreen.tap(p.x, p.y);
+  }
+
+  /** One finger held still for `ms`. */
+  async longPress(p: Point, ms = 800): Promise<void> {
+    await this.touch('touchStart', [p]);
+    await this.page.waitForTimeout(ms);
+    await this.touch('touchEnd', []);
+  }
+
+  /** One finger dragged from `a` to `b`. */
+  async drag(a: Point, b: Point, steps = 12): Promise<void> {
+    await this.touch('touchStart', [a]);
+    for (let k = 1; k <= steps; k++) {
+      await this.touch('touchMove', [{ x: a.x + ((b.x - a.x) * k) / steps, y: a.y + ((b.y - a.y) * k) / steps }]);
+      await this.page.waitForTimeout(16);
+    }
+    await this.touch('touchEnd', []);
+  }
+
+  /** Two fingers on a horizontal line through `c`, from `from` to `to` px apart, the pair's
+   * centre moving by `shift` px (a pinch, a two-finger pan, or both). */
+  async twoFingers(c: Point, from: number, to: number, shift: Point = { x: 0, y: 0 }, steps = 12): Promise<void> {
+    const at = (k: number) => {
+      const d = (from + ((to - from) * k) / steps) / 2;
+      const cx = c.x + (shift.x * k) / steps;
+      const cy = c.y + (shift.y * k) / steps;
+      return [
+        { x: cx - d, y: cy },
+        { x: cx + d, y: cy },
+      ];
+    };
+    await this.touch('touchStart', at(0));
+    for (let k = 1; k <= steps; k++) {
+      await this.touch('touchMove', at(k));
+      await this.page.waitForTimeout(16);
+    }
+    await this.touch('touchEnd', []);
+  }
+
+  // --- Pixels --------------------------------------------------------------------------------
+  private async pixels(): Promise<PNG> {
+    await expect(this.canvas()).toBeVisible();
+    return PNG.sync.read(await this.canvas().screenshot());
+  }
+
   /** Pixels of a screenshot of the view canvas that differ from the background colour. */
   async canvasCoverage(): Promise<{ nonBackground: number; total: number }> {
-    await expect(this.canvas()).toBeVisible();
-    const png = PNG.sync.read(await this.canvas().screenshot());
+    const png = await this.pixels();
     let nonBackground = 0;
     for (let i = 0; i < png.data.length; i += 4) {
-      const d =
-        Math.abs(png.data[i] - BACKGROUND.r) + Math.abs(png.data[i + 1] - BACKGROUND.g) + Math.abs(png.data[i + 2] - BACKGROUND.b);
+      const d = Math.abs(png.data[i] - BACKGROUND.r) + Math.abs(png.data[i + 1] - BACKGROUND.g) + Math.abs(png.data[i + 2] - BACKGROUND.b);
       if (d > 24) nonBackground++;
     }
     return { nonBackground, total: png.width * png.height };
+  }
+
+  /** Pixels of the view canvas in the similarity highlight colour. */
+  async highlightPixels(): Promise<number> {
+    const png = await this.pixels();
+    let n = 0;
+    for (let i = 0; i < png.data.length; i += 4) {
+      const d = Math.abs(png.data[i] - HIGHLIGHT.r) + Math.abs(png.data[i + 1] - HIGHLIGHT.g) + Math.abs(png.data[i + 2] - HIGHLIGHT.b);
+      if (d < 30) n++;
+    }
+    return n;
   }
 }
 
 declare global {
   interface Window {
-    pharos: { ready(): Promise<void>; state(): unknown };
+    pharos: {
+      ready(): Promise<void>;
+      state(): unknown;
+      screenPosition(view: 'analysis', fragmentId: string, pointIndex: number): { x: number; y: number } | null;
+    };
   }
 }

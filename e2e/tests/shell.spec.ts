@@ -1,41 +1,37 @@
-// The app shell: both entry routes load, the engine worker starts the wasm module, and the
-// WebGL view draws the placeholder point set.
+// The app shell: both entry paths show the analysis view, the engine worker starts the wasm
+// module, the page is cross-origin isolated, and the state snapshot is a copy.
 import { expect, test } from '@playwright/test';
 import { AppPage } from '../pages/app-page';
 
-for (const [path, route] of [
-  ['/', 'home'],
-  ['/analyze', 'analyze'],
-] as const) {
-  test(`${path} shows the title, starts the engine and draws points`, async ({ page }) => {
+/** A small demo keeps these quick; analysis.spec.ts loads the real default one. */
+const SMALL = '?demo=20000';
+
+for (const path of ['/', '/analyze']) {
+  test(`${path} shows the analysis view with the demo object`, async ({ page }) => {
     const app = new AppPage(page);
-    await app.goto(path);
+    await app.goto(path + SMALL);
     await app.ready();
-
     await expect(page.locator('h1')).toHaveText('Pharos');
+    expect(new URL(page.url()).pathname).toBe('/analyze');
     const state = await app.state();
-    expect(state.route).toBe(route);
+    expect(state.route).toBe('analyze');
     expect(state.engine).toEqual({ status: 'ready', version: expect.stringMatching(/^\d+\.\d+\.\d+/), error: null });
-    expect(state.clouds.map((c) => c.id)).toEqual(['placeholder']);
-    expect(state.frames).toBeGreaterThan(0);
-
-    const { nonBackground, total } = await app.canvasCoverage();
-    // The placeholder sphere covers a disc in the middle: clearly some, clearly not all.
-    expect(nonBackground).toBeGreaterThan(total * 0.03);
-    expect(nonBackground).toBeLessThan(total * 0.9);
+    expect(state.fragments.map((f) => [f.source, f.count])).toEqual([['demo', 20000]]);
+    expect(state.fragments[0].pose).toEqual({ rotation: [0, 0, 0, 1], translation: [0, 0, 0] });
+    expect(await page.locator('[data-view="analysis"]').count()).toBe(1);
     expect(app.errors).toEqual([]);
   });
 }
 
 test('the page is cross-origin isolated (COOP/COEP from pharos serve)', async ({ page }) => {
   const app = new AppPage(page);
-  await app.goto('/');
+  await app.goto('/' + SMALL);
   expect(await page.evaluate(() => self.crossOriginIsolated)).toBe(true);
 });
 
 test('the state snapshot is a detached copy', async ({ page }) => {
   const app = new AppPage(page);
-  await app.goto('/analyze');
+  await app.goto('/analyze' + SMALL);
   await app.ready();
   const changed = await page.evaluate(() => {
     const s = window.pharos.state() as { route: string };

@@ -42,7 +42,11 @@ interface Shown {
 }
 
 export function createView(canvas: HTMLCanvasElement, store: Store, scene: Scene): View {
+  // Colours are display (sRGB) values end to end: the colour maps, the legend's CSS gradient and
+  // the pixels the tests read agree only if three.js passes them through unconverted.
+  THREE.ColorManagement.enabled = false;
   const renderer = new THREE.WebGLRenderer({ canvas, antialias: false, powerPreference: 'high-performance', preserveDrawingBuffer: true });
+  renderer.outputColorSpace = THREE.LinearSRGBColorSpace;
   renderer.setClearColor(BACKGROUND, 1);
   const pixelRatio = Math.min(window.devicePixelRatio || 1, 2);
   renderer.setPixelRatio(pixelRatio);
