@@ -1,5 +1,6 @@
 import { fileURLToPath } from 'node:url';
 import { defineConfig } from 'vitest/config';
+import { pwaPrecache } from './pwa-precache';
 
 // The same cross-origin isolation headers as `pharos serve` (server/src/router.rs), so
 // that `npm run dev -w web` behaves like the served build.
@@ -17,6 +18,8 @@ export default defineConfig({
     chunkSizeWarningLimit: 1024,
   },
   worker: { format: 'es' },
+  // precache.json and the build stamp of the service worker (web/public/sw.js).
+  plugins: [pwaPrecache()],
   server: { headers: isolation },
   preview: { headers: isolation },
   test: {
