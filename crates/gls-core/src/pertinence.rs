@@ -116,7 +116,7 @@ pub fn pertinence_with(scales: &[Real], v: &[Real], sigma: Real, delta: Real) ->
     }
     let lo = defined.iter().copied().fold(Real::INFINITY, Real::min);
     let hi = defined.iter().copied().fold(Real::NEG_INFINITY, Real::max);
-    if !(hi - lo >= MIN_V_RANGE) {
+    if hi - lo < MIN_V_RANGE {
         return none;
     }
     let xs = log_axis(scales);

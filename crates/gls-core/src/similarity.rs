@@ -36,7 +36,7 @@ pub fn scale_dissimilarity(p: &[Real; 3], q: &[Real; 3]) -> Real {
 /// (a relative tolerance of 1e-9 keeps a bound typed from a printed scale inside), 0 elsewhere.
 /// Fails when the interval holds no analysed scale.
 pub fn box_prior(scales: &[Real], tlo: Real, thi: Real) -> Result<Vec<Real>, String> {
-    if !(tlo <= thi) {
+    if tlo.is_nan() || thi.is_nan() || tlo > thi {
         return Err(format!("the scale interval [{tlo}, {thi}] is empty (tlo must be at most thi)"));
     }
     let inside = |t: Real| t >= tlo * (1.0 - 1e-9) && t <= thi * (1.0 + 1e-9);
@@ -204,7 +204,7 @@ impl DescriptorTable {
         let mut sum = vec![0.0f32; self.n];
         let mut weight = vec![0.0f32; self.n];
         for (k, &hk) in h.iter().enumerate() {
-            if !(hk > 0.0) {
+            if hk.is_nan() || hk <= 0.0 {
                 continue;
             }
             let (a, b, c) = (self.field(Field::TauOverT, k), self.field(Field::KappaT, k), self.field(Field::Phi, k));

@@ -48,7 +48,7 @@ impl Analyzer {
     /// default set of the cloud (GLS.md "Scales").
     #[wasm_bindgen(constructor)]
     pub fn new(positions: &[f64], normals: &[f64], scales: &[f64]) -> Result<Analyzer, JsError> {
-        if positions.len() % 3 != 0 || normals.len() != positions.len() {
+        if !positions.len().is_multiple_of(3) || normals.len() != positions.len() {
             return Err(JsError::new(&format!(
                 "positions ({}) and normals ({}) must be the same multiple of 3",
                 positions.len(),
@@ -69,6 +69,11 @@ impl Analyzer {
     #[wasm_bindgen(getter)]
     pub fn len(&self) -> usize {
         self.n
+    }
+
+    #[wasm_bindgen(getter)]
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
     }
 
     /// Points `start..end` (clamped to the cloud), row-major (point, scale, [`COMPACT_FIELDS`]), f32.
@@ -119,7 +124,7 @@ impl Analyzer {
     /// Returns how many points were stored.
     pub fn store_compact(&mut self, start: usize, rows: &[f32]) -> Result<usize, JsError> {
         let s = self.scales.len();
-        if rows.len() % (4 * s) != 0 {
+        if !rows.len().is_multiple_of(4 * s) {
             return Err(JsError::new(&format!("{} values are not whole rows of {s} scales x 4 fields", rows.len())));
         }
         let count = rows.len() / (4 * s);
@@ -187,6 +192,11 @@ impl PointCloud {
     #[wasm_bindgen(getter)]
     pub fn len(&self) -> usize {
         self.positions.len() / 3
+    }
+
+    #[wasm_bindgen(getter)]
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
     }
 
     /// Flat xyz (f64).
@@ -332,7 +342,7 @@ pub fn browser_default_scales(positions: &[f64], neighbour_budget: f64) -> Resul
 
 /// [`browser_default_scales`] with a plain error.
 pub fn budget_scales(positions: &[f64], neighbour_budget: f64) -> Result<Vec<f64>, String> {
-    if positions.len() % 3 != 0 {
+    if !positions.len().is_multiple_of(3) {
         return Err(format!("{} coordinates are not a multiple of 3", positions.len()));
     }
     let pts = to_points::<3>(positions);
