@@ -1,12 +1,13 @@
-// The app shell: both entry paths show the analysis view, the engine worker starts the wasm
-// module, the page is cross-origin isolated, and the state snapshot is a copy.
+// The analysis page's shell: /analyze (with or without a trailing slash) shows the analysis view,
+// the engine worker starts the wasm module, the page is cross-origin isolated, and the state
+// snapshot is a copy. (The reassembly workflow at / has its own specs.)
 import { expect, test } from '@playwright/test';
 import { AppPage } from '../pages/app-page';
 
 /** A small demo keeps these quick; analysis.spec.ts loads the real default one. */
 const SMALL = '?demo=20000';
 
-for (const path of ['/', '/analyze']) {
+for (const path of ['/analyze', '/analyze/']) {
   test(`${path} shows the analysis view with the demo object`, async ({ page }) => {
     const app = new AppPage(page);
     await app.goto(path + SMALL);
@@ -25,7 +26,7 @@ for (const path of ['/', '/analyze']) {
 
 test('the page is cross-origin isolated (COOP/COEP from pharos serve)', async ({ page }) => {
   const app = new AppPage(page);
-  await app.goto('/' + SMALL);
+  await app.goto('/analyze' + SMALL);
   expect(await page.evaluate(() => self.crossOriginIsolated)).toBe(true);
 });
 
