@@ -502,6 +502,9 @@ mod tests {
         let c = super::parse_cloud(b"0 0 0 0 0 0.0\n1 0 0 0 0 3.0\n", "z.txt").unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(c.normals_source(), "none");
         assert!(c.note().contains("point 0"), "{}", c.note());
+        // Colours are kept (x y z nx ny nz r g b).
+        let c = super::parse_cloud(b"0 0 0 0 0 1.0 255 0 10\n1 0 0 0 0 1.0 0 128 20\n", "c.xyz").unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(c.colors(), vec![255, 0, 10, 0, 128, 20]);
         let e = super::parse_cloud(b"solid x\n", "part.stl").err().unwrap_or_default();
         assert!(e.contains("unsupported file type .stl"), "{e}");
         let e = super::parse_cloud(b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n", "t.ply").err().unwrap_or_default();
