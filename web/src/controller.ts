@@ -102,7 +102,7 @@ export function createController(store: Store, scene: Scene, engine: Engine, vie
           store.dispatch({ type: 'analysis/progress', done: p.done });
         }
       });
-      if (gen !== analysisGen) return;
+      if (gen !== analysisGen || r.superseded) return;
       store.dispatch(r.cancelled ? { type: 'analysis/cancelled' } : { type: 'analysis/finished', elapsedMs: r.elapsedMs });
     } catch (e) {
       if (gen === analysisGen) store.dispatch({ type: 'analysis/failed', error: message(e) });

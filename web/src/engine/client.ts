@@ -21,6 +21,8 @@ export interface AnalysisResult {
   elapsedMs: number;
   workers: number;
   cancelled: boolean;
+  /** Stopped because its cloud or the analysis itself was replaced (ignore it). */
+  superseded: boolean;
 }
 
 export interface ProfileData {
@@ -114,7 +116,7 @@ export function startEngine(): Engine {
     async analyze(opts, onProgress) {
       const r = await call({ type: 'analyze', neighbourBudget: opts.neighbourBudget, workers: opts.workers, scales: opts.scales ?? null }, onProgress);
       if (r.type !== 'analyzed') throw unexpected(r);
-      return { scales: r.scales, elapsedMs: r.elapsedMs, workers: r.workers, cancelled: r.cancelled };
+      return { scales: r.scales, elapsedMs: r.elapsedMs, workers: r.workers, cancelled: r.cancelled, superseded: r.superseded };
     },
     async cancel() {
       await call({ type: 'cancel' });

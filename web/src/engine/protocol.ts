@@ -47,7 +47,8 @@ export type EngineReply =
   | { id: number; type: 'progress'; phase: string; done: number; total: number; scales?: number[]; workers?: number }
   | { id: number; type: 'version'; version: string }
   | CloudReply
-  | { id: number; type: 'analyzed'; scales: number[]; elapsedMs: number; workers: number; cancelled: boolean }
+  /** `superseded`: stopped because a new cloud or a new analysis replaced it (not by `cancel`). */
+  | { id: number; type: 'analyzed'; scales: number[]; elapsedMs: number; workers: number; cancelled: boolean; superseded: boolean }
   | { id: number; type: 'values'; values: Float32Array; computeMs: number }
   | {
       id: number;

@@ -50,10 +50,10 @@ interface Current {
 let module: WebAssembly.Module | null = null;
 let current: Current | null = null;
 /** The running analysis, if any. */
-let running: { cancelled: boolean; stop: () => void } | null = null;
+let running: { cancelled: boolean; superseded: boolean; stop: () => void } | null = null;
 
 function replaceCloud(cloud: wasm.PointCloud): Current {
-  stopAnalysis();
+  stopAnalysis(true);
   if (current) {
     current.analyzer?.free();
     current.cloud.free();
@@ -70,9 +70,11 @@ function replaceCloud(cloud: wasm.PointCloud): Current {
   return current;
 }
 
-function stopAnalysis(): void {
+/** Stops the running analysis; `superseded` when its cloud is being replaced. */
+function stopAnalysis(superseded = false): void {
   if (running) {
     running.cancelled = true;
+    running.superseded = superseded;
     running.stop();
     running = null;
   }
@@ -159,7 +161,7 @@ function runPool(
 
 async function analyze(req: Extract<EngineRequest, { type: 'analyze' }>): Promise<EngineReply> {
   if (!current) throw new Error('no point cloud is loaded');
-  stopAnalysis();
+  stopAnalysis(true);
   const c = current;
   const t0 = performance.now();
   const scales = req.scales && req.scales.length > 0 ? req.scales : wasm.browser_default_scales(c.positions, req.neighbourBudget);
@@ -172,7 +174,7 @@ async function analyze(req: Extract<EngineRequest, { type: 'analyze' }>): Promis
   c.scales = scales;
   const n = a.len;
   const workers = n >= 4 * CHUNK ? Math.max(0, Math.floor(req.workers)) : 0;
-  const token = { cancelled: false, stop: () => undefined as void };
+  const token = { cancelled: false, superseded: false, stop: () => undefined as void };
   running = token;
   const scaleList = Array.from(scales);
   post({ id: req.id, type: 'progress', phase: 'analysing', done: 0, total: n, scales: scaleList, workers });
@@ -202,7 +204,7 @@ async function analyze(req: Extract<EngineRequest, { type: 'analyze' }>): Promis
     c.analysed = true;
     c.featureValues = a.feature_values();
   }
-  return { id: req.id, type: 'analyzed', scales: scaleList, elapsedMs: performance.now() - t0, workers, cancelled };
+  return { id: req.id, type: 'analyzed', scales: scaleList, elapsedMs: performance.now() - t0, workers, cancelled, superseded: token.superseded };
 }
 
 async function handle(req: EngineRequest): Promise<EngineReply> {
