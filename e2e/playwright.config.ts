@@ -1,4 +1,7 @@
 import { defineConfig, devices } from '@playwright/test';
+import { mkdtempSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
 // The e2e tests run the release build (`scripts/build.sh` makes it) behind `pharos serve`,
@@ -6,6 +9,9 @@ import { fileURLToPath } from 'node:url';
 const root = fileURLToPath(new URL('..', import.meta.url));
 const port = Number(process.env.PHAROS_E2E_PORT ?? 8181);
 const chromium = process.env.PHAROS_CHROMIUM ?? '/usr/bin/chromium';
+// The server's fragments and scenes for this run: a fresh temporary folder (shared with the
+// worker processes through the environment), never the checkout's ./data.
+const data = (process.env.PHAROS_E2E_DATA ??= mkdtempSync(join(tmpdir(), 'pharos-e2e-')));
 
 export default defineConfig({
   testDir: './tests',
@@ -40,7 +46,7 @@ export default defineConfig({
     },
   ],
   webServer: {
-    command: `${process.env.PHAROS_BIN ?? './target/release/pharos'} serve --port ${port} --dist web/dist`,
+    command: `${process.env.PHAROS_BIN ?? './target/release/pharos'} serve --port ${port} --dist web/dist --data ${data} --quiet`,
     cwd: root,
     url: `http://127.0.0.1:${port}/`,
     reuseExistingServer: false,

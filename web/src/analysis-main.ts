@@ -19,10 +19,15 @@ import { mountInfo } from './ui/info';
 import { mountProfile } from './ui/profile';
 import { mountProgress } from './ui/progress';
 import { mountQuery } from './ui/query';
+import { loadSceneFormat } from './engine/scene-format';
+import { installShare, parseSceneLink } from './share';
+import { createShareHost } from './share-host';
 
 const params = parseParams(location.search);
 const route = routeFromPath(location.pathname);
-if (location.pathname !== pathFromRoute(route)) history.replaceState(null, '', pathFromRoute(route) + location.search);
+// A share link (/s/{id}, share/links.ts) keeps its address: the share layer opens its scene.
+const shareLink = parseSceneLink(location.pathname, location.hash);
+if (!shareLink && location.pathname !== pathFromRoute(route)) history.replaceState(null, '', pathFromRoute(route) + location.search);
 
 const store = createStore(initialState(route));
 const scene = new Scene();
@@ -61,7 +66,7 @@ paintChrome();
 engine.ready.then(
   (version) => {
     store.dispatch({ type: 'engine/ready', version });
-    void controller.loadDemo(params.demoPoints);
+    if (!shareLink) void controller.loadDemo(params.demoPoints);
   },
   (e: unknown) => store.dispatch({ type: 'engine/failed', error: e instanceof Error ? e.message : String(e) }),
 );
@@ -72,3 +77,6 @@ const api: PharosTestApi = {
   screenPosition: (name, fragmentId, pointIndex) => (name === 'analysis' ? view.screenPosition(fragmentId, pointIndex) : null),
 };
 window.pharos = api;
+
+// Sharing, offline storage and the service worker (share/); the host maps app <-> scene document.
+void installShare({ host: createShareHost(store, scene, controller), format: loadSceneFormat, link: shareLink });
