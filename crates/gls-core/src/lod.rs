@@ -43,8 +43,8 @@ use crate::sums::Sums;
 /// coarsest level whose cell is at most `t / 4` (see the LOD error table in the tests).
 pub const DEFAULT_FRACTION: Real = 0.25;
 
-/// Leaf size of each level's kd-tree.
-pub const LOD_LEAF_SIZE: usize = 32;
+/// Leaf size of each level's kd-tree: two blocks of the vectorised leaf loop.
+pub const LOD_LEAF_SIZE: usize = 2 * LANES;
 
 /// Neighbours (the point itself included) whose median distance sets the first merged cell.
 const BASE_CELL_NEIGHBORS: usize = 8;
@@ -60,6 +60,10 @@ pub struct Sample<const D: usize> {
     pub spread: Real,
     /// Mean of `(q_i − position)·n_i` over the merged points.
     pub qn: Real,
+    /// Covariance of the merged positions: mean of `δ_i δ_iᵀ`, `δ_i = q_i − position`.
+    pub cov: [[Real; D]; D],
+    /// Cross-covariance of positions and normals: mean of `δ_i ν_iᵀ`, `ν_i = n_i − normal`.
+    pub cross: [[Real; D]; D],
 }
 
 /// One level: its cell size (0 for the points themselves), its samples in kd-tree slot order
@@ -69,6 +73,7 @@ pub struct Level<const D: usize> {
     pub cell: Real,
     pub samples: Vec<Sample<D>>,
     pub tree: KdTree<D>,
+    blocks: LevelBlocks<D>,
 }
 
 /// Where each scale of a scale set is evaluated.
@@ -154,9 +159,9 @@ impl<const D: usize> Pyramid<D> {
 
     /// Descriptors at any position `p` for every scale, following `plan`.
     pub fn evaluate_at(&self, p: &Vector<D>, scales: &[Real], plan: &[ScalePlan]) -> Vec<Descriptor<D>> {
-        let mut bins = Vec::new();
+        let mut scratch = Scratch::default();
         let mut out = Vec::with_capacity(scales.len());
-        self.evaluate_into(p, scales, plan, &mut bins, &mut out);
+        self.evaluate_into(p, scales, plan, &mut scratch, &mut out);
         out
     }
 
@@ -179,12 +184,12 @@ impl<const D: usize> Pyramid<D> {
             .collect();
         queue.sort_unstable();
         let work = |chunk: &[(u32, u32)]| -> Vec<(u32, Vec<Descriptor<D>>)> {
-            let mut bins = Vec::new();
+            let mut scratch = Scratch::default();
             chunk
                 .iter()
                 .map(|&(_, row)| {
                     let mut out = Vec::with_capacity(s);
-                    self.evaluate_into(&positions[points[row as usize]], scales, plan, &mut bins, &mut out);
+                    self.evaluate_into(&positions[points[row as usize]], scales, plan, &mut scratch, &mut out);
                     (row, out)
                 })
                 .collect()
@@ -206,131 +211,382 @@ impl<const D: usize> Pyramid<D> {
 
     /// The neighbourhood sums at `p` for every scale, following `plan`.
     pub fn sums_at(&self, p: &Vector<D>, scales: &[Real], plan: &[ScalePlan]) -> Vec<Sums<D>> {
-        let mut bins = vec![BinMoments::ZERO; scales.len()];
-        self.fill_bins(p, scales, plan, &mut bins);
-        (0..scales.len()).map(|k| sums_from_bins(&bins, scales, plan, k)).collect()
+        let mut scratch = Scratch::default();
+        self.fill_sums(p, scales, plan, &mut scratch);
+        scratch.sums
     }
 
-    fn evaluate_into(&self, p: &Vector<D>, scales: &[Real], plan: &[ScalePlan], bins: &mut Vec<BinMoments<D>>, out: &mut Vec<Descriptor<D>>) {
-        bins.clear();
-        bins.resize(scales.len(), BinMoments::ZERO);
-        self.fill_bins(p, scales, plan, bins);
-        for k in 0..scales.len() {
-            out.push(descriptor(&sums_from_bins(bins, scales, plan, k), scales[k]));
-        }
+    fn evaluate_into(&self, p: &Vector<D>, scales: &[Real], plan: &[ScalePlan], scratch: &mut Scratch<D>, out: &mut Vec<Descriptor<D>>) {
+        self.fill_sums(p, scales, plan, scratch);
+        out.extend(scratch.sums.iter().zip(scales).map(|(s, &t)| descriptor(s, t)));
     }
 
-    /// `bins[k]` = the moments of the samples of scale k's level with `t_{k−1} ≤ d < t_k`
-    /// (no lower bound at a segment's first scale).
-    fn fill_bins(&self, p: &Vector<D>, scales: &[Real], plan: &[ScalePlan], bins: &mut [BinMoments<D>]) {
+    /// `scratch.sums[k]` = the neighbourhood sums at scale k on its level. Each segment `a..=b`
+    /// (one level) is one walk of the level's kd-tree at radius `T = t_b`; every sample's
+    /// moments are taken with `s = T² − d²` (the segment's top, so one computation serves every
+    /// bin), put in the bin of the smallest scale of the segment whose ball holds it, and the
+    /// sums at t_k are the combination of the bins `a..=k` with `Δ = T² − t_k²`:
+    /// `w = (s − Δ)²/t⁴`, `∂w/∂t = 4 (T² − s)(s − Δ)/t⁵` (in f64 the cancellation near the
+    /// ball's edge is harmless at the 1% accuracy of LOD; the exact driver and the GPU kernel use
+    /// per-bin s instead).
+    fn fill_sums(&self, p: &Vector<D>, scales: &[Real], plan: &[ScalePlan], scratch: &mut Scratch<D>) {
+        let n = scales.len();
+        scratch.sums.clear();
+        scratch.sums.resize(n, Sums::default());
         let t2: Vec<Real> = scales.iter().map(|t| t * t).collect();
         let mut a = 0;
-        while a < scales.len() {
+        while a < n {
             let mut b = a;
-            while b + 1 < scales.len() && plan[b + 1].segment_start == a {
+            while b + 1 < n && plan[b + 1].segment_start == a {
                 b += 1;
             }
             let level = &self.levels[plan[a].level];
             let seg = &t2[a..=b];
-            let bin_of = |d2: Real| a + seg.partition_point(|&x| x <= d2);
+            let top2 = t2[b];
+            scratch.lanes.clear();
+            scratch.lanes.resize(b - a + 1, LaneMoments::ZERO);
+            let bin_of = |d2: Real| seg.partition_point(|&x| x <= d2);
             level.tree.leaves_within(p, scales[b], |start, end, dmin2, dmax2| {
                 let lo = bin_of(dmin2 * (1.0 - 1e-10));
-                let hi = bin_of(dmax2 * (1.0 + 1e-10)).min(b);
-                if lo > b {
-                    return;
-                }
-                for slot in start..end {
-                    let q = &level.tree.positions[slot];
-                    let mut x = [0.0; D];
-                    let mut d2 = 0.0;
-                    for k in 0..D {
-                        x[k] = q[k] - p[k];
-                        d2 += x[k] * x[k];
-                    }
-                    let mut bin = lo;
-                    while bin <= hi && d2 >= t2[bin] {
-                        bin += 1;
-                    }
-                    if bin > hi {
-                        continue;
-                    }
-                    bins[bin].add(&level.samples[slot], &x, d2, t2[bin]);
+                let hi = bin_of(dmax2 * (1.0 + 1e-10));
+                if lo <= b - a {
+                    // hi == 0: the whole leaf inside the segment's smallest ball.
+                    level.blocks.accumulate_leaf(start, end - start, p, seg, top2, lo, hi.min(b - a), hi == 0, &mut scratch.lanes);
                 }
             });
+            // Prefix over the bins: the moments of every sample with d < t_k.
+            let mut acc = Moments::<D>::ZERO;
+            for (j, lane) in scratch.lanes.iter().enumerate() {
+                acc.add(&lane.reduce());
+                let k = a + j;
+                scratch.sums[k] = acc.sums(top2, scales[k]);
+            }
             a = b + 1;
         }
     }
 }
 
-/// Per-bin moments of weighted samples: for `s = t_b² − d²` and j = 0, 1, 2,
-/// `Σ s^j N (1, d² + spread, x·m + qn)`, `Σ s^j N x`, `Σ s^j N m` (see [`crate::multiscale`]
-/// for why the weight is written `(Δ + s)²/t⁴` with `Δ = t_k² − t_b²`).
+/// Per-thread working memory.
+#[derive(Default)]
+struct Scratch<const D: usize> {
+    lanes: Vec<LaneMoments<D>>,
+    sums: Vec<Sums<D>>,
+}
+
+/// Lanes of the vectorised leaf loop (one AVX-512 register of f64; leaves hold at most this many
+/// samples, so a leaf is one block).
+const LANES: usize = 8;
+
+/// A level's samples packed for the vectorised leaf loop: each kd-tree leaf is one or more
+/// blocks of `LANES` samples, and a block stores its fields one after the other
+/// (`data[(block · FIELDS + field) · LANES + lane]`), so that one leaf is one contiguous run of
+/// memory. Lanes past a leaf's end are zero samples (weight 0: they add nothing). The
+/// second-order terms are pre-multiplied by the weight N: `a = N·spread`, `nqn = N·qn`,
+/// `cov = N·Cov(δ)` (upper triangle), `cross = N·Cov(δ, ν)`.
+#[derive(Clone, Debug)]
+struct LevelBlocks<const D: usize> {
+    data: Vec<Real>,
+    /// `block_of[start]` = first block of the leaf whose first slot is `start`.
+    block_of: Vec<u32>,
+}
+
+/// Field offsets inside a block (in units of `LANES` values).
+struct Fields<const D: usize>;
+
+impl<const D: usize> Fields<D> {
+    const POS: usize = 0;
+    const NRM: usize = D;
+    const W: usize = 2 * D;
+    const A: usize = 2 * D + 1;
+    const NQN: usize = 2 * D + 2;
+    const COV: usize = 2 * D + 3;
+    const CROSS: usize = 2 * D + 3 + D * (D + 1) / 2;
+    const COUNT: usize = 2 * D + 3 + D * (D + 1) / 2 + D * D;
+
+    /// Index of the symmetric entry (r, c) in the upper triangle.
+    #[inline(always)]
+    const fn cov(r: usize, c: usize) -> usize {
+        let (r, c) = if r <= c { (r, c) } else { (c, r) };
+        Self::COV + r * D - r * (r + 1) / 2 + c
+    }
+}
+
+impl<const D: usize> LevelBlocks<D> {
+    fn new(samples: &[Sample<D>], tree: &KdTree<D>) -> Self {
+        let f = Fields::<D>::COUNT;
+        let mut data = Vec::new();
+        let mut block_of = vec![u32::MAX; samples.len()];
+        let mut blocks = 0u32;
+        for node in tree.nodes.iter().filter(|n| n.is_leaf()) {
+            let (start, end) = (node.start as usize, node.end as usize);
+            block_of[start] = blocks;
+            for chunk in (start..end).collect::<Vec<_>>().chunks(LANES) {
+                let base = data.len();
+                data.resize(base + f * LANES, 0.0);
+                for (l, &slot) in chunk.iter().enumerate() {
+                    let s = &samples[slot];
+                    let mut put = |field: usize, v: Real| data[base + field * LANES + l] = v;
+                    for k in 0..D {
+                        put(Fields::<D>::POS + k, s.position[k]);
+                        put(Fields::<D>::NRM + k, s.normal[k]);
+                    }
+                    put(Fields::<D>::W, s.weight);
+                    put(Fields::<D>::A, s.weight * s.spread);
+                    put(Fields::<D>::NQN, s.weight * s.qn);
+                    for r in 0..D {
+                        for c in r..D {
+                            put(Fields::<D>::cov(r, c), s.weight * s.cov[r][c]);
+                        }
+                        for c in 0..D {
+                            put(Fields::<D>::CROSS + r * D + c, s.weight * s.cross[r][c]);
+                        }
+                    }
+                }
+                blocks += 1;
+            }
+        }
+        LevelBlocks { data, block_of }
+    }
+
+    /// Adds the moments of the samples of the leaf starting at slot `start` (`len` samples),
+    /// whose bins lie in `lo..=hi` of the segment `seg` (squared scales), with `s = top2 − d²`.
+    ///
+    /// A sample of N points q_i = c + δ_i with normals n_i = m + ν_i (Σδ = Σν = 0) stands for
+    /// their sums, expanded to second order in δ, ν about its centroid. With x = c − p, d² = |x|²,
+    /// `e_i = 2 x·δ_i + |δ_i|²` (so that `s_i = s − e_i`), `A = Σ|δ|²`, `B = 4 xᵀ(Σδδᵀ)x`,
+    /// `Cx = (Σδδᵀ)x`, `Kx = Σ (x·δ_i) ν_i`, `a1 = Ns − A`, `a2 = Ns² − 2sA + B`:
+    /// `Σ s_i^j` = `(N, a1, a2)`,
+    /// `Σ s_i^j d_i²` = `(Nd² + A, d²a1 + sA − B, d²a2 + s(sA − 2B))`,
+    /// `Σ s_i^j x_i` = `(Nx, a1x − 2Cx, a2x − 4sCx)`,
+    /// `Σ s_i^j n_i` = `(Nm, a1m − 2Kx, a2m − 4sKx)`,
+    /// `Σ s_i^j x_i·n_i` = `(X, sX − E, s(sX − 2E) + B x·m)` with `X = N x·m + Σδ·ν`,
+    /// `E = A x·m + 2 x·Kx + 2 Cx·m`. The terms of third order (Σ|δ|²δ, Σ e_i²ν_i, …) are
+    /// dropped: the error of a merged sample is of order (cell / t)³ (measured in tests/lod.rs).
+    /// On level 0 (N = 1, no spread) the expansion is exact.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn accumulate_leaf(&self, start: usize, len: usize, p: &Vector<D>, seg: &[Real], top2: Real, lo: usize, hi: usize, inside: bool, lanes: &mut [LaneMoments<D>]) {
+        let first = self.block_of[start] as usize;
+        for block in first..first + len.div_ceil(LANES) {
+            self.accumulate_block(block, p, seg, top2, lo, hi, inside, lanes);
+        }
+    }
+
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn accumulate_block(&self, block: usize, p: &Vector<D>, seg: &[Real], top2: Real, lo: usize, hi: usize, inside: bool, lanes: &mut [LaneMoments<D>]) {
+        let base = block * Fields::<D>::COUNT * LANES;
+        let data = &self.data[base..base + Fields::<D>::COUNT * LANES];
+        let ld = |field: usize| -> [Real; LANES] { data[field * LANES..(field + 1) * LANES].try_into().expect("LANES slice") };
+        let mut x = [[0.0; LANES]; D];
+        let mut m = [[0.0; LANES]; D];
+        for k in 0..D {
+            let (ps, ns) = (ld(Fields::<D>::POS + k), ld(Fields::<D>::NRM + k));
+            for l in 0..LANES {
+                x[k][l] = ps[l] - p[k];
+                m[k][l] = ns[l];
+            }
+        }
+        let w = ld(Fields::<D>::W);
+        let a = ld(Fields::<D>::A);
+        let nqn = ld(Fields::<D>::NQN);
+        let mut d2 = [0.0; LANES];
+        let mut xm = [0.0; LANES];
+        for k in 0..D {
+            for l in 0..LANES {
+                d2[l] = mul_add(x[k][l], x[k][l], d2[l]);
+                xm[l] = mul_add(x[k][l], m[k][l], xm[l]);
+            }
+        }
+        // Cx, Kx (= crossᵀ x), x·Cx, x·Kx, Cx·m.
+        let mut cx = [[0.0; LANES]; D];
+        let mut kx = [[0.0; LANES]; D];
+        for r in 0..D {
+            for c in 0..D {
+                let (cv, kv) = (ld(Fields::<D>::cov(r, c)), ld(Fields::<D>::CROSS + c * D + r));
+                for l in 0..LANES {
+                    cx[r][l] = mul_add(cv[l], x[c][l], cx[r][l]);
+                    kx[r][l] = mul_add(kv[l], x[c][l], kx[r][l]);
+                }
+            }
+        }
+        let mut xcx = [0.0; LANES];
+        let mut xkx = [0.0; LANES];
+        let mut xcm = [0.0; LANES];
+        for k in 0..D {
+            for l in 0..LANES {
+                xcx[l] = mul_add(x[k][l], cx[k][l], xcx[l]);
+                xkx[l] = mul_add(x[k][l], kx[k][l], xkx[l]);
+                xcm[l] = mul_add(m[k][l], cx[k][l], xcm[l]);
+            }
+        }
+        // The contribution of each lane (see accumulate_leaf).
+        let mut c = LaneMoments::<D>::ZERO;
+        for l in 0..LANES {
+            let s = top2 - d2[l];
+            let (wl, al, dl) = (w[l], a[l], d2[l]);
+            let b = 4.0 * xcx[l];
+            let xn0 = mul_add(wl, xm[l], nqn[l]);
+            let e1 = mul_add(al, xm[l], 2.0 * (xkx[l] + xcm[l]));
+            let a1 = mul_add(wl, s, -al);
+            let a2 = mul_add(s, a1 - al, b);
+            let sa = s * al;
+            c.scalar[0][0][l] = wl;
+            c.scalar[1][0][l] = a1;
+            c.scalar[2][0][l] = a2;
+            c.scalar[0][1][l] = mul_add(wl, dl, al);
+            c.scalar[1][1][l] = mul_add(dl, a1, sa - b);
+            c.scalar[2][1][l] = mul_add(dl, a2, s * (sa - 2.0 * b));
+            let sx = s * xn0;
+            c.scalar[0][2][l] = xn0;
+            c.scalar[1][2][l] = sx - e1;
+            c.scalar[2][2][l] = mul_add(s, sx - 2.0 * e1, b * xm[l]);
+            let (s2, s4) = (-2.0, -4.0 * s);
+            for k in 0..D {
+                c.x[0][k][l] = wl * x[k][l];
+                c.x[1][k][l] = mul_add(a1, x[k][l], s2 * cx[k][l]);
+                c.x[2][k][l] = mul_add(a2, x[k][l], s4 * cx[k][l]);
+                c.n[0][k][l] = wl * m[k][l];
+                c.n[1][k][l] = mul_add(a1, m[k][l], s2 * kx[k][l]);
+                c.n[2][k][l] = mul_add(a2, m[k][l], s4 * kx[k][l]);
+            }
+        }
+        if inside {
+            // The whole leaf in the segment's first bin (no lower bound): no mask.
+            lanes[0].add(&c);
+            return;
+        }
+        for bin in lo..=hi {
+            let lower = if bin == 0 { Real::NEG_INFINITY } else { seg[bin - 1] };
+            let upper = seg[bin];
+            let mut mask = [0.0; LANES];
+            for l in 0..LANES {
+                mask[l] = (d2[l] >= lower && d2[l] < upper) as u8 as Real;
+            }
+            lanes[bin].add_masked(&c, &mask);
+        }
+    }
+}
+
+/// `a·b + c`, fused where the target has FMA (not in wasm32, where `mul_add` is a slow call).
+#[inline(always)]
+fn mul_add(a: Real, b: Real, c: Real) -> Real {
+    #[cfg(target_feature = "fma")]
+    {
+        a.mul_add(b, c)
+    }
+    #[cfg(not(target_feature = "fma"))]
+    {
+        a * b + c
+    }
+}
+
+/// Moments of one bin in `LANES` partial sums: `scalar[j][f]` for the features
+/// (1, d², x·n), `x[j]`, `n[j]`, j = power of s.
 #[derive(Clone, Copy, Debug)]
-struct BinMoments<const D: usize> {
+struct LaneMoments<const D: usize> {
+    scalar: [[[Real; LANES]; 3]; 3],
+    x: [[[Real; LANES]; D]; 3],
+    n: [[[Real; LANES]; D]; 3],
+}
+
+impl<const D: usize> LaneMoments<D> {
+    const ZERO: Self = LaneMoments { scalar: [[[0.0; LANES]; 3]; 3], x: [[[0.0; LANES]; D]; 3], n: [[[0.0; LANES]; D]; 3] };
+
+    #[inline(always)]
+    fn add(&mut self, c: &Self) {
+        for j in 0..3 {
+            for f in 0..3 {
+                for l in 0..LANES {
+                    self.scalar[j][f][l] += c.scalar[j][f][l];
+                }
+            }
+            for k in 0..D {
+                for l in 0..LANES {
+                    self.x[j][k][l] += c.x[j][k][l];
+                    self.n[j][k][l] += c.n[j][k][l];
+                }
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn add_masked(&mut self, c: &Self, mask: &[Real; LANES]) {
+        for j in 0..3 {
+            for f in 0..3 {
+                for l in 0..LANES {
+                    self.scalar[j][f][l] = mul_add(mask[l], c.scalar[j][f][l], self.scalar[j][f][l]);
+                }
+            }
+            for k in 0..D {
+                for l in 0..LANES {
+                    self.x[j][k][l] = mul_add(mask[l], c.x[j][k][l], self.x[j][k][l]);
+                    self.n[j][k][l] = mul_add(mask[l], c.n[j][k][l], self.n[j][k][l]);
+                }
+            }
+        }
+    }
+
+    fn reduce(&self) -> Moments<D> {
+        let mut m = Moments::ZERO;
+        for j in 0..3 {
+            for f in 0..3 {
+                m.scalar[j][f] = self.scalar[j][f].iter().sum();
+            }
+            for k in 0..D {
+                m.x[j][k] = self.x[j][k].iter().sum();
+                m.n[j][k] = self.n[j][k].iter().sum();
+            }
+        }
+        m
+    }
+}
+
+/// The moments of a set of samples, with `s = T² − d²` for the segment's top T.
+#[derive(Clone, Copy, Debug)]
+struct Moments<const D: usize> {
     scalar: [[Real; 3]; 3],
     x: [[Real; D]; 3],
     n: [[Real; D]; 3],
-    count: Real,
 }
 
-impl<const D: usize> BinMoments<D> {
-    const ZERO: Self = BinMoments { scalar: [[0.0; 3]; 3], x: [[0.0; D]; 3], n: [[0.0; D]; 3], count: 0.0 };
+impl<const D: usize> Moments<D> {
+    const ZERO: Self = Moments { scalar: [[0.0; 3]; 3], x: [[0.0; D]; 3], n: [[0.0; D]; 3] };
 
-    #[inline]
-    fn add(&mut self, sample: &Sample<D>, x: &Vector<D>, d2: Real, tb2: Real) {
-        let s = tb2 - d2;
-        let nw = sample.weight;
-        let pw = [nw, nw * s, nw * s * s];
-        let mut xm = sample.qn;
-        for k in 0..D {
-            xm += x[k] * sample.normal[k];
-        }
-        let dd = d2 + sample.spread;
+    fn add(&mut self, o: &Self) {
         for j in 0..3 {
-            self.scalar[j][0] += pw[j];
-            self.scalar[j][1] += pw[j] * dd;
-            self.scalar[j][2] += pw[j] * xm;
+            for f in 0..3 {
+                self.scalar[j][f] += o.scalar[j][f];
+            }
             for k in 0..D {
-                self.x[j][k] += pw[j] * x[k];
-                self.n[j][k] += pw[j] * sample.normal[k];
+                self.x[j][k] += o.x[j][k];
+                self.n[j][k] += o.n[j][k];
             }
         }
-        self.count += nw;
     }
 
-    /// Adds this bin's contribution at scale `t ≥ t_b` (`tb2 = t_b²`).
-    fn add_to(&self, sums: &mut Sums<D>, tb2: Real, t: Real) {
-        if self.count == 0.0 {
-            return;
-        }
+    /// The sums at scale `t ≤ T` (`top2 = T²`) of the samples with d < t:
+    /// `w = (s − Δ)²/t⁴`, `∂w/∂t = 4 (T² − s)(s − Δ)/t⁵`, `Δ = T² − t²`.
+    fn sums(&self, top2: Real, t: Real) -> Sums<D> {
         let t2 = t * t;
-        let delta = (t2 - tb2).max(0.0);
+        let delta = (top2 - t2).max(0.0);
         let inv_t4 = 1.0 / (t2 * t2);
-        let c = 4.0 / (t2 * t2 * t);
-        let (cw0, cw1, cw2) = (delta * delta * inv_t4, 2.0 * delta * inv_t4, inv_t4);
-        let (cd0, cd1, cd2) = (c * tb2 * delta, c * (tb2 - delta), -c);
+        let c = 4.0 * inv_t4 / t;
+        let (cw0, cw1, cw2) = (delta * delta * inv_t4, -2.0 * delta * inv_t4, inv_t4);
+        let (cd0, cd1, cd2) = (-c * top2 * delta, c * (top2 + delta), -c);
         let comb = |m0: Real, m1: Real, m2: Real| Dual::new(cw0 * m0 + cw1 * m1 + cw2 * m2, cd0 * m0 + cd1 * m1 + cd2 * m2);
         let m = &self.scalar;
-        sums.w = sums.w + comb(m[0][0], m[1][0], m[2][0]);
-        sums.sxx = sums.sxx + comb(m[0][1], m[1][1], m[2][1]);
-        sums.sxn = sums.sxn + comb(m[0][2], m[1][2], m[2][2]);
+        let mut sums = Sums::default();
+        sums.w = comb(m[0][0], m[1][0], m[2][0]);
+        sums.sxx = comb(m[0][1], m[1][1], m[2][1]);
+        sums.sxn = comb(m[0][2], m[1][2], m[2][2]);
         for k in 0..D {
-            sums.sx[k] = sums.sx[k] + comb(self.x[0][k], self.x[1][k], self.x[2][k]);
-            sums.sn[k] = sums.sn[k] + comb(self.n[0][k], self.n[1][k], self.n[2][k]);
+            sums.sx[k] = comb(self.x[0][k], self.x[1][k], self.x[2][k]);
+            sums.sn[k] = comb(self.n[0][k], self.n[1][k], self.n[2][k]);
         }
+        sums.count = m[0][0].round() as usize;
+        sums
     }
-}
-
-/// The sums at scale k: the bins of k's segment up to k.
-fn sums_from_bins<const D: usize>(bins: &[BinMoments<D>], scales: &[Real], plan: &[ScalePlan], k: usize) -> Sums<D> {
-    let mut sums = Sums::default();
-    let mut count = 0.0;
-    for b in plan[k].segment_start..=k {
-        bins[b].add_to(&mut sums, scales[b] * scales[b], scales[k]);
-        count += bins[b].count;
-    }
-    sums.count = count.round() as usize;
-    sums
 }
 
 fn level_zero<const D: usize>(set: &PointSet<D>) -> Level<D> {
@@ -338,9 +594,10 @@ fn level_zero<const D: usize>(set: &PointSet<D>) -> Level<D> {
     let samples = tree
         .order
         .iter()
-        .map(|&i| Sample { position: set.positions[i as usize], normal: set.normals[i as usize], weight: 1.0, spread: 0.0, qn: 0.0 })
+        .map(|&i| Sample { position: set.positions[i as usize], normal: set.normals[i as usize], weight: 1.0, spread: 0.0, qn: 0.0, cov: [[0.0; D]; D], cross: [[0.0; D]; D] })
         .collect();
-    Level { cell: 0.0, samples, tree }
+    let samples: Vec<Sample<D>> = samples;
+    Level { cell: 0.0, blocks: LevelBlocks::new(&samples, &tree), samples, tree }
 }
 
 /// The points of `set` merged per cell of side `cell` (grid anchored at `origin`) and per normal
@@ -381,20 +638,27 @@ fn merged_level<const D: usize>(set: &PointSet<D>, origin: &Vector<D>, cell: Rea
             m[k] /= nw;
         }
         let (mut spread, mut qn) = (0.0, 0.0);
+        let mut cov = [[0.0; D]; D];
+        let mut cross = [[0.0; D]; D];
         for &(_, i) in members {
-            for k in 0..D {
-                let dq = set.positions[i as usize][k] - c[k];
-                spread += dq * dq;
-                qn += dq * set.normals[i as usize][k];
+            let dq: Vector<D> = std::array::from_fn(|k| set.positions[i as usize][k] - c[k]);
+            let dn: Vector<D> = std::array::from_fn(|k| set.normals[i as usize][k] - m[k]);
+            for a in 0..D {
+                spread += dq[a] * dq[a];
+                qn += dq[a] * set.normals[i as usize][a];
+                for b in 0..D {
+                    cov[a][b] += dq[a] * dq[b] / nw;
+                    cross[a][b] += dq[a] * dn[b] / nw;
+                }
             }
         }
-        samples.push(Sample { position: c, normal: m, weight: nw, spread: spread / nw, qn: qn / nw });
+        samples.push(Sample { position: c, normal: m, weight: nw, spread: spread / nw, qn: qn / nw, cov, cross });
         a = b;
     }
     let positions: Vec<Vector<D>> = samples.iter().map(|s| s.position).collect();
     let tree = KdTree::build_with_leaf_size(&positions, LOD_LEAF_SIZE);
-    let samples = tree.order.iter().map(|&i| samples[i as usize]).collect();
-    Level { cell, samples, tree }
+    let samples: Vec<Sample<D>> = tree.order.iter().map(|&i| samples[i as usize]).collect();
+    Level { cell, blocks: LevelBlocks::new(&samples, &tree), samples, tree }
 }
 
 /// The median, over at most 2000 points taken at a fixed stride, of the distance to the
@@ -449,8 +713,11 @@ mod tests {
             if !a.status.is_defined() {
                 continue;
             }
-            for (x, y) in [(a.tau, b.tau), (a.kappa, b.kappa), (a.phi, b.phi), (a.dkappa, b.dkappa), (a.v, b.v)] {
-                assert!((x - y).abs() <= 1e-9 * (1.0 + y.abs()), "{x} vs {y}");
+            // One segment from t_min to t_max (T/t up to 19): s = T² − d² costs about (T/t)⁴ ulps
+            // at the smallest scales (the LOD plan's level-0 segment spans T/t ≈ 3).
+            let t = a.t;
+            for (x, y) in [(a.tau / t, b.tau / t), (t * a.kappa, t * b.kappa), (a.phi, b.phi), (t * t * a.dkappa, t * t * b.dkappa), (a.v, b.v)] {
+                assert!((x - y).abs() <= 1e-6 * (1.0 + y.abs()), "{x} vs {y}");
             }
         }
     }

@@ -125,8 +125,13 @@ fn main() {
     };
 
     // Exact CPU (the reference of every error column).
-    let (exact, w, c) = time(&mut || MultiScale::new(&set).evaluate_points(&points, &scales));
-    rows.push(("exact CPU (multiscale, f64)".into(), w, c, None));
+    let skip_exact = a.skip.iter().any(|s| s == "exact-cpu");
+    let (exact, w, c) = if skip_exact { (Vec::new(), 0.0, 0.0) } else { time(&mut || MultiScale::new(&set).evaluate_points(&points, &scales)) };
+    if !skip_exact {
+        rows.push(("exact CPU (multiscale, f64)".into(), w, c, None));
+    }
+    let errors = |got: &[Descriptor<3>], exact: &[Descriptor<3>]| if exact.is_empty() { ([f64::NAN; 3], [f64::NAN; 3]) } else { errors(got, exact) };
+    let per_scale = |name: &str, got: &[Descriptor<3>], exact: &[Descriptor<3>], s: usize| if !exact.is_empty() { per_scale(name, got, exact, s) };
 
     // LOD CPU, pyramid build included.
     let (lod, w, c) = time(&mut || {
