@@ -52,6 +52,11 @@ struct Params {
     n_scales: u32,
     dim: u32,
     n_slots: u32,
+    // First sample slot of the merged levels (level 1 on): second[slot - merged_base].
+    merged_base: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
     scales: array<Scale, MAX_SCALES>,
     slots: array<vec4<u32>, MAX_SLOTS>,
 }

@@ -11,7 +11,9 @@
 // r_in(k) <= d < t_k, accumulates for j = 0, 1, 2 and s = t_k^2 - d^2
 //     a_j = sum s^j N (1, d^2 + spread, x.m + qn),   x_j = sum s^j N x,   n_j = sum s^j N m
 // where N is the sample's weight (its merged point count, 1 on level 0), m its mean normal and
-// x its position in the local frame centred at the query. r_in(k) = t_{k-1} inside a segment of
+// x its position in the local frame centred at the query. A merged sample (N > 1) stands for
+// its points' sums expanded to second order about its centroid (the formulas of
+// gls_core::lod::LevelBlocks::accumulate_leaf, with s taken per bin here). r_in(k) = t_{k-1} inside a segment of
 // scales on the same level, 0 at a segment's first scale. gls_fit.wgsl adds the parts and the
 // bins. The 4th lane of a_0 carries the walk's loop iteration count.
 // The local frame keeps f32 accurate: every position is stored as two f32 (hi + lo, relative
@@ -24,6 +26,7 @@
 //   2  storage, read         samples: array<Sample>  every level, in kd-tree slot order
 //   3  storage, read         queries: array<Query>   evaluation points of this chunk
 //   4  storage, read_write   bins:    array<Bin>     slot-major: bins[slot * n_queries + i]
+//   5  storage, read         second:  array<Second>  merged samples' covariances (read when N > 1)
 // Workgroup size: WG invocations along x (pipeline-overridable, default 64; the host lowers it
 // to the adapter's max_compute_invocations_per_workgroup). Dispatch: ceil(n_queries * n_slots
 // / WG) workgroups, laid out along x then y when x would pass max_compute_workgroups_per_dimension.
@@ -55,6 +58,11 @@ struct Params {
     n_scales: u32,
     dim: u32,
     n_slots: u32,
+    // First sample slot of the merged levels (level 1 on): second[slot - merged_base].
+    merged_base: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
     scales: array<Scale, MAX_SCALES>,
     slots: array<vec4<u32>, MAX_SLOTS>,
 }
@@ -70,13 +78,23 @@ struct Node {
     _pad1: u32,
 }
 
+// N = weight, a = N mean|delta|^2, nqn = N mean(delta.n) (both 0 on level 0).
 struct Sample {
     hi: vec3<f32>,
     weight: f32,
     lo: vec3<f32>,
-    spread: f32,
+    a: f32,
     normal: vec3<f32>,
-    qn: f32,
+    nqn: f32,
+}
+
+// Second-order terms of a merged sample (N = weight > 1): c = N Cov(delta) (xx xy xz yy yz zz),
+// k = N Cov(delta, nu) row-major (k[r][c] = N mean delta_r nu_c); the last lane is padding.
+struct Second {
+    c0: vec4<f32>,
+    c1: vec4<f32>,
+    k1: vec4<f32>,
+    k2: vec4<f32>,
 }
 
 struct Query {
@@ -99,6 +117,7 @@ struct Bin {
 @group(0) @binding(2) var<storage, read> samples: array<Sample>;
 @group(0) @binding(3) var<storage, read> queries: array<Query>;
 @group(0) @binding(4) var<storage, read_write> bins: array<Bin>;
+@group(0) @binding(5) var<storage, read> second: array<Second>;
 
 @compute @workgroup_size(WG)
 fn moments(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
@@ -157,18 +176,43 @@ fn moments(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroup
                 if (d2 < r2 && d2 >= rin2) {
                     let sv = r2 - d2;
                     let w0 = q.weight;
-                    let w1 = w0 * sv;
-                    let w2 = w1 * sv;
-                    let f = vec3<f32>(1.0, d2 + q.spread, dot(x, q.normal) + q.qn);
-                    a0 = a0 + w0 * f;
-                    a1 = a1 + w1 * f;
-                    a2 = a2 + w2 * f;
-                    x0 = x0 + w0 * x;
-                    x1 = x1 + w1 * x;
-                    x2 = x2 + w2 * x;
-                    n0 = n0 + w0 * q.normal;
-                    n1 = n1 + w1 * q.normal;
-                    n2 = n2 + w2 * q.normal;
+                    let m = q.normal;
+                    if (w0 > 1.0) {
+                        let e = second[s - params.merged_base];
+                        // C x and K^T x with C symmetric, K row-major.
+                        let cx = vec3<f32>(dot(vec3<f32>(e.c0.x, e.c0.y, e.c0.z), x), dot(vec3<f32>(e.c0.y, e.c0.w, e.c1.x), x), dot(vec3<f32>(e.c0.z, e.c1.x, e.c1.y), x));
+                        let kx = vec3<f32>(dot(vec3<f32>(e.c1.z, e.k1.y, e.k2.x), x), dot(vec3<f32>(e.c1.w, e.k1.z, e.k2.y), x), dot(vec3<f32>(e.k1.x, e.k1.w, e.k2.z), x));
+                        let big_a = q.a;
+                        let b = 4.0 * dot(x, cx);
+                        let xm = dot(x, m);
+                        let xn0 = w0 * xm + q.nqn;
+                        let e1 = big_a * xm + 2.0 * (dot(x, kx) + dot(m, cx));
+                        let c1 = w0 * sv - big_a;
+                        let c2 = sv * (c1 - big_a) + b;
+                        let sa = sv * big_a;
+                        a0 = a0 + vec3<f32>(w0, w0 * d2 + big_a, xn0);
+                        a1 = a1 + vec3<f32>(c1, d2 * c1 + sa - b, sv * xn0 - e1);
+                        a2 = a2 + vec3<f32>(c2, d2 * c2 + sv * (sa - 2.0 * b), sv * (sv * xn0 - 2.0 * e1) + b * xm);
+                        x0 = x0 + w0 * x;
+                        x1 = x1 + c1 * x - 2.0 * cx;
+                        x2 = x2 + c2 * x - (4.0 * sv) * cx;
+                        n0 = n0 + w0 * m;
+                        n1 = n1 + c1 * m - 2.0 * kx;
+                        n2 = n2 + c2 * m - (4.0 * sv) * kx;
+                    } else {
+                        let w1 = w0 * sv;
+                        let w2 = w1 * sv;
+                        let f = vec3<f32>(w0, w0 * d2 + q.a, w0 * dot(x, m) + q.nqn);
+                        a0 = a0 + f;
+                        a1 = a1 + sv * f;
+                        a2 = a2 + (sv * sv) * f;
+                        x0 = x0 + w0 * x;
+                        x1 = x1 + w1 * x;
+                        x2 = x2 + w2 * x;
+                        n0 = n0 + w0 * m;
+                        n1 = n1 + w1 * m;
+                        n2 = n2 + w2 * m;
+                    }
                 }
             }
         } else if (top + 2u <= STACK) {

@@ -39,6 +39,9 @@ const MAX_SPLIT_DEPTH: usize = 8;
 pub struct GpuCloud {
     pub nodes: wgpu::Buffer,
     pub samples: wgpu::Buffer,
+    /// Second-order terms of the merged samples (levels ≥ 1), from slot `merged_base` on.
+    pub second: wgpu::Buffer,
+    pub merged_base: u32,
     /// Root node of each level.
     pub roots: Vec<u32>,
     /// Cell size of each level (0 for level 0).
@@ -98,7 +101,7 @@ fn tree_depth<const D: usize>(tree: &gls_core::kdtree::KdTree<D>) -> usize {
 }
 
 fn create_buffer(gpu: &Gpu, label: &str, bytes: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {
-    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size: bytes.len().max(16) as u64, usage: usage | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size: bytes.len().max(64) as u64, usage: usage | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
     gpu.queue.write_buffer(&buffer, 0, bytes);
     buffer
 }
@@ -123,6 +126,8 @@ impl GpuCloud {
         let centre: [f64; 3] = std::array::from_fn(|k| if lo[k].is_finite() { 0.5 * (lo[k] + hi[k]) } else { 0.0 });
         let mut nodes: Vec<GpuNode> = Vec::new();
         let mut samples: Vec<GpuSample> = Vec::new();
+        let mut second: Vec<GpuSecond> = Vec::new();
+        let merged_base = level0.samples.len() as u32;
         let mut roots = Vec::new();
         for level in &pyramid.levels {
             let depth = tree_depth(&level.tree);
@@ -153,14 +158,31 @@ impl GpuCloud {
                     hi: std::array::from_fn(|k| parts[k].0),
                     weight: s.weight as f32,
                     lo: std::array::from_fn(|k| parts[k].1),
-                    spread: s.spread as f32,
+                    a: (s.weight * s.spread) as f32,
                     normal: std::array::from_fn(|k| m[k] as f32),
-                    qn: s.qn as f32,
+                    nqn: (s.weight * s.qn) as f32,
                 });
+                if samples.len() as u32 > merged_base {
+                    let mut c = [[0.0f64; 3]; 3];
+                    let mut kk = [[0.0f64; 3]; 3];
+                    for r in 0..D {
+                        for col in 0..D {
+                            c[r][col] = s.weight * s.cov[r][col];
+                            kk[r][col] = s.weight * s.cross[r][col];
+                        }
+                    }
+                    let f = |v: f64| v as f32;
+                    second.push(GpuSecond {
+                        c0: [f(c[0][0]), f(c[0][1]), f(c[0][2]), f(c[1][1])],
+                        c1: [f(c[1][2]), f(c[2][2]), f(kk[0][0]), f(kk[0][1])],
+                        k1: [f(kk[0][2]), f(kk[1][0]), f(kk[1][1]), f(kk[1][2])],
+                        k2: [f(kk[2][0]), f(kk[2][1]), f(kk[2][2]), 0.0],
+                    });
+                }
             }
         }
         let limit = binding_limit(gpu);
-        for (what, bytes) in [("samples", std::mem::size_of_val(samples.as_slice())), ("nodes", std::mem::size_of_val(nodes.as_slice()))] {
+        for (what, bytes) in [("samples", std::mem::size_of_val(samples.as_slice())), ("nodes", std::mem::size_of_val(nodes.as_slice())), ("second", std::mem::size_of_val(second.as_slice()))] {
             if bytes as u64 > limit {
                 return Err(GpuError::Work(format!("{what}: {bytes} bytes exceed the device's storage binding limit ({limit} bytes)")));
             }
@@ -173,6 +195,8 @@ impl GpuCloud {
         Ok(GpuCloud {
             nodes: create_buffer(gpu, "gls nodes", bytemuck::cast_slice(&nodes), wgpu::BufferUsages::STORAGE),
             samples: create_buffer(gpu, "gls samples", bytemuck::cast_slice(&samples), wgpu::BufferUsages::STORAGE),
+            second: create_buffer(gpu, "gls second", bytemuck::cast_slice(&second), wgpu::BufferUsages::STORAGE),
+            merged_base,
             roots,
             cells: pyramid.levels.iter().map(|l| l.cell).collect(),
             centre,
@@ -435,7 +459,7 @@ impl Evaluator {
         let out_bytes = (n_max * s * std::mem::size_of::<GpuDescriptor>()) as u64;
         let out_buf = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("gls out"), size: out_bytes, usage: usage_rw | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
         let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("gls staging"), size: out_bytes, usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
-        let moments_bg = self.moments.bind(&gpu.device, &self.params, &cloud.nodes, &cloud.samples, &queries_buf, &bins_buf);
+        let moments_bg = self.moments.bind(&gpu.device, &self.params, &cloud.nodes, &cloud.samples, &queries_buf, &bins_buf, &cloud.second);
         let fit_bg = self.fit.bind(&gpu.device, &self.params, &bins_buf, &out_buf);
 
         let mut rows: Vec<Option<Descriptor<D>>> = vec![None; points.len() * s];
@@ -449,7 +473,7 @@ impl Evaluator {
                     GpuQuery { hi: std::array::from_fn(|k| parts[k].0), lo: std::array::from_fn(|k| parts[k].1), ..Default::default() }
                 })
                 .collect();
-            let params = GpuParams { n_queries: n as u32, n_scales: s as u32, dim: D as u32, n_slots: n_slots as u32, scales: *table, slots };
+            let params = GpuParams { n_queries: n as u32, n_scales: s as u32, dim: D as u32, n_slots: n_slots as u32, merged_base: cloud.merged_base, _pad0: 0, _pad1: 0, _pad2: 0, scales: *table, slots };
             gpu.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
             gpu.queue.write_buffer(&queries_buf, 0, bytemuck::cast_slice(&queries));
             let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("gls chunk") });

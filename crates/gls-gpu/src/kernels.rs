@@ -1,7 +1,7 @@
 //! One host struct per kernel of `shaders/`: its shader module, explicit bind-group layout,
 //! pipeline, bind-group construction and dispatch. Nothing here obtains a device or owns data.
 
-use crate::layout::{GpuBin, GpuDescriptor, GpuNode, GpuParams, GpuQuery, GpuSample};
+use crate::layout::{GpuBin, GpuDescriptor, GpuNode, GpuParams, GpuQuery, GpuSample, GpuSecond};
 
 /// The WGSL source of `shaders/gls_moments.wgsl`.
 pub const MOMENTS_WGSL: &str = include_str!("../../../shaders/gls_moments.wgsl");
@@ -76,7 +76,7 @@ fn dispatch(pass: &mut wgpu::ComputePass<'_>, pipeline: &wgpu::ComputePipeline, 
 
 /// `gls_moments.wgsl`: per-(query, scale) bin moments from a kd-tree walk.
 /// Bindings: 0 params (uniform), 1 nodes, 2 samples, 3 queries (read-only storage),
-/// 4 bins (read-write storage).
+/// 4 bins (read-write storage), 5 second (read-only storage).
 pub struct MomentsKernel {
     pub layout: wgpu::BindGroupLayout,
     pub pipeline: wgpu::ComputePipeline,
@@ -93,13 +93,15 @@ impl MomentsKernel {
                 storage_entry(2, true, std::mem::size_of::<GpuSample>()),
                 storage_entry(3, true, std::mem::size_of::<GpuQuery>()),
                 storage_entry(4, false, std::mem::size_of::<GpuBin>()),
+                storage_entry(5, true, std::mem::size_of::<GpuSecond>()),
             ],
         });
         let pipeline = pipeline(device, "gls_moments", MOMENTS_WGSL, "moments", &layout, workgroup);
         MomentsKernel { layout, pipeline, workgroup }
     }
 
-    pub fn bind(&self, device: &wgpu::Device, params: &wgpu::Buffer, nodes: &wgpu::Buffer, samples: &wgpu::Buffer, queries: &wgpu::Buffer, bins: &wgpu::Buffer) -> wgpu::BindGroup {
+    #[allow(clippy::too_many_arguments)]
+    pub fn bind(&self, device: &wgpu::Device, params: &wgpu::Buffer, nodes: &wgpu::Buffer, samples: &wgpu::Buffer, queries: &wgpu::Buffer, bins: &wgpu::Buffer, second: &wgpu::Buffer) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("gls_moments"),
             layout: &self.layout,
@@ -109,6 +111,7 @@ impl MomentsKernel {
                 wgpu::BindGroupEntry { binding: 2, resource: entire(samples) },
                 wgpu::BindGroupEntry { binding: 3, resource: entire(queries) },
                 wgpu::BindGroupEntry { binding: 4, resource: entire(bins) },
+                wgpu::BindGroupEntry { binding: 5, resource: entire(second) },
             ],
         })
     }

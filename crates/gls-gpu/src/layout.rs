@@ -47,9 +47,9 @@ pub struct GpuScale {
     pub _pad1: u32,
 }
 
-/// The uniform of both kernels: 16 bytes of counts, the scale table, the work-slot table
-/// (`[scale, subtree root node, 0, 0]`; a vec4 each for the 16-byte uniform stride, the last two
-/// words padding). Size 16 + 64 × 32 + 256 × 16 = 6160 bytes.
+/// The uniform of both kernels: 32 bytes of counts (5 used, 3 padding words), the scale table,
+/// the work-slot table (`[scale, subtree root node, 0, 0]`; a vec4 each for the 16-byte uniform
+/// stride, the last two words padding). Size 32 + 64 × 32 + 256 × 16 = 6176 bytes.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct GpuParams {
@@ -59,6 +59,12 @@ pub struct GpuParams {
     /// 2 or 3: the dimension of the status thresholds (a 2D set is embedded with z = 0).
     pub dim: u32,
     pub n_slots: u32,
+    /// First sample slot of the merged levels: a merged sample's [`GpuSecond`] is
+    /// `second[slot − merged_base]`.
+    pub merged_base: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
     pub scales: [GpuScale; MAX_SCALES],
     pub slots: [[u32; 4]; MAX_SLOTS],
 }
@@ -92,12 +98,25 @@ pub struct GpuSample {
     /// Merged point count N.
     pub weight: f32,
     pub lo: [f32; 3],
-    /// Mean |q_i − c|² of the merged points.
-    pub spread: f32,
+    /// N · mean |q_i − c|² (0 on level 0).
+    pub a: f32,
     /// Mean normal (not renormalised).
     pub normal: [f32; 3],
-    /// Mean (q_i − c)·n_i.
-    pub qn: f32,
+    /// N · mean (q_i − c)·n_i (0 on level 0).
+    pub nqn: f32,
+}
+
+/// The second-order terms of a merged sample (weight N > 1). 64 bytes, one padding word:
+/// `c0 = N·(C_xx, C_xy, C_xz, C_yy)`, `c1 = (N·C_yz, N·C_zz, N·K_xx, N·K_xy)`,
+/// `k1 = N·(K_xz, K_yx, K_yy, K_yz)`, `k2 = (N·K_zx, N·K_zy, N·K_zz, 0)`, with C the covariance of
+/// the merged positions and `K[r][c] = mean δ_r ν_c` their cross-covariance with the normals.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuSecond {
+    pub c0: [f32; 4],
+    pub c1: [f32; 4],
+    pub k1: [f32; 4],
+    pub k2: [f32; 4],
 }
 
 /// An evaluation point, split like [`GpuSample`]. 32 bytes: one padding word after each vec3.
@@ -144,7 +163,8 @@ pub struct GpuDescriptor {
 
 const _: () = {
     assert!(std::mem::size_of::<GpuScale>() == 32);
-    assert!(std::mem::size_of::<GpuParams>() == 16 + 32 * MAX_SCALES + 16 * MAX_SLOTS);
+    assert!(std::mem::size_of::<GpuParams>() == 32 + 32 * MAX_SCALES + 16 * MAX_SLOTS);
+    assert!(std::mem::size_of::<GpuSecond>() == 64);
     assert!(std::mem::size_of::<GpuNode>() == 48);
     assert!(std::mem::size_of::<GpuSample>() == 48);
     assert!(std::mem::size_of::<GpuQuery>() == 32);
@@ -153,7 +173,8 @@ const _: () = {
 };
 
 /// `(name, size in bytes)` of every buffer struct, for the layout test against naga.
-pub const STRUCT_SIZES: [(&str, usize); 7] = [
+pub const STRUCT_SIZES: [(&str, usize); 8] = [
+    ("Second", std::mem::size_of::<GpuSecond>()),
     ("Scale", std::mem::size_of::<GpuScale>()),
     ("Params", std::mem::size_of::<GpuParams>()),
     ("Node", std::mem::size_of::<GpuNode>()),
