@@ -1,5 +1,6 @@
 //! `pharos analyze INPUT [--dim 2|3] [--scales FILE | --tmin T --tmax T --count N [--spacing S]]
-//! [--points FILE] --out OUT.csv|OUT.ply`: the GLS descriptor and its scale derivatives.
+//! [--points FILE] [--backend cpu|gpu] [--mode exact|lod] --out OUT.csv|OUT.ply`: the GLS descriptor
+//! and its scale derivatives (every engine writes the same columns; see backend.rs).
 //!
 //! CSV: `idx,t,tau,eta_x,eta_y,eta_z,kappa,phi,dtau,deta_x,deta_y,deta_z,dkappa,v,n_neighbors,status`
 //! (2D drops the `_z` columns), rows by `--points` order then by scale; undefined rows hold `nan`.
@@ -10,7 +11,6 @@ use crate::error::{CliError, CliResult};
 use crate::input::{read_numbers, read_point_set};
 use gls_core::fit::Descriptor;
 use gls_core::formats::{write_ply, Cloud};
-use gls_core::multiscale::MultiScale;
 use gls_core::point_set::PointSet;
 use gls_core::scales::{default_scales, scale_set, validate, Spacing};
 use std::fmt::Write as _;
@@ -40,6 +40,9 @@ pub struct Args {
     /// Output: `.csv` or `.ply`.
     #[arg(long)]
     pub out: PathBuf,
+    /// --backend cpu|gpu --mode exact|lod [--lod-fraction F] (same output for every engine).
+    #[command(flatten)]
+    pub engine: crate::backend::EngineArgs,
 }
 
 pub fn run(a: Args) -> CliResult {
@@ -81,7 +84,7 @@ fn run_dim<const D: usize>(a: &Args) -> CliResult {
         }
         None => (0..set.len()).collect(),
     };
-    let rows = MultiScale::new(&set).evaluate_points(&points, &scales);
+    let rows = crate::backend::evaluate(&set, &points, &scales, &a.engine)?;
     let ext = a.out.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     let bytes = match ext.as_str() {
         "csv" => csv(&points, &rows).into_bytes(),

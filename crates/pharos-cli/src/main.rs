@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 
 mod analyze;
+mod backend;
 mod align;
 mod bench;
 mod demo;
