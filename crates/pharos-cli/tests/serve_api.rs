@@ -402,3 +402,62 @@ fn keep_alive_serves_several_requests_on_one_connection() {
     assert!(text.starts_with("HTTP/1.1 200"), "{text}");
     assert!(text.contains("HTTP/1.1 404"), "{text}");
 }
+
+#[test]
+fn server_side_analysis_is_computed_once_and_matches_gls_core() {
+    let dir = TempDir::new("analysis");
+    let s = Serve::start(&dir, &[]);
+    let bytes = ply(400, 7);
+    let id = sha256_hex(&bytes);
+    assert_eq!(upload(&s, &bytes).status, 201);
+    let scales = [0.5, 1.0, 2.0];
+    let target = format!("/api/fragments/{id}/analysis?scales=0.5,1,2");
+    let r = get(s.addr, &target);
+    assert_eq!(r.status, 200, "{}", r.text());
+    assert_eq!(r.header("X-Pharos-Points"), Some("400"));
+    assert_eq!(r.header("X-Pharos-Fields"), Some("tau,kappa,phi,v"));
+    assert_eq!(r.header("X-Pharos-Scales"), Some("0.5,1.0,2.0"));
+    assert!(r.header("Cache-Control").unwrap().contains("immutable"));
+    assert_eq!(r.body.len(), 400 * 3 * 4 * 4);
+    let values: Vec<f32> = r.body.chunks(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
+    // The twin: gls-core on the same parsed points.
+    let cloud = gls_core::formats::parse_ply(&bytes).unwrap();
+    let set = gls_core::point_set::PointSet::new(
+        gls_core::math::to_points::<3>(&cloud.positions),
+        gls_core::math::to_points::<3>(cloud.normals.as_ref().unwrap()),
+    )
+    .unwrap();
+    let ms = gls_core::multiscale::MultiScale::new(&set);
+    let want = ms.evaluate_points(&[0, 123, 399], &scales);
+    for (row, &i) in [0usize, 123, 399].iter().enumerate() {
+        for k in 0..3 {
+            let d = &want[row * 3 + k];
+            let got = &values[(i * 3 + k) * 4..(i * 3 + k) * 4 + 4];
+            for (g, w) in got.iter().zip([d.tau, d.kappa, d.phi, d.v]) {
+                assert!((g.is_nan() && w.is_nan()) || *g == w as f32, "point {i} scale {k}: {g} vs {w}");
+            }
+        }
+    }
+    assert_eq!(files_under(&dir.data().join("analysis")).len(), 1);
+    let again = get(s.addr, &target);
+    assert_eq!(again.body, r.body);
+    assert_eq!(files_under(&dir.data().join("analysis")).len(), 1, "cached, not recomputed");
+
+    // Without normals in the file: estimated.
+    let mut ascii = String::from("ply\nformat ascii 1.0\nelement vertex 60\nproperty float x\nproperty float y\nproperty float z\nend_header\n");
+    for i in 0..60 {
+        ascii.push_str(&format!("{} {} 0\n", i % 8, i / 8));
+    }
+    let h = upload(&s, ascii.as_bytes()).json()["id"].as_str().unwrap().to_string();
+    let r = get(s.addr, &format!("/api/fragments/{h}/analysis?scales=1.5,3"));
+    assert_eq!(r.status, 200, "{}", r.text());
+    assert_eq!(r.body.len(), 60 * 2 * 16);
+
+    for bad in ["scales=2,1", "scales=x", "scales=-1,1"] {
+        let r = get(s.addr, &format!("/api/fragments/{id}/analysis?{bad}"));
+        assert_eq!(r.status, 400, "{bad}");
+        r.error();
+    }
+    assert_eq!(get(s.addr, &format!("/api/fragments/{}/analysis", "0".repeat(64))).status, 404);
+    assert_eq!(request(s.addr, "POST", &format!("/api/fragments/{id}/analysis"), &[], b"").status, 405);
+}

@@ -12,6 +12,7 @@ use std::io;
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 
+pub mod analysis;
 pub mod fragments;
 pub mod range;
 pub mod scenes;
@@ -37,6 +38,8 @@ pub struct Api {
     pub(crate) limits: ApiLimits,
     /// One PLY validation at a time: parsing holds the point set in memory.
     pub(crate) parse_lock: Mutex<()>,
+    /// Server-side GLS descriptors (`GET /api/fragments/{id}/analysis`), when enabled.
+    pub(crate) analysis: Option<analysis::AnalysisCache>,
 }
 
 impl Api {
@@ -46,12 +49,14 @@ impl Api {
             .map_err(|e| io::Error::new(e.kind(), format!("data directory {}: {e}", data.display())))?;
         let blobs = FileBlobStore::open(data)?;
         let store = SqliteStore::open(&data.join("pharos.sqlite")).map_err(|e| io::Error::other(e.to_string()))?;
-        Ok(Api::new(Arc::new(blobs), Arc::new(store), limits))
+        let mut api = Api::new(Arc::new(blobs), Arc::new(store), limits);
+        api.analysis = Some(analysis::AnalysisCache::open(data.join("analysis"))?);
+        Ok(api)
     }
 
     /// Any pair of stores (the README's PostgreSQL + S3 path, tests).
     pub fn new(blobs: Arc<dyn BlobStore>, store: Arc<dyn SceneStore>, limits: ApiLimits) -> Api {
-        Api { blobs, store, limits, parse_lock: Mutex::new(()) }
+        Api { blobs, store, limits, parse_lock: Mutex::new(()), analysis: None }
     }
 
     pub fn handle(&self, req: &mut Request) -> Response {
@@ -65,6 +70,8 @@ impl Api {
             (_, ["fragments"]) => not_allowed("POST"),
             (Get | Head, ["fragments", id]) => fragments::get(self, req, id),
             (_, ["fragments", _]) => not_allowed("GET, HEAD"),
+            (Get | Head, ["fragments", id, "analysis"]) => analysis::get(self, req, id),
+            (_, ["fragments", _, "analysis"]) => not_allowed("GET, HEAD"),
             (Post, ["scenes"]) => scenes::create(self, req),
             (_, ["scenes"]) => not_allowed("POST"),
             (Get | Head, ["scenes", id]) => scenes::get(self, req, id),

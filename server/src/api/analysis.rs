@@ -1,0 +1,171 @@
+//! `GET /api/fragments/{id}/analysis[?scales=t1,t2,…]`: the GLS descriptors of every point of
+//! a stored fragment, computed natively (gls-core, multi-threaded) on the first request and
+//! cached under `DATA/analysis/`, so that a weak tablet can fetch them instead of computing.
+//!
+//! The body is little-endian f32, point-major then scale: for point i and scale k the four
+//! values `tau, kappa, phi, v` (gls-wasm's `COMPACT_FIELDS`, the browser's layout) at offset
+//! `((i * S + k) * 4) * 4`; a fit that does not exist is NaN. Headers say the layout:
+//! `X-Pharos-Points`, `X-Pharos-Scales` (comma-separated, full precision) and
+//! `X-Pharos-Fields: tau,kappa,phi,v`. Without `scales`, gls-core's default set of the cloud
+//! (which reaches 33% of the diagonal: slow for large clouds; the app passes its own).
+//! Fragments without normals get estimated ones (PCA over 16 neighbours, MST orientation).
+use super::{internal, Api};
+use crate::http::{Body, Request, Response};
+use crate::storage::StoreError;
+use gls_core::math::to_points;
+use gls_core::multiscale::MultiScale;
+use gls_core::point_set::PointSet;
+use std::fs::{self, File};
+use std::io::{BufWriter, Read, Write};
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+pub const FIELDS: &str = "tau,kappa,phi,v";
+const MAX_SCALES: usize = 256;
+/// Points evaluated per batch (bounds the memory of one computation).
+const BATCH: usize = 4096;
+
+/// The cache folder and the lock that makes one computation run at a time.
+pub struct AnalysisCache {
+    dir: PathBuf,
+    lock: Mutex<()>,
+}
+
+impl AnalysisCache {
+    pub fn open(dir: PathBuf) -> std::io::Result<AnalysisCache> {
+        fs::create_dir_all(&dir)?;
+        for e in fs::read_dir(&dir)?.flatten() {
+            if e.file_name().to_string_lossy().ends_with(".tmp") {
+                let _ = fs::remove_file(e.path());
+            }
+        }
+        Ok(AnalysisCache { dir, lock: Mutex::new(()) })
+    }
+}
+
+fn parse_scales(query: &str) -> Result<Option<Vec<f64>>, String> {
+    for pair in query.split('&') {
+        let Some(v) = pair.strip_prefix("scales=") else { continue };
+        let v = crate::static_files::percent_decode(v).ok_or("scales: malformed escape")?;
+        let list: Result<Vec<f64>, _> = v.split(',').map(|t| t.trim().parse::<f64>()).collect();
+        let list = list.map_err(|_| "scales: a comma-separated list of numbers".to_string())?;
+        if list.is_empty() || list.len() > MAX_SCALES {
+            return Err(format!("scales: 1 to {MAX_SCALES} scales"));
+        }
+        gls_core::scales::validate(&list).map_err(|e| format!("scales: {e}"))?;
+        return Ok(Some(list));
+    }
+    Ok(None)
+}
+
+fn read_blob(api: &Api, id: &str, len: u64) -> Result<Vec<u8>, StoreError> {
+    let mut bytes = Vec::with_capacity(len as usize);
+    match api.blobs.open(id, 0, len)? {
+        Body::File { file, len } => file.take(len).read_to_end(&mut bytes),
+        Body::Reader { reader, len } => reader.take(len).read_to_end(&mut bytes),
+        Body::Bytes(b) => return Ok(b),
+        Body::Empty => Ok(0),
+    }
+    .map_err(|e| StoreError::Internal(format!("blob: {e}")))?;
+    Ok(bytes)
+}
+
+pub fn get(api: &Api, req: &Request, id: &str) -> Response {
+    if !pharos_scene::is_valid_hash(id) {
+        return Response::json_error(400, "not a fragment id (a SHA-256: 64 lowercase hexadecimal digits)");
+    }
+    let Some(cache) = &api.analysis else { return Response::json_error(503, "this server keeps no analysis cache") };
+    let scales = match parse_scales(&req.query) {
+        Ok(s) => s,
+        Err(e) => return Response::json_error(400, &e),
+    };
+    let len = match api.blobs.len(id) {
+        Ok(Some(n)) => n,
+        Ok(None) => return Response::json_error(404, &format!("no fragment {id}")),
+        Err(e) => return internal(e),
+    };
+    let _one_at_a_time = cache.lock.lock().unwrap_or_else(|e| e.into_inner());
+    let bytes = match read_blob(api, id, len) {
+        Ok(b) => b,
+        Err(e) => return internal(e),
+    };
+    let cloud = match gls_core::formats::parse_ply(&bytes) {
+        Ok(c) => c,
+        Err(e) => return internal(StoreError::Internal(format!("stored fragment {id} does not parse: {e}"))),
+    };
+    drop(bytes);
+    let positions = to_points::<3>(&cloud.positions);
+    let set = match &cloud.normals {
+        Some(n) => PointSet::new(positions, to_points::<3>(n)).map_err(|e| e.to_string()),
+        None => gls_core::normals::with_estimated_normals(positions, 16).map_err(|e| e.to_string()),
+    };
+    let set = match set {
+        Ok(s) => s,
+        Err(e) => return Response::json_error(422, &format!("this fragment cannot be analysed: {e}")),
+    };
+    let scales = match scales {
+        Some(s) => s,
+        None => match gls_core::scales::default_scales(&set) {
+            Ok(s) => s,
+            Err(e) => return Response::json_error(422, &format!("no default scales for this fragment: {e}")),
+        },
+    };
+    let scales_text: Vec<String> = scales.iter().map(|t| format!("{t:?}")).collect();
+    let key = crate::ids::hex(&crate::ids::sha256(format!("{id}|{}|{FIELDS}|v1", scales_text.join(",")).as_bytes()));
+    let path = cache.dir.join(format!("{}.f32", &key[..32]));
+    if !path.is_file() {
+        if let Err(e) = compute(&set, &scales, &path) {
+            return internal(StoreError::Internal(format!("analysis: {e}")));
+        }
+    }
+    let file = match File::open(&path) {
+        Ok(f) => f,
+        Err(e) => return internal(StoreError::Internal(format!("analysis: {e}"))),
+    };
+    let n = file.metadata().map(|m| m.len()).unwrap_or(0);
+    Response::new(200, "application/octet-stream", Body::File { file, len: n })
+        .with_header("ETag", &format!("\"{}\"", &key[..32]))
+        .with_header("Cache-Control", "public, max-age=31536000, immutable")
+        .with_header("X-Pharos-Points", &set.len().to_string())
+        .with_header("X-Pharos-Scales", &scales_text.join(","))
+        .with_header("X-Pharos-Fields", FIELDS)
+}
+
+/// Evaluates in batches of points and writes the rows to `path` atomically.
+fn compute(set: &PointSet<3>, scales: &[f64], path: &std::path::Path) -> std::io::Result<()> {
+    let tmp = path.with_extension("tmp");
+    let ms = MultiScale::new(set);
+    {
+        let mut w = BufWriter::with_capacity(1 << 20, File::create(&tmp)?);
+        let n = set.len();
+        let mut start = 0;
+        while start < n {
+            let end = (start + BATCH).min(n);
+            let points: Vec<usize> = (start..end).collect();
+            for d in ms.evaluate_points(&points, scales) {
+                for v in [d.tau, d.kappa, d.phi, d.v] {
+                    w.write_all(&(v as f32).to_le_bytes())?;
+                }
+            }
+            start = end;
+        }
+        let f = w.into_inner().map_err(|e| e.into_error())?;
+        f.sync_all()?;
+    }
+    fs::rename(&tmp, path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_scales;
+
+    #[test]
+    fn scales_parameter() {
+        assert_eq!(parse_scales("").unwrap(), None);
+        assert_eq!(parse_scales("x=1&scales=0.1,0.2").unwrap(), Some(vec![0.1, 0.2]));
+        assert_eq!(parse_scales("scales=0.1%2C0.3").unwrap(), Some(vec![0.1, 0.3]));
+        assert!(parse_scales("scales=0.2,0.1").is_err());
+        assert!(parse_scales("scales=a").is_err());
+        assert!(parse_scales("scales=-1").is_err());
+    }
+}
