@@ -31,6 +31,9 @@ pub struct Limits {
     pub idle_timeout: Duration,
     /// Wait for any one read or write once a request has started.
     pub io_timeout: Duration,
+    /// Time to send the whole head once its first byte arrived (a client trickling its
+    /// headers a byte at a time does not hold a thread longer).
+    pub head_timeout: Duration,
 }
 
 impl Default for Limits {
@@ -41,6 +44,7 @@ impl Default for Limits {
             headers_count: 100,
             idle_timeout: Duration::from_secs(15),
             io_timeout: Duration::from_secs(60),
+            head_timeout: Duration::from_secs(20),
         }
     }
 }
@@ -347,8 +351,8 @@ fn read_head(reader: &mut BufReader<TcpStream>, stream: &TcpStream, limits: &Lim
             Err(LineError::Io(_)) => return Err(HeadError::Io),
         }
     };
-    // The first byte arrived: the rest of the head is under the I/O timeout.
-    let _ = stream.set_read_timeout(Some(limits.io_timeout));
+    // The first line arrived: the rest of the head must follow before a deadline.
+    let deadline = Instant::now() + limits.head_timeout;
     let bad = |m: &str| HeadError::Answer(400, m.to_string());
     let line = String::from_utf8(line).map_err(|_| bad("request line is not UTF-8"))?;
     let mut parts = line.split(' ');
@@ -373,9 +377,17 @@ fn read_head(reader: &mut BufReader<TcpStream>, stream: &TcpStream, limits: &Lim
     let mut headers = Vec::new();
     let mut total = 0usize;
     loop {
+        let left = deadline.saturating_duration_since(Instant::now());
+        if left.is_zero() {
+            return Err(HeadError::Answer(408, "the request headers took too long".into()));
+        }
+        let _ = stream.set_read_timeout(Some(left));
         let remaining = limits.headers_total.saturating_sub(total);
         let l = match read_line(reader, remaining) {
             Ok(Some(l)) => l,
+            Err(LineError::Io(e)) if matches!(e.kind(), io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut) => {
+                return Err(HeadError::Answer(408, "the request headers took too long".into()))
+            }
             Ok(None) | Err(LineError::Io(_)) => return Err(HeadError::Io),
             Err(LineError::TooLong) => {
                 return Err(HeadError::Answer(431, format!("request headers larger than {} bytes", limits.headers_total)))
