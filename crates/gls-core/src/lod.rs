@@ -43,8 +43,8 @@ use crate::sums::Sums;
 /// coarsest level whose cell is at most `t / 4` (see the LOD error table in the tests).
 pub const DEFAULT_FRACTION: Real = 0.25;
 
-/// Leaf size of each level's kd-tree: two blocks of the vectorised leaf loop.
-pub const LOD_LEAF_SIZE: usize = 2 * LANES;
+/// Leaf size of each level's kd-tree: one block of the vectorised leaf loop (measured best of 8, 16, 32).
+pub const LOD_LEAF_SIZE: usize = LANES;
 
 /// Neighbours (the point itself included) whose median distance sets the first merged cell.
 const BASE_CELL_NEIGHBORS: usize = 8;
@@ -160,9 +160,8 @@ impl<const D: usize> Pyramid<D> {
     /// Descriptors at any position `p` for every scale, following `plan`.
     pub fn evaluate_at(&self, p: &Vector<D>, scales: &[Real], plan: &[ScalePlan]) -> Vec<Descriptor<D>> {
         let mut scratch = Scratch::default();
-        let mut out = Vec::with_capacity(scales.len());
-        self.evaluate_into(p, scales, plan, &mut scratch, &mut out);
-        out
+        self.fill_sums(std::slice::from_ref(p), scales, plan, &mut scratch);
+        scratch.sums[0].iter().zip(scales).map(|(s, &t)| descriptor(s, t)).collect()
     }
 
     /// Descriptors of the cloud points `points` (positions `positions[i]`) at every scale,
@@ -170,8 +169,8 @@ impl<const D: usize> Pyramid<D> {
     /// the `parallel` feature.
     pub fn evaluate_points(&self, positions: &[Vector<D>], points: &[usize], scales: &[Real], plan: &[ScalePlan]) -> Vec<Descriptor<D>> {
         assert_eq!(plan.len(), scales.len(), "one plan entry per scale");
-        let s = scales.len();
-        // Queries in level-0 tree order, so that consecutive queries touch the same leaves.
+        // Queries in level-0 tree order, so that consecutive queries touch the same leaves and
+        // a group of GROUP of them shares one walk per level.
         let tree0 = &self.levels[0].tree;
         let mut slot_of = vec![0u32; tree0.len()];
         for (slot, &i) in tree0.order.iter().enumerate() {
@@ -185,14 +184,15 @@ impl<const D: usize> Pyramid<D> {
         queue.sort_unstable();
         let work = |chunk: &[(u32, u32)]| -> Vec<(u32, Vec<Descriptor<D>>)> {
             let mut scratch = Scratch::default();
-            chunk
-                .iter()
-                .map(|&(_, row)| {
-                    let mut out = Vec::with_capacity(s);
-                    self.evaluate_into(&positions[points[row as usize]], scales, plan, &mut scratch, &mut out);
-                    (row, out)
-                })
-                .collect()
+            let mut out = Vec::with_capacity(chunk.len());
+            for group in chunk.chunks(GROUP) {
+                let ps: Vec<Vector<D>> = group.iter().map(|&(_, row)| positions[points[row as usize]]).collect();
+                self.fill_sums(&ps, scales, plan, &mut scratch);
+                for (g, &(_, row)) in group.iter().enumerate() {
+                    out.push((row, scratch.sums[g].iter().zip(scales).map(|(s, &t)| descriptor(s, t)).collect()));
+                }
+            }
+            out
         };
         const CHUNK: usize = 64;
         #[cfg(feature = "parallel")]
@@ -212,28 +212,34 @@ impl<const D: usize> Pyramid<D> {
     /// The neighbourhood sums at `p` for every scale, following `plan`.
     pub fn sums_at(&self, p: &Vector<D>, scales: &[Real], plan: &[ScalePlan]) -> Vec<Sums<D>> {
         let mut scratch = Scratch::default();
-        self.fill_sums(p, scales, plan, &mut scratch);
-        scratch.sums
+        self.fill_sums(std::slice::from_ref(p), scales, plan, &mut scratch);
+        scratch.sums.swap_remove(0)
     }
 
-    fn evaluate_into(&self, p: &Vector<D>, scales: &[Real], plan: &[ScalePlan], scratch: &mut Scratch<D>, out: &mut Vec<Descriptor<D>>) {
-        self.fill_sums(p, scales, plan, scratch);
-        out.extend(scratch.sums.iter().zip(scales).map(|(s, &t)| descriptor(s, t)));
-    }
-
-    /// `scratch.sums[k]` = the neighbourhood sums at scale k on its level. Each segment `a..=b`
-    /// (one level) is one walk of the level's kd-tree at radius `T = t_b`; every sample's
-    /// moments are taken with `s = T² − d²` (the segment's top, so one computation serves every
-    /// bin), put in the bin of the smallest scale of the segment whose ball holds it, and the
-    /// sums at t_k are the combination of the bins `a..=k` with `Δ = T² − t_k²`:
-    /// `w = (s − Δ)²/t⁴`, `∂w/∂t = 4 (T² − s)(s − Δ)/t⁵` (in f64 the cancellation near the
-    /// ball's edge is harmless at the 1% accuracy of LOD; the exact driver and the GPU kernel use
-    /// per-bin s instead).
-    fn fill_sums(&self, p: &Vector<D>, scales: &[Real], plan: &[ScalePlan], scratch: &mut Scratch<D>) {
+    /// `scratch.sums[g][k]` = the neighbourhood sums of query `ps[g]` at scale k on its level.
+    /// Each segment `a..=b` (one level) is one walk of the level's kd-tree for the whole group
+    /// (the leaves within `T = t_b` of the group's bounding box), then, per query, the leaves
+    /// within T of it. Every sample's moments are taken with `s = T² − d²` (the segment's top, so
+    /// one computation serves every bin), put in the bin of the smallest scale of the segment
+    /// whose ball holds it, and the sums at t_k are the combination of the bins `a..=k` with
+    /// `Δ = T² − t_k²`: `w = (s − Δ)²/t⁴`, `∂w/∂t = 4 (T² − s)(s − Δ)/t⁵` (in f64 the
+    /// cancellation near the ball's edge is harmless at the 1% accuracy of LOD; the exact driver
+    /// and the GPU kernel use per-bin s instead).
+    fn fill_sums(&self, ps: &[Vector<D>], scales: &[Real], plan: &[ScalePlan], scratch: &mut Scratch<D>) {
         let n = scales.len();
-        scratch.sums.clear();
-        scratch.sums.resize(n, Sums::default());
+        scratch.sums.resize(ps.len(), Vec::new());
+        for sums in scratch.sums.iter_mut().take(ps.len()) {
+            sums.clear();
+            sums.resize(n, Sums::default());
+        }
         let t2: Vec<Real> = scales.iter().map(|t| t * t).collect();
+        let (mut glo, mut ghi) = ([Real::INFINITY; D], [Real::NEG_INFINITY; D]);
+        for p in ps {
+            for k in 0..D {
+                glo[k] = glo[k].min(p[k]);
+                ghi[k] = ghi[k].max(p[k]);
+            }
+        }
         let mut a = 0;
         while a < n {
             let mut b = a;
@@ -243,25 +249,66 @@ impl<const D: usize> Pyramid<D> {
             let level = &self.levels[plan[a].level];
             let seg = &t2[a..=b];
             let top2 = t2[b];
-            scratch.lanes.clear();
-            scratch.lanes.resize(b - a + 1, LaneMoments::ZERO);
+            level.leaves_near_box(&glo, &ghi, top2, &mut scratch.leaves);
             let bin_of = |d2: Real| seg.partition_point(|&x| x <= d2);
-            level.tree.leaves_within(p, scales[b], |start, end, dmin2, dmax2| {
-                let lo = bin_of(dmin2 * (1.0 - 1e-10));
-                let hi = bin_of(dmax2 * (1.0 + 1e-10));
-                if lo <= b - a {
+            for (g, p) in ps.iter().enumerate() {
+                scratch.lanes.clear();
+                scratch.lanes.resize(b - a + 1, LaneMoments::ZERO);
+                for &leaf in &scratch.leaves {
+                    let node = &level.tree.nodes[leaf as usize];
+                    let dmin2 = node.min_distance_squared(p);
+                    if dmin2 >= top2 {
+                        continue;
+                    }
+                    let dmax2 = node.max_distance_squared(p);
+                    let lo = bin_of(dmin2 * (1.0 - 1e-10));
+                    let hi = bin_of(dmax2 * (1.0 + 1e-10));
                     // hi == 0: the whole leaf inside the segment's smallest ball.
-                    level.blocks.accumulate_leaf(start, end - start, p, seg, top2, lo, hi.min(b - a), hi == 0, &mut scratch.lanes);
+                    level.blocks.accumulate_leaf(node.start as usize, (node.end - node.start) as usize, p, seg, top2, lo, hi.min(b - a), hi == 0, &mut scratch.lanes);
                 }
-            });
-            // Prefix over the bins: the moments of every sample with d < t_k.
-            let mut acc = Moments::<D>::ZERO;
-            for (j, lane) in scratch.lanes.iter().enumerate() {
-                acc.add(&lane.reduce());
-                let k = a + j;
-                scratch.sums[k] = acc.sums(top2, scales[k]);
+                // Prefix over the bins: the moments of every sample with d < t_k.
+                let mut acc = Moments::<D>::ZERO;
+                for (j, lane) in scratch.lanes.iter().enumerate() {
+                    acc.add(&lane.reduce());
+                    scratch.sums[g][a + j] = acc.sums(top2, scales[a + j]);
+                }
             }
             a = b + 1;
+        }
+    }
+}
+
+/// Queries sharing one walk per level (consecutive in level-0 tree order, so close together).
+const GROUP: usize = 8;
+
+impl<const D: usize> Level<D> {
+    /// The leaves (node indices) whose box comes closer than `√r2` to the box `lo..hi`.
+    fn leaves_near_box(&self, lo: &Vector<D>, hi: &Vector<D>, r2: Real, out: &mut Vec<u32>) {
+        out.clear();
+        let nodes = &self.tree.nodes;
+        if nodes.is_empty() {
+            return;
+        }
+        let mut stack: [u32; 64] = [0; 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let node = &nodes[stack[top] as usize];
+            let mut d2 = 0.0;
+            for k in 0..D {
+                let gap = (node.lo[k] - hi[k]).max(lo[k] - node.hi[k]).max(0.0);
+                d2 += gap * gap;
+            }
+            if d2 >= r2 {
+                continue;
+            }
+            if node.is_leaf() {
+                out.push(stack[top]);
+            } else {
+                stack[top] = node.right;
+                stack[top + 1] = node.left;
+                top += 2;
+            }
         }
     }
 }
@@ -270,7 +317,9 @@ impl<const D: usize> Pyramid<D> {
 #[derive(Default)]
 struct Scratch<const D: usize> {
     lanes: Vec<LaneMoments<D>>,
-    sums: Vec<Sums<D>>,
+    /// Per query of the group, per scale.
+    sums: Vec<Vec<Sums<D>>>,
+    leaves: Vec<u32>,
 }
 
 /// Lanes of the vectorised leaf loop (one AVX-512 register of f64; leaves hold at most this many
@@ -589,8 +638,51 @@ impl<const D: usize> Moments<D> {
     }
 }
 
+/// A kd-tree like [`KdTree::build_with_leaf_size`] (split on the widest axis of the node's box)
+/// whose splits put a multiple of `LANES` points on the left, so that leaves hold whole blocks:
+/// the vectorised leaf loop then runs with full lanes (a median split leaves them ~70% full).
+pub fn build_block_tree<const D: usize>(points: &[Vector<D>]) -> KdTree<D> {
+    use crate::kdtree::Node;
+    fn node<const D: usize>(points: &[Vector<D>], order: &mut [u32], start: usize, end: usize, nodes: &mut Vec<Node<D>>) -> u32 {
+        let mut lo = [Real::INFINITY; D];
+        let mut hi = [Real::NEG_INFINITY; D];
+        for &i in &order[start..end] {
+            for k in 0..D {
+                lo[k] = lo[k].min(points[i as usize][k]);
+                hi[k] = hi[k].max(points[i as usize][k]);
+            }
+        }
+        let id = nodes.len() as u32;
+        nodes.push(Node { lo, hi, start: start as u32, end: end as u32, left: 0, right: 0 });
+        let n = end - start;
+        if n <= LOD_LEAF_SIZE {
+            return id;
+        }
+        let mut axis = 0;
+        for k in 1..D {
+            if hi[k] - lo[k] > hi[axis] - lo[axis] {
+                axis = k;
+            }
+        }
+        let split = ((n / 2 + LANES / 2) / LANES * LANES).clamp(LANES, n - 1);
+        order[start..end].select_nth_unstable_by(split, |&a, &b| points[a as usize][axis].total_cmp(&points[b as usize][axis]).then(a.cmp(&b)));
+        let left = node(points, order, start, start + split, nodes);
+        let right = node(points, order, start + split, end, nodes);
+        nodes[id as usize].left = left;
+        nodes[id as usize].right = right;
+        id
+    }
+    let mut order: Vec<u32> = (0..points.len() as u32).collect();
+    let mut nodes = Vec::with_capacity(2 * points.len() / LANES + 1);
+    if !points.is_empty() {
+        node(points, &mut order, 0, points.len(), &mut nodes);
+    }
+    let positions = order.iter().map(|&i| points[i as usize]).collect();
+    KdTree { positions, order, nodes }
+}
+
 fn level_zero<const D: usize>(set: &PointSet<D>) -> Level<D> {
-    let tree = KdTree::build_with_leaf_size(&set.positions, LOD_LEAF_SIZE);
+    let tree = build_block_tree(&set.positions);
     let samples = tree
         .order
         .iter()
@@ -656,7 +748,7 @@ fn merged_level<const D: usize>(set: &PointSet<D>, origin: &Vector<D>, cell: Rea
         a = b;
     }
     let positions: Vec<Vector<D>> = samples.iter().map(|s| s.position).collect();
-    let tree = KdTree::build_with_leaf_size(&positions, LOD_LEAF_SIZE);
+    let tree = build_block_tree(&positions);
     let samples: Vec<Sample<D>> = tree.order.iter().map(|&i| samples[i as usize]).collect();
     Level { cell, blocks: LevelBlocks::new(&samples, &tree), samples, tree }
 }
