@@ -1,6 +1,6 @@
-// The composition root: the only module that knows every layer. It builds the store, starts the
-// engine worker, the view, the gestures, the panels and the controller, loads the demo, and
-// installs `window.pharos`.
+// The composition root of the analysis page (/analyze; main.ts picks the page): the only module
+// that knows every layer. It builds the store, starts the engine worker, the view, the gestures,
+// the panels and the controller, loads the demo, and installs `window.pharos`.
 import { defaultWorkers, parseParams } from './app/params';
 import { ROUTE_TITLES, pathFromRoute, routeFromPath } from './app/routes';
 import { Scene } from './app/scene';

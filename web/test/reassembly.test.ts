@@ -20,6 +20,7 @@ import {
   type ReassemblyState,
 } from '../src/app/reassembly';
 import { latestWins } from '../src/engine/coalesce';
+import { pageFromPath } from '../src/app/routes';
 
 function rotZ(a: number, t: [number, number, number] = [0, 0, 0]): Matrix {
   const c = Math.cos(a);
@@ -340,5 +341,15 @@ describe('engine request coalescing', () => {
       { request: 4, changedAt: 110 },
     ]);
     expect(c.busy).toBe(false);
+  });
+});
+
+describe('pages', () => {
+  it('shows the reassembly workflow at / and the analysis view at /analyze and for share links', () => {
+    expect(pageFromPath('/')).toBe('reassemble');
+    expect(pageFromPath('/anything')).toBe('reassemble');
+    expect(pageFromPath('/analyze')).toBe('analyze');
+    expect(pageFromPath('/analyze/')).toBe('analyze');
+    expect(pageFromPath('/s/abc123')).toBe('analyze');
   });
 });

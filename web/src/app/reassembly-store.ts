@@ -9,7 +9,7 @@ export interface ReassemblyStore {
   dispatch(cmd: ReassemblyCommand): void;
   /** Returns the function that removes the listener. */
   subscribe(listener: ReassemblyListener): () => void;
-  /** What `window.pharos.state()` shows of the workflow (a detached copy). */
+  /** What the test interface's `state()` shows of the workflow (a detached copy). */
   snapshot(): ReassemblySnapshot;
 }
 

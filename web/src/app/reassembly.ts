@@ -4,9 +4,9 @@
 // groups that validated matches form. Plain JSON, reduced by a pure function; no DOM, no
 // three.js, no wasm.
 //
-// What is undoable is the document (`Doc`: panes, pairs, poses, groups): every action that
+// What is undoable is the record (`Doc`: panes, pairs, poses, groups): every action that
 // changes it (assign, add / move / delete a marker, validate, ungroup) pushes the previous
-// document on `past`. Cameras, selection, results and toggles are not part of it.
+// record on `past`. Cameras, selection, results and toggles are not part of it.
 import { apply, invert, multiply, matrixKey, poseError, type Matrix, type PoseError, type Vec3 } from './reassembly-math';
 
 export type Side = 'left' | 'right';
@@ -44,7 +44,7 @@ export interface FragmentMeta {
   referencePose: Matrix | null;
 }
 
-/** The undoable document. */
+/** The undoable record. */
 export interface Doc {
   /** The fragment each pane was given; a pane shows that fragment's whole group. */
   panes: { left: string | null; right: string | null };
@@ -372,7 +372,7 @@ function moveMarker(state: ReassemblyState, cmd: Extract<ReassemblyCommand, { ty
   const same = cur.fragment === cmd.anchor.fragment && cur.point === cmd.anchor.point;
   const pairs = same ? doc.pairs : doc.pairs.map((p) => (p === pair ? { ...p, [cmd.side]: cmd.anchor } : p));
   const next = same ? doc : { ...doc, pairs };
-  // A drag is one undo step: the document before it is recorded at its start.
+  // A drag is one undo step: the record before it is recorded at its start.
   if (cmd.phase === 'start') return { ...record(state, next), selectedPair: cmd.pair };
   return next === doc ? state : { ...state, doc: next };
 }

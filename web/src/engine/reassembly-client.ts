@@ -12,6 +12,9 @@ export interface AlignAnswer {
   contactA: Float32Array;
   contactB: Float32Array;
   prepareMs: number;
+  /** performance.now() when the request was posted and when its reply came back. */
+  sentAt: number;
+  repliedAt: number;
 }
 
 interface Channel {
@@ -77,9 +80,10 @@ export function startReassemblyEngine(
   const main = channel('pharos-aligner');
   const coalescer: Coalescer<AlignRequest> = latestWins<AlignRequest, AlignAnswer>(
     async (req) => {
+      const sentAt = performance.now();
       const r = await main.call({ type: 'align', left: req.left, right: req.right, taps: req.taps.slice() });
       if (r.type !== 'aligned') throw new Error(`unexpected reply ${r.type}`);
-      return { outcome: r.outcome, contactA: r.contactA, contactB: r.contactB, prepareMs: r.prepareMs };
+      return { outcome: r.outcome, contactA: r.contactA, contactB: r.contactB, prepareMs: r.prepareMs, sentAt, repliedAt: performance.now() };
     },
     onAnswer,
     onSuperseded,

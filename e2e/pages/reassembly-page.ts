@@ -1,0 +1,313 @@
+// Page object of the reassembly page (/): the `window.pharos` test interface, real touch input
+// (Playwright's touchscreen for taps, CDP Input.dispatchTouchEvent for drags with several
+// fingers at once), and the demo statue's points from `pharos demo reassembly` (the same
+// points and indices the page generates), with the geometry the tests need to find
+// corresponding points through the reference assembly.
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdirSync, readFileSync, statSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import type { CDPSession, Page } from '@playwright/test';
+import { PHAROS } from './cli';
+
+export type Matrix = number[];
+export type Vec3 = [number, number, number];
+export type View = 'left' | 'right' | 'result' | 'selection';
+
+export interface Anchor {
+  fragment: string;
+  point: number;
+}
+
+export interface PoseError {
+  rotationDeg: number;
+  translation: number;
+  translationPct: number;
+}
+
+/** The part of the reassembly page's `state()` (web/src/reassembly-main.ts) the tests read. */
+export interface ReassemblyState {
+  route: string;
+  status: 'loading' | 'ready' | 'error';
+  engine: { status: string; version: string | null; error: string | null };
+  panes: { left: string | null; right: string | null };
+  pairs: { id: number; left: Anchor | null; right: Anchor | null }[];
+  selectedPair: number | null;
+  result: {
+    left: string;
+    right: string;
+    transform: Matrix;
+    rms: number;
+    iterations: number;
+    ms: number;
+    current: boolean;
+    latencyMs: number | null;
+    error: PoseError | null;
+  } | null;
+  groups: { id: string; fragments: string[] }[];
+  fragments: { id: string; name: string; count: number; placed: boolean; group: string | null; pose: Matrix; referencePose: Matrix | null; error: (PoseError & { relativeTo: string }) | null }[];
+  canUndo: boolean;
+  canRedo: boolean;
+  canValidate: boolean;
+  cameras: Record<'left' | 'right' | 'result', { yaw: number; pitch: number; distance: number; target: Vec3 }>;
+  latencies: number[];
+  latency: { count: number; p50: number | null; p95: number | null; parts: Record<string, number | null> };
+  superseded: number;
+  stale: number;
+}
+
+// ---------------------------------------------------------------------------------------
+// rigid transforms (row-major 4×4, flat)
+
+export function multiply(a: Matrix, b: Matrix): Matrix {
+  const o = new Array<number>(16).fill(0);
+  for (let i = 0; i < 4; i++) for (let j = 0; j < 4; j++) for (let k = 0; k < 4; k++) o[4 * i + j] += a[4 * i + k] * b[4 * k + j];
+  return o;
+}
+
+export function invert(m: Matrix): Matrix {
+  const r = [m[0], m[4], m[8], m[1], m[5], m[9], m[2], m[6], m[10]];
+  const t = [m[3], m[7], m[11]];
+  return [r[0], r[1], r[2], -(r[0] * t[0] + r[1] * t[1] + r[2] * t[2]), r[3], r[4], r[5], -(r[3] * t[0] + r[4] * t[1] + r[5] * t[2]), r[6], r[7], r[8], -(r[6] * t[0] + r[7] * t[1] + r[8] * t[2]), 0, 0, 0, 1];
+}
+
+export function apply(m: Matrix, p: ArrayLike<number>, o = 0): Vec3 {
+  return [m[0] * p[o] + m[1] * p[o + 1] + m[2] * p[o + 2] + m[3], m[4] * p[o] + m[5] * p[o + 1] + m[6] * p[o + 2] + m[7], m[8] * p[o] + m[9] * p[o + 1] + m[10] * p[o + 2] + m[11]];
+}
+
+export function rotate(m: Matrix, v: ArrayLike<number>, o = 0): Vec3 {
+  return [m[0] * v[o] + m[1] * v[o + 1] + m[2] * v[o + 2], m[4] * v[o] + m[5] * v[o + 1] + m[6] * v[o + 2], m[8] * v[o] + m[9] * v[o + 1] + m[10] * v[o + 2]];
+}
+
+/** score.py's errors: angle of R_est R_trueᵀ, and the distance of the two images of `point` in % of `diag`. */
+export function poseError(est: Matrix, truth: Matrix, point: Vec3, diag: number): PoseError {
+  const d = multiply(est, invert(truth));
+  const c = (d[0] + d[5] + d[10] - 1) / 2;
+  const s = Math.hypot(d[9] - d[6], d[2] - d[8], d[4] - d[1]) / 2;
+  const a = apply(est, point);
+  const b = apply(truth, point);
+  const translation = Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+  return { rotationDeg: (Math.atan2(s, c) * 180) / Math.PI, translation, translationPct: (100 * translation) / diag };
+}
+
+// ---------------------------------------------------------------------------------------
+// the demo statue, as `pharos demo reassembly` writes it
+
+export interface DemoFragment {
+  id: string;
+  positions: Float64Array;
+  normals: Float64Array;
+  referencePose: Matrix;
+  centroid: Vec3;
+  diag: number;
+}
+
+function readPly(path: string): { positions: Float64Array; normals: Float64Array } {
+  const bytes = readFileSync(path);
+  const end = bytes.indexOf('end_header\n') + 'end_header\n'.length;
+  const header = bytes.subarray(0, end).toString('latin1');
+  const n = Number(/element vertex (\d+)/.exec(header)?.[1] ?? 0);
+  if (!header.includes('binary_little_endian') || (header.match(/property double/g) ?? []).length !== 6) throw new Error(`${path}: unexpected PLY layout`);
+  const view = new DataView(bytes.buffer, bytes.byteOffset + end, n * 48);
+  const positions = new Float64Array(3 * n);
+  const normals = new Float64Array(3 * n);
+  for (let i = 0; i < n; i++) {
+    for (let k = 0; k < 3; k++) {
+      positions[3 * i + k] = view.getFloat64(48 * i + 8 * k, true);
+      normals[3 * i + k] = view.getFloat64(48 * i + 24 + 8 * k, true);
+    }
+  }
+  return { positions, normals };
+}
+
+/** The demo fragments written by the native `pharos demo reassembly` (cached per binary build). */
+export function demoScene(): Map<string, DemoFragment> {
+  const stamp = Math.round(statSync(PHAROS).mtimeMs);
+  const dir = join(tmpdir(), `pharos-e2e-demo-reassembly-${stamp}`);
+  if (!existsSync(join(dir, 'scene.json'))) {
+    mkdirSync(dir, { recursive: true });
+    execFileSync(PHAROS, ['demo', 'reassembly', '--out', dir], { stdio: ['ignore', 'pipe', 'pipe'] });
+  }
+  const scene = JSON.parse(readFileSync(join(dir, 'scene.json'), 'utf8')) as { fragments: { id: string; file: string; referencePose: number[][] }[] };
+  const out = new Map<string, DemoFragment>();
+  for (const f of scene.fragments) {
+    const { positions, normals } = readPly(join(dir, f.file));
+    const lo = [Infinity, Infinity, Infinity];
+    const hi = [-Infinity, -Infinity, -Infinity];
+    const c = [0, 0, 0];
+    for (let i = 0; i < positions.length; i += 3)
+      for (let k = 0; k < 3; k++) {
+        c[k] += positions[i + k];
+        lo[k] = Math.min(lo[k], positions[i + k]);
+        hi[k] = Math.max(hi[k], positions[i + k]);
+      }
+    const n = positions.length / 3;
+    out.set(f.id, { id: f.id, positions, normals, referencePose: f.referencePose.flat(), centroid: [c[0] / n, c[1] / n, c[2] / n], diag: Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) });
+  }
+  return out;
+}
+
+export interface Correspondence {
+  /** A point of fragment `a`, and the point of fragment `b` at the same place in the reference assembly. */
+  a: Anchor;
+  b: Anchor;
+  /** World position in the reference assembly, and A's normal there (world). */
+  world: Vec3;
+  normal: Vec3;
+}
+
+/**
+ * Points of `a` with a point of `b` within `radius` in the reference assembly and opposed
+ * normals (the shared fracture face), every `stride`-th point of `a`.
+ */
+export function correspondences(a: DemoFragment, b: DemoFragment, radius = 0.35, stride = 5): Correspondence[] {
+  const cell = radius;
+  const grid = new Map<string, number[]>();
+  const bw: Vec3[] = [];
+  for (let j = 0; j < b.positions.length / 3; j++) {
+    const w = apply(b.referencePose, b.positions, 3 * j);
+    bw.push(w);
+    const key = w.map((v) => Math.floor(v / cell)).join(',');
+    const list = grid.get(key);
+    if (list) list.push(j);
+    else grid.set(key, [j]);
+  }
+  const out: Correspondence[] = [];
+  for (let i = 0; i < a.positions.length / 3; i += stride) {
+    const w = apply(a.referencePose, a.positions, 3 * i);
+    const na = rotate(a.referencePose, a.normals, 3 * i);
+    const g = w.map((v) => Math.floor(v / cell));
+    let best = -1;
+    let bestD = radius * radius;
+    for (let dx = -1; dx <= 1; dx++)
+      for (let dy = -1; dy <= 1; dy++)
+        for (let dz = -1; dz <= 1; dz++) {
+          for (const j of grid.get(`${g[0] + dx},${g[1] + dy},${g[2] + dz}`) ?? []) {
+            const q = bw[j];
+            const d = (q[0] - w[0]) ** 2 + (q[1] - w[1]) ** 2 + (q[2] - w[2]) ** 2;
+            if (d < bestD) {
+              bestD = d;
+              best = j;
+            }
+          }
+        }
+    if (best < 0) continue;
+    const nb = rotate(b.referencePose, b.normals, 3 * best);
+    if (na[0] * nb[0] + na[1] * nb[1] + na[2] * nb[2] > -0.8) continue;
+    out.push({ a: { fragment: a.id, point: i }, b: { fragment: b.id, point: best }, world: w, normal: na });
+  }
+  return out;
+}
+
+/** `count` items of `items` spread apart by farthest-point choice on `pos`. */
+export function spread<T>(items: T[], pos: (t: T) => Vec3, count: number): T[] {
+  if (items.length <= count) return [...items];
+  const chosen = [items[0]];
+  while (chosen.length < count) {
+    let best = items[0];
+    let bestD = -1;
+    for (const it of items) {
+      const p = pos(it);
+      const d = Math.min(...chosen.map((c) => Math.hypot(...(pos(c).map((v, k) => v - p[k]) as Vec3))));
+      if (d > bestD) {
+        bestD = d;
+        best = it;
+      }
+    }
+    chosen.push(best);
+  }
+  return chosen;
+}
+
+// ---------------------------------------------------------------------------------------
+// the page
+
+/** A seeded generator for the taps' noise (splitmix32), so that a failure replays. */
+export function noise(seed: number): () => number {
+  let s = seed >>> 0;
+  return () => {
+    s = (s + 0x9e3779b9) >>> 0;
+    let z = s;
+    z = Math.imul(z ^ (z >>> 16), 0x85ebca6b) >>> 0;
+    z = Math.imul(z ^ (z >>> 13), 0xc2b2ae35) >>> 0;
+    return ((z ^ (z >>> 16)) >>> 0) / 4294967296;
+  };
+}
+
+export class ReassemblyPage {
+  readonly errors: string[] = [];
+  private cdp: CDPSession | null = null;
+
+  constructor(readonly page: Page) {
+    page.on('pageerror', (e) => this.errors.push(`pageerror: ${e.message}`));
+    page.on('console', (m) => {
+      if (m.type() === 'error') this.errors.push(`console: ${m.text()}`);
+    });
+  }
+
+  async goto(query = ''): Promise<void> {
+    await this.page.goto(`/${query}`);
+    await this.page.waitForFunction(() => typeof window.pharos?.ready === 'function');
+  }
+
+  async ready(): Promise<void> {
+    await this.page.evaluate(() => window.pharos.ready());
+  }
+
+  state(): Promise<ReassemblyState> {
+    return this.page.evaluate(() => window.pharos.state() as unknown as ReassemblyState);
+  }
+
+  screenPosition(view: View, fragment: string, point: number): Promise<{ x: number; y: number } | null> {
+    return this.page.evaluate(([v, f, i]) => window.pharos.screenPosition(v as never, f as string, i as number), [view, fragment, point] as const);
+  }
+
+  /** screenPosition of many points at once (one round trip). */
+  screenPositions(view: View, anchors: Anchor[]): Promise<({ x: number; y: number } | null)[]> {
+    return this.page.evaluate(([v, list]) => list.map((a) => window.pharos.screenPosition(v as never, a.fragment, a.point)), [view, anchors] as const);
+  }
+
+  async rect(view: View): Promise<{ x: number; y: number; width: number; height: number }> {
+    const box = await this.page.locator(`[data-view="${view}"]`).boundingBox();
+    if (!box) throw new Error(`no [data-view=${view}]`);
+    return box;
+  }
+
+  /** A tap with one finger (touchStart + touchEnd). */
+  async tap(x: number, y: number): Promise<void> {
+    await this.page.touchscreen.tap(x, y);
+  }
+
+  private async session(): Promise<CDPSession> {
+    this.cdp ??= await this.page.context().newCDPSession(this.page);
+    return this.cdp;
+  }
+
+  /**
+   * Fingers down at `paths[k].from` together, moved in `steps` steps to `paths[k].to`
+   * together (one touchMove carries every finger), then lifted together.
+   */
+  async drag(paths: { from: { x: number; y: number }; to: { x: number; y: number } }[], steps = 12, stepMs = 30): Promise<void> {
+    const cdp = await this.session();
+    const at = (t: number) => paths.map((p, id) => ({ x: p.from.x + (p.to.x - p.from.x) * t, y: p.from.y + (p.to.y - p.from.y) * t, id, radiusX: 4, radiusY: 4, force: 1 }));
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: at(0) });
+    for (let s = 1; s <= steps; s++) {
+      await this.page.waitForTimeout(stepMs);
+      await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: at(s / steps) });
+    }
+    await this.page.waitForTimeout(stepMs);
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+  }
+
+  /** Waits until `predicate(state)` holds (polling), and returns that state. */
+  async until(predicate: (s: ReassemblyState) => boolean, what: string, timeoutMs = 20_000): Promise<ReassemblyState> {
+    const t0 = Date.now();
+    let s = await this.state();
+    while (!predicate(s)) {
+      if (Date.now() - t0 > timeoutMs) throw new Error(`timed out waiting for ${what}; state: ${JSON.stringify({ panes: s.panes, pairs: s.pairs, result: s.result && { ...s.result, transform: undefined }, groups: s.groups })}`);
+      await this.page.waitForTimeout(50);
+      s = await this.state();
+    }
+    return s;
+  }
+}

@@ -1,0 +1,277 @@
+// The reassembly workflow at / on the demo statue, driven by emulated touch only: fragments
+// assigned from their thumbnails; three pairs tapped at corresponding points (found through
+// the reference assembly and screenPosition, plus a few pixels of noise) give a result within
+// 2° and 1 % of the diagonal of the reference; a tap off the fragment adds no marker; one
+// marker in each pane dragged at the same time (two fingers, CDP touch events); undo and redo;
+// validation; a third fragment joined to the group; export. One page for the whole workflow
+// (the demo is generated once). The result latency (change → result drawn) is measured and
+// reported, not asserted.
+import { expect, test, type TestInfo } from '@playwright/test';
+import { writeFileSync } from 'node:fs';
+import {
+  correspondences,
+  demoScene,
+  invert,
+  multiply,
+  noise,
+  poseError,
+  rotate,
+  spread,
+  ReassemblyPage,
+  type Correspondence,
+  type DemoFragment,
+  type ReassemblyState,
+  type Vec3,
+} from '../pages/reassembly-page';
+
+test.use({ viewport: { width: 1280, height: 800 }, hasTouch: true });
+test.describe.configure({ mode: 'serial' });
+
+/** Radians of orbit per pixel of a one-finger drag (web/src/input/reassembly-gestures.ts); the loop below corrects any error. */
+const ORBIT_PER_PIXEL = 0.008;
+
+function wrap(a: number): number {
+  return Math.atan2(Math.sin(a), Math.cos(a));
+}
+
+/** Orbits a pane (one-finger drags) until its camera looks at the surface with world normal `n` from the front. */
+async function face(app: ReassemblyPage, view: 'left' | 'right', n: Vec3): Promise<void> {
+  const yaw = Math.atan2(n[1], n[0]);
+  const pitch = Math.max(-1.2, Math.min(1.2, Math.asin(Math.max(-1, Math.min(1, n[2])))));
+  const r = await app.rect(view);
+  for (let k = 0; k < 4; k++) {
+    const cam = (await app.state()).cameras[view];
+    const dYaw = wrap(yaw - cam.yaw);
+    const dPitch = pitch - cam.pitch;
+    if (Math.abs(dYaw) < 0.05 && Math.abs(dPitch) < 0.05) return;
+    // start off the centre so that the drag rarely starts on a marker (none yet, anyway)
+    const dx = Math.max(-0.8 * r.width, Math.min(0.8 * r.width, -dYaw / ORBIT_PER_PIXEL));
+    const dy = Math.max(-0.8 * r.height, Math.min(0.8 * r.height, dPitch / ORBIT_PER_PIXEL));
+    const from = { x: r.x + r.width / 2 - dx / 2, y: r.y + r.height / 2 - dy / 2 };
+    await app.drag([{ from, to: { x: from.x + dx, y: from.y + dy } }], 10, 16);
+  }
+}
+
+/** The world normal, in the pane's current poses, of a correspondence's point on fragment `f`. */
+function normalNow(s: ReassemblyState, f: DemoFragment, point: number): Vec3 {
+  const pose = s.fragments.find((x) => x.id === f.id)?.pose as number[];
+  return rotate(pose, f.normals, 3 * point);
+}
+
+function mean(vs: Vec3[]): Vec3 {
+  const c: Vec3 = [0, 0, 0];
+  for (const v of vs) for (let k = 0; k < 3; k++) c[k] += v[k] / vs.length;
+  const n = Math.hypot(...c) || 1;
+  return c.map((v) => v / n) as Vec3;
+}
+
+/**
+ * Shows the shared face of `a` (a member of the left pane's object) and `b` (the right pane's)
+ * in both panes and returns `count` spread correspondences visible in both.
+ */
+async function visiblePairs(app: ReassemblyPage, demo: Map<string, DemoFragment>, cands: Correspondence[], count: number): Promise<{ c: Correspondence; left: { x: number; y: number }; right: { x: number; y: number } }[]> {
+  const s = await app.state();
+  const a = demo.get(cands[0].a.fragment) as DemoFragment;
+  const b = demo.get(cands[0].b.fragment) as DemoFragment;
+  await face(app, 'left', mean(cands.filter((_, i) => i % 7 === 0).map((c) => normalNow(s, a, c.a.point))));
+  await face(app, 'right', mean(cands.filter((_, i) => i % 7 === 0).map((c) => normalNow(s, b, c.b.point))));
+  const sample = cands.filter((_, i) => i % Math.max(1, Math.floor(cands.length / 400)) === 0);
+  const left = await app.screenPositions('left', sample.map((c) => c.a));
+  const right = await app.screenPositions('right', sample.map((c) => c.b));
+  const lr = await app.rect('left');
+  const rr = await app.rect('right');
+  const inside = (p: { x: number; y: number } | null, r: { x: number; y: number; width: number; height: number }) => p !== null && p.x > r.x + 30 && p.x < r.x + r.width - 30 && p.y > r.y + 40 && p.y < r.y + r.height - 30;
+  const both = sample.map((c, i) => ({ c, left: left[i], right: right[i] })).filter((x) => inside(x.left, lr) && inside(x.right, rr)) as { c: Correspondence; left: { x: number; y: number }; right: { x: number; y: number } }[];
+  expect(both.length, 'corresponding points visible in both panes').toBeGreaterThanOrEqual(count);
+  return spread(both, (x) => x.c.world, count);
+}
+
+/** Taps the pairs (left then right, each with ±3 px of noise) and waits for the current result. */
+async function tapPairs(app: ReassemblyPage, pairs: { left: { x: number; y: number }; right: { x: number; y: number } }[], rnd: () => number): Promise<ReassemblyState> {
+  const jitter = () => (rnd() - 0.5) * 6;
+  for (const p of pairs) {
+    const before = (await app.state()).pairs.length;
+    await app.tap(p.left.x + jitter(), p.left.y + jitter());
+    await app.until((s) => s.pairs.length === before + 1, 'a new marker on the left');
+    await app.tap(p.right.x + jitter(), p.right.y + jitter());
+    await app.until((s) => s.pairs.length === before + 1 && s.pairs[before].right !== null, 'the pair completed on the right');
+  }
+  return app.until((s) => s.result !== null && s.result.current && s.result.latencyMs !== null, 'the result of the last pair');
+}
+
+function referenceError(s: ReassemblyState, demo: Map<string, DemoFragment>) {
+  const r = s.result;
+  if (!r) throw new Error('no result');
+  const a = demo.get(r.left) as DemoFragment;
+  const b = demo.get(r.right) as DemoFragment;
+  return poseError(r.transform, multiply(invert(a.referencePose), b.referencePose), b.centroid, Math.max(a.diag, b.diag));
+}
+
+function report(info: TestInfo, s: ReassemblyState): void {
+  const sorted = [...s.latencies].sort((x, y) => x - y);
+  const q = (p: number) => sorted[Math.min(sorted.length - 1, Math.ceil(p * sorted.length) - 1)];
+  const figures = { samples: sorted.length, p50: q(0.5), p95: q(0.95), max: sorted[sorted.length - 1], superseded: s.superseded, stale: s.stale };
+  const line = `result latency (change → result drawn), ${figures.samples} results: p50 ${figures.p50?.toFixed(1)} ms, p95 ${figures.p95?.toFixed(1)} ms, max ${figures.max?.toFixed(1)} ms; ${figures.superseded} requests superseded, ${figures.stale} stale results dropped`;
+  console.log(line);
+  info.annotations.push({ type: 'latency', description: line });
+  writeFileSync(info.outputPath('latency.json'), JSON.stringify({ ...figures, latencies: s.latencies }, null, 2));
+}
+
+test('reassembling the demo statue with touch alone', async ({ page }, info) => {
+  test.setTimeout(240_000);
+  const demo = demoScene();
+  const app = new ReassemblyPage(page);
+  await app.goto();
+  await app.ready();
+  let s = await app.state();
+  expect(s.route).toBe('reassemble');
+  expect(s.status).toBe('ready');
+  expect(s.fragments.map((f) => [f.id, f.count])).toEqual([...demo.values()].map((f) => [f.id, 60000]));
+  for (const f of s.fragments) {
+    expect(f.referencePose).toEqual((demo.get(f.id) as DemoFragment).referencePose.map((v) => expect.closeTo(v, 9)));
+    expect(f.placed).toBe(false);
+  }
+  for (const v of ['left', 'right', 'result', 'selection']) await expect(page.locator(`[data-view="${v}"]`)).toHaveCount(1);
+
+  // assign two fragments from their thumbnails
+  for (const [id, side] of [
+    ['fragment-01', 'left'],
+    ['fragment-02', 'right'],
+  ] as const) {
+    const t = await app.screenPosition('selection', id, 0);
+    expect(t).not.toBeNull();
+    await app.tap(t!.x, t!.y);
+    await app.until((x) => x.panes[side] === id, `${id} in the ${side} pane`);
+  }
+
+  // a tap on the background (a corner of the pane) adds no marker
+  const lr = await app.rect('left');
+  await app.tap(lr.x + 12, lr.y + lr.height - 12);
+  await page.waitForTimeout(600);
+  expect((await app.state()).pairs).toEqual([]);
+
+  // three pairs at corresponding points
+  const rnd = noise(0x5eed);
+  const a = demo.get('fragment-01') as DemoFragment;
+  const b = demo.get('fragment-02') as DemoFragment;
+  const chosen = await visiblePairs(app, demo, correspondences(a, b), 3);
+  s = await tapPairs(app, chosen, rnd);
+  expect(s.pairs.map((p) => p.id)).toEqual([1, 2, 3]);
+  expect(s.pairs.every((p) => p.left?.fragment === 'fragment-01' && p.right?.fragment === 'fragment-02')).toBe(true);
+  const err = referenceError(s, demo);
+  console.log(`pair 01-02 from 3 tapped pairs: ${err.rotationDeg.toFixed(3)}°, ${err.translationPct.toFixed(3)} % of the diagonal; rms ${s.result?.rms.toFixed(3)}, ${s.result?.iterations} iterations, ${s.result?.ms.toFixed(1)} ms in the worker`);
+  expect(err.rotationDeg).toBeLessThan(2);
+  expect(err.translationPct).toBeLessThan(1);
+  expect(s.result?.error?.rotationDeg).toBeCloseTo(err.rotationDeg, 6);
+
+  // one marker in each pane dragged at the same time (one finger per pane)
+  const before = s.pairs;
+  const from = {
+    left: (await app.screenPosition('left', before[0].left!.fragment, before[0].left!.point))!,
+    right: (await app.screenPosition('right', before[1].right!.fragment, before[1].right!.point))!,
+  };
+  expect(from.left).not.toBeNull();
+  expect(from.right).not.toBeNull();
+  const rr = await app.rect('right');
+  const toward = (p: { x: number; y: number }, r: { x: number; y: number; width: number; height: number }) => {
+    const c = { x: r.x + r.width / 2, y: r.y + r.height / 2 };
+    const d = Math.hypot(c.x - p.x, c.y - p.y) || 1;
+    return { x: p.x + ((c.x - p.x) / d) * 18, y: p.y + ((c.y - p.y) / d) * 18 };
+  };
+  const inputs = s.latencies.length;
+  await app.drag(
+    [
+      { from: from.left, to: toward(from.left, lr) },
+      { from: from.right, to: toward(from.right, rr) },
+    ],
+    24,
+    30,
+  );
+  s = await app.until((x) => x.result !== null && x.result.current && x.result.latencyMs !== null, 'the result after the drag');
+  expect(s.pairs[0].left).not.toEqual(before[0].left);
+  expect(s.pairs[1].right).not.toEqual(before[1].right);
+  expect(s.pairs[0].right).toEqual(before[0].right);
+  expect(s.pairs[1].left).toEqual(before[1].left);
+  expect(s.latencies.length, 'the result followed the drag').toBeGreaterThan(inputs + 2);
+  const dragged = s.pairs;
+
+  // undo both drags, then redo them
+  const undo = page.getByRole('button', { name: 'Undo' });
+  const redo = page.getByRole('button', { name: 'Redo' });
+  await undo.tap();
+  await undo.tap();
+  s = await app.until((x) => JSON.stringify(x.pairs) === JSON.stringify(before), 'the pairs before the drags');
+  await redo.tap();
+  await redo.tap();
+  s = await app.until((x) => JSON.stringify(x.pairs) === JSON.stringify(dragged), 'the dragged pairs again');
+  // undo the last tapped marker and redo it
+  await undo.tap();
+  await undo.tap();
+  await undo.tap();
+  s = await app.until((x) => x.pairs.length === 3 && x.pairs[2].right === null && JSON.stringify(x.pairs.slice(0, 2)) === JSON.stringify(before.slice(0, 2)), 'pair 3 incomplete, the drags undone');
+  await redo.tap();
+  await redo.tap();
+  await redo.tap();
+  s = await app.until((x) => JSON.stringify(x.pairs) === JSON.stringify(dragged) && x.result !== null && x.result.current, 'all pairs back');
+
+  // validate: fragment-02 joins fragment-01's group
+  const validate = page.getByRole('button', { name: 'Validate' });
+  await expect(validate).toBeEnabled();
+  await validate.tap();
+  s = await app.until((x) => x.groups.length === 1, 'a group');
+  expect(s.groups[0].fragments).toEqual(['fragment-01', 'fragment-02']);
+  expect(s.panes).toEqual({ left: 'fragment-01', right: null });
+  expect(s.fragments.filter((f) => f.placed).map((f) => f.id)).toEqual(['fragment-01', 'fragment-02']);
+  const e2 = s.fragments.find((f) => f.id === 'fragment-02')?.error;
+  expect(e2?.rotationDeg).toBeLessThan(2);
+  expect(e2?.translationPct).toBeLessThan(1);
+
+  // a third fragment: the one with the largest shared face with the group
+  const members = ['fragment-01', 'fragment-02'];
+  let best: Correspondence[] = [];
+  for (const f of demo.values()) {
+    if (members.includes(f.id)) continue;
+    for (const m of members) {
+      const c = correspondences(demo.get(m) as DemoFragment, f);
+      if (c.length > best.length) best = c;
+    }
+  }
+  const third = best[0].b.fragment;
+  const t3 = (await app.screenPosition('selection', third, 0))!;
+  await app.tap(t3.x, t3.y);
+  await app.until((x) => x.panes.right === third, `${third} in the right pane`);
+  const chosen3 = await visiblePairs(app, demo, best, 3);
+  s = await tapPairs(app, chosen3, rnd);
+  await validate.tap();
+  s = await app.until((x) => x.groups.length === 1 && x.groups[0].fragments.length === 3, 'a group of three');
+  expect(s.groups[0].fragments).toEqual([...members, third]);
+  for (const f of s.fragments.filter((x) => x.placed && x.id !== 'fragment-01')) {
+    console.log(`${f.id} against the reference (relative to ${f.error?.relativeTo}): ${f.error?.rotationDeg.toFixed(3)}°, ${f.error?.translationPct.toFixed(3)} % of its diagonal`);
+    expect(f.error?.rotationDeg).toBeLessThan(2);
+    expect(f.error?.translationPct).toBeLessThan(1);
+  }
+  // the pairing and the validation are undoable too
+  await page.getByRole('button', { name: 'Undo' }).tap();
+  s = await app.until((x) => x.groups[0].fragments.length === 2 && x.panes.right === third, 'the validation undone');
+  await page.getByRole('button', { name: 'Redo' }).tap();
+  s = await app.until((x) => x.groups[0].fragments.length === 3, 'the validation redone');
+
+  // export: one 4×4 text per fragment, the JSON, the merged PLY
+  const [download] = await Promise.all([page.waitForEvent('download'), page.getByRole('button', { name: 'Export' }).tap()]);
+  const zip = await download.path();
+  const { unzip } = await import('../pages/zip');
+  const files = unzip(zip);
+  expect(files.map((f) => f.name)).toEqual([...s.fragments.map((f) => `${f.id}.txt`), 'assembly.json', 'assembly.ply']);
+  for (const f of s.fragments) {
+    const rows = files.find((x) => x.name === `${f.id}.txt`)!.data.toString('utf8').trim().split('\n').map((l) => l.trim().split(/\s+/).map(Number));
+    expect(rows.length).toBe(4);
+    expect(rows.flat()).toEqual(f.pose.map((v) => expect.closeTo(v, 9)));
+  }
+  const json = JSON.parse(files.find((x) => x.name === 'assembly.json')!.data.toString('utf8')) as { fragments: { id: string; pose: number[] }[]; groups: unknown };
+  expect(json.fragments.map((f) => f.id)).toEqual(s.fragments.map((f) => f.id));
+  expect(json.groups).toEqual(s.groups);
+  expect(files.find((x) => x.name === 'assembly.ply')!.data.subarray(0, 1000).toString('latin1')).toContain(`element vertex ${6 * 60000}`);
+
+  report(info, s);
+  expect(app.errors).toEqual([]);
+});

@@ -1,0 +1,209 @@
+// The composition root of the reassembly page (`/`): builds the workflow's store, its views
+// and gestures, starts the reassembly engine (an aligner worker and helpers that generate the
+// demo statue's fragments), sends every change of the pairs to the aligner (coalesced) and
+// shows the answers, and installs `window.pharos`.
+import { alignRequest } from './app/reassembly-align';
+import { assemblyFiles, zipStored, type ExportFragment } from './app/reassembly-export';
+import type { Vec3 } from './app/reassembly-math';
+import { quantile, type FragmentMeta, type PaneView, type ReassemblySnapshot } from './app/reassembly';
+import { createReassemblyStore } from './app/reassembly-store';
+import type { GeneratedFragment } from './engine/reassembly-protocol';
+import { startReassemblyEngine, type AlignAnswer } from './engine/reassembly-client';
+import type { Delivery } from './engine/coalesce';
+import type { AlignRequest } from './app/reassembly-align';
+import { attachPaneGestures, attachThumbnail, attachToolbar } from './input/reassembly-gestures';
+import { createReassemblyViews } from './render/reassembly-views';
+import { createThumbnailer } from './render/thumbnails';
+import { createReassemblyLayout } from './ui/reassembly-layout';
+import './reassembly.css';
+
+/** Points per demo fragment: `pharos demo reassembly`'s default, so point indices match it. */
+export const DEMO_POINTS = 60_000;
+
+/** What `window.pharos.state()` returns on the reassembly page. */
+export interface ReassemblyPageState extends ReassemblySnapshot {
+  route: 'reassemble';
+  engine: { status: 'starting' | 'ready' | 'error'; version: string | null; error: string | null };
+  /** p50 / p95 of the measured result latencies (ms), null before any, and the median of each
+   * part: waiting for the aligner (a request in flight), the round trip to the worker, the
+   * alignment itself in the worker, and from the reply to the drawn frame. */
+  latency: {
+    count: number;
+    p50: number | null;
+    p95: number | null;
+    parts: { queueMs: number | null; roundTripMs: number | null; alignMs: number | null; drawMs: number | null };
+  };
+}
+
+export type ReassemblyViewName = PaneView | 'selection';
+
+export interface ReassemblyPage {
+  ready(): Promise<void>;
+  state(): ReassemblyPageState;
+  screenPosition(view: ReassemblyViewName, fragmentId: string, pointIndex: number): { x: number; y: number } | null;
+}
+
+function centroidAndDiag(p: Float64Array): { centroid: Vec3; diag: number } {
+  const lo = [Infinity, Infinity, Infinity];
+  const hi = [-Infinity, -Infinity, -Infinity];
+  const c = [0, 0, 0];
+  const n = p.length / 3;
+  for (let i = 0; i < p.length; i += 3)
+    for (let k = 0; k < 3; k++) {
+      const v = p[i + k];
+      c[k] += v;
+      if (v < lo[k]) lo[k] = v;
+      if (v > hi[k]) hi[k] = v;
+    }
+  return { centroid: [c[0] / n, c[1] / n, c[2] / n], diag: Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) };
+}
+
+function download(name: string, data: Uint8Array, type: string): void {
+  const url = URL.createObjectURL(new Blob([data as BlobPart], { type }));
+  const a = document.createElement('a');
+  a.href = url;
+  a.download = name;
+  a.hidden = true;
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 10_000);
+}
+
+export function startReassemblyPage(host: HTMLElement, options: { points?: number; workers?: number } = {}): ReassemblyPage {
+  const store = createReassemblyStore();
+  const layout = createReassemblyLayout(host, store);
+  const views = createReassemblyViews(layout.panes, store);
+  const thumbnailer = createThumbnailer();
+  const buffers = new Map<string, { positions: Float32Array; normals: Float32Array }>();
+  const engineState: ReassemblyPageState['engine'] = { status: 'starting', version: null, error: null };
+
+  for (const view of ['left', 'right', 'result'] as PaneView[]) attachPaneGestures(layout.panes[view], view, store, views);
+  layout.onThumbnail((fragment, button) => attachThumbnail(button, fragment, store));
+
+  // alignment: every change of the input is sent (coalesced); answers are shown if still valid
+  const changedAt = new Map<number, { changedAt: number; sentAt: number; repliedAt: number; alignMs: number }>();
+  const parts: { queueMs: number[]; roundTripMs: number[]; alignMs: number[]; drawMs: number[] } = { queueMs: [], roundTripMs: [], alignMs: [], drawMs: [] };
+  const keep = (list: number[], v: number) => {
+    list.push(v);
+    if (list.length > 1000) list.shift();
+  };
+  function onAnswer(d: Delivery<AlignRequest, AlignAnswer>): void {
+    const { ticket } = d.request;
+    if (d.error || !d.result) {
+      store.dispatch({ type: 'result/failed', ticket, error: d.error?.message ?? 'no answer' });
+      return;
+    }
+    changedAt.set(ticket.input, { changedAt: d.changedAt, sentAt: d.result.sentAt, repliedAt: d.result.repliedAt, alignMs: d.result.outcome.ms });
+    store.dispatch({ type: 'result/arrived', ticket, outcome: d.result.outcome });
+    if (store.getState().result?.input === ticket.input) views.setContact(ticket.input, d.result.contactA, d.result.contactB);
+  }
+  const engine = startReassemblyEngine(onAnswer, () => store.dispatch({ type: 'engine/superseded' }));
+  views.onResultDrawn((input) => {
+    const t = changedAt.get(input);
+    if (t === undefined) return;
+    changedAt.delete(input);
+    const now = performance.now();
+    keep(parts.queueMs, t.sentAt - t.changedAt);
+    keep(parts.roundTripMs, t.repliedAt - t.sentAt);
+    keep(parts.alignMs, t.alignMs);
+    keep(parts.drawMs, now - t.repliedAt);
+    store.dispatch({ type: 'result/shown', input, latencyMs: now - t.changedAt });
+  });
+  store.subscribe((s, prev) => {
+    if (s.input === prev.input || s.status !== 'ready') return;
+    const req = alignRequest(s, (f) => buffers.get(f));
+    if (req) engine.align(req, performance.now());
+  });
+
+  attachToolbar(layout.buttons, store, {
+    export() {
+      const snap = store.snapshot();
+      const fragments: ExportFragment[] = snap.fragments.map((f) => ({
+        id: f.id,
+        name: f.name,
+        pose: f.pose,
+        referencePose: f.referencePose,
+        group: f.group,
+        positions: buffers.get(f.id)?.positions ?? new Float32Array(0),
+        normals: buffers.get(f.id)?.normals ?? null,
+      }));
+      download('pharos-assembly.zip', zipStored(assemblyFiles(fragments, snap.groups)), 'application/zip');
+    },
+  });
+
+  // the demo statue, fragment by fragment
+  const points = options.points ?? DEMO_POINTS;
+  const workers = options.workers ?? Math.max(1, Math.min(3, navigator.hardwareConcurrency || 2));
+  const loaded = engine.ready
+    .then(async ({ version, fragments }) => {
+      engineState.status = 'ready';
+      engineState.version = version;
+      store.dispatch({ type: 'scene/loading', total: fragments });
+      const added: Promise<void>[] = [];
+      await engine.generateDemo(fragments, points, workers, (f: GeneratedFragment) => {
+        const positions = Float32Array.from(f.positions);
+        const normals = Float32Array.from(f.normals);
+        buffers.set(f.id, { positions, normals });
+        const { centroid, diag } = centroidAndDiag(f.positions);
+        const meta: FragmentMeta = { id: f.id, name: f.id, count: positions.length / 3, centroid, diag, startPose: f.pose, referencePose: f.referencePose };
+        views.addFragment({ id: f.id, positions, normals });
+        added.push(
+          engine.addFragment(f.id, f.positions, f.normals).then(() => {
+            store.dispatch({ type: 'scene/fragment', fragment: meta });
+            const canvas = layout.thumbnailCanvas(f.id);
+            if (canvas) thumbnailer.draw(canvas, positions, normals);
+          }),
+        );
+      });
+      await Promise.all(added);
+      thumbnailer.dispose();
+      store.dispatch({ type: 'scene/ready' });
+    })
+    .catch((e: unknown) => {
+      const error = e instanceof Error ? e.message : String(e);
+      engineState.status = 'error';
+      engineState.error = error;
+      store.dispatch({ type: 'scene/failed', error });
+      throw e;
+    });
+  loaded.catch(() => undefined);
+  const ready = Promise.all([loaded, views.firstFrame]).then(() => undefined);
+  ready.catch(() => undefined);
+
+  return {
+    ready: () => ready,
+    state() {
+      const snap = store.snapshot();
+      const p50 = quantile(snap.latencies, 0.5);
+      const p95 = quantile(snap.latencies, 0.95);
+      const median = (v: number[]) => (v.length ? quantile(v, 0.5) : null);
+      return {
+        route: 'reassemble',
+        engine: { ...engineState },
+        ...snap,
+        latency: {
+          count: snap.latencies.length,
+          p50: Number.isFinite(p50) ? p50 : null,
+          p95: Number.isFinite(p95) ? p95 : null,
+          parts: { queueMs: median(parts.queueMs), roundTripMs: median(parts.roundTripMs), alignMs: median(parts.alignMs), drawMs: median(parts.drawMs) },
+        },
+      };
+    },
+    screenPosition(view, fragmentId, pointIndex) {
+      if (view === 'selection') {
+        const b = layout.thumbnail(fragmentId);
+        if (!b) return null;
+        const r = b.getBoundingClientRect();
+        const strip = layout.strip.getBoundingClientRect();
+        const x = r.left + r.width / 2;
+        const y = r.top + r.height / 2;
+        // hidden when scrolled out of the strip
+        if (r.width === 0 || x < strip.left || x > strip.right) return null;
+        return { x, y };
+      }
+      if (view !== 'left' && view !== 'right' && view !== 'result') return null;
+      return views.screenPosition(view, fragmentId, pointIndex);
+    },
+  };
+}

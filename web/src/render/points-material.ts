@@ -1,0 +1,108 @@
+// The point material of the reassembly views: splats (round, or square where speed matters)
+// shaded by a head light from the per-point normals (two-sided), tinted per role, sized so the
+// surface stays closed at any zoom (a splat covers about one point spacing, never less than
+// `minSize` pixels).
+import * as THREE from 'three';
+
+const vertexShader = /* glsl */ `
+uniform float spacing;
+uniform float pxScale;
+uniform float minSize;
+uniform float maxSize;
+varying float vShade;
+void main() {
+  vec4 mv = modelViewMatrix * vec4(position, 1.0);
+  vec3 n = normalize(normalMatrix * normal);
+  float d = dot(n, normalize(-mv.xyz));
+  vShade = d >= 0.0 ? 0.35 + 0.65 * d : 0.22 + 0.25 * (-d);
+  gl_Position = projectionMatrix * mv;
+  gl_PointSize = clamp(SPLAT * spacing * pxScale / max(-mv.z, 1e-6), minSize, maxSize);
+}
+`;
+
+const fragmentShader = /* glsl */ `
+uniform vec3 tint;
+uniform float opacity;
+varying float vShade;
+void main() {
+  vec2 c = 2.0 * gl_PointCoord - 1.0;
+  #ifdef ROUND
+  if (dot(c, c) > 1.0) discard;
+  #endif
+  gl_FragColor = vec4(tint * vShade, opacity);
+}
+`;
+
+/** Shadow splats: the points dropped vertically onto the ground plane `z = ground`. */
+const shadowVertexShader = /* glsl */ `
+uniform float ground;
+uniform float size;
+void main() {
+  vec4 w = modelMatrix * vec4(position, 1.0);
+  w.z = ground;
+  gl_Position = projectionMatrix * viewMatrix * w;
+  gl_PointSize = size;
+}
+`;
+
+const shadowFragmentShader = /* glsl */ `
+uniform float opacity;
+void main() {
+  vec2 c = 2.0 * gl_PointCoord - 1.0;
+  float r = dot(c, c);
+  if (r > 1.0) discard;
+  gl_FragColor = vec4(0.0, 0.0, 0.0, opacity * (1.0 - r));
+}
+`;
+
+export interface SplatOptions {
+  tint: THREE.ColorRepresentation;
+  spacing: number;
+  opacity?: number;
+  minSize?: number;
+  /** Round splats (a discard per fragment outside the disc); squares are cheaper. Default true. */
+  round?: boolean;
+}
+
+export function splatMaterial(o: SplatOptions): THREE.ShaderMaterial {
+  const opacity = o.opacity ?? 1;
+  return new THREE.ShaderMaterial({
+    uniforms: {
+      tint: { value: new THREE.Color(o.tint) },
+      opacity: { value: opacity },
+      spacing: { value: o.spacing },
+      pxScale: { value: 500 },
+      minSize: { value: o.minSize ?? 2 },
+      maxSize: { value: 24 },
+    },
+    vertexShader,
+    fragmentShader,
+    defines: { ...(o.round === false ? {} : { ROUND: 1 }), SPLAT: (o.round === false ? 1.2 : 1.5).toFixed(2) },
+    transparent: opacity < 1,
+    depthWrite: opacity >= 1,
+  });
+}
+
+/** Sets a splat material's opacity (and the blending that goes with it). */
+export function setOpacity(m: THREE.ShaderMaterial, opacity: number): void {
+  if (m.uniforms.opacity.value === opacity) return;
+  m.uniforms.opacity.value = opacity;
+  m.transparent = opacity < 1;
+  m.depthWrite = opacity >= 1;
+  m.needsUpdate = true;
+}
+
+/** Pixels per world unit at distance 1 for a view `heightPx` tall with vertical field of view `fovDeg`. */
+export function pixelScale(heightPx: number, fovDeg: number): number {
+  return heightPx / (2 * Math.tan((fovDeg * Math.PI) / 360));
+}
+
+export function shadowMaterial(): THREE.ShaderMaterial {
+  return new THREE.ShaderMaterial({
+    uniforms: { ground: { value: 0 }, size: { value: 4 }, opacity: { value: 0.28 } },
+    vertexShader: shadowVertexShader,
+    fragmentShader: shadowFragmentShader,
+    transparent: true,
+    depthWrite: false,
+  });
+}
