@@ -99,6 +99,15 @@ impl<const D: usize> Pyramid<D> {
         Pyramid { levels: vec![level_zero(set)], fraction: DEFAULT_FRACTION }
     }
 
+    /// Level 0 only, on a median-split kd-tree with leaves of at most `leaf_size` points (the GPU
+    /// walks prefer larger leaves than the CPU's blocks).
+    pub fn exact_with_leaf_size(set: &PointSet<D>, leaf_size: usize) -> Self {
+        let tree = KdTree::build_with_leaf_size(&set.positions, leaf_size);
+        let samples: Vec<Sample<D>> = tree.order.iter().map(|&i| point_sample(set, i as usize)).collect();
+        let level = Level { cell: 0.0, blocks: LevelBlocks::new(&samples, &tree), samples, tree };
+        Pyramid { levels: vec![level], fraction: DEFAULT_FRACTION }
+    }
+
     /// The pyramid with the default first cell (the median distance to the 8th closest point,
     /// about 1.6 point spacings on a surface) and levels doubling the cell until fewer than 64
     /// samples remain.
@@ -679,6 +688,10 @@ pub fn build_block_tree<const D: usize>(points: &[Vector<D>]) -> KdTree<D> {
     }
     let positions = order.iter().map(|&i| points[i as usize]).collect();
     KdTree { positions, order, nodes }
+}
+
+fn point_sample<const D: usize>(set: &PointSet<D>, i: usize) -> Sample<D> {
+    Sample { position: set.positions[i], normal: set.normals[i], weight: 1.0, spread: 0.0, qn: 0.0, cov: [[0.0; D]; D], cross: [[0.0; D]; D] }
 }
 
 fn level_zero<const D: usize>(set: &PointSet<D>) -> Level<D> {

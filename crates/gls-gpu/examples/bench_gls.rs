@@ -158,7 +158,7 @@ fn main() {
                     continue;
                 }
                 let (got, w, c) = time(&mut || {
-                    let pyr = if lod_mode { Pyramid::build(&set, a.fraction) } else { Pyramid::exact(&set) };
+                    let pyr = if lod_mode { Pyramid::build(&set, a.fraction) } else { Pyramid::exact_with_leaf_size(&set, gls_gpu::EXACT_LEAF_SIZE) };
                     let plan = if lod_mode { pyr.plan(&scales) } else { Pyramid::<3>::exact_plan(&scales) };
                     let cloud = GpuCloud::upload(&gpu, &pyr).expect("upload");
                     ev.evaluate_points_blocking(&gpu, &cloud, &set.positions, &points, &scales, &plan).expect("GPU evaluation")

@@ -25,6 +25,9 @@ use gls_core::lod::Pyramid;
 use gls_core::math::Real;
 use gls_core::point_set::PointSet;
 
+/// Leaf size of the exact mode's kd-tree (fewer loop iterations per walk than the CPU's 8).
+pub const EXACT_LEAF_SIZE: usize = 32;
+
 /// Exact evaluation, or level of detail with the given fraction (cell ≤ fraction · t).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Mode {
@@ -43,7 +46,7 @@ pub struct Prepared<const D: usize> {
 impl<const D: usize> Prepared<D> {
     pub fn new(gpu: &Gpu, set: &PointSet<D>, mode: Mode) -> Result<Self, GpuError> {
         let pyramid = match mode {
-            Mode::Exact => Pyramid::exact(set),
+            Mode::Exact => Pyramid::exact_with_leaf_size(set, EXACT_LEAF_SIZE),
             Mode::Lod { fraction } => Pyramid::build(set, fraction),
         };
         let cloud = GpuCloud::upload(gpu, &pyramid)?;

@@ -59,7 +59,7 @@ fn run<const D: usize>(cloud: &str, scales_file: &str) {
     let scales: Vec<f64> = read_list(scales_file);
 
     // Exact.
-    let exact_pyr = Pyramid::exact(&set);
+    let exact_pyr = Pyramid::exact_with_leaf_size(&set, gls_gpu::EXACT_LEAF_SIZE);
     let cloud_gpu = GpuCloud::upload(gpu, &exact_pyr).unwrap();
     let plan = Pyramid::<D>::exact_plan(&scales);
     let got = ev.evaluate_points_blocking(gpu, &cloud_gpu, &set.positions, &points, &scales, &plan).unwrap();
