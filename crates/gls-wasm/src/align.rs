@@ -250,6 +250,21 @@ pub fn demo_reassembly_fragment(index: usize, points: usize) -> Result<DemoFragm
     })
 }
 
+/// [`demo_reassembly_fragment`] as a [`crate::PointCloud`] in the fragment's own frame (exact
+/// normals), for the analysis view ("open this fragment in the analysis").
+#[wasm_bindgen]
+pub fn demo_reassembly_cloud(index: usize, points: usize) -> Result<crate::PointCloud, JsError> {
+    let f = reassembly_fragment(index, points.max(1)).ok_or_else(|| JsError::new(&format!("demo fragment {index} does not exist ({FRAGMENTS} fragments)")))?;
+    Ok(crate::PointCloud {
+        positions: f.positions.into_iter().flatten().collect(),
+        normals: Some(f.normals.into_iter().flatten().collect()),
+        colors: None,
+        format: "demo".into(),
+        normals_source: "exact".into(),
+        note: String::new(),
+    })
+}
+
 /// A demo fragment: points and normals in its own frame, and two poses (row-major 4×4, its
 /// coordinates to the world): scattered on the ground, and in the assembled statue.
 #[wasm_bindgen]
@@ -292,6 +307,14 @@ mod tests {
 
     fn rows(m: &[f64]) -> Rigid {
         Rigid::from_row_major(m).unwrap()
+    }
+
+    #[test]
+    fn a_demo_fragment_as_a_point_cloud() {
+        let c = demo_reassembly_cloud(1, 300).unwrap_or_else(|_| panic!("cloud"));
+        let f = demo_reassembly_fragment(1, 300).unwrap_or_else(|_| panic!("fragment"));
+        assert_eq!(c.positions, f.positions);
+        assert_eq!(c.normals.as_deref(), Some(&f.normals[..]));
     }
 
     #[test]
