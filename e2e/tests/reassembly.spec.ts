@@ -274,4 +274,12 @@ test('reassembling the demo statue with touch alone', async ({ page }, info) => 
 
   report(info, s);
   expect(app.errors).toEqual([]);
+
+  // any fragment opens in the analysis view in one tap (its thumbnail's GLS link)
+  await page.getByRole('link', { name: 'Analyze fragment-04' }).tap();
+  await page.waitForURL(/\/analyze\?fragment=fragment-04$/);
+  await page.waitForFunction(() => (window.pharos?.state() as { fragments?: { name: string; count: number }[] } | undefined)?.fragments?.length === 1, undefined, { timeout: 60_000 });
+  const analysed = (await page.evaluate(() => window.pharos.state())) as { route: string; fragments: { name: string; count: number }[] };
+  expect(analysed.route).toBe('analyze');
+  expect(analysed.fragments.map((f) => [f.name, f.count])).toEqual([['Demo statue: fragment-04', 60000]]);
 });

@@ -66,7 +66,7 @@ paintChrome();
 engine.ready.then(
   (version) => {
     store.dispatch({ type: 'engine/ready', version });
-    if (!shareLink) void controller.loadDemo(params.demoPoints);
+    if (!shareLink) void controller.loadDemo(params.demoPoints, params.demoFragment ?? undefined);
   },
   (e: unknown) => store.dispatch({ type: 'engine/failed', error: e instanceof Error ? e.message : String(e) }),
 );

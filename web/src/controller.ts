@@ -17,7 +17,8 @@ export interface ControllerOptions {
 }
 
 export interface Controller extends Actions {
-  loadDemo(points: number): Promise<void>;
+  /** The analysis demo object, or with `fragment` (0-based) a fragment of the demo statue. */
+  loadDemo(points: number, fragment?: number): Promise<void>;
   /** Resolves when the current content is loaded, analysed and coloured; rejects when the engine
    * or the analysis failed or the analysis was cancelled. */
   whenReady(): Promise<void>;
@@ -224,13 +225,14 @@ export function createController(store: Store, scene: Scene, engine: Engine, vie
   }
 
   return {
-    async loadDemo(points) {
+    async loadDemo(points, fragment) {
       loading = true;
-      store.dispatch({ type: 'content/loading', name: 'demo object', phase: 'generating' });
+      const name = fragment === undefined ? 'Demo: PHAROS tablet' : `Demo statue: fragment-${String(fragment + 1).padStart(2, '0')}`;
+      store.dispatch({ type: 'content/loading', name: fragment === undefined ? 'demo object' : name, phase: 'generating' });
       try {
-        const c = await engine.loadDemo(points);
+        const c = await engine.loadDemo(points, undefined, fragment);
         loading = false;
-        await setContent(c, 'Demo: PHAROS tablet', 'demo');
+        await setContent(c, name, 'demo');
       } catch (e) {
         loading = false;
         store.dispatch({ type: 'content/failed', message: `Could not create the demo object: ${message(e)}` });

@@ -5,7 +5,7 @@
 import { alignRequest } from './app/reassembly-align';
 import { assemblyFiles, zipStored, type ExportFragment } from './app/reassembly-export';
 import type { Vec3 } from './app/reassembly-math';
-import { quantile, type FragmentMeta, type PaneView, type ReassemblySnapshot } from './app/reassembly';
+import { paneObject, quantile, type FragmentMeta, type PaneView, type ReassemblySnapshot } from './app/reassembly';
 import { createReassemblyStore } from './app/reassembly-store';
 import type { GeneratedFragment } from './engine/reassembly-protocol';
 import { startReassemblyEngine, type AlignAnswer } from './engine/reassembly-client';
@@ -109,6 +109,18 @@ export function startReassemblyPage(host: HTMLElement, options: { points?: numbe
     keep(parts.alignMs, t.alignMs);
     keep(parts.drawMs, now - t.repliedAt);
     store.dispatch({ type: 'result/shown', input, latencyMs: now - t.changedAt });
+  });
+  // A group that appears in a pane is prepared for matching at once (merging and downsampling
+  // its members takes longer than an alignment), not at its first pair.
+  const prepared = new Set<string>();
+  store.subscribe((s, prev) => {
+    if (s.doc === prev.doc || s.status !== 'ready') return;
+    for (const side of ['left', 'right'] as const) {
+      const o = paneObject(s.doc, side);
+      if (!o || o.members.length < 2 || prepared.has(o.key)) continue;
+      prepared.add(o.key);
+      engine.prepare({ key: o.key, members: o.members, toFrame: o.toFrame }).catch(() => prepared.delete(o.key));
+    }
   });
   store.subscribe((s, prev) => {
     if (s.input === prev.input || s.status !== 'ready') return;

@@ -47,8 +47,11 @@ describe('routes and params', () => {
   });
 
   it('reads the URL options with defaults and clamps', () => {
-    expect(parseParams('')).toEqual({ demoPoints: 200000, neighbourBudget: DEFAULT_NEIGHBOUR_BUDGET, workers: null });
-    expect(parseParams('?demo=20000&budget=300&workers=0')).toEqual({ demoPoints: 20000, neighbourBudget: 300, workers: 0 });
+    expect(parseParams('')).toEqual({ demoPoints: 200000, neighbourBudget: DEFAULT_NEIGHBOUR_BUDGET, workers: null, demoFragment: null });
+    expect(parseParams('?demo=20000&budget=300&workers=0')).toEqual({ demoPoints: 20000, neighbourBudget: 300, workers: 0, demoFragment: null });
+    // a fragment of the demo statue (the reassembly page's "GLS" link)
+    expect(parseParams('?fragment=fragment-03')).toMatchObject({ demoFragment: 2, demoPoints: 60000 });
+    expect(parseParams('?fragment=nope').demoFragment).toBeNull();
     expect(parseParams('?demo=5&budget=abc').demoPoints).toBe(1000);
     expect(defaultWorkers(16)).toBe(6);
     expect(defaultWorkers(undefined)).toBe(2);

@@ -2,6 +2,8 @@
 //   demo=N      points of the built-in demo (default 200000)
 //   budget=N    neighbour budget that caps the largest analysed scale (default below)
 //   workers=N   evaluation workers (default: one per core, at most 6; 0 = the engine worker alone)
+//   fragment=fragment-NN  open fragment NN of the demo statue (the reassembly page's) instead of
+//               the analysis demo, with its 60 000 points (unless demo=N says otherwise)
 
 /** Default neighbour budget of the browser's scale set (README "Scales in the browser"). */
 export const DEFAULT_NEIGHBOUR_BUDGET = 1500;
@@ -12,7 +14,12 @@ export interface AppParams {
   neighbourBudget: number;
   /** null: decide from the number of cores. */
   workers: number | null;
+  /** The demo statue's fragment to open (0-based), or null for the analysis demo object. */
+  demoFragment: number | null;
 }
+
+/** Points of a demo statue fragment (`pharos demo reassembly`'s default). */
+export const DEMO_FRAGMENT_POINTS = 60_000;
 
 function intParam(q: URLSearchParams, name: string, lo: number, hi: number): number | null {
   const raw = q.get(name);
@@ -25,9 +32,10 @@ function intParam(q: URLSearchParams, name: string, lo: number, hi: number): num
 export function parseParams(search: string): AppParams {
   const q = new URLSearchParams(search);
   return {
-    demoPoints: intParam(q, 'demo', 1000, 2_000_000) ?? DEFAULT_DEMO_POINTS,
+    demoPoints: intParam(q, 'demo', 1000, 2_000_000) ?? (/^fragment-\d{2}$/.test(q.get('fragment') ?? '') ? DEMO_FRAGMENT_POINTS : DEFAULT_DEMO_POINTS),
     neighbourBudget: intParam(q, 'budget', 15, 1_000_000) ?? DEFAULT_NEIGHBOUR_BUDGET,
     workers: intParam(q, 'workers', 0, 16),
+    demoFragment: /^fragment-(\d{2})$/.test(q.get('fragment') ?? '') ? Number((q.get('fragment') as string).slice(9)) - 1 : null,
   };
 }
 

@@ -39,7 +39,8 @@ export interface Engine {
   /** Resolves with the wasm version once the worker has loaded it; rejects if it failed. */
   readonly ready: Promise<string>;
   version(): Promise<string>;
-  loadDemo(points: number, onProgress?: (p: Progress) => void): Promise<CloudData>;
+  /** The analysis demo object, or with `fragment` (0-based) a fragment of the demo statue. */
+  loadDemo(points: number, onProgress?: (p: Progress) => void, fragment?: number): Promise<CloudData>;
   /** Parses a file in the worker (the bytes are transferred); the current cloud stays on failure. */
   importFile(bytes: Uint8Array, name: string, onProgress?: (p: Progress) => void): Promise<CloudData>;
   analyze(opts: { neighbourBudget: number; workers: number; scales?: Float64Array }, onProgress?: (p: Progress) => void): Promise<AnalysisResult>;
@@ -111,7 +112,7 @@ export function startEngine(): Engine {
       if (r.type !== 'version') throw unexpected(r);
       return r.version;
     },
-    loadDemo: (points, onProgress) => cloud({ type: 'demo', points }, onProgress),
+    loadDemo: (points, onProgress, fragment) => cloud(fragment === undefined ? { type: 'demo', points } : { type: 'demo', points, fragment }, onProgress),
     importFile: (bytes, name, onProgress) => cloud({ type: 'import', bytes, name }, onProgress),
     async analyze(opts, onProgress) {
       const r = await call({ type: 'analyze', neighbourBudget: opts.neighbourBudget, workers: opts.workers, scales: opts.scales ?? null }, onProgress);

@@ -8,7 +8,8 @@ export type FieldIndex = 0 | 1 | 2 | 3;
 export type EngineRequest =
   | { id: number; type: 'version' }
   /** The built-in analysis object with `points` points (exact normals). */
-  | { id: number; type: 'demo'; points: number }
+  /** `fragment`: the demo statue's fragment (0-based) instead of the analysis demo object. */
+  | { id: number; type: 'demo'; points: number; fragment?: number }
   /** A file's bytes: parsed, given normals if it has none; replaces the cloud only on success. */
   | { id: number; type: 'import'; bytes: Uint8Array; name: string }
   /**

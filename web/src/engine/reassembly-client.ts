@@ -2,7 +2,7 @@
 // coalesced alignment (at most one in flight, the latest input wins; coalesce.ts).
 import { reassemblyTransferables, type GeneratedFragment, type ReassemblyReply, type ReassemblyRequest } from './reassembly-protocol';
 import { latestWins, type Coalescer, type Delivery } from './coalesce';
-import type { AlignRequest } from '../app/reassembly-align';
+import type { AlignObject, AlignRequest } from '../app/reassembly-align';
 import type { AlignOutcome } from '../app/reassembly';
 
 type WithoutId<T> = T extends unknown ? Omit<T, 'id'> : never;
@@ -68,6 +68,8 @@ export interface ReassemblyEngine {
   generateDemo(count: number, points: number, workers: number, onFragment: (f: GeneratedFragment, ms: number) => void): Promise<void>;
   /** Prepares a fragment for matching (the buffers are transferred). */
   addFragment(id: string, positions: Float64Array, normals: Float64Array): Promise<number>;
+  /** Prepares a group object ahead of its first alignment; resolves with the time it took. */
+  prepare(object: AlignObject): Promise<number>;
   /** Submits an alignment; answers come to `onAnswer`, coalesced (see coalesce.ts). */
   align(request: AlignRequest, changedAt: number): void;
   terminate(): void;
@@ -113,6 +115,11 @@ export function startReassemblyEngine(
       const r = await main.call({ type: 'add-fragment', fragment: id, positions, normals });
       if (r.type !== 'added') throw new Error(`unexpected reply ${r.type}`);
       return r.kept;
+    },
+    async prepare(object) {
+      const r = await main.call({ type: 'prepare', object });
+      if (r.type !== 'prepared') throw new Error(`unexpected reply ${r.type}`);
+      return r.ms;
     },
     align: (request, changedAt) => coalescer.submit(request, changedAt),
     terminate: () => main.terminate(),

@@ -16,13 +16,16 @@ export interface GeneratedFragment {
 export type ReassemblyRequest =
   | { id: number; type: 'generate'; index: number; points: number }
   | { id: number; type: 'add-fragment'; fragment: string; positions: Float64Array; normals: Float64Array }
-  | { id: number; type: 'align'; left: AlignObject; right: AlignObject; taps: Float64Array };
+  | { id: number; type: 'align'; left: AlignObject; right: AlignObject; taps: Float64Array }
+  /** Prepares a group ahead of its first alignment (a new group in a pane). */
+  | { id: number; type: 'prepare'; object: AlignObject };
 
 export type ReassemblyReply =
   | { type: 'ready'; version: string; fragments: number }
   | { type: 'failed'; error: string }
   | { id: number; type: 'generated'; fragment: GeneratedFragment; ms: number }
   | { id: number; type: 'added'; kept: number; ms: number }
+  | { id: number; type: 'prepared'; ms: number }
   | {
       id: number;
       type: 'aligned';

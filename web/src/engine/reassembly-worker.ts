@@ -51,6 +51,9 @@ function handle(req: ReassemblyRequest): ReassemblyReply {
       const kept = aligner.add_fragment(req.fragment, req.positions, req.normals);
       return { id: req.id, type: 'added', kept, ms: performance.now() - t0 };
     }
+    case 'prepare':
+      if (!aligner) throw new Error('no fragments were added');
+      return { id: req.id, type: 'prepared', ms: prepare(req.object) };
     case 'align': {
       if (!aligner) throw new Error('no fragments were added');
       const prepareMs = prepare(req.left) + prepare(req.right);

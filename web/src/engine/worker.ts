@@ -213,7 +213,7 @@ async function handle(req: EngineRequest): Promise<EngineReply> {
       return { id: req.id, type: 'version', version: wasm.version() };
     case 'demo': {
       post({ id: req.id, type: 'progress', phase: 'generating', done: 0, total: 1 });
-      return cloudReply(req.id, replaceCloud(wasm.demo_analysis_object(req.points)));
+      return cloudReply(req.id, replaceCloud(req.fragment === undefined ? wasm.demo_analysis_object(req.points) : wasm.demo_reassembly_cloud(req.fragment, req.points)));
     }
     case 'import': {
       post({ id: req.id, type: 'progress', phase: 'parsing', done: 0, total: 1 });

@@ -105,7 +105,7 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
       const info = el('span', 'thumb-info');
       const placed = el('span', 'thumb-placed');
       button.append(canvas, name, info, placed);
-      const analyze = el('a', 'thumb-analyze', { href: `/analyze?demo=reassembly&fragment=${encodeURIComponent(f.id)}`, 'aria-label': `Analyze ${f.name}` });
+      const analyze = el('a', 'thumb-analyze', { href: `/analyze?fragment=${encodeURIComponent(f.id)}`, 'aria-label': `Analyze ${f.name}` });
       analyze.textContent = 'GLS';
       item.append(button, analyze);
       // keep the strip in fragment order
