@@ -53,7 +53,9 @@ impl<const D: usize> Node<D> {
     pub fn max_distance_squared(&self, p: &Vector<D>) -> Real {
         let mut s = 0.0;
         for k in 0..D {
-            let d = (p[k] - self.lo[k]).abs().max((self.hi[k] - p[k]).abs());
+            let (a, b) = ((p[k] - self.lo[k]).abs(), (self.hi[k] - p[k]).abs());
+            // Branches, not f64::max: max is a library call in wasm32.
+            let d = if a > b { a } else { b };
             s += d * d;
         }
         s

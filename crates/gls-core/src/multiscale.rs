@@ -54,7 +54,7 @@ impl<const D: usize> Moments<D> {
             return;
         }
         let t2 = t * t;
-        let delta = (t2 - tb2).max(0.0);
+        let delta = if t2 > tb2 { t2 - tb2 } else { 0.0 };
         let inv_t4 = 1.0 / (t2 * t2);
         let c = 4.0 / (t2 * t2 * t);
         let (cw0, cw1, cw2) = (delta * delta * inv_t4, 2.0 * delta * inv_t4, inv_t4);
@@ -72,13 +72,73 @@ impl<const D: usize> Moments<D> {
     }
 }
 
-/// The sums at every scale from the per-bin moments (bin b contributes to scales k ≥ b).
+/// Raw moments of points with d below the current scale's lower edge: `p[m] = Σ d^{2m}`
+/// (m = 0..3), `xn[m] = Σ d^{2m} x·n`, `x[m]`, `n[m]` (m = 0..2).
+#[derive(Clone, Copy, Debug)]
+struct RawMoments<const D: usize> {
+    p: [Real; 4],
+    xn: [Real; 3],
+    x: [[Real; D]; 3],
+    n: [[Real; D]; 3],
+    count: u32,
+}
+
+impl<const D: usize> RawMoments<D> {
+    const ZERO: Self = RawMoments { p: [0.0; 4], xn: [0.0; 3], x: [[0.0; D]; 3], n: [[0.0; D]; 3], count: 0 };
+
+    /// Adds bin b's moments (`tb2 = t_b²`), rewritten in powers of `d² = t_b² − s`.
+    fn add_bin(&mut self, m: &Moments<D>, tb2: Real) {
+        let raw = |s0: Real, s1: Real, s2: Real| [s0, tb2 * s0 - s1, tb2 * tb2 * s0 - 2.0 * tb2 * s1 + s2];
+        let sc = &m.scalar;
+        let r = raw(sc[0][0], sc[1][0], sc[2][0]);
+        let r_d2 = raw(sc[0][1], sc[1][1], sc[2][1]);
+        self.p[0] += r[0];
+        self.p[1] += r[1];
+        self.p[2] += r[2];
+        self.p[3] += r_d2[2];
+        let r = raw(sc[0][2], sc[1][2], sc[2][2]);
+        for j in 0..3 {
+            self.xn[j] += r[j];
+        }
+        for k in 0..D {
+            let rx = raw(m.x[0][k], m.x[1][k], m.x[2][k]);
+            let rn = raw(m.n[0][k], m.n[1][k], m.n[2][k]);
+            for j in 0..3 {
+                self.x[j][k] += rx[j];
+                self.n[j][k] += rn[j];
+            }
+        }
+        self.count += m.count;
+    }
+
+    /// Adds to `sums` these points' contribution at scale t: `w = 1 − 2a d² + a² d⁴`,
+    /// `∂w/∂t = (4/t³)(d² − a d⁴)`, `a = 1/t²`. Every point here lies below a smaller scale, so
+    /// w ≥ (1 − t_{k−1}²/t_k²)² and the expansion loses at most that factor of precision.
+    fn add_to(&self, sums: &mut Sums<D>, t: Real) {
+        let a = 1.0 / (t * t);
+        let c = 4.0 / (t * t * t);
+        let comb = |m0: Real, m1: Real, m2: Real| Dual::new(m0 - 2.0 * a * m1 + a * a * m2, c * (m1 - a * m2));
+        sums.w = sums.w + comb(self.p[0], self.p[1], self.p[2]);
+        sums.sxx = sums.sxx + comb(self.p[1], self.p[2], self.p[3]);
+        sums.sxn = sums.sxn + comb(self.xn[0], self.xn[1], self.xn[2]);
+        for k in 0..D {
+            sums.sx[k] = sums.sx[k] + comb(self.x[0][k], self.x[1][k], self.x[2][k]);
+            sums.sn[k] = sums.sn[k] + comb(self.n[0][k], self.n[1][k], self.n[2][k]);
+        }
+        sums.count += self.count as usize;
+    }
+}
+
+/// The sums at every scale from the per-bin moments, in O(S): bin k itself in its own
+/// `s = t_k² − d²` form (exact near the ball's edge), plus the raw-moment prefix of bins < k.
 fn sums_from_bins<'a, const D: usize>(bins: &'a [Moments<D>], scales: &'a [Real]) -> impl Iterator<Item = Sums<D>> + 'a {
+    let mut below = RawMoments::<D>::ZERO;
     (0..scales.len()).map(move |k| {
         let mut sums = Sums::default();
-        for b in 0..=k {
-            bins[b].add_to(&mut sums, scales[b] * scales[b], scales[k]);
-        }
+        let t = scales[k];
+        below.add_to(&mut sums, t);
+        bins[k].add_to(&mut sums, t * t, t);
+        below.add_bin(&bins[k], t * t);
         sums
     })
 }
