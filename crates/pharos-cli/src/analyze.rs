@@ -11,8 +11,6 @@ use crate::error::{CliError, CliResult};
 use crate::input::{read_numbers, read_point_set};
 use gls_core::fit::Descriptor;
 use gls_core::formats::{write_ply, Cloud};
-use gls_core::point_set::PointSet;
-use gls_core::scales::{default_scales, scale_set, validate, Spacing};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -23,17 +21,9 @@ pub struct Args {
     /// 2 for curves, 3 for surfaces.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(2..=3))]
     pub dim: u8,
-    /// One scale t per line (strictly increasing).
-    #[arg(long, conflicts_with_all = ["tmin", "tmax", "count"])]
-    pub scales: Option<PathBuf>,
-    #[arg(long, requires_all = ["tmax", "count"])]
-    pub tmin: Option<f64>,
-    #[arg(long, requires_all = ["tmin", "count"])]
-    pub tmax: Option<f64>,
-    #[arg(long, requires_all = ["tmin", "tmax"])]
-    pub count: Option<usize>,
-    #[arg(long, default_value = "geometric")]
-    pub spacing: Spacing,
+    /// `--scales FILE | --tmin T --tmax T --count N [--spacing S]` (default: the cloud's set).
+    #[command(flatten)]
+    pub scale: crate::scale_args::ScaleArgs,
     /// One 0-based point index per line (default: all points).
     #[arg(long)]
     pub points: Option<PathBuf>,
@@ -49,28 +39,9 @@ pub fn run(a: Args) -> CliResult {
     if a.dim == 2 { run_dim::<2>(&a) } else { run_dim::<3>(&a) }
 }
 
-/// The scales from the options, or the default set of the cloud (GLS.md "Scales").
-pub fn scales_from_options<const D: usize>(
-    scales: &Option<PathBuf>,
-    range: (Option<f64>, Option<f64>, Option<usize>),
-    spacing: Spacing,
-    set: &PointSet<D>,
-) -> Result<Vec<f64>, CliError> {
-    let v = match (scales, range) {
-        (Some(f), _) => {
-            let v: Vec<f64> = read_numbers(f, "a number")?;
-            validate(&v).map_err(|e| CliError::input(format!("{}: {e}", f.display())))?;
-            v
-        }
-        (None, (Some(lo), Some(hi), Some(n))) => scale_set(lo, hi, n, spacing).map_err(CliError::input)?,
-        _ => default_scales(set).map_err(CliError::input)?,
-    };
-    Ok(v)
-}
-
 fn run_dim<const D: usize>(a: &Args) -> CliResult {
     let (set, cloud) = read_point_set::<D>(&a.input)?;
-    let scales = scales_from_options(&a.scales, (a.tmin, a.tmax, a.count), a.spacing, &set)?;
+    let scales = a.scale.resolve(&set)?;
     let points: Vec<usize> = match &a.points {
         Some(f) => {
             let v: Vec<usize> = read_numbers(f, "a point index")?;

@@ -12,6 +12,7 @@ mod demo_reassembly;
 mod error;
 mod input;
 mod pertinence;
+mod scale_args;
 mod serve;
 mod similar;
 

@@ -6,12 +6,11 @@
 //! CSV: `idx,f_v,t_1,mu_1,t_2,mu_2,t_3,mu_3`, one row per point in input order; `t_j,mu_j` are
 //! the j-th strongest pertinent scale and its μ, both empty when the point has fewer than j.
 
-use crate::analyze::{scales_from_options, write_file};
+use crate::analyze::write_file;
 use crate::error::CliResult;
 use crate::input::read_point_set;
 use gls_core::multiscale::MultiScale;
 use gls_core::pertinence::pertinence;
-use gls_core::scales::Spacing;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -22,17 +21,9 @@ pub struct Args {
     /// 2 for curves, 3 for surfaces.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(2..=3))]
     pub dim: u8,
-    /// One scale t per line (strictly increasing).
-    #[arg(long, conflicts_with_all = ["tmin", "tmax", "count"])]
-    pub scales: Option<PathBuf>,
-    #[arg(long, requires_all = ["tmax", "count"])]
-    pub tmin: Option<f64>,
-    #[arg(long, requires_all = ["tmin", "count"])]
-    pub tmax: Option<f64>,
-    #[arg(long, requires_all = ["tmin", "tmax"])]
-    pub count: Option<usize>,
-    #[arg(long, default_value = "geometric")]
-    pub spacing: Spacing,
+    /// `--scales FILE | --tmin T --tmax T --count N [--spacing S]` (default: the cloud's set).
+    #[command(flatten)]
+    pub scale: crate::scale_args::ScaleArgs,
     /// Output CSV.
     #[arg(long)]
     pub out: PathBuf,
@@ -49,7 +40,7 @@ pub fn run(a: Args) -> CliResult {
 
 fn run_dim<const D: usize>(a: &Args) -> CliResult {
     let (set, _) = read_point_set::<D>(&a.input)?;
-    let scales = scales_from_options(&a.scales, (a.tmin, a.tmax, a.count), a.spacing, &set)?;
+    let scales = a.scale.resolve(&set)?;
     let ms = MultiScale::new(&set);
     let s = scales.len();
     let mut out = String::with_capacity(set.len() * 80);

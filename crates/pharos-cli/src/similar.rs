@@ -6,11 +6,10 @@
 //! a defined fit at both points. Only the scales inside the interval are evaluated (D needs no
 //! other), in f64.
 
-use crate::analyze::{scales_from_options, write_file};
+use crate::analyze::write_file;
 use crate::error::{CliError, CliResult};
 use crate::input::read_point_set;
 use gls_core::multiscale::MultiScale;
-use gls_core::scales::Spacing;
 use gls_core::similarity::{box_prior, dissimilarity, scale_free};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -31,17 +30,9 @@ pub struct Args {
     /// 2 for curves, 3 for surfaces.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(2..=3))]
     pub dim: u8,
-    /// One scale t per line (strictly increasing).
-    #[arg(long, conflicts_with_all = ["tmin", "tmax", "count"])]
-    pub scales: Option<PathBuf>,
-    #[arg(long, requires_all = ["tmax", "count"])]
-    pub tmin: Option<f64>,
-    #[arg(long, requires_all = ["tmin", "count"])]
-    pub tmax: Option<f64>,
-    #[arg(long, requires_all = ["tmin", "tmax"])]
-    pub count: Option<usize>,
-    #[arg(long, default_value = "geometric")]
-    pub spacing: Spacing,
+    /// `--scales FILE | --tmin T --tmax T --count N [--spacing S]` (default: the cloud's set).
+    #[command(flatten)]
+    pub scale: crate::scale_args::ScaleArgs,
     /// Output CSV.
     #[arg(long)]
     pub out: PathBuf,
@@ -58,7 +49,7 @@ fn run_dim<const D: usize>(a: &Args) -> CliResult {
     if a.point >= set.len() {
         return Err(CliError::input(format!("--point {} is out of range (the input has {} points)", a.point, set.len())));
     }
-    let scales = scales_from_options(&a.scales, (a.tmin, a.tmax, a.count), a.spacing, &set)?;
+    let scales = a.scale.resolve(&set)?;
     let h = box_prior(&scales, a.tlo, a.thi).map_err(CliError::input)?;
     // D only needs the scales of the box: evaluate those, with their weights.
     let (inside, weights): (Vec<f64>, Vec<f64>) = scales.iter().zip(&h).filter(|(_, &w)| w > 0.0).map(|(&t, &w)| (t, w)).unzip();
