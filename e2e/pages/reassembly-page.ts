@@ -299,6 +299,24 @@ export class ReassemblyPage {
     await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
   }
 
+  /** One finger along a polyline (`steps` moves per segment). */
+  async dragAlong(points: { x: number; y: number }[], steps = 8, stepMs = 20): Promise<void> {
+    const cdp = await this.session();
+    const touch = (p: { x: number; y: number }) => [{ x: p.x, y: p.y, id: 0, radiusX: 4, radiusY: 4, force: 1 }];
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: touch(points[0]) });
+    for (let k = 1; k < points.length; k++) {
+      for (let s = 1; s <= steps; s++) {
+        await this.page.waitForTimeout(stepMs);
+        const t = s / steps;
+        const a = points[k - 1];
+        const b = points[k];
+        await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: touch({ x: a.x + (b.x - a.x) * t, y: a.y + (b.y - a.y) * t }) });
+      }
+    }
+    await this.page.waitForTimeout(stepMs);
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+  }
+
   /** Waits until `predicate(state)` holds (polling), and returns that state. */
   async until(predicate: (s: ReassemblyState) => boolean, what: string, timeoutMs = 20_000): Promise<ReassemblyState> {
     const t0 = Date.now();

@@ -256,6 +256,17 @@ test('reassembling the demo statue with touch alone', async ({ page }, info) => 
   await page.getByRole('button', { name: 'Redo' }).tap();
   s = await app.until((x) => x.groups[0].fragments.length === 3, 'the validation redone');
 
+  // dragging a thumbnail onto a pane puts the fragment there (and is undoable)
+  const t4 = (await app.screenPosition('selection', 'fragment-04', 0))!;
+  const rp = await app.rect('right');
+  // (downwards first: sideways, the strip scrolls)
+  await app.dragAlong([t4, { x: t4.x, y: t4.y + 120 }, { x: rp.x + rp.width / 2, y: rp.y + rp.height / 2 }], 6, 20);
+  await app.until((x) => x.panes.right === 'fragment-04', 'fragment-04 dropped on the right pane');
+  await page.waitForTimeout(400);
+  expect((await app.state()).panes.right).toBe('fragment-04');
+  await page.getByRole('button', { name: 'Undo' }).tap();
+  s = await app.until((x) => x.panes.right === null && x.groups[0].fragments.length === 3, 'the drop undone');
+
   // export: one 4×4 text per fragment, the JSON, the merged PLY
   const [download] = await Promise.all([page.waitForEvent('download'), page.getByRole('button', { name: 'Export' }).tap()]);
   const zip = await download.path();

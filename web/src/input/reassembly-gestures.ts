@@ -178,10 +178,17 @@ export function attachPaneGestures(element: HTMLElement, view: PaneView, store: 
  * pane, or the last-used one; dragging it onto a pane puts it in that pane.
  */
 export function attachThumbnail(button: HTMLButtonElement, fragment: string, store: ReassemblyStore): () => void {
-  const onClick = () => store.dispatch({ type: 'pane/assign-free', fragment });
+  // A click that follows a drag of the thumbnail is not a tap on it.
+  let dragEnded = -Infinity;
+  const onClick = (e: MouseEvent) => {
+    if (e.timeStamp - dragEnded < 600) return;
+    store.dispatch({ type: 'pane/assign-free', fragment });
+  };
   button.addEventListener('click', onClick);
+  // The strip scrolls sideways under a finger (touch-action pan-x): a drag that starts
+  // downwards, out of the strip, is a thumbnail drag, and may then go anywhere.
   const mc = new Hammer.Manager(button, { touchAction: 'pan-x' });
-  mc.add(new Hammer.Pan({ threshold: 10, direction: Hammer.DIRECTION_VERTICAL }));
+  mc.add(new Hammer.Pan({ threshold: 10, direction: Hammer.DIRECTION_ALL }));
   let ghost: HTMLElement | null = null;
   mc.on('panstart', (e: HammerInput) => {
     ghost = button.cloneNode(true) as HTMLElement;
@@ -196,9 +203,11 @@ export function attachThumbnail(button: HTMLButtonElement, fragment: string, sto
   };
   mc.on('panmove', place);
   mc.on('panend pancancel', (e: HammerInput) => {
+    dragEnded = (e.srcEvent as Event).timeStamp;
+    const wasDragging = ghost !== null;
     ghost?.remove();
     ghost = null;
-    if (e.type === 'pancancel') return;
+    if (e.type === 'pancancel' || !wasDragging) return;
     const target = document.elementFromPoint(e.center.x, e.center.y)?.closest<HTMLElement>('[data-view]');
     const v = target?.dataset.view;
     if (v === 'left' || v === 'right') store.dispatch({ type: 'pane/assign', side: v, fragment });
