@@ -8,6 +8,7 @@
 // reported, not asserted.
 import { expect, test, type TestInfo } from '@playwright/test';
 import { writeFileSync } from 'node:fs';
+import { PNG } from 'pngjs';
 import {
   correspondences,
   demoScene,
@@ -111,10 +112,13 @@ function report(info: TestInfo, s: ReassemblyState): void {
   const sorted = [...s.latencies].sort((x, y) => x - y);
   const q = (p: number) => sorted[Math.min(sorted.length - 1, Math.ceil(p * sorted.length) - 1)];
   const figures = { samples: sorted.length, p50: q(0.5), p95: q(0.95), max: sorted[sorted.length - 1], superseded: s.superseded, stale: s.stale };
-  const line = `result latency (change → result drawn), ${figures.samples} results: p50 ${figures.p50?.toFixed(1)} ms, p95 ${figures.p95?.toFixed(1)} ms, max ${figures.max?.toFixed(1)} ms; ${figures.superseded} requests superseded, ${figures.stale} stale results dropped`;
+  const parts = Object.entries(s.latency.parts)
+    .map(([k, v]) => `${k} ${v === null ? '-' : v.toFixed(1)}`)
+    .join(', ');
+  const line = `result latency (change → result drawn), ${figures.samples} results: p50 ${figures.p50?.toFixed(1)} ms, p95 ${figures.p95?.toFixed(1)} ms, max ${figures.max?.toFixed(1)} ms (medians: ${parts}); ${figures.superseded} requests superseded, ${figures.stale} stale results dropped`;
   console.log(line);
   info.annotations.push({ type: 'latency', description: line });
-  writeFileSync(info.outputPath('latency.json'), JSON.stringify({ ...figures, latencies: s.latencies }, null, 2));
+  writeFileSync(info.outputPath('latency.json'), JSON.stringify({ ...figures, parts: s.latency.parts, latencies: s.latencies }, null, 2));
 }
 
 test('reassembling the demo statue with touch alone', async ({ page }, info) => {
@@ -266,6 +270,23 @@ test('reassembling the demo statue with touch alone', async ({ page }, info) => 
   expect((await app.state()).panes.right).toBe('fragment-04');
   await page.getByRole('button', { name: 'Undo' }).tap();
   s = await app.until((x) => x.panes.right === null && x.groups[0].fragments.length === 3, 'the drop undone');
+
+  // GLS aid: colour by curvature (κ·t) at a scale; the left pane turns orange and blue
+  await page.getByRole('button', { name: 'Curvature' }).tap();
+  await expect(page.locator('.curvature-text')).toHaveText(/^t = [\d.]+$/, { timeout: 60_000 });
+  await page.waitForTimeout(300);
+  const png = PNG.sync.read(await page.locator('[data-view="left"] canvas').screenshot());
+  let orange = 0;
+  let blue = 0;
+  for (let i = 0; i < png.data.length; i += 4) {
+    const [r, g, b] = [png.data[i], png.data[i + 1], png.data[i + 2]];
+    if (r > 150 && r > 1.6 * g && g > 1.4 * b) orange++;
+    if (b > 120 && b > 1.5 * r) blue++;
+  }
+  expect(orange, 'concave (orange) points').toBeGreaterThan(200);
+  expect(blue, 'convex (blue) points').toBeGreaterThan(200);
+  expect((await app.state()).canUndo).toBe(true);
+  await page.getByRole('button', { name: 'Curvature' }).tap();
 
   // export: one 4×4 text per fragment, the JSON, the merged PLY
   const [download] = await Promise.all([page.waitForEvent('download'), page.getByRole('button', { name: 'Export' }).tap()]);

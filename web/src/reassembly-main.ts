@@ -5,7 +5,7 @@
 import { alignRequest } from './app/reassembly-align';
 import { assemblyFiles, zipStored, type ExportFragment } from './app/reassembly-export';
 import type { Vec3 } from './app/reassembly-math';
-import { paneObject, quantile, type FragmentMeta, type PaneView, type ReassemblySnapshot } from './app/reassembly';
+import { membersOf, paneObject, quantile, type FragmentMeta, type PaneView, type ReassemblySnapshot } from './app/reassembly';
 import { createReassemblyStore } from './app/reassembly-store';
 import type { GeneratedFragment } from './engine/reassembly-protocol';
 import { startReassemblyEngine, type AlignAnswer } from './engine/reassembly-client';
@@ -14,7 +14,7 @@ import type { AlignRequest } from './app/reassembly-align';
 import { attachPaneGestures, attachThumbnail, attachToolbar } from './input/reassembly-gestures';
 import { createReassemblyViews } from './render/reassembly-views';
 import { createThumbnailer } from './render/thumbnails';
-import { createReassemblyLayout } from './ui/reassembly-layout';
+import { createReassemblyLayout, sliderToScale } from './ui/reassembly-layout';
 import './reassembly.css';
 
 /** Points per demo fragment: `pharos demo reassembly`'s default, so point indices match it. */
@@ -128,7 +128,38 @@ export function startReassemblyPage(host: HTMLElement, options: { points?: numbe
     if (req) engine.align(req, performance.now());
   });
 
+  // GLS aid: κ·t at the chosen scale for the fragments in the panes, one request at a time
+  // (they share the aligner worker), the latest scale wins.
+  const curvatureOf = new Map<string, number>();
+  let curvatureBusy = false;
+  function updateCurvature(): void {
+    const s = store.getState();
+    if (curvatureBusy || !s.curvature.on || s.status !== 'ready') return;
+    const shown = (['left', 'right'] as const).flatMap((side) => (s.doc.panes[side] === null ? [] : membersOf(s.doc, s.doc.panes[side] as string)));
+    const next = shown.find((f) => curvatureOf.get(f) !== s.curvature.scale);
+    if (next === undefined) return layout.setCurvatureStatus('');
+    const t = s.curvature.scale;
+    curvatureBusy = true;
+    layout.setCurvatureStatus(`computing ${next}…`);
+    engine.curvature(next, t).then(
+      (r) => {
+        curvatureOf.set(next, t);
+        views.setCurvature(next, r.values);
+        curvatureBusy = false;
+        updateCurvature();
+      },
+      (e: unknown) => {
+        curvatureBusy = false;
+        layout.setCurvatureStatus(`failed: ${e instanceof Error ? e.message : String(e)}`);
+      },
+    );
+  }
+  store.subscribe((s, prev) => {
+    if (s.curvature !== prev.curvature || s.doc.panes !== prev.doc.panes || s.doc.groups !== prev.doc.groups) updateCurvature();
+  });
+
   attachToolbar(layout.buttons, store, {
+    sliderToScale,
     export() {
       const snap = store.snapshot();
       const fragments: ExportFragment[] = snap.fragments.map((f) => ({
@@ -142,7 +173,7 @@ export function startReassemblyPage(host: HTMLElement, options: { points?: numbe
       }));
       download('pharos-assembly.zip', zipStored(assemblyFiles(fragments, snap.groups)), 'application/zip');
     },
-  });
+  }, layout.curvatureScale);
 
   // the demo statue, fragment by fragment
   const points = options.points ?? DEMO_POINTS;

@@ -281,6 +281,18 @@ describe('cameras', () => {
   });
 });
 
+describe('GLS aid', () => {
+  it('toggles the curvature colouring and clamps its scale', () => {
+    let s = run([{ type: 'view/curvature', on: true }], loaded());
+    expect(s.curvature.on).toBe(true);
+    s = run([{ type: 'view/curvature', scale: 1000 }], s);
+    expect(s.curvature).toEqual({ on: true, scale: 8 });
+    expect(run([{ type: 'view/curvature', scale: NaN }], s)).toBe(s);
+    // not undoable: the view is not the record
+    expect(s.past).toEqual(loaded().past);
+  });
+});
+
 describe('export', () => {
   const frag = (id: string, pose: Matrix) => ({ id, name: id, pose, referencePose: null, group: null, positions: new Float32Array([0, 0, 0, 1, 2, 3]), normals: new Float32Array([0, 0, 1, 1, 0, 0]) });
 

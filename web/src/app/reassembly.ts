@@ -112,6 +112,8 @@ export interface ReassemblyState {
   cameras: Record<PaneView, CameraState>;
   transparent: boolean;
   training: boolean;
+  /** GLS aid: colour the fragments by κ·t at scale `scale` (units of the scene). */
+  curvature: { on: boolean; scale: number };
   /** Result latencies (ms) measured so far, the latest last (at most LATENCY_SAMPLES). */
   latencies: number[];
   /** Alignment requests superseded before they were sent, and results dropped as stale. */
@@ -146,9 +148,14 @@ export type ReassemblyCommand =
   | { type: 'result/shown'; input: number; latencyMs: number }
   | { type: 'engine/superseded' }
   | { type: 'view/transparent'; on: boolean }
-  | { type: 'view/training'; on: boolean };
+  | { type: 'view/training'; on: boolean }
+  | { type: 'view/curvature'; on?: boolean; scale?: number };
 
 export const LATENCY_SAMPLES = 1000;
+/** The curvature colouring's scales: geometric from MIN to MAX (scene units; the demo statue is about 100 across). */
+export const CURVATURE_SCALE_MIN = 0.4;
+export const CURVATURE_SCALE_MAX = 8;
+export const DEFAULT_CURVATURE_SCALE = 1.5;
 export const HISTORY_LIMIT = 500;
 /** The panes' vertical field of view, degrees (render uses the same). */
 export const FOV_DEG = 40;
@@ -175,6 +182,7 @@ export function initialReassembly(): ReassemblyState {
     cameras: { left: defaultCamera(), right: defaultCamera(), result: defaultCamera() },
     transparent: false,
     training: true,
+    curvature: { on: false, scale: DEFAULT_CURVATURE_SCALE },
     latencies: [],
     superseded: 0,
     stale: 0,
@@ -536,6 +544,12 @@ function reduceInner(state: ReassemblyState, cmd: ReassemblyCommand): Reassembly
       return { ...state, transparent: cmd.on };
     case 'view/training':
       return { ...state, training: cmd.on };
+    case 'view/curvature': {
+      const scale = cmd.scale === undefined || !Number.isFinite(cmd.scale) ? state.curvature.scale : clamp(cmd.scale, CURVATURE_SCALE_MIN, CURVATURE_SCALE_MAX);
+      const on = cmd.on ?? state.curvature.on;
+      if (on === state.curvature.on && scale === state.curvature.scale) return state;
+      return { ...state, curvature: { on, scale } };
+    }
   }
 }
 
@@ -596,6 +610,7 @@ export interface ReassemblySnapshot {
   canValidate: boolean;
   transparent: boolean;
   training: boolean;
+  curvature: { on: boolean; scale: number };
   cameras: Record<PaneView, CameraState>;
   latencies: number[];
   superseded: number;
@@ -650,6 +665,7 @@ export function reassemblySnapshot(state: ReassemblyState): ReassemblySnapshot {
     canValidate: canValidate(state),
     transparent: state.transparent,
     training: state.training,
+    curvature: state.curvature,
     cameras: state.cameras,
     latencies: state.latencies,
     superseded: state.superseded,

@@ -68,6 +68,8 @@ export interface ReassemblyEngine {
   generateDemo(count: number, points: number, workers: number, onFragment: (f: GeneratedFragment, ms: number) => void): Promise<void>;
   /** Prepares a fragment for matching (the buffers are transferred). */
   addFragment(id: string, positions: Float64Array, normals: Float64Array): Promise<number>;
+  /** κ·t of every point of a fragment at scale `t` (NaN where the fit is undefined). */
+  curvature(fragment: string, t: number): Promise<{ values: Float32Array; ms: number }>;
   /** Prepares a group object ahead of its first alignment; resolves with the time it took. */
   prepare(object: AlignObject): Promise<number>;
   /** Submits an alignment; answers come to `onAnswer`, coalesced (see coalesce.ts). */
@@ -115,6 +117,11 @@ export function startReassemblyEngine(
       const r = await main.call({ type: 'add-fragment', fragment: id, positions, normals });
       if (r.type !== 'added') throw new Error(`unexpected reply ${r.type}`);
       return r.kept;
+    },
+    async curvature(fragment, t) {
+      const r = await main.call({ type: 'curvature', fragment, t });
+      if (r.type !== 'curvature') throw new Error(`unexpected reply ${r.type}`);
+      return { values: r.values, ms: r.ms };
     },
     async prepare(object) {
       const r = await main.call({ type: 'prepare', object });

@@ -17,6 +17,8 @@ export type ReassemblyRequest =
   | { id: number; type: 'generate'; index: number; points: number }
   | { id: number; type: 'add-fragment'; fragment: string; positions: Float64Array; normals: Float64Array }
   | { id: number; type: 'align'; left: AlignObject; right: AlignObject; taps: Float64Array }
+  /** κ·t of every point of a fragment at scale t (GLS, gls-wasm's Analyzer). */
+  | { id: number; type: 'curvature'; fragment: string; t: number }
   /** Prepares a group ahead of its first alignment (a new group in a pane). */
   | { id: number; type: 'prepare'; object: AlignObject };
 
@@ -26,6 +28,7 @@ export type ReassemblyReply =
   | { id: number; type: 'generated'; fragment: GeneratedFragment; ms: number }
   | { id: number; type: 'added'; kept: number; ms: number }
   | { id: number; type: 'prepared'; ms: number }
+  | { id: number; type: 'curvature'; fragment: string; t: number; values: Float32Array; ms: number }
   | {
       id: number;
       type: 'aligned';

@@ -20,6 +20,8 @@ function message(e: unknown): string {
 }
 
 let aligner: wasm.Aligner | null = null;
+/** The points of every fragment added (for the GLS analysis). */
+const sources = new Map<string, { positions: Float64Array; normals: Float64Array }>();
 const groups: string[] = [];
 
 function prepare(obj: AlignObject): number {
@@ -49,7 +51,20 @@ function handle(req: ReassemblyRequest): ReassemblyReply {
       const t0 = performance.now();
       aligner ??= new wasm.Aligner(0);
       const kept = aligner.add_fragment(req.fragment, req.positions, req.normals);
+      sources.set(req.fragment, { positions: req.positions, normals: req.normals });
       return { id: req.id, type: 'added', kept, ms: performance.now() - t0 };
+    }
+    case 'curvature': {
+      const src = sources.get(req.fragment);
+      if (!src) throw new Error(`no fragment ${req.fragment}`);
+      const t0 = performance.now();
+      const an = new wasm.Analyzer(src.positions, src.normals, new Float64Array([req.t]));
+      const rows = an.evaluate_range(0, an.len);
+      an.free();
+      // rows: tau, kappa, phi, v per point (one scale); κ·t, NaN where the fit is undefined
+      const values = new Float32Array(rows.length / 4);
+      for (let i = 0; i < values.length; i++) values[i] = rows[4 * i + 1] * req.t;
+      return { id: req.id, type: 'curvature', fragment: req.fragment, t: req.t, values, ms: performance.now() - t0 };
     }
     case 'prepare':
       if (!aligner) throw new Error('no fragments were added');

@@ -220,10 +220,12 @@ export function attachThumbnail(button: HTMLButtonElement, fragment: string, sto
 
 export interface ToolbarActions {
   export(): void;
+  /** The curvature slider's value to a scale. */
+  sliderToScale(v: number): number;
 }
 
 /** The toolbar buttons and the keyboard shortcuts (Ctrl+Z, Ctrl+Shift+Z / Ctrl+Y, Delete). */
-export function attachToolbar(buttons: Record<string, HTMLButtonElement>, store: ReassemblyStore, actions: ToolbarActions): () => void {
+export function attachToolbar(buttons: Record<string, HTMLButtonElement>, store: ReassemblyStore, actions: ToolbarActions, curvatureScale?: HTMLInputElement): () => void {
   const d = store.dispatch;
   const handlers: [string, () => void][] = [
     ['undo', () => d({ type: 'history/undo' })],
@@ -245,9 +247,12 @@ export function attachToolbar(buttons: Record<string, HTMLButtonElement>, store:
     ],
     ['transparent', () => d({ type: 'view/transparent', on: !store.getState().transparent })],
     ['training', () => d({ type: 'view/training', on: !store.getState().training })],
+    ['curvature', () => d({ type: 'view/curvature', on: !store.getState().curvature.on })],
     ['export', () => actions.export()],
   ];
   for (const [name, h] of handlers) buttons[name]?.addEventListener('click', h);
+  const onScale = () => curvatureScale && d({ type: 'view/curvature', scale: actions.sliderToScale(Number(curvatureScale.value)) });
+  curvatureScale?.addEventListener('change', onScale);
   const onKey = (e: KeyboardEvent) => {
     const target = e.target as HTMLElement | null;
     if (target && (target.tagName === 'INPUT' || target.tagName === 'TEXTAREA')) return;
@@ -266,6 +271,7 @@ export function attachToolbar(buttons: Record<string, HTMLButtonElement>, store:
   window.addEventListener('keydown', onKey);
   return () => {
     for (const [name, h] of handlers) buttons[name]?.removeEventListener('click', h);
+    curvatureScale?.removeEventListener('change', onScale);
     window.removeEventListener('keydown', onKey);
   };
 }

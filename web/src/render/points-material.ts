@@ -9,8 +9,23 @@ uniform float spacing;
 uniform float pxScale;
 uniform float minSize;
 uniform float maxSize;
+uniform float useKt;
+uniform float ktRange;
+attribute float kt;
 varying float vShade;
+varying vec3 vColor;
+varying float vUseColor;
 void main() {
+  // GLS aid: κ·t on a diverging map (blue convex, orange concave, grey where undefined)
+  vUseColor = useKt;
+  if (useKt > 0.5) {
+    if (abs(kt) > 1e6) {
+      vColor = vec3(0.45);
+    } else {
+      float x = clamp(kt / ktRange, -1.0, 1.0);
+      vColor = x >= 0.0 ? mix(vec3(0.92), vec3(0.16, 0.45, 0.95), x) : mix(vec3(0.92), vec3(0.98, 0.5, 0.08), -x);
+    }
+  }
   vec4 mv = modelViewMatrix * vec4(position, 1.0);
   vec3 n = normalize(normalMatrix * normal);
   float d = dot(n, normalize(-mv.xyz));
@@ -24,12 +39,14 @@ const fragmentShader = /* glsl */ `
 uniform vec3 tint;
 uniform float opacity;
 varying float vShade;
+varying vec3 vColor;
+varying float vUseColor;
 void main() {
   vec2 c = 2.0 * gl_PointCoord - 1.0;
   #ifdef ROUND
   if (dot(c, c) > 1.0) discard;
   #endif
-  gl_FragColor = vec4(tint * vShade, opacity);
+  gl_FragColor = vec4((vUseColor > 0.5 ? vColor : tint) * vShade, opacity);
 }
 `;
 
@@ -55,6 +72,9 @@ void main() {
 }
 `;
 
+/** |κ·t| at which the curvature colours saturate. */
+export const KT_RANGE = 0.3;
+
 export interface SplatOptions {
   tint: THREE.ColorRepresentation;
   spacing: number;
@@ -74,6 +94,8 @@ export function splatMaterial(o: SplatOptions): THREE.ShaderMaterial {
       pxScale: { value: 500 },
       minSize: { value: o.minSize ?? 2 },
       maxSize: { value: 24 },
+      useKt: { value: 0 },
+      ktRange: { value: KT_RANGE },
     },
     vertexShader,
     fragmentShader,

@@ -53,12 +53,18 @@ export interface ReassemblyViews {
   onResultDrawn(listener: (input: number) => void): void;
   /** Typical distance between neighbouring points of a fragment. */
   spacing(fragment: string): number;
+  /** The GLS aid: per point κ·t of a fragment (NaN where undefined), or null to drop it. */
+  setCurvature(fragment: string, values: Float32Array | null): void;
   dispose(): void;
 }
 
 interface FragmentData {
   id: string;
   geometry: THREE.BufferGeometry;
+  /** Geometries sharing this fragment's attributes (the result pane's subset). */
+  derived: THREE.BufferGeometry[];
+  /** κ·t is attached (the curvature colouring can show). */
+  hasKt: boolean;
   positions: Float32Array;
   spacing: number;
 }
@@ -177,8 +183,11 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
         geometry = new THREE.BufferGeometry();
         geometry.setAttribute('position', data.geometry.getAttribute('position'));
         geometry.setAttribute('normal', data.geometry.getAttribute('normal'));
+        const kt = data.geometry.getAttribute('kt');
+        if (kt) geometry.setAttribute('kt', kt);
         geometry.setDrawRange(0, RESULT_POINTS);
         spacing *= Math.sqrt(count / RESULT_POINTS);
+        data.derived.push(geometry);
       }
       o = new THREE.Points(geometry, splatMaterial({ tint: role === 'a' ? TINT.a : TINT.b, spacing }));
       o.userData.fragment = fragment;
@@ -243,6 +252,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       setMatrix(o, pose);
       const m = o.material as THREE.ShaderMaterial;
       m.uniforms.pxScale.value = px;
+      m.uniforms.useKt.value = s.curvature.on && fragments.get(fragment)?.hasKt ? 1 : 0;
       setOpacity(m, opacity);
       view.placed.set(fragment, pose);
     };
@@ -435,6 +445,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
     // (recording a result's latency changes nothing drawn)
     const resultChanged = s.result !== prev.result && !(s.result && prev.result && s.result.input === prev.result.input && s.result.transform === prev.result.transform);
     if (shared || s.doc.panes !== prev.doc.panes || resultChanged || s.cameras.result !== prev.cameras.result || s.transparent !== prev.transparent) request('result');
+    if (s.curvature.on !== prev.curvature.on) request('left', 'right', 'result');
   });
   const observer = new ResizeObserver(() => request('left', 'right', 'result'));
   for (const v of Object.values(views)) observer.observe(v.element);
@@ -448,7 +459,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       geometry.setAttribute('normal', new THREE.BufferAttribute(b.normals, 3));
       geometry.computeBoundingSphere();
       geometry.computeBoundingBox();
-      fragments.set(b.id, { id: b.id, geometry, positions: b.positions, spacing: estimateSpacing(b.positions) });
+      fragments.set(b.id, { id: b.id, geometry, derived: [], hasKt: false, positions: b.positions, spacing: estimateSpacing(b.positions) });
       request('left', 'right', 'result');
     },
     setContact(input, a, b) {
@@ -505,6 +516,21 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       resultListeners.push(listener);
     },
     spacing: (fragment) => fragments.get(fragment)?.spacing ?? 1,
+    setCurvature(fragment, values) {
+      const data = fragments.get(fragment);
+      if (!data) return;
+      if (values === null) {
+        data.hasKt = false;
+      } else {
+        // NaN (no fit at that scale) travels as a large sentinel: the shader greys it
+        const kt = new Float32Array(values.length);
+        for (let i = 0; i < values.length; i++) kt[i] = Number.isFinite(values[i]) ? values[i] : 1e9;
+        const attr = new THREE.BufferAttribute(kt, 1);
+        for (const g of [data.geometry, ...data.derived]) g.setAttribute('kt', attr);
+        data.hasKt = true;
+      }
+      request('left', 'right', 'result');
+    },
     dispose() {
       unsubscribe();
       observer.disconnect();

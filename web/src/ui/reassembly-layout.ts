@@ -3,7 +3,28 @@
 // pane, the result pane and the right manipulation pane, the toolbar (buttons with accessible
 // names), the RMS gauge and the training panel. Builds the DOM and keeps it in step with the
 // store; the input layer attaches the handlers. Each view's element carries `data-view`.
-import { canValidate, groupOf, membersOf, reassemblySnapshot, type PaneView, type ReassemblyState, type Side } from '../app/reassembly';
+import {
+  canValidate,
+  CURVATURE_SCALE_MAX,
+  CURVATURE_SCALE_MIN,
+  groupOf,
+  membersOf,
+  reassemblySnapshot,
+  type PaneView,
+  type ReassemblyState,
+  type Side,
+} from '../app/reassembly';
+
+/** Steps of the curvature scale slider. */
+export const SLIDER_STEPS = 40;
+
+export function sliderToScale(v: number): number {
+  return CURVATURE_SCALE_MIN * Math.pow(CURVATURE_SCALE_MAX / CURVATURE_SCALE_MIN, v / SLIDER_STEPS);
+}
+
+export function scaleToSlider(t: number): number {
+  return Math.round((SLIDER_STEPS * Math.log(t / CURVATURE_SCALE_MIN)) / Math.log(CURVATURE_SCALE_MAX / CURVATURE_SCALE_MIN));
+}
 import type { ReassemblyStore } from '../app/reassembly-store';
 
 export interface ReassemblyLayout {
@@ -11,6 +32,10 @@ export interface ReassemblyLayout {
   strip: HTMLElement;
   panes: Record<PaneView, HTMLElement>;
   buttons: Record<ButtonName, HTMLButtonElement>;
+  /** The curvature scale slider (0..SLIDER_STEPS, geometric between the app's bounds). */
+  curvatureScale: HTMLInputElement;
+  /** A short status next to the slider (e.g. while κ·t is computed). */
+  setCurvatureStatus(text: string): void;
   /** The thumbnail button of a fragment (created as fragments load). */
   thumbnail(fragment: string): HTMLButtonElement | null;
   /** The 2D canvas a fragment's thumbnail is drawn into. */
@@ -20,7 +45,7 @@ export interface ReassemblyLayout {
   dispose(): void;
 }
 
-export type ButtonName = 'undo' | 'redo' | 'validate' | 'deletePair' | 'ungroup' | 'transparent' | 'training' | 'export';
+export type ButtonName = 'undo' | 'redo' | 'validate' | 'deletePair' | 'ungroup' | 'transparent' | 'training' | 'curvature' | 'export';
 
 const BUTTONS: { name: ButtonName; label: string; title: string; toggle?: boolean }[] = [
   { name: 'undo', label: 'Undo', title: 'Undo the last action' },
@@ -30,6 +55,7 @@ const BUTTONS: { name: ButtonName; label: string; title: string; toggle?: boolea
   { name: 'ungroup', label: 'Ungroup', title: 'Split the left pane’s group into its fragments' },
   { name: 'transparent', label: 'Semi-transparent', title: 'Show the result semi-transparent', toggle: true },
   { name: 'training', label: 'Training', title: 'Show the error against the reference assembly', toggle: true },
+  { name: 'curvature', label: 'Curvature', title: 'Colour the fragments by curvature (GLS κ·t) at the chosen scale', toggle: true },
   { name: 'export', label: 'Export', title: 'Download the assembly: a 4×4 matrix per fragment, a JSON, a merged PLY (one ZIP)' },
 ];
 
@@ -86,6 +112,12 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
     buttons[b.name] = button;
     toolbar.append(button);
   }
+  const curvatureBox = el('label', 'curvature-scale');
+  const curvatureScale = el('input', '', { type: 'range', min: '0', max: String(SLIDER_STEPS), step: '1', 'aria-label': 'Curvature scale' });
+  const curvatureText = el('span', 'curvature-text');
+  curvatureBox.append(curvatureScale, curvatureText);
+  toolbar.insertBefore(curvatureBox, buttons.export);
+  let curvatureStatus = '';
   const training = el('div', 'training-panel', { 'aria-live': 'polite', 'aria-label': 'Error against the reference' });
 
   root.append(strip, paneRow, toolbar, training);
@@ -167,6 +199,10 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
     buttons.transparent.setAttribute('aria-pressed', String(s.transparent));
     buttons.training.setAttribute('aria-pressed', String(s.training));
     buttons.export.disabled = s.status !== 'ready';
+    buttons.curvature.setAttribute('aria-pressed', String(s.curvature.on));
+    curvatureBox.hidden = !s.curvature.on;
+    if (document.activeElement !== curvatureScale) curvatureScale.value = String(scaleToSlider(s.curvature.scale));
+    curvatureText.textContent = `t = ${s.curvature.scale.toPrecision(2)}${curvatureStatus ? ` · ${curvatureStatus}` : ''}`;
     paintTraining(s);
   }
 
@@ -202,6 +238,7 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
       s.input !== prev.input ||
       s.transparent !== prev.transparent ||
       s.training !== prev.training ||
+      s.curvature !== prev.curvature ||
       s.past !== prev.past
     )
       paint(s);
@@ -213,6 +250,11 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
     strip,
     panes,
     buttons,
+    curvatureScale,
+    setCurvatureStatus(text) {
+      curvatureStatus = text;
+      paint(store.getState());
+    },
     thumbnail: (f) => thumbs.get(f)?.button ?? null,
     thumbnailCanvas: (f) => thumbs.get(f)?.canvas ?? null,
     onThumbnail(listener) {
