@@ -58,7 +58,7 @@ impl Aligner {
     /// Adds (or replaces) fragment `id` from flat `x y z` and unit `nx ny nz` in its own frame
     /// and prepares it under the key `id`. Returns the number of matching points kept.
     pub fn add_fragment(&mut self, id: &str, positions: &[f64], normals: &[f64]) -> Result<usize, JsError> {
-        if positions.len() % 3 != 0 || normals.len() != positions.len() {
+        if !positions.len().is_multiple_of(3) || normals.len() != positions.len() {
             return Err(JsError::new(&format!("{id}: positions ({}) and normals ({}) must be the same multiple of 3", positions.len(), normals.len())));
         }
         let src = Source { positions: to_v3(positions), normals: to_v3(normals) };
@@ -108,7 +108,7 @@ impl Aligner {
     pub fn align(&self, a: &str, b: &str, taps: &[f64]) -> Result<AlignResult, JsError> {
         let oa = self.objects.get(a).ok_or_else(|| JsError::new(&format!("no prepared object {a}")))?;
         let ob = self.objects.get(b).ok_or_else(|| JsError::new(&format!("no prepared object {b}")))?;
-        if taps.is_empty() || taps.len() % TAP_STRIDE != 0 {
+        if taps.is_empty() || !taps.len().is_multiple_of(TAP_STRIDE) {
             return Err(JsError::new(&format!("taps: {} numbers are not whole pairs of {TAP_STRIDE}", taps.len())));
         }
         let normal = |c: &[f64]| -> Option<V3> {
