@@ -85,9 +85,16 @@ impl Gpu {
     }
 }
 
-/// `name (backend, device type, driver)`.
+/// `name (backend, device type, driver)`; browsers may hide the name ("unnamed adapter").
 pub fn describe(info: &wgpu::AdapterInfo) -> String {
-    format!("{} ({:?}, {:?}, {} {})", info.name, info.backend, info.device_type, info.driver, info.driver_info)
+    let name = if info.name.trim().is_empty() { "unnamed adapter" } else { info.name.as_str() };
+    let driver = format!("{} {}", info.driver, info.driver_info);
+    let driver = driver.trim();
+    if driver.is_empty() {
+        format!("{name} ({:?}, {:?})", info.backend, info.device_type)
+    } else {
+        format!("{name} ({:?}, {:?}, {driver})", info.backend, info.device_type)
+    }
 }
 
 #[cfg(not(target_arch = "wasm32"))]

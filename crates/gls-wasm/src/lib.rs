@@ -16,6 +16,7 @@ use gls_core::similarity::{box_prior_indices, DescriptorTable, Field};
 use wasm_bindgen::prelude::*;
 
 pub mod align;
+pub mod gpu;
 mod scene;
 
 /// The version of this crate (= the workspace version), e.g. "0.1.0".
