@@ -634,16 +634,14 @@ impl<const D: usize> Moments<D> {
         let (cd0, cd1, cd2) = (-c * top2 * delta, c * (top2 + delta), -c);
         let comb = |m0: Real, m1: Real, m2: Real| Dual::new(cw0 * m0 + cw1 * m1 + cw2 * m2, cd0 * m0 + cd1 * m1 + cd2 * m2);
         let m = &self.scalar;
-        let mut sums = Sums::default();
-        sums.w = comb(m[0][0], m[1][0], m[2][0]);
-        sums.sxx = comb(m[0][1], m[1][1], m[2][1]);
-        sums.sxn = comb(m[0][2], m[1][2], m[2][2]);
-        for k in 0..D {
-            sums.sx[k] = comb(self.x[0][k], self.x[1][k], self.x[2][k]);
-            sums.sn[k] = comb(self.n[0][k], self.n[1][k], self.n[2][k]);
+        Sums {
+            w: comb(m[0][0], m[1][0], m[2][0]),
+            sxx: comb(m[0][1], m[1][1], m[2][1]),
+            sxn: comb(m[0][2], m[1][2], m[2][2]),
+            sx: std::array::from_fn(|k| comb(self.x[0][k], self.x[1][k], self.x[2][k])),
+            sn: std::array::from_fn(|k| comb(self.n[0][k], self.n[1][k], self.n[2][k])),
+            count: m[0][0].round() as usize,
         }
-        sums.count = m[0][0].round() as usize;
-        sums
     }
 }
 

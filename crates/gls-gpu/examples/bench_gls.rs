@@ -117,7 +117,9 @@ fn main() {
         println!("subset: Ponca's times scaled by the subset's share ({share:.4})");
     }
 
-    let mut rows: Vec<(String, f64, f64, Option<([f64; 3], [f64; 3])>)> = Vec::new();
+    // (mode, wall s, CPU s, (within %, worst) against exact).
+    type Row = (String, f64, f64, Option<([f64; 3], [f64; 3])>);
+    let mut rows: Vec<Row> = Vec::new();
     let time = |f: &mut dyn FnMut() -> Vec<Descriptor<3>>| {
         let (w0, c0) = (Instant::now(), cpu_seconds());
         let r = f();

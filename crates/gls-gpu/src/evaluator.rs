@@ -107,7 +107,7 @@ fn create_buffer(gpu: &Gpu, label: &str, bytes: &[u8], usage: wgpu::BufferUsages
 }
 
 fn binding_limit(gpu: &Gpu) -> u64 {
-    (gpu.limits.max_storage_buffer_binding_size as u64).min(gpu.limits.max_buffer_size)
+    gpu.limits.max_storage_buffer_binding_size.min(gpu.limits.max_buffer_size)
 }
 
 impl GpuCloud {
@@ -280,7 +280,10 @@ pub struct Evaluator {
 
 /// A oneshot future for `map_async`: natively the callback has already run when the device
 /// poll returns; in the browser it runs from the event loop.
-struct MapFuture(Arc<Mutex<(Option<Result<(), wgpu::BufferAsyncError>>, Option<Waker>)>>);
+struct MapFuture(Arc<Mutex<MapState>>);
+
+/// The callback's result, and the waker of the task awaiting it.
+type MapState = (Option<Result<(), wgpu::BufferAsyncError>>, Option<Waker>);
 
 impl std::future::Future for MapFuture {
     type Output = Result<(), wgpu::BufferAsyncError>;
