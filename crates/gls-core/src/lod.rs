@@ -259,17 +259,24 @@ impl<const D: usize> Pyramid<D> {
             let seg = &t2[a..=b];
             let top2 = t2[b];
             level.leaves_near_box(&glo, &ghi, top2, &mut scratch.leaves);
-            let bin_of = |d2: Real| seg.partition_point(|&x| x <= d2);
+            // Segments hold a few scales: a branch-free count beats a binary search.
+            let bin_of = |d2: Real| seg.iter().map(|&x| (x <= d2) as usize).sum::<usize>();
             for (g, p) in ps.iter().enumerate() {
                 scratch.lanes.clear();
                 scratch.lanes.resize(b - a + 1, LaneMoments::ZERO);
                 for &leaf in &scratch.leaves {
                     let node = &level.tree.nodes[leaf as usize];
-                    let dmin2 = node.min_distance_squared(p);
+                    let (mut dmin2, mut dmax2) = (0.0, 0.0);
+                    for k in 0..D {
+                        let (lo, hi) = (node.lo[k] - p[k], node.hi[k] - p[k]);
+                        let near = lo.max(-hi).max(0.0);
+                        let far = lo.abs().max(hi.abs());
+                        dmin2 += near * near;
+                        dmax2 += far * far;
+                    }
                     if dmin2 >= top2 {
                         continue;
                     }
-                    let dmax2 = node.max_distance_squared(p);
                     let lo = bin_of(dmin2 * (1.0 - 1e-10));
                     let hi = bin_of(dmax2 * (1.0 + 1e-10));
                     // hi == 0: the whole leaf inside the segment's smallest ball.
