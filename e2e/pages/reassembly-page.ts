@@ -54,6 +54,7 @@ export interface ReassemblyState {
   latency: { count: number; p50: number | null; p95: number | null; parts: Record<string, number | null> };
   superseded: number;
   stale: number;
+  similar: { pane: 'left' | 'right'; fragment: string; point: number; status: 'computing' | 'done' | 'failed'; count: { left: number; right: number } | null; threshold: number | null; ms: number | null } | null;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -296,6 +297,14 @@ export class ReassemblyPage {
       await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: at(s / steps) });
     }
     await this.page.waitForTimeout(stepMs);
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+  }
+
+  /** One finger held still at (x, y) for `ms` (a long-press), then lifted. */
+  async longPress(x: number, y: number, ms = 800): Promise<void> {
+    const cdp = await this.session();
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: [{ x, y, id: 0, radiusX: 4, radiusY: 4, force: 1 }] });
+    await this.page.waitForTimeout(ms);
     await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
   }
 

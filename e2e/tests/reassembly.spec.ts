@@ -122,7 +122,7 @@ function report(info: TestInfo, s: ReassemblyState): void {
 }
 
 test('reassembling the demo statue with touch alone', async ({ page }, info) => {
-  test.setTimeout(240_000);
+  test.setTimeout(330_000);
   const demo = demoScene();
   const app = new ReassemblyPage(page);
   await app.goto();
@@ -287,6 +287,43 @@ test('reassembling the demo statue with touch alone', async ({ page }, info) => 
   expect(blue, 'convex (blue) points').toBeGreaterThan(200);
   expect((await app.state()).canUndo).toBe(true);
   await page.getByRole('button', { name: 'Curvature' }).tap();
+
+  // similarity query across fragments: a long-press on fragment-04's surface (right pane)
+  // highlights the points like it on both panes' fragments; "Clear similar" clears them
+  const t5 = (await app.screenPosition('selection', 'fragment-04', 0))!;
+  await app.tap(t5.x, t5.y);
+  const pairs4 = (await app.until((x) => x.panes.right === 'fragment-04', 'fragment-04 in the right pane')).pairs;
+  await page.waitForTimeout(400);
+  const rr4 = await app.rect('right');
+  const centre = { x: rr4.x + rr4.width / 2, y: rr4.y + rr4.height / 2 };
+  const candidates = await app.screenPositions('right', Array.from({ length: 60 }, (_, k) => ({ fragment: 'fragment-04', point: k * 997 })));
+  const onSurface = candidates
+    .filter((p): p is { x: number; y: number } => p !== null && Math.abs(p.x - centre.x) < rr4.width / 3 && Math.abs(p.y - centre.y) < rr4.height / 3)
+    .sort((p, q) => Math.hypot(p.x - centre.x, p.y - centre.y) - Math.hypot(q.x - centre.x, q.y - centre.y))[0];
+  expect(onSurface, 'a point of fragment-04 near the pane centre').toBeDefined();
+  const magenta = async (v: string) => {
+    const shot = PNG.sync.read(await page.locator(`[data-view="${v}"] canvas`).screenshot());
+    let n = 0;
+    for (let i = 0; i < shot.data.length; i += 4) if (shot.data[i] > 120 && shot.data[i + 2] > 110 && shot.data[i + 1] < 0.45 * shot.data[i]) n++;
+    return n;
+  };
+  const magentaBefore = { left: await magenta('left'), right: await magenta('right') };
+  await app.longPress(onSurface.x, onSurface.y);
+  const similar = (await app.until((x) => x.similar?.status === 'done', 'the similarity query', 120_000)).similar!;
+  console.log(`similarity query from ${similar.fragment}#${similar.point}: ${similar.count?.left} points highlighted on the left pane, ${similar.count?.right} on the right (D ≤ ${similar.threshold?.toExponential(2)}), ${similar.ms?.toFixed(0)} ms in the worker`);
+  expect(similar.pane).toBe('right');
+  expect(similar.fragment).toBe('fragment-04');
+  expect((await app.state()).pairs, 'a long-press on the surface adds no marker').toEqual(pairs4);
+  expect(similar.count!.left, 'similar points on the other pane').toBeGreaterThan(100);
+  expect(similar.count!.right, 'similar points on the pressed fragment').toBeGreaterThan(100);
+  // drawn in magenta on both panes
+  await page.waitForTimeout(300);
+  for (const v of ['left', 'right'] as const) expect(await magenta(v), `highlighted (magenta) pixels in the ${v} pane`).toBeGreaterThan(magentaBefore[v] + 100);
+  await page.getByRole('button', { name: 'Clear similar' }).tap();
+  await app.until((x) => x.similar === null, 'the similar points cleared');
+  await expect(page.getByRole('button', { name: 'Clear similar' })).toBeHidden();
+  await page.getByRole('button', { name: 'Undo' }).tap();
+  await app.until((x) => x.panes.right === null, 'fragment-04 out of the right pane again');
 
   // export: one 4×4 text per fragment, the JSON, the merged PLY
   const [download] = await Promise.all([page.waitForEvent('download'), page.getByRole('button', { name: 'Export' }).tap()]);

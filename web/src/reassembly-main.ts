@@ -5,7 +5,8 @@
 import { alignRequest } from './app/reassembly-align';
 import { assemblyFiles, zipStored, type ExportFragment } from './app/reassembly-export';
 import type { Vec3 } from './app/reassembly-math';
-import { membersOf, paneObject, quantile, type FragmentMeta, type PaneView, type ReassemblySnapshot } from './app/reassembly';
+import { membersOf, paneObject, quantile, type Anchor, type FragmentMeta, type PaneView, type ReassemblySnapshot, type Side } from './app/reassembly';
+import { similarMask, similarScales, similarThreshold } from './app/reassembly-similar';
 import { createReassemblyStore } from './app/reassembly-store';
 import type { GeneratedFragment } from './engine/reassembly-protocol';
 import { startReassemblyEngine, type AlignAnswer } from './engine/reassembly-client';
@@ -78,7 +79,7 @@ export function startReassemblyPage(host: HTMLElement, options: { points?: numbe
   const buffers = new Map<string, { positions: Float32Array; normals: Float32Array }>();
   const engineState: ReassemblyPageState['engine'] = { status: 'starting', version: null, error: null };
 
-  for (const view of ['left', 'right', 'result'] as PaneView[]) attachPaneGestures(layout.panes[view], view, store, views);
+  for (const view of ['left', 'right', 'result'] as PaneView[]) attachPaneGestures(layout.panes[view], view, store, views, (side, anchor) => similarQuery(side, anchor));
   layout.onThumbnail((fragment, button) => attachThumbnail(button, fragment, store));
 
   // alignment: every change of the input is sent (coalesced); answers are shown if still valid
@@ -156,6 +157,51 @@ export function startReassemblyPage(host: HTMLElement, options: { points?: numbe
   }
   store.subscribe((s, prev) => {
     if (s.curvature !== prev.curvature || s.doc.panes !== prev.doc.panes || s.doc.groups !== prev.doc.groups) updateCurvature();
+  });
+
+  // GLS aid: the similarity query across fragments. D (gls_core::similarity, box prior over the
+  // curvature scale and its neighbours) from the pressed point to every point of both panes'
+  // fragments, in the aligner worker; the closest SIMILAR_FRACTION are highlighted in magenta.
+  let similarTicket = 0;
+  const highlighted = new Set<string>();
+  function clearHighlights(): void {
+    for (const f of highlighted) views.setSimilar(f, null);
+    highlighted.clear();
+  }
+  function similarQuery(pane: Side, anchor: Anchor): void {
+    const s = store.getState();
+    if (s.status !== 'ready') return;
+    const sides = (['left', 'right'] as const).map((side) => (s.doc.panes[side] === null ? [] : membersOf(s.doc, s.doc.panes[side] as string)));
+    const all = [...sides[0], ...sides[1]];
+    const ticket = ++similarTicket;
+    const base = { pane, fragment: anchor.fragment, point: anchor.point };
+    store.dispatch({ type: 'view/similar', similar: { ...base, status: 'computing', count: null, threshold: null, ms: null } });
+    engine.similar(anchor.fragment, anchor.point, all, similarScales(s.curvature.scale)).then(
+      (r) => {
+        const now = store.getState().similar;
+        if (ticket !== similarTicket || !now || now.fragment !== anchor.fragment || now.point !== anchor.point) return;
+        const threshold = similarThreshold(r.values);
+        const count = { left: 0, right: 0 };
+        clearHighlights();
+        all.forEach((f, k) => {
+          const m = similarMask(r.values[k], threshold);
+          views.setSimilar(f, m.mask);
+          highlighted.add(f);
+          count[k < sides[0].length ? 'left' : 'right'] += m.count;
+        });
+        store.dispatch({ type: 'view/similar', similar: { ...base, status: 'done', count, threshold, ms: r.ms } });
+      },
+      () => {
+        if (ticket === similarTicket && store.getState().similar) store.dispatch({ type: 'view/similar', similar: { ...base, status: 'failed', count: null, threshold: null, ms: null } });
+      },
+    );
+  }
+  store.subscribe((s, prev) => {
+    if (s.similar === prev.similar) return;
+    if (s.similar === null || s.similar.status === 'computing') {
+      if (s.similar === null) similarTicket++;
+      clearHighlights();
+    }
   });
 
   attachToolbar(layout.buttons, store, {

@@ -293,6 +293,19 @@ describe('GLS aid', () => {
   });
 });
 
+describe('similarity query', () => {
+  it('is kept beside the record, not undoable, and goes with the panes it was computed on', () => {
+    let s = run([{ type: 'pane/assign', side: 'left', fragment: 'f1' }, { type: 'pane/assign', side: 'right', fragment: 'f2' }], loaded());
+    const q = { pane: 'left' as const, fragment: 'f1', point: 7, status: 'done' as const, count: { left: 10, right: 12 }, threshold: 0.01, ms: 5 };
+    const past = s.past;
+    s = run([{ type: 'view/similar', similar: q }], s);
+    expect(reassemblySnapshot(s).similar).toEqual(q);
+    expect(s.past).toBe(past);
+    expect(run([{ type: 'view/similar', similar: null }], s).similar).toBeNull();
+    expect(run([{ type: 'pane/assign', side: 'right', fragment: 'f3' }], s).similar).toBeNull();
+  });
+});
+
 describe('export', () => {
   const frag = (id: string, pose: Matrix) => ({ id, name: id, pose, referencePose: null, group: null, positions: new Float32Array([0, 0, 0, 1, 2, 3]), normals: new Float32Array([0, 0, 1, 1, 0, 0]) });
 

@@ -114,6 +114,8 @@ export interface ReassemblyState {
   training: boolean;
   /** GLS aid: colour the fragments by κ·t at scale `scale` (units of the scene). */
   curvature: { on: boolean; scale: number };
+  /** GLS aid: the similarity query across the panes' fragments (a long-press on a surface), or null. */
+  similar: SimilarQuery | null;
   /** Result latencies (ms) measured so far, the latest last (at most LATENCY_SAMPLES). */
   latencies: number[];
   /** Alignment requests superseded before they were sent, and results dropped as stale. */
@@ -149,7 +151,22 @@ export type ReassemblyCommand =
   | { type: 'engine/superseded' }
   | { type: 'view/transparent'; on: boolean }
   | { type: 'view/training'; on: boolean }
-  | { type: 'view/curvature'; on?: boolean; scale?: number };
+  | { type: 'view/curvature'; on?: boolean; scale?: number }
+  | { type: 'view/similar'; similar: SimilarQuery | null };
+
+/** A similarity query from a pressed point: computing, then how many points are highlighted per pane. */
+export interface SimilarQuery {
+  pane: Side;
+  fragment: string;
+  point: number;
+  status: 'computing' | 'done' | 'failed';
+  /** Highlighted points in each pane (null until done). */
+  count: Record<Side, number> | null;
+  /** The threshold on D (the SIMILAR_FRACTION quantile), null until done. */
+  threshold: number | null;
+  /** Time in the worker (descriptors of the fragments not yet evaluated at these scales, then D), null until done. */
+  ms: number | null;
+}
 
 export const LATENCY_SAMPLES = 1000;
 /** The curvature colouring's scales: geometric from MIN to MAX (scene units; the demo statue is about 100 across). */
@@ -183,6 +200,7 @@ export function initialReassembly(): ReassemblyState {
     transparent: false,
     training: true,
     curvature: { on: false, scale: DEFAULT_CURVATURE_SCALE },
+    similar: null,
     latencies: [],
     superseded: 0,
     stale: 0,
@@ -550,6 +568,8 @@ function reduceInner(state: ReassemblyState, cmd: ReassemblyCommand): Reassembly
       if (on === state.curvature.on && scale === state.curvature.scale) return state;
       return { ...state, curvature: { on, scale } };
     }
+    case 'view/similar':
+      return cmd.similar === state.similar ? state : { ...state, similar: cmd.similar };
   }
 }
 
@@ -568,6 +588,8 @@ export function reduceReassembly(state: ReassemblyState, cmd: ReassemblyCommand)
       // with the objects it was computed for.
       result: objectsChanged || !alignable(b) ? null : next.result,
       resultError: objectsChanged || !alignable(b) ? null : next.resultError,
+      // the highlighted points go with the fragments they were computed on
+      similar: objectsChanged ? null : next.similar,
     };
   }
   return next;
@@ -611,6 +633,7 @@ export interface ReassemblySnapshot {
   transparent: boolean;
   training: boolean;
   curvature: { on: boolean; scale: number };
+  similar: SimilarQuery | null;
   cameras: Record<PaneView, CameraState>;
   latencies: number[];
   superseded: number;
@@ -666,6 +689,7 @@ export function reassemblySnapshot(state: ReassemblyState): ReassemblySnapshot {
     transparent: state.transparent,
     training: state.training,
     curvature: state.curvature,
+    similar: state.similar,
     cameras: state.cameras,
     latencies: state.latencies,
     superseded: state.superseded,

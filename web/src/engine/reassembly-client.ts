@@ -70,6 +70,8 @@ export interface ReassemblyEngine {
   addFragment(id: string, positions: Float64Array, normals: Float64Array): Promise<number>;
   /** κ·t of every point of a fragment at scale `t` (NaN where the fit is undefined). */
   curvature(fragment: string, t: number): Promise<{ values: Float32Array; ms: number }>;
+  /** The similarity query: D from a point of `fragment` to every point of each of `fragments`. */
+  similar(fragment: string, point: number, fragments: string[], scales: number[]): Promise<{ values: Float32Array[]; ms: number }>;
   /** Prepares a group object ahead of its first alignment; resolves with the time it took. */
   prepare(object: AlignObject): Promise<number>;
   /** Submits an alignment; answers come to `onAnswer`, coalesced (see coalesce.ts). */
@@ -121,6 +123,11 @@ export function startReassemblyEngine(
     async curvature(fragment, t) {
       const r = await main.call({ type: 'curvature', fragment, t });
       if (r.type !== 'curvature') throw new Error(`unexpected reply ${r.type}`);
+      return { values: r.values, ms: r.ms };
+    },
+    async similar(fragment, point, fragments, scales) {
+      const r = await main.call({ type: 'similar', fragment, point, fragments, scales });
+      if (r.type !== 'similar') throw new Error(`unexpected reply ${r.type}`);
       return { values: r.values, ms: r.ms };
     },
     async prepare(object) {

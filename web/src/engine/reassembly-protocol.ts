@@ -19,6 +19,8 @@ export type ReassemblyRequest =
   | { id: number; type: 'align'; left: AlignObject; right: AlignObject; taps: Float64Array }
   /** κ·t of every point of a fragment at scale t (GLS, gls-wasm's Analyzer). */
   | { id: number; type: 'curvature'; fragment: string; t: number }
+  /** Similarity query: D from `point` of `fragment` to every point of each of `fragments`, at `scales`. */
+  | { id: number; type: 'similar'; fragment: string; point: number; fragments: string[]; scales: number[] }
   /** Prepares a group ahead of its first alignment (a new group in a pane). */
   | { id: number; type: 'prepare'; object: AlignObject };
 
@@ -29,6 +31,8 @@ export type ReassemblyReply =
   | { id: number; type: 'added'; kept: number; ms: number }
   | { id: number; type: 'prepared'; ms: number }
   | { id: number; type: 'curvature'; fragment: string; t: number; values: Float32Array; ms: number }
+  /** D per point of each requested fragment, in order (NaN where undefined). */
+  | { id: number; type: 'similar'; values: Float32Array[]; ms: number }
   | {
       id: number;
       type: 'aligned';

@@ -6,6 +6,7 @@ import init, * as wasm from './pkg/gls_wasm.js';
 import wasmUrl from './pkg/gls_wasm_bg.wasm?url';
 import { reassemblyTransferables, type ReassemblyReply, type ReassemblyRequest } from './reassembly-protocol';
 import type { AlignObject } from '../app/reassembly-align';
+import { descriptorOf, dissimilarityFrom, scaleFree } from '../app/reassembly-similar';
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 /** Groups kept prepared (each is a merged, downsampled fragment of ~30k points). */
@@ -23,6 +24,21 @@ let aligner: wasm.Aligner | null = null;
 /** The points of every fragment added (for the GLS analysis). */
 const sources = new Map<string, { positions: Float64Array; normals: Float64Array }>();
 const groups: string[] = [];
+/** Scale-free descriptors (τ/t, tκ, φ) per fragment for the latest similarity scales. */
+const descriptors = new Map<string, { key: string; table: Float32Array }>();
+
+function descriptorTable(fragment: string, scales: number[]): Float32Array {
+  const key = scales.join(',');
+  const have = descriptors.get(fragment);
+  if (have && have.key === key) return have.table;
+  const src = sources.get(fragment);
+  if (!src) throw new Error(`no fragment ${fragment}`);
+  const an = new wasm.Analyzer(src.positions, src.normals, new Float64Array(scales));
+  const table = scaleFree(an.evaluate_range(0, an.len), scales);
+  an.free();
+  descriptors.set(fragment, { key, table });
+  return table;
+}
 
 function prepare(obj: AlignObject): number {
   const al = aligner as wasm.Aligner;
@@ -65,6 +81,13 @@ function handle(req: ReassemblyRequest): ReassemblyReply {
       const values = new Float32Array(rows.length / 4);
       for (let i = 0; i < values.length; i++) values[i] = rows[4 * i + 1] * req.t;
       return { id: req.id, type: 'curvature', fragment: req.fragment, t: req.t, values, ms: performance.now() - t0 };
+    }
+    case 'similar': {
+      const t0 = performance.now();
+      const s = req.scales.length;
+      const query = descriptorOf(descriptorTable(req.fragment, req.scales), s, req.point);
+      const values = req.fragments.map((f) => dissimilarityFrom(query, descriptorTable(f, req.scales), s));
+      return { id: req.id, type: 'similar', values, ms: performance.now() - t0 };
     }
     case 'prepare':
       if (!aligner) throw new Error('no fragments were added');

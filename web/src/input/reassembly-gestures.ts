@@ -9,7 +9,9 @@
 // (shift-drag with the mouse); the wheel zooms; double-tap focuses the point under the finger
 // (or frames the object again off it). A tap on the object drops the next marker (or
 // completes the open pair); a tap on a marker selects it; dragging a marker slides it along
-// the surface; a long-press on a marker deletes it. The result pane orbits, zooms and pans.
+// the surface; a long-press on a marker deletes it; a long-press on the surface elsewhere runs
+// the similarity query from that point (`onSurfacePress`), or clears the one shown. The
+// result pane orbits, zooms and pans.
 import Hammer from 'hammerjs';
 import type { Anchor, PaneView, Side } from '../app/reassembly';
 import type { ReassemblyStore } from '../app/reassembly-store';
@@ -30,7 +32,13 @@ export const DOUBLE_TAP_MS = 280;
 const SLOP = 8;
 const DOUBLE_TAP_SLOP = 24;
 
-export function attachPaneGestures(element: HTMLElement, view: PaneView, store: ReassemblyStore, picker: PanePicker): () => void {
+export function attachPaneGestures(
+  element: HTMLElement,
+  view: PaneView,
+  store: ReassemblyStore,
+  picker: PanePicker,
+  onSurfacePress?: (side: Side, anchor: Anchor) => void,
+): () => void {
   const side: Side | null = view === 'result' ? null : view;
   const mc = new Hammer.Manager(element, { touchAction: 'none' });
   const pan1 = new Hammer.Pan({ event: 'pan', pointers: 1, threshold: 4, direction: Hammer.DIRECTION_ALL });
@@ -158,7 +166,10 @@ export function attachPaneGestures(element: HTMLElement, view: PaneView, store: 
   function longPress(x: number, y: number): void {
     if (!side) return;
     const marker = picker.markerAt(side, x, y);
-    if (marker) dispatch({ type: 'marker/delete', pair: marker.pair, side });
+    if (marker) return dispatch({ type: 'marker/delete', pair: marker.pair, side });
+    if (store.getState().similar) return dispatch({ type: 'view/similar', similar: null });
+    const anchor = picker.pick(side, x, y);
+    if (anchor && onSurfacePress) onSurfacePress(side, anchor);
   }
 
   const onWheel = (e: WheelEvent) => {
@@ -248,6 +259,7 @@ export function attachToolbar(buttons: Record<string, HTMLButtonElement>, store:
     ['transparent', () => d({ type: 'view/transparent', on: !store.getState().transparent })],
     ['training', () => d({ type: 'view/training', on: !store.getState().training })],
     ['curvature', () => d({ type: 'view/curvature', on: !store.getState().curvature.on })],
+    ['clearSimilar', () => d({ type: 'view/similar', similar: null })],
     ['export', () => actions.export()],
   ];
   for (const [name, h] of handlers) buttons[name]?.addEventListener('click', h);

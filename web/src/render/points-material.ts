@@ -12,6 +12,7 @@ uniform float maxSize;
 uniform float useKt;
 uniform float ktRange;
 attribute float kt;
+attribute float hl;
 varying float vShade;
 varying vec3 vColor;
 varying float vUseColor;
@@ -25,6 +26,11 @@ void main() {
       float x = clamp(kt / ktRange, -1.0, 1.0);
       vColor = x >= 0.0 ? mix(vec3(0.92), vec3(0.16, 0.45, 0.95), x) : mix(vec3(0.92), vec3(0.98, 0.5, 0.08), -x);
     }
+  }
+  // the similarity query's highlighted points (magenta, over either colouring)
+  if (hl > 0.5) {
+    vUseColor = 1.0;
+    vColor = vec3(0.95, 0.1, 0.85);
   }
   vec4 mv = modelViewMatrix * vec4(position, 1.0);
   vec3 n = normalize(normalMatrix * normal);

@@ -55,6 +55,8 @@ export interface ReassemblyViews {
   spacing(fragment: string): number;
   /** The GLS aid: per point κ·t of a fragment (NaN where undefined), or null to drop it. */
   setCurvature(fragment: string, values: Float32Array | null): void;
+  /** The similarity query: 1 per highlighted point of a fragment, or null to clear. */
+  setSimilar(fragment: string, mask: Uint8Array | null): void;
   dispose(): void;
 }
 
@@ -185,6 +187,8 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
         geometry.setAttribute('normal', data.geometry.getAttribute('normal'));
         const kt = data.geometry.getAttribute('kt');
         if (kt) geometry.setAttribute('kt', kt);
+        const hl = data.geometry.getAttribute('hl');
+        if (hl) geometry.setAttribute('hl', hl);
         geometry.setDrawRange(0, RESULT_POINTS);
         spacing *= Math.sqrt(count / RESULT_POINTS);
         data.derived.push(geometry);
@@ -528,6 +532,20 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
         const attr = new THREE.BufferAttribute(kt, 1);
         for (const g of [data.geometry, ...data.derived]) g.setAttribute('kt', attr);
         data.hasKt = true;
+      }
+      request('left', 'right', 'result');
+    },
+    setSimilar(fragment, mask) {
+      const data = fragments.get(fragment);
+      if (!data) return;
+      const have = data.geometry.getAttribute('hl') as THREE.BufferAttribute | undefined;
+      if (mask === null) {
+        if (!have) return;
+        (have.array as Float32Array).fill(0);
+        have.needsUpdate = true;
+      } else {
+        const attr = new THREE.BufferAttribute(Float32Array.from(mask), 1);
+        for (const g of [data.geometry, ...data.derived]) g.setAttribute('hl', attr);
       }
       request('left', 'right', 'result');
     },

@@ -45,7 +45,7 @@ export interface ReassemblyLayout {
   dispose(): void;
 }
 
-export type ButtonName = 'undo' | 'redo' | 'validate' | 'deletePair' | 'ungroup' | 'transparent' | 'training' | 'curvature' | 'export';
+export type ButtonName = 'undo' | 'redo' | 'validate' | 'deletePair' | 'ungroup' | 'transparent' | 'training' | 'curvature' | 'clearSimilar' | 'export';
 
 const BUTTONS: { name: ButtonName; label: string; title: string; toggle?: boolean }[] = [
   { name: 'undo', label: 'Undo', title: 'Undo the last action' },
@@ -56,6 +56,7 @@ const BUTTONS: { name: ButtonName; label: string; title: string; toggle?: boolea
   { name: 'transparent', label: 'Semi-transparent', title: 'Show the result semi-transparent', toggle: true },
   { name: 'training', label: 'Training', title: 'Show the error against the reference assembly', toggle: true },
   { name: 'curvature', label: 'Curvature', title: 'Colour the fragments by curvature (GLS κ·t) at the chosen scale', toggle: true },
+  { name: 'clearSimilar', label: 'Clear similar', title: 'Clear the points highlighted by the similarity query (long-press a fragment’s surface to run one)' },
   { name: 'export', label: 'Export', title: 'Download the assembly: a 4×4 matrix per fragment, a JSON, a merged PLY (one ZIP)' },
 ];
 
@@ -200,6 +201,7 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
     buttons.training.setAttribute('aria-pressed', String(s.training));
     buttons.export.disabled = s.status !== 'ready';
     buttons.curvature.setAttribute('aria-pressed', String(s.curvature.on));
+    buttons.clearSimilar.hidden = s.similar === null;
     curvatureBox.hidden = !s.curvature.on;
     if (document.activeElement !== curvatureScale) curvatureScale.value = String(scaleToSlider(s.curvature.scale));
     curvatureText.textContent = `t = ${s.curvature.scale.toPrecision(2)}${curvatureStatus ? ` · ${curvatureStatus}` : ''}`;
@@ -239,6 +241,7 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
       s.transparent !== prev.transparent ||
       s.training !== prev.training ||
       s.curvature !== prev.curvature ||
+      s.similar !== prev.similar ||
       s.past !== prev.past
     )
       paint(s);
