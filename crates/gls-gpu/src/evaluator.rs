@@ -269,11 +269,11 @@ fn subtree_costs(nodes: &[GpuNode], _roots: &[u32]) -> Vec<u64> {
     cost
 }
 
-/// The two kernels and the uniform they share.
+/// The two kernels. Every call owns its buffers (uniform included), so one evaluator serves
+/// concurrent calls from several threads.
 pub struct Evaluator {
     pub moments: MomentsKernel,
     pub fit: FitKernel,
-    params: wgpu::Buffer,
     /// Upper bound on the points of one chunk.
     pub max_chunk: usize,
 }
@@ -326,13 +326,7 @@ async fn read_back<T: bytemuck::Pod>(gpu: &Gpu, buffer: &wgpu::Buffer, count: us
 impl Evaluator {
     pub fn new(gpu: &Gpu) -> Evaluator {
         let wg = workgroup_size(&gpu.limits);
-        let params = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("gls params"),
-            size: std::mem::size_of::<GpuParams>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        Evaluator { moments: MomentsKernel::new(&gpu.device, wg), fit: FitKernel::new(&gpu.device, wg), params, max_chunk: DEFAULT_MAX_CHUNK }
+        Evaluator { moments: MomentsKernel::new(&gpu.device, wg), fit: FitKernel::new(&gpu.device, wg), max_chunk: DEFAULT_MAX_CHUNK }
     }
 
     /// The points of one chunk with `n_slots` work slots (bins) per point on this device.
@@ -462,8 +456,16 @@ impl Evaluator {
         let out_bytes = (n_max * s * std::mem::size_of::<GpuDescriptor>()) as u64;
         let out_buf = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("gls out"), size: out_bytes, usage: usage_rw | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
         let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("gls staging"), size: out_bytes, usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
-        let moments_bg = self.moments.bind(&gpu.device, &self.params, &cloud.nodes, &cloud.samples, &queries_buf, &bins_buf, &cloud.second);
-        let fit_bg = self.fit.bind(&gpu.device, &self.params, &bins_buf, &out_buf);
+        // This call's uniform: a buffer shared between calls would let one thread's write land
+        // between another's write and submit.
+        let params_buf = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("gls params"),
+            size: std::mem::size_of::<GpuParams>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let moments_bg = self.moments.bind(&gpu.device, &params_buf, &cloud.nodes, &cloud.samples, &queries_buf, &bins_buf, &cloud.second);
+        let fit_bg = self.fit.bind(&gpu.device, &params_buf, &bins_buf, &out_buf);
 
         let mut rows: Vec<Option<Descriptor<D>>> = vec![None; points.len() * s];
         for part in order.chunks(chunk) {
@@ -477,7 +479,7 @@ impl Evaluator {
                 })
                 .collect();
             let params = GpuParams { n_queries: n as u32, n_scales: s as u32, dim: D as u32, n_slots: n_slots as u32, merged_base: cloud.merged_base, _pad0: 0, _pad1: 0, _pad2: 0, scales: *table, slots };
-            gpu.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
+            gpu.queue.write_buffer(&params_buf, 0, bytemuck::bytes_of(&params));
             gpu.queue.write_buffer(&queries_buf, 0, bytemuck::cast_slice(&queries));
             let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("gls chunk") });
             {

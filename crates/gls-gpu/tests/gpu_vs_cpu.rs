@@ -168,3 +168,27 @@ fn walks_longer_than_lavapipes_loop_cap_are_split() {
     let root_cost = cloud.walk_cost(0, &[0.0; 3], 4.0, 0.0);
     assert!(root_cost > gls_gpu::evaluator::WALK_BUDGET, "{root_cost}");
 }
+
+/// Regression: one evaluator serves concurrent calls (each call owns its uniform; a shared one
+/// let a thread's parameters land in another's dispatch).
+#[test]
+fn concurrent_calls_on_one_evaluator_match_sequential_ones() {
+    let Some((gpu, ev)) = gpu() else { return };
+    let set: PointSet<3> = read_cloud("sphere");
+    let pyr = Pyramid::exact_with_leaf_size(&set, gls_gpu::EXACT_LEAF_SIZE);
+    let cloud = GpuCloud::upload(gpu, &pyr).unwrap();
+    let points: Vec<usize> = (0..set.len()).step_by(37).collect();
+    let scale_sets: Vec<Vec<f64>> = (0..4).map(|j| vec![0.05 + 0.02 * j as f64, 0.3 + 0.1 * j as f64, 1.0 + 0.2 * j as f64]).collect();
+    let run = |scales: &Vec<f64>| ev.evaluate_points_blocking(gpu, &cloud, &set.positions, &points, scales, &Pyramid::<3>::exact_plan(scales)).unwrap();
+    let sequential: Vec<_> = scale_sets.iter().map(run).collect();
+    let concurrent: Vec<_> = std::thread::scope(|s| {
+        let handles: Vec<_> = scale_sets.iter().map(|sc| s.spawn(move || run(sc))).collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for (a, b) in sequential.iter().zip(&concurrent) {
+        for (x, y) in a.iter().zip(b) {
+            assert_eq!(x.n_neighbors, y.n_neighbors);
+            assert!(x.kappa == y.kappa || (x.kappa.is_nan() && y.kappa.is_nan()));
+        }
+    }
+}
