@@ -261,11 +261,13 @@ impl<const D: usize> Pyramid<D> {
             level.leaves_near_box(&glo, &ghi, top2, &mut scratch.leaves);
             // Segments hold a few scales: a branch-free count beats a binary search.
             let bin_of = |d2: Real| seg.iter().map(|&x| (x <= d2) as usize).sum::<usize>();
-            for (g, p) in ps.iter().enumerate() {
-                scratch.lanes.clear();
-                scratch.lanes.resize(b - a + 1, LaneMoments::ZERO);
-                for &leaf in &scratch.leaves {
-                    let node = &level.tree.nodes[leaf as usize];
+            // Leaf-major: each leaf's blocks are loaded once for the whole group.
+            let nb = b - a + 1;
+            scratch.lanes.clear();
+            scratch.lanes.resize(ps.len() * nb, LaneMoments::ZERO);
+            for &leaf in &scratch.leaves {
+                let node = &level.tree.nodes[leaf as usize];
+                for (g, p) in ps.iter().enumerate() {
                     let (mut dmin2, mut dmax2) = (0.0, 0.0);
                     for k in 0..D {
                         let (lo, hi) = (node.lo[k] - p[k], node.hi[k] - p[k]);
@@ -280,11 +282,14 @@ impl<const D: usize> Pyramid<D> {
                     let lo = bin_of(dmin2 * (1.0 - 1e-10));
                     let hi = bin_of(dmax2 * (1.0 + 1e-10));
                     // hi == 0: the whole leaf inside the segment's smallest ball.
-                    level.blocks.accumulate_leaf(node.start as usize, (node.end - node.start) as usize, p, seg, top2, lo, hi.min(b - a), hi == 0, &mut scratch.lanes);
+                    let lanes = &mut scratch.lanes[g * nb..(g + 1) * nb];
+                    level.blocks.accumulate_leaf(node.start as usize, (node.end - node.start) as usize, p, seg, top2, lo, hi.min(b - a), hi == 0, lanes);
                 }
+            }
+            for g in 0..ps.len() {
                 // Prefix over the bins: the moments of every sample with d < t_k.
                 let mut acc = Moments::<D>::ZERO;
-                for (j, lane) in scratch.lanes.iter().enumerate() {
+                for (j, lane) in scratch.lanes[g * nb..(g + 1) * nb].iter().enumerate() {
                     acc.add(&lane.reduce());
                     scratch.sums[g][a + j] = acc.sums(top2, scales[a + j]);
                 }
