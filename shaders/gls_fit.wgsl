@@ -1,6 +1,7 @@
 // gls_fit.wgsl: the GLS descriptor and its exact scale derivatives from the per-bin moments of
-// gls_moments.wgsl, one invocation per (evaluation point, scale). CPU twin:
-// gls_core::lod (sums_from_bins, BinMoments::add_to) followed by gls_core::fit::descriptor.
+// gls_moments.wgsl, one invocation per (evaluation point, scale). CPU twin: gls_core::lod
+// (Moments::sums, the same combination with s from the segment's top) followed by
+// gls_core::fit::descriptor; in exact mode gls_core::multiscale.
 //
 // Purpose. Invocation (query i, scale k) adds the bins b of k's segment up to k (each bin the
 // sum of its work slots' parts) into the

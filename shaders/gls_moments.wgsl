@@ -1,21 +1,22 @@
 // gls_moments.wgsl: per-bin moments of the GLS neighbourhood sums, one invocation per
-// (evaluation point, work slot). CPU twin: gls_core::lod::Pyramid::fill_bins (exact mode is the
-// plan with every scale on level 0, the pyramid's point set itself).
+// (evaluation point, work slot). CPU twin: gls_core::lod (Pyramid::fill_sums and
+// LevelBlocks::accumulate_leaf, which take s from the segment's top scale instead of per bin);
+// exact mode is the plan with every scale on level 0, the pyramid's point set itself.
 //
 // Purpose. A work slot is (scale k, subtree): the host splits the kd-tree of scale k's pyramid
-// level into parts (subtrees) when one walk could exceed the iteration budget (Mesa's lavapipe
-// stops any invocation after 65535 loop iterations in all: gallivm's loop limiter; the host
-// keeps every part under its budget and this kernel reports its count (an upper bound) so that gls_fit.wgsl flags a
-// row that hit the cap). Invocation (query i, slot) walks its subtree (flat buffers: nodes with
-// a box, a contiguous range of sample slots and child links) and, over the samples with
+// level into parts (subtrees) when one walk could exceed its iteration budget (Mesa's lavapipe
+// stops any invocation after 65535 loop iterations in all: gallivm's loop limiter). This
+// kernel counts its iterations (an upper bound) so that gls_fit.wgsl flags a row fed by a
+// walk that reached the cap. Invocation (query i, slot) walks its subtree (flat buffers: nodes
+// with a box, a contiguous range of sample slots and child links) and, over the samples with
 // r_in(k) <= d < t_k, accumulates for j = 0, 1, 2 and s = t_k^2 - d^2
 //     a_j = sum s^j N (1, d^2 + spread, x.m + qn),   x_j = sum s^j N x,   n_j = sum s^j N m
 // where N is the sample's weight (its merged point count, 1 on level 0), m its mean normal and
 // x its position in the local frame centred at the query. A merged sample (N > 1) stands for
-// its points' sums expanded to second order about its centroid (the formulas of
-// gls_core::lod::LevelBlocks::accumulate_leaf, with s taken per bin here). r_in(k) = t_{k-1} inside a segment of
-// scales on the same level, 0 at a segment's first scale. gls_fit.wgsl adds the parts and the
-// bins. The 4th lane of a_0 carries the walk's loop iteration count.
+// its points' sums expanded to second order about its centroid (the formulas in the doc of
+// LevelBlocks::accumulate_leaf, with s taken per bin here). r_in(k) = t_{k-1} inside a segment
+// of scales on the same level, 0 at a segment's first scale. gls_fit.wgsl adds the parts and
+// the bins. The 4th lane of a_0 carries the walk's loop iteration count.
 // The local frame keeps f32 accurate: every position is stored as two f32 (hi + lo, relative
 // to the cloud's centre) and x = (q.hi - p.hi) + (q.lo - p.lo), whose first difference is
 // exact for nearby points, so x carries f32 precision relative to |x| (not to the cloud size).

@@ -5,29 +5,31 @@
 //!
 //! # The pyramid
 //! Level 0 is the point set itself (every sample has weight 1). Level L ≥ 1 merges the points of
-//! each cell of a cubic grid of side `c_L = c_1 · 2^(L−1)` (cells aligned on the bounding box's
-//! lower corner) whose normals fall in the same class (the signed coordinate axis closest to the
-//! normal: 2·D classes), so that the two sides of a thin part (an ear, a sherd's rim) never merge
-//! into one sample with a cancelled normal (measured: on the Armadillo this alone took the share
-//! of rows within the target from 93% to 97% at fraction 1/6). A merged sample keeps what the GLS sums need of its points q_i, n_i
-//! (`N` points, centroid `c`):
-//! - `weight = N` (the count),
-//! - `position = c = mean q_i`, `normal = mean n_i` (not renormalised: `Σ n_i = N · mean n_i`),
-//! - `spread = mean |q_i − c|²` and `qn = mean (q_i − c)·n_i` (second moments about the centroid).
+//! each cell of a cubic grid of side `c_L = c_1 · 2^(L−1)` (c_1: the median distance to the 8th
+//! closest point; cells aligned on the bounding box's lower corner) whose normals fall in the
+//! same class (the signed coordinate axis closest to the normal: 2·D classes), so that the two
+//! sides of a thin part (an ear, a sherd's rim) never merge into one sample with a cancelled
+//! normal. A merged sample keeps what the GLS sums need of its points q_i = c + δ_i,
+//! n_i = m + ν_i: the count `N` (its weight), the centroid `c`, the mean normal `m` (not
+//! renormalised: `Σ n_i = N m`), `spread = mean |δ|²`, `qn = mean δ·n`, the covariance
+//! `mean δδᵀ` and the cross-covariance `mean δνᵀ`.
 //!
-//! With the kernel evaluated at the centroid (`w = w(|c − p|, t)`), the sample adds
-//! `W += N w`, `Sx += N w (c − p)`, `Sn += N w m`, `Sxn += N w ((c − p)·m + qn)` and
-//! `Sxx += N w (|c − p|² + spread)`: exact except for the variation of the kernel inside the cell,
-//! an error of order `(c_L / t)²`. The neighbour count of a fit is the summed weight.
+//! The sample then stands for the sums of its points expanded to second order in δ, ν about the
+//! centroid (the kernel is a polynomial in d², so the expansion is finite; its truncation after
+//! the second order leaves an error of order `(c_L / t)³`; the formulas are in the doc of the private `LevelBlocks::accumulate_leaf`).
+//! Measured on the Armadillo at fraction 1/4, share of rows within the target on t·κ: 84% with
+//! count, centroid, mean normal and spread alone; 92% with the normal classes; 100% with the
+//! second-order terms. The neighbour count of a fit is the summed weight.
 //!
 //! # Evaluation
 //! [`Pyramid::plan`] assigns each scale its level; consecutive scales on one level form a
-//! *segment*, fitted from one traversal of that level's kd-tree at the segment's largest scale
-//! with per-bin moments, exactly like [`crate::multiscale`] does for the whole scale set (each
-//! sample falls in the bin of the smallest scale of the segment whose ball holds it; the sums at
-//! scale t_k combine the bins of the segment up to k). A plan whose scales all sit on level 0
-//! is the exact evaluation; [`Pyramid::evaluate_points`] on it is the CPU twin of the GPU kernels
-//! in `shaders/` (same bins, same combination), and the tests hold it to [`crate::multiscale`].
+//! *segment*, fitted from one walk of that level's kd-tree at the segment's largest scale with
+//! per-bin moments, like [`crate::multiscale`] does for the whole scale set (each sample falls in
+//! the bin of the smallest scale of the segment whose ball holds it; the sums at scale t_k
+//! combine the bins of the segment up to k). Groups of neighbouring queries share the walk.
+//! A plan whose scales all sit on level 0 is the exact evaluation (held to
+//! [`crate::multiscale`] by the tests). The GPU kernels in `shaders/` compute the same bins
+//! (with s per bin rather than per segment) and are held to this evaluator by gls-gpu's tests.
 //!
 //! The error of LOD against exact evaluation is measured (never assumed) by
 //! `crates/gls-core/tests/lod.rs` on the oracle clouds and on real scans.
