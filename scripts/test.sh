@@ -23,6 +23,12 @@ suite "web unit" npm run --silent test -w web
 suite "web types" npm run --silent typecheck -w web
 suite "e2e types" npm run --silent typecheck -w e2e
 suite "e2e" npm run --silent test -w e2e
+# WebGPU (SwiftShader in headless Chromium) held to the wasm CPU twin: gls-gpu's browser check.
+webgpu_check() {
+  wasm-bindgen --target web --out-dir crates/gls-gpu/browser-check/pkg "$TARGET_DIR/wasm32-unknown-unknown/release/gls_wasm.wasm" &&
+    node crates/gls-gpu/browser-check/run.mjs
+}
+suite "webgpu" webgpu_check
 
 step "summary"
 for s in "${passed[@]}"; do printf '  passed  %s\n' "$s"; done
