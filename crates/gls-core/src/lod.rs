@@ -37,7 +37,7 @@
 use crate::dual::Dual;
 use crate::fit::{descriptor, Descriptor};
 use crate::kdtree::KdTree;
-use crate::math::{Real, Vector};
+use crate::math::{mul_add, Real, Vector};
 use crate::point_set::PointSet;
 use crate::sums::Sums;
 
@@ -537,19 +537,6 @@ impl<const D: usize> LevelBlocks<D> {
             }
             lanes[bin].add_masked(&c, &mask);
         }
-    }
-}
-
-/// `a·b + c`, fused where the target has FMA (not in wasm32, where `mul_add` is a slow call).
-#[inline(always)]
-fn mul_add(a: Real, b: Real, c: Real) -> Real {
-    #[cfg(target_feature = "fma")]
-    {
-        a.mul_add(b, c)
-    }
-    #[cfg(not(target_feature = "fma"))]
-    {
-        a * b + c
     }
 }
 

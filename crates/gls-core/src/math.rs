@@ -8,6 +8,19 @@ pub type Real = f64;
 /// A point or vector in `D` dimensions.
 pub type Vector<const D: usize> = [Real; D];
 
+/// `a·b + c`, fused where the target has FMA (not in wasm32, where `mul_add` is a slow call).
+#[inline(always)]
+pub fn mul_add(a: Real, b: Real, c: Real) -> Real {
+    #[cfg(target_feature = "fma")]
+    {
+        a.mul_add(b, c)
+    }
+    #[cfg(not(target_feature = "fma"))]
+    {
+        a * b + c
+    }
+}
+
 #[inline(always)]
 pub fn dot<const D: usize>(a: &Vector<D>, b: &Vector<D>) -> Real {
     let mut s = 0.0;

@@ -16,7 +16,7 @@
 
 use crate::fit::{descriptor, Descriptor};
 use crate::kdtree::{KdTree, Visit};
-use crate::math::{Real, Vector};
+use crate::math::{mul_add, Real, Vector};
 use crate::point_set::PointSet;
 use crate::sums::Sums;
 use crate::dual::Dual;
@@ -393,19 +393,6 @@ struct Range {
     start: u32,
     end: u32,
     masked: bool,
-}
-
-/// `a·b + c`, fused where the target has FMA (not in wasm32, where `mul_add` is a slow call).
-#[inline(always)]
-fn mul_add(a: Real, b: Real, c: Real) -> Real {
-    #[cfg(target_feature = "fma")]
-    {
-        a.mul_add(b, c)
-    }
-    #[cfg(not(target_feature = "fma"))]
-    {
-        a * b + c
-    }
 }
 
 /// The moments of one bin (see [`Moments`]) kept in `LANES` partial sums while a query runs.
