@@ -38,6 +38,7 @@ use crate::dual::Dual;
 use crate::fit::{descriptor, Descriptor};
 use crate::kdtree::KdTree;
 use crate::math::{mul_add, Real, Vector};
+use crate::multiscale::answer_in_row_order;
 use crate::point_set::PointSet;
 use crate::sums::Sums;
 
@@ -205,19 +206,7 @@ impl<const D: usize> Pyramid<D> {
             }
             out
         };
-        const CHUNK: usize = 64;
-        #[cfg(feature = "parallel")]
-        let parts: Vec<(u32, Vec<Descriptor<D>>)> = {
-            use rayon::prelude::*;
-            queue.par_chunks(CHUNK).flat_map_iter(work).collect()
-        };
-        #[cfg(not(feature = "parallel"))]
-        let parts: Vec<(u32, Vec<Descriptor<D>>)> = queue.chunks(CHUNK).flat_map(work).collect();
-        let mut rows: Vec<Option<Vec<Descriptor<D>>>> = vec![None; points.len()];
-        for (row, d) in parts {
-            rows[row as usize] = Some(d);
-        }
-        rows.into_iter().flat_map(|r| r.expect("every query answered")).collect()
+        answer_in_row_order(&queue, points.len(), work)
     }
 
     /// The neighbourhood sums at `p` for every scale, following `plan`.

@@ -143,6 +143,28 @@ fn sums_from_bins<'a, const D: usize>(bins: &'a [Moments<D>], scales: &'a [Real]
     })
 }
 
+/// Runs `work` over `queue` (`(sort key, row)` pairs, already in visiting order) in chunks of
+/// 64 queries — on rayon's threads with the `parallel` feature — and returns the descriptors
+/// row-major in row order (`rows` rows). Shared by the exact and the LOD evaluators.
+pub(crate) fn answer_in_row_order<const D: usize, F>(queue: &[(u32, u32)], rows: usize, work: F) -> Vec<Descriptor<D>>
+where
+    F: Fn(&[(u32, u32)]) -> Vec<(u32, Vec<Descriptor<D>>)> + Sync + Send,
+{
+    const CHUNK: usize = 64;
+    #[cfg(feature = "parallel")]
+    let parts: Vec<(u32, Vec<Descriptor<D>>)> = {
+        use rayon::prelude::*;
+        queue.par_chunks(CHUNK).flat_map_iter(work).collect()
+    };
+    #[cfg(not(feature = "parallel"))]
+    let parts: Vec<(u32, Vec<Descriptor<D>>)> = queue.chunks(CHUNK).flat_map(work).collect();
+    let mut out: Vec<Option<Vec<Descriptor<D>>>> = vec![None; rows];
+    for (row, d) in parts {
+        out[row as usize] = Some(d);
+    }
+    out.into_iter().flat_map(|r| r.expect("every query answered")).collect()
+}
+
 /// Per-query working memory, reused across the queries of one thread.
 #[derive(Default)]
 struct Scratch<const D: usize> {
@@ -222,19 +244,7 @@ impl<const D: usize> MultiScale<D> {
                 })
                 .collect()
         };
-        const CHUNK: usize = 64;
-        #[cfg(feature = "parallel")]
-        let parts: Vec<(u32, Vec<Descriptor<D>>)> = {
-            use rayon::prelude::*;
-            queue.par_chunks(CHUNK).flat_map_iter(work).collect()
-        };
-        #[cfg(not(feature = "parallel"))]
-        let parts: Vec<(u32, Vec<Descriptor<D>>)> = queue.chunks(CHUNK).flat_map(work).collect();
-        let mut rows: Vec<Option<Vec<Descriptor<D>>>> = vec![None; points.len()];
-        for (row, d) in parts {
-            rows[row as usize] = Some(d);
-        }
-        rows.into_iter().flat_map(|r| r.expect("every query answered")).collect()
+        answer_in_row_order(&queue, points.len(), work)
     }
 
     /// The neighbourhood sums at `p` for every scale (what [`MultiScale::evaluate_at`] fits).
