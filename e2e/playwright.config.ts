@@ -17,9 +17,7 @@ export default defineConfig({
   testDir: './tests',
   outputDir: '../test-results',
   forbidOnly: true,
-  // One retry in CI: the reassembly spec's thumbnail drop → Undo step is flaky on a loaded
-  // machine (a late click re-assigns the thumbnail after the undo; open defect, see README).
-  retries: process.env.CI ? 1 : 0,
+  retries: 0,
   workers: 1,
   timeout: 60_000,
   expect: { timeout: 15_000 },

@@ -80,7 +80,7 @@ export function startReassemblyPage(host: HTMLElement, options: { points?: numbe
   const engineState: ReassemblyPageState['engine'] = { status: 'starting', version: null, error: null };
 
   for (const view of ['left', 'right', 'result'] as PaneView[]) attachPaneGestures(layout.panes[view], view, store, views, (side, anchor) => similarQuery(side, anchor));
-  layout.onThumbnail((fragment, button) => attachThumbnail(button, fragment, store));
+  layout.onThumbnail((fragment, button) => attachThumbnail(button, fragment, store, layout.strip));
 
   // alignment: every change of the input is sent (coalesced); answers are shown if still valid
   const changedAt = new Map<number, { changedAt: number; sentAt: number; repliedAt: number; alignMs: number }>();

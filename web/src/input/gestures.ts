@@ -8,6 +8,7 @@
 import Hammer from 'hammerjs';
 import type { Picker } from '../app/ports';
 import type { Store } from '../app/store';
+import { preventNativeGestures } from './no-fling';
 
 /** Radians of orbit per CSS pixel dragged. */
 const ORBIT_PER_PIXEL = 0.008;
@@ -16,6 +17,7 @@ export const LONG_PRESS_MS = 500;
 
 export function attachGestures(element: HTMLElement, store: Store, picker: Picker): () => void {
   const hammer = new Hammer.Manager(element, { touchAction: 'none' });
+  const releaseTouch = preventNativeGestures(element);
   const pan1 = new Hammer.Pan({ event: 'pan', pointers: 1, direction: Hammer.DIRECTION_ALL, threshold: 3 });
   const pan2 = new Hammer.Pan({ event: 'pan2', pointers: 2, direction: Hammer.DIRECTION_ALL, threshold: 3 });
   const pinch = new Hammer.Pinch({ threshold: 0 });
@@ -110,6 +112,7 @@ export function attachGestures(element: HTMLElement, store: Store, picker: Picke
     element.removeEventListener('pointerup', onPointerUp);
     element.removeEventListener('contextmenu', onContextMenu);
     element.removeEventListener('wheel', onWheel);
+    releaseTouch();
     hammer.destroy();
   };
 }

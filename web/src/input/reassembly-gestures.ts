@@ -16,6 +16,7 @@ import Hammer from 'hammerjs';
 import type { Anchor, PaneView, Side } from '../app/reassembly';
 import type { ReassemblyStore } from '../app/reassembly-store';
 import type { Vec3 } from '../app/reassembly-math';
+import { preventNativeGestures } from './no-fling';
 
 export interface PanePicker {
   pick(side: Side, clientX: number, clientY: number): Anchor | null;
@@ -41,6 +42,7 @@ export function attachPaneGestures(
 ): () => void {
   const side: Side | null = view === 'result' ? null : view;
   const mc = new Hammer.Manager(element, { touchAction: 'none' });
+  const releaseTouch = preventNativeGestures(element);
   const pan1 = new Hammer.Pan({ event: 'pan', pointers: 1, threshold: 4, direction: Hammer.DIRECTION_ALL });
   const pan2 = new Hammer.Pan({ event: 'twopan', pointers: 2, threshold: 0, direction: Hammer.DIRECTION_ALL });
   const pinch = new Hammer.Pinch({ threshold: 0 });
@@ -179,6 +181,7 @@ export function attachPaneGestures(
   element.addEventListener('wheel', onWheel, { passive: false });
   return () => {
     if (pendingTap !== null) clearTimeout(pendingTap);
+    releaseTouch();
     element.removeEventListener('wheel', onWheel);
     mc.destroy();
   };
@@ -186,22 +189,35 @@ export function attachPaneGestures(
 
 /**
  * A thumbnail of the selection strip: a tap or click (or Enter) puts the fragment in the free
- * pane, or the last-used one; dragging it onto a pane puts it in that pane.
+ * pane, or the last-used one; dragging it onto a pane puts it in that pane; dragging it
+ * sideways scrolls the strip.
+ *
+ * The thumbnail takes every touch itself (no-fling.ts) and scrolls the strip in code: with the
+ * browser's own scrolling, a drop that ended with the finger still moving left a fling behind,
+ * and the next tap on the page (the Undo after a drop) was lost.
  */
-export function attachThumbnail(button: HTMLButtonElement, fragment: string, store: ReassemblyStore): () => void {
-  // A click that follows a drag of the thumbnail is not a tap on it.
-  let dragEnded = -Infinity;
+export function attachThumbnail(button: HTMLButtonElement, fragment: string, store: ReassemblyStore, strip: HTMLElement): () => void {
+  // A click that ends a drag of this press is not a tap (keyboard clicks have detail 0).
+  let dragged = false;
+  const onPointerDown = () => (dragged = false);
   const onClick = (e: MouseEvent) => {
-    if (e.timeStamp - dragEnded < 600) return;
+    if (dragged && e.detail !== 0) return;
     store.dispatch({ type: 'pane/assign-free', fragment });
   };
+  button.addEventListener('pointerdown', onPointerDown, true);
   button.addEventListener('click', onClick);
-  // The strip scrolls sideways under a finger (touch-action pan-x): a drag that starts
-  // downwards, out of the strip, is a thumbnail drag, and may then go anywhere.
-  const mc = new Hammer.Manager(button, { touchAction: 'pan-x' });
+  const releaseTouch = preventNativeGestures(button);
+  const mc = new Hammer.Manager(button, { touchAction: 'none' });
   mc.add(new Hammer.Pan({ threshold: 10, direction: Hammer.DIRECTION_ALL }));
+  let mode: 'scroll' | 'drag' | null = null;
   let ghost: HTMLElement | null = null;
+  let lastX = 0;
   mc.on('panstart', (e: HammerInput) => {
+    dragged = true;
+    lastX = e.deltaX;
+    // sideways first: the strip scrolls; any other way: the thumbnail is dragged
+    mode = Math.abs(e.deltaX) > Math.abs(e.deltaY) ? 'scroll' : 'drag';
+    if (mode === 'scroll') return;
     ghost = button.cloneNode(true) as HTMLElement;
     ghost.classList.add('thumb-ghost');
     ghost.removeAttribute('data-fragment');
@@ -212,10 +228,14 @@ export function attachThumbnail(button: HTMLButtonElement, fragment: string, sto
   const place = (e: HammerInput) => {
     if (ghost) ghost.style.transform = `translate(${e.center.x - 40}px, ${e.center.y - 30}px)`;
   };
-  mc.on('panmove', place);
+  mc.on('panmove', (e: HammerInput) => {
+    if (mode === 'drag') return place(e);
+    strip.scrollLeft -= e.deltaX - lastX;
+    lastX = e.deltaX;
+  });
   mc.on('panend pancancel', (e: HammerInput) => {
-    dragEnded = (e.srcEvent as Event).timeStamp;
-    const wasDragging = ghost !== null;
+    const wasDragging = mode === 'drag';
+    mode = null;
     ghost?.remove();
     ghost = null;
     if (e.type === 'pancancel' || !wasDragging) return;
@@ -224,7 +244,10 @@ export function attachThumbnail(button: HTMLButtonElement, fragment: string, sto
     if (v === 'left' || v === 'right') store.dispatch({ type: 'pane/assign', side: v, fragment });
   });
   return () => {
+    releaseTouch();
+    button.removeEventListener('pointerdown', onPointerDown, true);
     button.removeEventListener('click', onClick);
+    ghost?.remove();
     mc.destroy();
   };
 }
