@@ -49,6 +49,9 @@ export interface ReassemblyState {
   canUndo: boolean;
   canRedo: boolean;
   canValidate: boolean;
+  transparent: boolean;
+  training: boolean;
+  curvature: { on: boolean; scale: number };
   cameras: Record<'left' | 'right' | 'result', { yaw: number; pitch: number; distance: number; target: Vec3 }>;
   latencies: number[];
   latency: { count: number; p50: number | null; p95: number | null; parts: Record<string, number | null> };

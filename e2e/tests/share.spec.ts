@@ -9,6 +9,7 @@
 // as a PLY file, not as the built-in demo). New state the app gains is compared automatically.
 import { expect, test, type Browser, type BrowserContext, type Page } from '@playwright/test';
 import { AppPage } from '../pages/app-page';
+import { ReassemblyPage, type ReassemblyState } from '../pages/reassembly-page';
 
 const SMALL = '/analyze?demo=20000';
 
@@ -194,6 +195,134 @@ test('offline: the app reloads without a network, keeps working, and syncs when 
   expect(r3.scene.view.distance).toBeCloseTo(theirs, 6);
   expect(r4.scene.view.distance).toBeCloseTo(mine, 6);
   for (const o of [d, e]) {
+    expect(unexpected(o.app.errors)).toEqual([]);
+    await o.context.close();
+  }
+});
+
+// --- the reassembly workflow -----------------------------------------------------------------
+
+/** Keys of the reassembly state that are per device or per moment: the live result (recomputed
+ * from the restored pairs), latencies, undo history (a restored scene starts a new one). */
+const REASSEMBLY_VOLATILE = new Set(['engine', 'latency', 'latencies', 'superseded', 'stale', 'result', 'resultError', 'canUndo', 'canRedo', 'canValidate', 'similar']);
+
+function reassemblySceneOf(state: ReassemblyState): Record<string, unknown> {
+  return rounded(Object.fromEntries(Object.entries(state).filter(([k]) => !REASSEMBLY_VOLATILE.has(k)))) as Record<string, unknown>;
+}
+
+interface OpenedReassembly {
+  context: BrowserContext;
+  page: Page;
+  app: ReassemblyPage;
+}
+
+async function openReassembly(browser: Browser, path: string): Promise<OpenedReassembly> {
+  const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, hasTouch: true });
+  const page = await context.newPage();
+  const app = new ReassemblyPage(page);
+  await app.goto(path.replace(/^\//, ''));
+  await app.ready();
+  return { context, page, app };
+}
+
+/** Screen points of `fragment` well inside the pane (a tap there lands on the fragment). */
+async function surfacePoints(app: ReassemblyPage, side: 'left' | 'right', fragment: string, count: number, points: number): Promise<{ x: number; y: number }[]> {
+  const r = await app.rect(side);
+  const c = { x: r.x + r.width / 2, y: r.y + r.height / 2 };
+  const all = await app.screenPositions(side, Array.from({ length: 200 }, (_, k) => ({ fragment, point: Math.floor((k * points) / 200) })));
+  const near = all
+    .filter((p): p is { x: number; y: number } => p !== null && Math.abs(p.x - c.x) < r.width / 4 && Math.abs(p.y - c.y) < r.height / 4)
+    .sort((p, q) => Math.hypot(p.x - c.x, p.y - c.y) - Math.hypot(q.x - c.x, q.y - c.y));
+  expect(near.length, `points of ${fragment} near the ${side} pane's centre`).toBeGreaterThanOrEqual(count);
+  // spread: every few-th of the nearest ones
+  return Array.from({ length: count }, (_, k) => near[Math.floor((k * near.length) / count)]);
+}
+
+async function assign(app: ReassemblyPage, fragment: string, side: 'left' | 'right'): Promise<void> {
+  const t = (await app.screenPosition('selection', fragment, 0))!;
+  await app.tap(t.x, t.y);
+  await app.until((s) => s.panes[side] === fragment, `${fragment} in the ${side} pane`);
+}
+
+async function tapUntil(app: ReassemblyPage, p: { x: number; y: number }, ok: (s: ReassemblyState) => boolean, what: string): Promise<ReassemblyState> {
+  await app.tap(p.x, p.y);
+  return app.until(ok, what);
+}
+
+test('a reassembly session shared by URL opens the same elsewhere (fragments, poses, pairs, groups, view); the edit link saves, offline too', async ({ browser, request }) => {
+  const POINTS = 3000;
+  const a = await openReassembly(browser, `/?points=${POINTS}`);
+  // A group of two (three pairs, validated), a third fragment in the right pane with one open pair.
+  await assign(a.app, 'fragment-01', 'left');
+  await assign(a.app, 'fragment-02', 'right');
+  const left = await surfacePoints(a.app, 'left', 'fragment-01', 4, POINTS);
+  const right = await surfacePoints(a.app, 'right', 'fragment-02', 3, POINTS);
+  for (let k = 0; k < 3; k++) {
+    await tapUntil(a.app, left[k], (s) => s.pairs.length === k + 1, `marker ${k + 1} on the left`);
+    await tapUntil(a.app, right[k], (s) => s.pairs[k]?.right !== null, `pair ${k + 1} completed`);
+  }
+  await a.app.until((s) => s.canValidate, 'a current result to validate');
+  await a.page.getByRole('button', { name: 'Validate' }).tap();
+  await a.app.until((s) => s.groups.length === 1 && s.groups[0].fragments.length === 2, 'a group of two');
+  await assign(a.app, 'fragment-03', 'right');
+  await tapUntil(a.app, left[3], (s) => s.pairs.length === 1 && s.pairs[0].right === null, 'an open pair');
+  await a.page.getByRole('button', { name: 'Semi-transparent' }).tap();
+  await a.app.until((s) => s.transparent, 'semi-transparent on');
+
+  await a.page.getByRole('button', { name: 'Share', exact: true }).tap();
+  await expect(a.page.locator('#share-view-link')).toHaveText(/^http:\/\/127\.0\.0\.1:\d+\/s\/[A-Za-z0-9_-]+$/);
+  await expect(a.page.locator('#share-edit-link')).toHaveText(/#edit=[A-Za-z0-9_-]+$/);
+  const l = await links(a.page);
+  const stateA = await a.app.state();
+  expect(stateA.groups).toEqual([{ id: 'group-1', fragments: ['fragment-01', 'fragment-02'] }]);
+  const stored = await (await request.get(`/api/scenes/${l.id}`)).json();
+  expect(stored.scene.view.page).toBe('reassemble');
+  expect(stored.scene.fragments.map((f: { id: string; points: number }) => [f.id, f.points])).toEqual(stateA.fragments.map((f) => [f.id, POINTS]));
+  expect(stored.scene.pairings.map((p: { id: string; validated: boolean; pairs: unknown[] }) => [p.id, p.validated, p.pairs.length])).toEqual([
+    ['join-1', true, 3],
+    ['open', false, 1],
+  ]);
+  expect(stored.scene.history).toEqual([{ op: 'join', group: 'group-1', fragments: ['fragment-02'], pairing: 'join-1' }]);
+
+  // The view link in a fresh browser: the same session, read-only.
+  const b = await openReassembly(browser, new URL(l.view).pathname);
+  const stateB = await b.app.state();
+  expect(stateB.route).toBe('reassemble');
+  expect(reassemblySceneOf(stateB)).toEqual(reassemblySceneOf(stateA));
+  await expect(b.page.locator('#share-status')).toContainText('View only');
+  await expect(b.page.getByRole('button', { name: 'Save a copy' })).toBeVisible();
+
+  // The edit link: the same session; completing the open pair saves revision 2.
+  const c = await openReassembly(browser, new URL(l.edit).pathname + new URL(l.edit).hash);
+  expect(reassemblySceneOf(await c.app.state())).toEqual(reassemblySceneOf(stateA));
+  await expect(c.page.getByRole('button', { name: 'Save', exact: true })).toBeVisible();
+  const onThird = await surfacePoints(c.app, 'right', 'fragment-03', 2, POINTS);
+  const completed = await tapUntil(c.app, onThird[0], (s) => s.pairs.length === 1 && s.pairs[0].right !== null, 'the open pair completed');
+  await expect.poll(() => shareState(c.page), { timeout: 30_000 }).toMatchObject({ state: 'synced', revision: '2' });
+  const saved = await (await request.get(`/api/scenes/${l.id}`)).json();
+  expect(saved.scene.pairings.find((p: { id: string }) => p.id === 'open').pairs).toEqual(completed.pairs);
+
+  // Offline: the edit link reloads without a network, keeps working, and syncs when back.
+  await expect.poll(() => c.page.evaluate(async () => (await navigator.serviceWorker.getRegistration())?.active?.state)).toBe('activated');
+  await c.context.setOffline(true);
+  await c.page.reload();
+  await c.page.waitForFunction(() => typeof window.pharos?.ready === 'function');
+  await c.app.ready();
+  const reloaded = await c.app.state();
+  expect(reloaded.pairs).toEqual(completed.pairs);
+  expect(reloaded.groups).toEqual(stateA.groups);
+  await c.page.getByRole('button', { name: 'Semi-transparent' }).tap();
+  await c.app.until((s) => !s.transparent, 'semi-transparent off (offline)');
+  await expect.poll(() => shareState(c.page)).toMatchObject({ state: 'offline', revision: '2' });
+  expect((await (await request.get(`/api/scenes/${l.id}`)).json()).revision).toBe(2);
+  await c.context.setOffline(false);
+  await expect.poll(() => shareState(c.page), { timeout: 30_000 }).toMatchObject({ state: 'synced', revision: '3' });
+  expect((await (await request.get(`/api/scenes/${l.id}`)).json()).scene.view.transparent).toBe(false);
+
+  // The view link again shows what the edit link saved.
+  const b2 = await openReassembly(browser, new URL(l.view).pathname);
+  expect(reassemblySceneOf(await b2.app.state())).toEqual(reassemblySceneOf(await c.app.state()));
+  for (const o of [a, b, c, b2]) {
     expect(unexpected(o.app.errors)).toEqual([]);
     await o.context.close();
   }

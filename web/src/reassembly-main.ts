@@ -4,17 +4,17 @@
 // shows the answers, and installs `window.pharos`.
 import { alignRequest } from './app/reassembly-align';
 import { assemblyFiles, zipStored, type ExportFragment } from './app/reassembly-export';
-import type { Vec3 } from './app/reassembly-math';
-import { membersOf, paneObject, quantile, type Anchor, type FragmentMeta, type PaneView, type ReassemblySnapshot, type Side } from './app/reassembly';
+import type { Matrix, Vec3 } from './app/reassembly-math';
+import { membersOf, paneObject, quantile, type Anchor, type Doc, type FragmentMeta, type PaneView, type ReassemblySnapshot, type RestoredView, type Side } from './app/reassembly';
 import { similarMask, similarScales, similarThreshold } from './app/reassembly-similar';
-import { createReassemblyStore } from './app/reassembly-store';
+import { createReassemblyStore, type ReassemblyStore } from './app/reassembly-store';
 import type { GeneratedFragment } from './engine/reassembly-protocol';
 import { startReassemblyEngine, type AlignAnswer } from './engine/reassembly-client';
 import type { Delivery } from './engine/coalesce';
 import type { AlignRequest } from './app/reassembly-align';
 import { attachPaneGestures, attachThumbnail, attachToolbar } from './input/reassembly-gestures';
 import { createReassemblyViews } from './render/reassembly-views';
-import { createThumbnailer } from './render/thumbnails';
+import { createThumbnailer, type Thumbnailer } from './render/thumbnails';
 import { createReassemblyLayout, sliderToScale } from './ui/reassembly-layout';
 import './reassembly.css';
 
@@ -38,8 +38,39 @@ export interface ReassemblyPageState extends ReassemblySnapshot {
 
 export type ReassemblyViewName = PaneView | 'selection';
 
+/** A fragment loaded into the page: its own coordinates, its pose, its reference pose. */
+interface LoadedFragment {
+  id: string;
+  name: string;
+  positions: Float64Array;
+  normals: Float64Array;
+  pose: Matrix;
+  referencePose: Matrix | null;
+}
+
+/** A shared scene's fragment as a point file. */
+export interface SceneFragmentFile {
+  id: string;
+  name: string;
+  points: number;
+  bytes: Uint8Array;
+  pose: Matrix;
+  referencePose: Matrix | null;
+}
+
 export interface ReassemblyPage {
+  /** The workflow's store (the share host captures and restores through it). */
+  readonly store: ReassemblyStore;
+  /** The scene loaded (the demo or a shared scene) and a first frame drawn. */
   ready(): Promise<void>;
+  /** The points of a loaded fragment, as drawn (float32), or null. */
+  points(id: string): { positions: Float32Array; normals: Float32Array } | null;
+  /** Loads a shared scene's fragments (a page started with `demo: false`) and its record. */
+  openScene(fragments: SceneFragmentFile[], doc: Doc, view: RestoredView): Promise<void>;
+  /** Says why the scene could not be loaded (a share link that could not be opened). */
+  fail(error: string): void;
+  /** Where the sharing panel goes. */
+  readonly shareParent: HTMLElement;
   state(): ReassemblyPageState;
   screenPosition(view: ReassemblyViewName, fragmentId: string, pointIndex: number): { x: number; y: number } | null;
 }
@@ -71,11 +102,17 @@ function download(name: string, data: Uint8Array, type: string): void {
   setTimeout(() => URL.revokeObjectURL(url), 10_000);
 }
 
-export function startReassemblyPage(host: HTMLElement, options: { points?: number; workers?: number } = {}): ReassemblyPage {
+export interface ReassemblyPageOptions {
+  points?: number;
+  workers?: number;
+  /** False: no demo, a shared scene is coming (`openScene`). */
+  demo?: boolean;
+}
+
+export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOptions = {}): ReassemblyPage {
   const store = createReassemblyStore();
   const layout = createReassemblyLayout(host, store);
   const views = createReassemblyViews(layout.panes, store);
-  const thumbnailer = createThumbnailer();
   const buffers = new Map<string, { positions: Float32Array; normals: Float32Array }>();
   const engineState: ReassemblyPageState['engine'] = { status: 'starting', version: null, error: null };
 
@@ -221,47 +258,109 @@ export function startReassemblyPage(host: HTMLElement, options: { points?: numbe
     },
   }, layout.curvatureScale);
 
-  // the demo statue, fragment by fragment
-  const points = options.points ?? DEMO_POINTS;
-  const workers = options.workers ?? Math.max(1, Math.min(3, navigator.hardwareConcurrency || 2));
-  const loaded = engine.ready
-    .then(async ({ version, fragments }) => {
+  /** A fragment into the views, the aligner and the strip (the f64 buffers go to the worker). */
+  function addFragment(f: LoadedFragment, thumbnailer: Thumbnailer): Promise<void> {
+    const positions = Float32Array.from(f.positions);
+    const normals = Float32Array.from(f.normals);
+    buffers.set(f.id, { positions, normals });
+    const { centroid, diag } = centroidAndDiag(f.positions);
+    const meta: FragmentMeta = { id: f.id, name: f.name, count: positions.length / 3, centroid, diag, startPose: f.pose, referencePose: f.referencePose };
+    views.addFragment({ id: f.id, positions, normals });
+    return engine.addFragment(f.id, f.positions, f.normals).then(() => {
+      store.dispatch({ type: 'scene/fragment', fragment: meta });
+      const canvas = layout.thumbnailCanvas(f.id);
+      if (canvas) thumbnailer.draw(canvas, positions, normals);
+    });
+  }
+  function failed(e: unknown): never {
+    store.dispatch({ type: 'scene/failed', error: e instanceof Error ? e.message : String(e) });
+    throw e;
+  }
+  const started = engine.ready.then(
+    ({ version, fragments }) => {
       engineState.status = 'ready';
       engineState.version = version;
-      store.dispatch({ type: 'scene/loading', total: fragments });
-      const added: Promise<void>[] = [];
-      await engine.generateDemo(fragments, points, workers, (f: GeneratedFragment) => {
-        const positions = Float32Array.from(f.positions);
-        const normals = Float32Array.from(f.normals);
-        buffers.set(f.id, { positions, normals });
-        const { centroid, diag } = centroidAndDiag(f.positions);
-        const meta: FragmentMeta = { id: f.id, name: f.id, count: positions.length / 3, centroid, diag, startPose: f.pose, referencePose: f.referencePose };
-        views.addFragment({ id: f.id, positions, normals });
-        added.push(
-          engine.addFragment(f.id, f.positions, f.normals).then(() => {
-            store.dispatch({ type: 'scene/fragment', fragment: meta });
-            const canvas = layout.thumbnailCanvas(f.id);
-            if (canvas) thumbnailer.draw(canvas, positions, normals);
-          }),
-        );
-      });
-      await Promise.all(added);
-      thumbnailer.dispose();
-      store.dispatch({ type: 'scene/ready' });
-    })
-    .catch((e: unknown) => {
-      const error = e instanceof Error ? e.message : String(e);
+      return fragments;
+    },
+    (e: unknown) => {
       engineState.status = 'error';
-      engineState.error = error;
-      store.dispatch({ type: 'scene/failed', error });
+      engineState.error = e instanceof Error ? e.message : String(e);
+      store.dispatch({ type: 'scene/failed', error: engineState.error });
       throw e;
-    });
+    },
+  );
+  started.catch(() => undefined);
+
+  // the demo statue, fragment by fragment (unless the page opens a shared scene)
+  if (options.demo !== false) {
+    const points = options.points ?? DEMO_POINTS;
+    const workers = options.workers ?? Math.max(1, Math.min(3, navigator.hardwareConcurrency || 2));
+    started
+      .then(async (count) => {
+        store.dispatch({ type: 'scene/loading', total: count });
+        const thumbnailer = createThumbnailer();
+        const added: Promise<void>[] = [];
+        await engine.generateDemo(count, points, workers, (f: GeneratedFragment) => {
+          added.push(addFragment({ id: f.id, name: f.id, positions: f.positions, normals: f.normals, pose: f.pose, referencePose: f.referencePose }, thumbnailer));
+        });
+        await Promise.all(added);
+        thumbnailer.dispose();
+        store.dispatch({ type: 'scene/ready' });
+      })
+      .catch(failed)
+      .catch(() => undefined);
+  }
+
+  async function openScene(fragments: SceneFragmentFile[], doc: Doc, view: RestoredView): Promise<void> {
+    await started;
+    const have = store.getState().fragments;
+    if (have.length > 0) {
+      // The same scene again (a conflict resolved with their version): only the record changes.
+      const same = have.length === fragments.length && fragments.every((f) => have.some((h) => h.id === f.id && h.count === f.points));
+      if (!same) throw new Error('this page already shows other fragments: open the link in a new tab');
+      store.dispatch({ type: 'scene/restore', doc, view });
+      return;
+    }
+    try {
+      store.dispatch({ type: 'scene/loading', total: fragments.length });
+      const thumbnailer = createThumbnailer();
+      for (const f of fragments) {
+        const { positions, normals } = await engine.parse(f.name || `${f.id}.ply`, f.bytes);
+        if (positions.length / 3 !== f.points) throw new Error(`fragment ${f.name || f.id} has ${positions.length / 3} points, the scene says ${f.points}`);
+        await addFragment({ id: f.id, name: f.name, positions, normals, pose: f.pose, referencePose: f.referencePose }, thumbnailer);
+      }
+      thumbnailer.dispose();
+      store.dispatch({ type: 'scene/restore', doc, view });
+      store.dispatch({ type: 'scene/ready' });
+    } catch (e) {
+      failed(e);
+    }
+  }
+
+  // ready: the scene (the demo or a shared one) loaded and a frame drawn
+  const loaded = new Promise<void>((resolve, reject) => {
+    const check = (s: ReturnType<typeof store.getState>) => {
+      if (s.status === 'loading') return;
+      off();
+      if (s.status === 'ready') resolve();
+      else reject(new Error(s.error ?? 'the scene failed to load'));
+    };
+    const off = store.subscribe((s) => check(s));
+    check(store.getState());
+  });
   loaded.catch(() => undefined);
   const ready = Promise.all([loaded, views.firstFrame]).then(() => undefined);
   ready.catch(() => undefined);
 
   return {
+    store,
     ready: () => ready,
+    points: (id) => buffers.get(id) ?? null,
+    openScene,
+    shareParent: layout.share,
+    fail: (error) => {
+      if (store.getState().status === 'loading') store.dispatch({ type: 'scene/failed', error });
+    },
     state() {
       const snap = store.snapshot();
       const p50 = quantile(snap.latencies, 0.5);

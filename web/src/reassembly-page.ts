@@ -1,8 +1,13 @@
-// The reassembly page's bootstrap (/): the page chrome (title, the link to the analysis view),
-// the workflow (reassembly-main.ts) in <main>, and `window.pharos`.
+// The reassembly page's bootstrap (/, and share links of reassembly scenes): the page chrome
+// (title, the link to the analysis view), the workflow (reassembly-main.ts) in <main>, the
+// sharing panel (share/, reassembly-share-host.ts), and `window.pharos`. A share link opens its
+// scene instead of the demo.
 //   ?points=N   points per demo fragment (default 60 000, `pharos demo reassembly`'s count)
 //   ?workers=N  workers generating the demo (default: the cores, at most 3)
+import { loadSceneFormat } from './engine/scene-format';
 import { startReassemblyPage, DEMO_POINTS } from './reassembly-main';
+import { createReassemblyShareHost } from './reassembly-share-host';
+import { installShare, parseSceneLink } from './share';
 import type { PharosTestApi } from './test-api';
 
 function intParam(q: URLSearchParams, name: string, lo: number, hi: number): number | undefined {
@@ -11,12 +16,21 @@ function intParam(q: URLSearchParams, name: string, lo: number, hi: number): num
 }
 
 const q = new URLSearchParams(location.search);
+const shareLink = parseSceneLink(location.pathname, location.hash);
 document.body.classList.add('page-reassemble');
 document.title = 'Pharos · reassembly';
 const subtitle = document.getElementById('subtitle');
-if (subtitle) subtitle.textContent = 'Reassembly of the demo statue';
+const title = shareLink ? 'Shared reassembly scene' : 'Reassembly of the demo statue';
+if (subtitle) subtitle.textContent = title;
 const main = document.querySelector('main') ?? document.body;
-const page = startReassemblyPage(main, { points: intParam(q, 'points', 100, 1_000_000) ?? DEMO_POINTS, workers: intParam(q, 'workers', 1, 8) });
+const page = startReassemblyPage(main, { points: intParam(q, 'points', 100, 1_000_000) ?? DEMO_POINTS, workers: intParam(q, 'workers', 1, 8), demo: !shareLink });
+void installShare({ host: createReassemblyShareHost(page, 'Demo statue'), format: loadSceneFormat, link: shareLink, parent: page.shareParent }).then(
+  (session) => {
+    // A link that could not be opened (never seen here and no server): the panel says why; the strip too.
+    if (shareLink && session.status().error) page.fail(session.status().error as string);
+  },
+  (e: unknown) => page.fail(e instanceof Error ? e.message : String(e)),
+);
 
 const status = document.getElementById('engine-status');
 function paintStatus(): void {

@@ -1,9 +1,9 @@
 // The adapter between the app and the share layer (share/session.ts `ShareHost`): what of the
 // app state goes into a scene document, and how a document is put back into the app. It is the
-// one place that knows both sides; as the app grows (the reassembly workflow's panes, pairs and
-// groups), this is where their mapping to the document's pairings and groups goes.
+// one place that knows both sides for the analysis view (the reassembly workflow's is
+// reassembly-share-host.ts); `view.page: "analyze"` makes its share links open here.
 //
-// Today the app shows one fragment at a time (the analysis view): a document's fragments are
+// The analysis view shows one fragment at a time: a document's fragments are
 // loaded through the controller's import path (PLY bytes, parsed in the engine worker), and the
 // view settings are replayed as view commands. Fragment ids and names of a restored document
 // are kept, so that capturing right after a restore gives the same document back.
@@ -77,6 +77,7 @@ export function createShareHost(store: Store, scene: Scene, controller: Controll
           title: fragments[0]?.name ?? '',
           analysis: { scales: s.analysis.scales.map(round) },
           view: {
+            page: 'analyze',
             yaw: round(v.yaw),
             pitch: round(v.pitch),
             distance: round(v.distance),

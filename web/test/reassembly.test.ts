@@ -375,6 +375,6 @@ describe('pages', () => {
     expect(pageFromPath('/anything')).toBe('reassemble');
     expect(pageFromPath('/analyze')).toBe('analyze');
     expect(pageFromPath('/analyze/')).toBe('analyze');
-    expect(pageFromPath('/s/abc123')).toBe('analyze');
+    expect(pageFromPath('/s/abc123')).toBe('scene');
   });
 });

@@ -44,6 +44,15 @@ export interface FragmentMeta {
   referencePose: Matrix | null;
 }
 
+/**
+ * What the assembly went through, oldest first (the shared scene's pairings and history):
+ * a validated match joins `fragments` (B's object) to `group` with the constraint pairs it was
+ * computed from and its transform (B's frame into A's); an ungroup dissolves `group`.
+ */
+export type AssemblyEvent =
+  | { op: 'join'; group: string; fragments: string[]; pairs: Pair[]; transform: Matrix }
+  | { op: 'ungroup'; group: string; fragments: string[] };
+
 /** The undoable record. */
 export interface Doc {
   /** The fragment each pane was given; a pane shows that fragment's whole group. */
@@ -55,6 +64,7 @@ export interface Doc {
   nextGroup: number;
   /** The pane assigned last (a thumbnail tap goes to the free pane, else this one). */
   lastPane: Side;
+  history: AssemblyEvent[];
 }
 
 export interface CameraState {
@@ -127,6 +137,8 @@ export type ReassemblyCommand =
   | { type: 'scene/loading'; total: number }
   | { type: 'scene/fragment'; fragment: FragmentMeta }
   | { type: 'scene/ready' }
+  /** Replaces the record and the view settings (a shared scene opened); the undo history starts empty. */
+  | { type: 'scene/restore'; doc: Doc; view: RestoredView }
   | { type: 'scene/failed'; error: string }
   | { type: 'pane/assign'; side: Side; fragment: string }
   | { type: 'pane/assign-free'; fragment: string }
@@ -153,6 +165,15 @@ export type ReassemblyCommand =
   | { type: 'view/training'; on: boolean }
   | { type: 'view/curvature'; on?: boolean; scale?: number }
   | { type: 'view/similar'; similar: SimilarQuery | null };
+
+/** The view settings a shared scene carries for this page. */
+export interface RestoredView {
+  selectedPair: number | null;
+  cameras: Record<PaneView, CameraState> | null;
+  transparent: boolean;
+  training: boolean;
+  curvature: { on: boolean; scale: number };
+}
 
 /** A similarity query from a pressed point: computing, then how many points are highlighted per pane. */
 export interface SimilarQuery {
@@ -189,7 +210,7 @@ export function initialReassembly(): ReassemblyState {
     total: 0,
     error: null,
     fragments: [],
-    doc: { panes: { left: null, right: null }, pairs: [], poses: {}, groups: [], nextGroup: 1, lastPane: 'left' },
+    doc: { panes: { left: null, right: null }, pairs: [], poses: {}, groups: [], nextGroup: 1, lastPane: 'left', history: [] },
     past: [],
     future: [],
     selectedPair: null,
@@ -426,7 +447,10 @@ function validate(state: ReassemblyState): ReassemblyState {
   else groups = [...groups, { id: `group-${nextGroup++}`, fragments: [a, ...bMembers] }];
   // Keep the groups in creation order.
   groups.sort((x, y) => Number(x.id.split('-')[1]) - Number(y.id.split('-')[1]));
-  const next: Doc = { ...doc, poses, groups, nextGroup, pairs: [], panes: { left: a, right: null }, lastPane: 'right' };
+  const joined = groups.find((g) => g.fragments.includes(a)) as Group;
+  const event: AssemblyEvent = { op: 'join', group: joined.id, fragments: bMembers, pairs: doc.pairs.filter(isComplete), transform: (state.result as ResultState).transform };
+  const history = [...doc.history, event];
+  const next: Doc = { ...doc, poses, groups, nextGroup, pairs: [], panes: { left: a, right: null }, lastPane: 'right', history };
   const s = record(state, next);
   return { ...s, result: null, selectedPair: null, cameras: { ...s.cameras, left: frame(s, 'left', next), result: frame(s, 'result', next) } };
 }
@@ -436,7 +460,8 @@ function ungroup(state: ReassemblyState, fragment: string): ReassemblyState {
   const g = groupOf(doc, fragment);
   if (!g) return state;
   const groups = doc.groups.filter((x) => x !== g);
-  return { ...record(state, { ...doc, groups, pairs: [] }), selectedPair: null };
+  const history: AssemblyEvent[] = [...doc.history, { op: 'ungroup', group: g.id, fragments: g.fragments }];
+  return { ...record(state, { ...doc, groups, pairs: [], history }), selectedPair: null };
 }
 
 function fromHistory(state: ReassemblyState, doc: Doc, past: Doc[], future: Doc[]): ReassemblyState {
@@ -445,6 +470,51 @@ function fromHistory(state: ReassemblyState, doc: Doc, past: Doc[], future: Doc[
   if (panesChanged) {
     s = { ...s, cameras: { left: frame(s, 'left', doc), right: frame(s, 'right', doc), result: frame(s, 'result', doc) } };
   }
+  return s;
+}
+
+/**
+ * A shared scene's record and view, checked against the fragments loaded (what names a missing
+ * fragment or point is dropped, never trusted): the record replaces the current one with an
+ * empty undo history.
+ */
+function restore(state: ReassemblyState, doc: Doc, view: RestoredView): ReassemblyState {
+  const count = new Map(state.fragments.map((f) => [f.id, f.count]));
+  const known = (id: string | null) => (id !== null && count.has(id) ? id : null);
+  const anchorOk = (a: Anchor | null) => a === null || (count.has(a.fragment) && Number.isInteger(a.point) && a.point >= 0 && a.point < (count.get(a.fragment) as number));
+  const seen = new Set<string>();
+  const groups = doc.groups
+    .map((g) => ({ id: g.id, fragments: g.fragments.filter((f) => count.has(f) && !seen.has(f) && (seen.add(f), true)) }))
+    .filter((g) => g.fragments.length >= 2);
+  const poses = { ...state.doc.poses };
+  for (const [id, m] of Object.entries(doc.poses)) if (count.has(id) && m.length === 16 && m.every(Number.isFinite)) poses[id] = m;
+  const groupNumbers = [...groups.map((g) => g.id), ...doc.history.map((h) => h.group)].map((id) => Number(/^group-(\d+)$/.exec(id)?.[1] ?? 0));
+  let next: Doc = {
+    panes: { left: known(doc.panes.left), right: known(doc.panes.right) },
+    pairs: doc.pairs.filter((p) => (p.left !== null || p.right !== null) && anchorOk(p.left) && anchorOk(p.right)),
+    poses,
+    groups,
+    nextGroup: Math.max(doc.nextGroup, 1 + Math.max(0, ...groupNumbers)),
+    lastPane: doc.lastPane === 'right' ? 'right' : 'left',
+    history: doc.history,
+  };
+  // One object per pane: B cannot be a member of A's group.
+  if (next.panes.left !== null && next.panes.right !== null && membersOf(next, next.panes.left).includes(next.panes.right)) next = { ...next, panes: { ...next.panes, right: null }, pairs: [] };
+  let s: ReassemblyState = {
+    ...state,
+    doc: next,
+    past: [],
+    future: [],
+    result: null,
+    resultError: null,
+    similar: null,
+    selectedPair: next.pairs.some((p) => p.id === view.selectedPair) ? view.selectedPair : null,
+    transparent: view.transparent,
+    training: view.training,
+    curvature: { on: view.curvature.on, scale: clamp(view.curvature.scale, CURVATURE_SCALE_MIN, CURVATURE_SCALE_MAX) },
+  };
+  const cameras = view.cameras;
+  s = { ...s, cameras: cameras ?? { left: frame(s, 'left', next), right: frame(s, 'right', next), result: frame(s, 'result', next) } };
   return s;
 }
 
@@ -487,6 +557,8 @@ function reduceInner(state: ReassemblyState, cmd: ReassemblyCommand): Reassembly
       return { ...state, status: 'ready' };
     case 'scene/failed':
       return { ...state, status: 'error', error: cmd.error };
+    case 'scene/restore':
+      return restore(state, cmd.doc, cmd.view);
     case 'pane/assign':
       return assign(state, cmd.side, cmd.fragment);
     case 'pane/assign-free':

@@ -1,15 +1,14 @@
-// URL paths <-> routes. Two pages: the analysis view at /analyze (its state's route), which
-// also opens share links (/s/{id}, share/links.ts), and the reassembly workflow at / and every
-// other path.
+// URL paths <-> routes. Two pages: the analysis view at /analyze (its state's route) and the
+// reassembly workflow at / and every other path. A share link (/s/{id}, share/links.ts) opens
+// in the page its scene names (share/scene-page.ts).
 import type { Route } from './state';
 
-/** The page a path shows. */
-export type Page = 'reassemble' | 'analyze';
+/** The page a path shows; 'scene': a share link, whose scene says which page. */
+export type Page = 'reassemble' | 'analyze' | 'scene';
 
 export function pageFromPath(pathname: string): Page {
   const first = pathname.split('/').filter((s) => s.length > 0)[0] ?? '';
-  // Share links (/s/{id}) open in the analysis view until the reassembly page can restore a scene.
-  return first === 'analyze' || first === 's' ? 'analyze' : 'reassemble';
+  return first === 'analyze' ? 'analyze' : first === 's' ? 'scene' : 'reassemble';
 }
 
 export function routeFromPath(_pathname: string): Route {

@@ -66,6 +66,8 @@ export interface ReassemblyEngine {
    * them), each delivered to `onFragment` as it is done.
    */
   generateDemo(count: number, points: number, workers: number, onFragment: (f: GeneratedFragment, ms: number) => void): Promise<void>;
+  /** Parses a point file (PLY, OBJ, XYZ) in the aligner worker. */
+  parse(name: string, bytes: Uint8Array): Promise<{ positions: Float64Array; normals: Float64Array }>;
   /** Prepares a fragment for matching (the buffers are transferred). */
   addFragment(id: string, positions: Float64Array, normals: Float64Array): Promise<number>;
   /** κ·t of every point of a fragment at scale `t` (NaN where the fit is undefined). */
@@ -114,6 +116,11 @@ export function startReassemblyEngine(
       } finally {
         for (const h of helpers) h.terminate();
       }
+    },
+    async parse(name, bytes) {
+      const r = await main.call({ type: 'parse', name, bytes: bytes.slice() });
+      if (r.type !== 'parsed') throw new Error(`unexpected reply ${r.type}`);
+      return { positions: r.positions, normals: r.normals };
     },
     async addFragment(id, positions, normals) {
       const r = await main.call({ type: 'add-fragment', fragment: id, positions, normals });

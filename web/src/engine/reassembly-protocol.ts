@@ -16,6 +16,8 @@ export interface GeneratedFragment {
 export type ReassemblyRequest =
   | { id: number; type: 'generate'; index: number; points: number }
   | { id: number; type: 'add-fragment'; fragment: string; positions: Float64Array; normals: Float64Array }
+  /** A point file (a shared scene's PLY): its points and normals (estimated when it has none). */
+  | { id: number; type: 'parse'; name: string; bytes: Uint8Array }
   | { id: number; type: 'align'; left: AlignObject; right: AlignObject; taps: Float64Array }
   /** κ·t of every point of a fragment at scale t (GLS, gls-wasm's Analyzer). */
   | { id: number; type: 'curvature'; fragment: string; t: number }
@@ -29,6 +31,7 @@ export type ReassemblyReply =
   | { type: 'failed'; error: string }
   | { id: number; type: 'generated'; fragment: GeneratedFragment; ms: number }
   | { id: number; type: 'added'; kept: number; ms: number }
+  | { id: number; type: 'parsed'; positions: Float64Array; normals: Float64Array; ms: number }
   | { id: number; type: 'prepared'; ms: number }
   | { id: number; type: 'curvature'; fragment: string; t: number; values: Float32Array; ms: number }
   /** D per point of each requested fragment, in order (NaN where undefined). */

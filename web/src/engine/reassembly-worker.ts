@@ -11,6 +11,8 @@ import { descriptorOf, dissimilarityFrom, scaleFree } from '../app/reassembly-si
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 /** Groups kept prepared (each is a merged, downsampled fragment of ~30k points). */
 const GROUP_CACHE = 6;
+/** Neighbours of the normal estimation of a file without normals (as the analysis engine). */
+const NORMAL_K = 16;
 
 function post(reply: ReassemblyReply): void {
   scope.postMessage(reply, reassemblyTransferables(reply));
@@ -62,6 +64,16 @@ function handle(req: ReassemblyRequest): ReassemblyReply {
       const fragment = { id: f.id, positions: f.positions, normals: f.normals, pose: Array.from(f.pose), referencePose: Array.from(f.reference_pose) };
       f.free();
       return { id: req.id, type: 'generated', fragment, ms: performance.now() - t0 };
+    }
+    case 'parse': {
+      const t0 = performance.now();
+      const cloud = wasm.parse_point_cloud(req.bytes, req.name);
+      try {
+        if (cloud.normals_source === 'none') cloud.estimate_normals(NORMAL_K);
+        return { id: req.id, type: 'parsed', positions: new Float64Array(cloud.positions), normals: new Float64Array(cloud.normals), ms: performance.now() - t0 };
+      } finally {
+        cloud.free();
+      }
     }
     case 'add-fragment': {
       const t0 = performance.now();

@@ -40,6 +40,8 @@ export interface ReassemblyLayout {
   thumbnail(fragment: string): HTMLButtonElement | null;
   /** The 2D canvas a fragment's thumbnail is drawn into. */
   thumbnailCanvas(fragment: string): HTMLCanvasElement | null;
+  /** Where the sharing panel goes (below the toolbar). */
+  share: HTMLElement;
   /** Called with each new thumbnail button (for the input layer). */
   onThumbnail(listener: (fragment: string, button: HTMLButtonElement) => void): void;
   dispose(): void;
@@ -121,7 +123,8 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
   let curvatureStatus = '';
   const training = el('div', 'training-panel', { 'aria-live': 'polite', 'aria-label': 'Error against the reference' });
 
-  root.append(strip, paneRow, toolbar, training);
+  const share = el('div', 'reassembly-share');
+  root.append(strip, paneRow, toolbar, training, share);
   host.append(root);
 
   const thumbs = new Map<string, { item: HTMLElement; button: HTMLButtonElement; canvas: HTMLCanvasElement; info: HTMLElement; placed: HTMLElement }>();
@@ -153,7 +156,7 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
   function paint(s: ReassemblyState): void {
     ensureThumbs(s);
     status.textContent =
-      s.status === 'loading' ? `Building the demo statue: ${s.loaded} of ${s.total || '…'} fragments` : s.status === 'error' ? `Could not load the scene: ${s.error}` : '';
+      s.status === 'loading' ? `Loading the fragments: ${s.loaded} of ${s.total || '…'}` : s.status === 'error' ? `Could not load the scene: ${s.error}` : '';
     status.hidden = s.status === 'ready';
     for (const f of s.fragments) {
       const t = thumbs.get(f.id);
@@ -254,6 +257,7 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
     panes,
     buttons,
     curvatureScale,
+    share,
     setCurvatureStatus(text) {
       curvatureStatus = text;
       paint(store.getState());
