@@ -451,6 +451,20 @@ impl BodyReader<'_> {
         io::Error::new(io::ErrorKind::InvalidData, msg.to_string())
     }
 
+    /// Reads at most `left` bytes of the body into `buf`; at least one, else `early` (the
+    /// connection ended before the framing said it would).
+    fn read_some(&mut self, buf: &mut [u8], left: u64, early: &str) -> io::Result<usize> {
+        let want = (buf.len() as u64).min(left) as usize;
+        match self.reader.read(&mut buf[..want]) {
+            Ok(0) => Err(self.fail(early)),
+            Ok(n) => Ok(n),
+            Err(e) => {
+                self.failed = true;
+                Err(e)
+            }
+        }
+    }
+
     fn read_chunk_line(&mut self) -> io::Result<Vec<u8>> {
         match read_line(self.reader, 4096) {
             Ok(Some(l)) => Ok(l),
@@ -477,17 +491,7 @@ impl Read for BodyReader<'_> {
         loop {
             match self.framing {
                 Framing::Length(left) => {
-                    let want = (buf.len() as u64).min(left) as usize;
-                    let n = match self.reader.read(&mut buf[..want]) {
-                        Ok(n) => n,
-                        Err(e) => {
-                            self.failed = true;
-                            return Err(e);
-                        }
-                    };
-                    if n == 0 {
-                        return Err(self.fail("the body is shorter than its Content-Length"));
-                    }
+                    let n = self.read_some(buf, left, "the body is shorter than its Content-Length")?;
                     self.framing = Framing::Length(left - n as u64);
                     return Ok(n);
                 }
@@ -509,17 +513,7 @@ impl Read for BodyReader<'_> {
                     self.framing = Framing::Chunked(ChunkState::Data(size));
                 }
                 Framing::Chunked(ChunkState::Data(left)) => {
-                    let want = (buf.len() as u64).min(left) as usize;
-                    let n = match self.reader.read(&mut buf[..want]) {
-                        Ok(n) => n,
-                        Err(e) => {
-                            self.failed = true;
-                            return Err(e);
-                        }
-                    };
-                    if n == 0 {
-                        return Err(self.fail("the body ended inside a chunk"));
-                    }
+                    let n = self.read_some(buf, left, "the body ended inside a chunk")?;
                     let left = left - n as u64;
                     if left == 0 {
                         if !self.read_chunk_line()?.is_empty() {

@@ -15,6 +15,7 @@
 //! bytes available; each module documents its exact rules (column layouts, colour scales).
 //! Every parser refuses a file without points, and NaN or infinite positions or normals.
 mod cloud;
+mod lines;
 mod obj;
 mod ply_read;
 mod ply_write;

@@ -18,6 +18,7 @@
 //! NaN or infinite numbers in `v` and `vn` are refused, naming the line.
 
 use super::cloud::{Cloud, FormatError};
+use super::lines::text_lines;
 
 fn err(message: impl Into<String>) -> FormatError {
     FormatError::new(message)
@@ -72,16 +73,8 @@ pub fn parse_obj(bytes: &[u8]) -> Result<Cloud, FormatError> {
     // Largest vertex index referenced by any face, with its line, for the final range check.
     let mut max_v: Option<(usize, usize)> = None;
 
-    for (idx, raw) in bytes.split(|&c| c == b'\n').enumerate() {
-        let line_no = idx + 1;
-        let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
-        let Ok(text) = std::str::from_utf8(raw) else {
-            return Err(err(format!("line {line_no}: not text")));
-        };
-        let text = match text.find('#') {
-            Some(i) => &text[..i],
-            None => text,
-        };
+    for line in text_lines(bytes) {
+        let (line_no, text) = line?;
         let mut tokens = text.split_ascii_whitespace();
         let Some(keyword) = tokens.next() else { continue };
         match keyword {

@@ -26,6 +26,7 @@
 //! NaN or infinite positions and normals are refused, naming the line and the column.
 
 use super::cloud::{Cloud, FormatError};
+use super::lines::text_lines;
 
 fn err(message: impl Into<String>) -> FormatError {
     FormatError::new(message)
@@ -75,16 +76,8 @@ pub fn parse_text(bytes: &[u8], dim: usize) -> Result<Cloud, FormatError> {
     let mut any_decimal = false;
     let mut tokens: Vec<&str> = Vec::new();
 
-    for (idx, raw) in bytes.split(|&c| c == b'\n').enumerate() {
-        let line_no = idx + 1;
-        let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
-        let Ok(text) = std::str::from_utf8(raw) else {
-            return Err(err(format!("line {line_no}: not text")));
-        };
-        let text = match text.find('#') {
-            Some(i) => &text[..i],
-            None => text,
-        };
+    for line in text_lines(bytes) {
+        let (line_no, text) = line?;
         tokens.clear();
         tokens.extend(text.split(is_separator).filter(|t| !t.is_empty()));
         if tokens.is_empty() {
