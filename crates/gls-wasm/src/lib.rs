@@ -155,6 +155,28 @@ impl Analyzer {
         })
     }
 
+    /// The stored descriptors of the points `indices`, row-major (index, scale, [τ/t, tκ, φ, v]),
+    /// NaN where undefined or not yet stored: what the engine's test hook reads to compare the
+    /// backends (WebGPU or CPU rows) with each other and with `pharos analyze`.
+    pub fn stored_rows(&self, indices: &[u32]) -> Result<Vec<f32>, JsError> {
+        if let Some(&bad) = indices.iter().find(|&&i| i as usize >= self.n) {
+            return Err(JsError::new(&format!("point {bad} is out of range ({} points)", self.n)));
+        }
+        let s = self.scales.len();
+        let mut out = Vec::with_capacity(indices.len() * s * 4);
+        for &i in indices {
+            for k in 0..s {
+                for f in Field::ALL {
+                    out.push(match &self.table {
+                        Some(t) => t.field(f, k)[i as usize],
+                        None => f32::NAN,
+                    });
+                }
+            }
+        }
+        Ok(out)
+    }
+
     /// f_v of every stored point (gls_core::pertinence::feature_value, log-t measure).
     pub fn feature_values(&self) -> Vec<f32> {
         match &self.table {

@@ -1,4 +1,4 @@
-//! `pharos demo analysis --out FILE.ply` and `pharos demo reassembly --out DIR`.
+//! `pharos demo analysis --out FILE.ply [--points N]` and `pharos demo reassembly --out DIR`.
 use crate::error::CliResult;
 use std::path::PathBuf;
 
@@ -14,6 +14,9 @@ pub enum Which {
     Analysis {
         #[arg(long)]
         out: PathBuf,
+        /// Points of the object (the browser's `?demo=N`; default 200 000).
+        #[arg(long)]
+        points: Option<usize>,
     },
     /// The built-in fractured statue: one PLY per fragment plus scene.json.
     Reassembly {
@@ -24,7 +27,7 @@ pub enum Which {
 
 pub fn run(a: Args) -> CliResult {
     match a.which {
-        Which::Analysis { out } => crate::demo_analysis::write(&out),
+        Which::Analysis { out, points } => crate::demo_analysis::write(&out, points),
         Which::Reassembly { out } => crate::demo_reassembly::write(&out),
     }
 }
