@@ -3,12 +3,12 @@ import { mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { BASE_ARGS, CHROMIUM } from './pages/browser';
 
 // The e2e tests run the release build (`scripts/build.sh` makes it) behind `pharos serve`,
 // in the Debian Chromium: Playwright never downloads a browser here.
 const root = fileURLToPath(new URL('..', import.meta.url));
 const port = Number(process.env.PHAROS_E2E_PORT ?? 8181);
-const chromium = process.env.PHAROS_CHROMIUM ?? '/usr/bin/chromium';
 // The server's fragments and scenes for this run: a fresh temporary folder (shared with the
 // worker processes through the environment), never the checkout's ./data.
 const data = (process.env.PHAROS_E2E_DATA ??= mkdtempSync(join(tmpdir(), 'pharos-e2e-')));
@@ -38,9 +38,10 @@ export default defineConfig({
         viewport: { width: 800, height: 600 },
         hasTouch: true,
         launchOptions: {
-          executablePath: chromium,
-          // WebGL on the CPU (SwiftShader through ANGLE): no GPU on the test machine.
-          args: ['--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist'],
+          executablePath: CHROMIUM,
+          // WebGL on the CPU (SwiftShader through ANGLE): no GPU on the test machine. No WebGPU
+          // adapter here (the analysis falls back to the CPU); analysis.spec.ts launches with one.
+          args: BASE_ARGS,
         },
       },
     },

@@ -31,7 +31,16 @@ export interface AppStateSnapshot {
     hasColors: boolean;
     pose: { rotation: number[]; translation: number[] };
   }[];
-  analysis: { status: string; scales: number[]; done: number; total: number; elapsedMs: number | null; workers: number; neighbourBudget: number };
+  analysis: {
+    status: string;
+    scales: number[];
+    done: number;
+    total: number;
+    elapsedMs: number | null;
+    workers: number;
+    neighbourBudget: number;
+    backend: { kind: 'webgpu' | 'cpu'; adapter: string | null; fallback: string | null; requested: string } | null;
+  };
   view: { yaw: number; pitch: number; distance: number; target: number[] | null; colorBy: string; scaleIndex: number; showSphere: boolean };
   legend: { colorBy: string; min: number; max: number } | null;
   picked: {
@@ -106,6 +115,14 @@ export class AppPage {
 
   async screenPosition(fragmentId: string, index: number): Promise<Point | null> {
     return this.page.evaluate(([f, i]) => window.pharos.screenPosition('analysis', f as string, i as number), [fragmentId, index] as const);
+  }
+
+  /** The stored descriptors of the current analysis at `indices`: per index, per scale
+   * [τ/t, t·κ, φ, v] (null where undefined), from whichever backend ran. */
+  async storedRows(indices: number[]): Promise<(number | null)[][][]> {
+    const flat = await this.page.evaluate((ix) => window.pharos.storedRows!(ix), indices);
+    const s = flat.length / (4 * Math.max(1, indices.length));
+    return indices.map((_, p) => Array.from({ length: s }, (_, k) => flat.slice((p * s + k) * 4, (p * s + k) * 4 + 4)));
   }
 
   /** The first of `candidates` that is visible in the analysis view, with its screen position. */
@@ -213,6 +230,7 @@ declare global {
       ready(): Promise<void>;
       state(): unknown;
       screenPosition(view: 'analysis', fragmentId: string, pointIndex: number): { x: number; y: number } | null;
+      storedRows?(indices: number[]): Promise<(number | null)[]>;
     };
   }
 }

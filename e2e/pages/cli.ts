@@ -28,11 +28,16 @@ export function readCsv(path: string): Record<string, string>[] {
 
 /** `pharos analyze` of one point at the given scales (each written in full precision). */
 export function analyzePoint(input: string, scales: number[], index: number, dir: string): Record<string, string>[] {
+  return analyzePoints(input, scales, [index], dir);
+}
+
+/** `pharos analyze` of some points at the given scales: rows point-major, as the points are given. */
+export function analyzePoints(input: string, scales: number[], indices: number[], dir: string): Record<string, string>[] {
   const scalesFile = join(dir, 'scales.txt');
   const pointsFile = join(dir, 'points.txt');
   const out = join(dir, 'analyze.csv');
   writeFileSync(scalesFile, scales.map((t) => String(t)).join('\n') + '\n');
-  writeFileSync(pointsFile, `${index}\n`);
+  writeFileSync(pointsFile, indices.map((i) => `${i}\n`).join(''));
   pharos(['analyze', input, '--scales', scalesFile, '--points', pointsFile, '--out', out]);
   return readCsv(out);
 }

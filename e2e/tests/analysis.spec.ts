@@ -1,80 +1,264 @@
-// The real default demo (200k points, default browser scales): it loads and is analysed, the
-// canvas shows it, a tapped point's profile equals `pharos analyze` on the same point and scales
-// (wasm vs native), and a long-press similarity query with live range moves is timed.
-import { expect, test } from '@playwright/test';
+// The analysis and where it runs. The real default demo (200k points, default browser scales) on
+// the CPU pool (?backend=cpu): it loads and is analysed, the canvas shows it, a tapped point's
+// profile equals `pharos analyze` on the same point and scales (wasm vs native), and a long-press
+// similarity query with live range moves is timed. Then WebGPU (SwiftShader, a browser launched
+// with an adapter): the default run picks it, the state and the page say so, its rows agree with
+// `pharos analyze` and with ?backend=cpu within gls-gpu's GPU-vs-CPU tolerance table, and it can
+// be cancelled. SwiftShader's compute is a CPU emulation (about 20x slower than the CPU pool
+// here), so the WebGPU tests use a small demo. Last, a browser without an adapter: the CPU runs,
+// and ?backend=gpu says it could not have WebGPU.
+import { expect, test, type Page } from '@playwright/test';
 import { join } from 'node:path';
 import { AppPage } from '../pages/app-page';
-import { analyzePoint, pharos, scratch } from '../pages/cli';
+import { BASE_ARGS, CHROMIUM, WEBGPU_ARGS } from '../pages/browser';
+import { analyzePoint, analyzePoints, pharos, scratch } from '../pages/cli';
 
-test('the default demo is analysed; a tapped profile equals pharos analyze; queries are live', async ({ page }, info) => {
-  test.setTimeout(300_000);
+/** crates/gls-gpu/README.md, tolerance table (GPU f32 vs CPU f64): `|a − b| / max(1, |b|)` on
+ * τ/t, t·κ, φ (1e-4) and v (1e-3) for stable rows; 5e-2 on every quantity for unstable rows. */
+const STABLE_TOL = [1e-4, 1e-4, 1e-4, 1e-3];
+const UNSTABLE_TOL = 5e-2;
+const FIELDS = ['tau/t', 't*kappa', 'phi', 'v'];
+
+type Row = (number | null)[];
+
+/** A `pharos analyze` CSV row as the engine stores it: [τ/t, t·κ, φ, v] (null where undefined). */
+function storedForm(n: Record<string, string>): Row {
+  const t = Number(n.t);
+  const f = (x: number) => (Number.isFinite(x) ? x : null);
+  return [f(Number(n.tau) / t), f(Number(n.kappa) * t), f(Number(n.phi)), f(Number(n.v))];
+}
+
+/** Holds rows `a` to reference rows `b` (same points and scales) with the tolerance table;
+ * `status`: the reference fit's status per row. Returns the worst error per field. */
+function expectWithinTable(a: Row[], b: Row[], status: string[], what: string): number[] {
+  expect(a.length).toBe(b.length);
+  const worst = [0, 0, 0, 0];
+  for (let r = 0; r < a.length; r++) {
+    for (let f = 0; f < 4; f++) {
+      const x = a[r][f];
+      const y = b[r][f];
+      expect(x === null, `${what}: row ${r} ${FIELDS[f]} defined on one side only (${x} vs ${y})`).toBe(y === null);
+      if (x === null || y === null) continue;
+      const e = Math.abs(x - y) / Math.max(1, Math.abs(y));
+      const tol = status[r] === 'stable' ? STABLE_TOL[f] : UNSTABLE_TOL;
+      expect(e, `${what}: row ${r} ${FIELDS[f]} (${status[r]}): ${x} vs ${y}`).toBeLessThanOrEqual(tol);
+      if (status[r] === 'stable') worst[f] = Math.max(worst[f], e);
+    }
+  }
+  return worst;
+}
+
+const fmtWorst = (w: number[]) => w.map((e, f) => `${FIELDS[f]} ${e.toExponential(1)}`).join(', ');
+
+async function open(page: Page, path: string, timeout = 60_000): Promise<AppPage> {
   const app = new AppPage(page);
-  await app.goto('/analyze');
+  await app.goto(path);
+  await app.waitForState((s) => s.analysis.status === 'done', timeout);
   await app.ready();
+  return app;
+}
 
-  const s = await app.state();
-  expect(s.fragments).toHaveLength(1);
-  const demo = s.fragments[0];
-  expect(demo).toMatchObject({ source: 'demo', count: 200000, normals: 'exact' });
-  expect(s.analysis).toMatchObject({ status: 'done', done: 200000, total: 200000 });
-  expect(s.analysis.scales).toHaveLength(20);
-  const analysisS = s.analysis.elapsedMs! / 1000;
-  console.log(`demo analysis in the browser: ${analysisS.toFixed(1)} s, ${s.analysis.workers} evaluation workers, scales ${s.analysis.scales[0]} .. ${s.analysis.scales[19]}`);
-  info.annotations.push({ type: 'analysis time', description: `${analysisS.toFixed(1)} s on ${s.analysis.workers} workers` });
+// This file's browser has a WebGPU adapter (SwiftShader); the configuration's has none.
+test.use({ launchOptions: { executablePath: CHROMIUM, args: WEBGPU_ARGS } });
 
-  const { nonBackground, total } = await app.canvasCoverage();
-  expect(nonBackground).toBeGreaterThan(total * 0.15);
-  expect(nonBackground).toBeLessThan(total * 0.95);
+test.describe('the real default demo on the CPU', () => {
+  test('?backend=cpu analyses the 200k demo on the CPU pool; a tapped profile equals pharos analyze; queries are live', async ({ page }, info) => {
+    test.setTimeout(300_000);
+    const app = new AppPage(page);
+    await app.goto('/analyze?backend=cpu');
+    await app.ready();
 
-  // Tap a point: point 0 lies at the middle of the tablet (the R2 sequence starts at (½, ½)).
-  const candidates = Array.from({ length: 50 }, (_, k) => (k * 7919) % 200000);
-  const { at } = await app.visiblePoint(demo.id, candidates);
-  await app.tap(at);
-  const picked = (await app.waitForState((x) => x.picked?.status === 'ready')).picked!;
-  expect(picked.profile).toHaveLength(20);
-  await expect(page.locator('#profile-plot')).toBeVisible();
+    const s = await app.state();
+    expect(s.fragments).toHaveLength(1);
+    const demo = s.fragments[0];
+    expect(demo).toMatchObject({ source: 'demo', count: 200000, normals: 'exact' });
+    expect(s.analysis).toMatchObject({ status: 'done', done: 200000, total: 200000 });
+    expect(s.analysis.scales).toHaveLength(20);
+    // The CPU, as asked, although this browser has WebGPU: no fallback, no notice.
+    expect(s.analysis.backend).toEqual({ kind: 'cpu', adapter: null, fallback: null, requested: 'cpu' });
+    expect(s.analysis.workers).toBeGreaterThan(0);
+    expect(s.notice).toBeNull();
+    await expect(page.locator('#analysis-backend')).toHaveText(`GLS on the CPU (wasm, ${s.analysis.workers} worker${s.analysis.workers > 1 ? 's' : ''})`);
+    const analysisS = s.analysis.elapsedMs! / 1000;
+    console.log(`demo analysis in the browser: ${analysisS.toFixed(1)} s on the CPU, ${s.analysis.workers} evaluation workers, scales ${s.analysis.scales[0]} .. ${s.analysis.scales[19]}`);
+    info.annotations.push({ type: 'analysis time', description: `${analysisS.toFixed(1)} s on ${s.analysis.workers} CPU workers` });
 
-  // The same point at the same scales natively.
-  const dir = scratch('analysis');
-  const ply = join(dir, 'demo.ply');
-  pharos(['demo', 'analysis', '--out', ply]);
-  const native = analyzePoint(ply, s.analysis.scales, picked.index, dir);
-  expect(native).toHaveLength(20);
-  const rel = (a: number, b: number, floor: number) => Math.abs(a - b) / Math.max(Math.abs(b), floor);
-  const k = 10;
-  const row = picked.profile[k];
-  const kappa = Number(native[k].kappa);
-  const v = Number(native[k].v);
-  expect(Number(native[k].t)).toBe(row.t);
-  expect(rel(row.kappa!, kappa, 0)).toBeLessThan(1e-4);
-  expect(rel(row.v!, v, 0)).toBeLessThan(1e-4);
-  for (let j = 0; j < 20; j++) {
-    const n = native[j];
-    const t = Number(n.t);
-    expect(rel(picked.profile[j].kappa!, Number(n.kappa), 1e-3 / t), `kappa at scale ${j}`).toBeLessThan(1e-4);
-    expect(rel(picked.profile[j].v!, Number(n.v), 1e-6), `v at scale ${j}`).toBeLessThan(1e-4);
-  }
-  console.log(`point ${picked.index} at t = ${row.t}: kappa ${row.kappa} (native ${kappa}), v ${row.v} (native ${v})`);
+    const { nonBackground, total } = await app.canvasCoverage();
+    expect(nonBackground).toBeGreaterThan(total * 0.15);
+    expect(nonBackground).toBeLessThan(total * 0.95);
 
-  // Long-press: a similarity query over every scale; then the prior moved step by step.
-  await app.longPress(at);
-  let q = (await app.waitForState((x) => x.query?.status === 'ready' && x.query.latencyMs !== null)).query!;
-  expect(q.highlighted).toBeGreaterThan(0);
-  expect(q.highlighted).toBeLessThan(200000);
-  const compute: number[] = [q.computeMs!];
-  const latency: number[] = [q.latencyMs!];
-  await page.locator('#prior-hi').focus();
-  for (let step = 0; step < 6; step++) {
-    const seq = q.seq;
-    await page.keyboard.press('ArrowLeft');
-    q = (await app.waitForState((x) => x.query !== null && x.query.seq > seq && x.query.status === 'ready' && x.query.latencyMs !== null)).query!;
-    compute.push(q.computeMs!);
-    latency.push(q.latencyMs!);
-  }
-  expect(q.hi).toBe(13);
-  const median = (xs: number[]) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
-  console.log(`similarity query on 200k points: D in ${median(compute).toFixed(1)} ms (median of ${compute.length}), range change to highlight drawn ${median(latency).toFixed(1)} ms; all: ${latency.map((x) => x.toFixed(0)).join(', ')} ms`);
-  info.annotations.push({ type: 'similarity latency', description: `compute ${median(compute).toFixed(1)} ms, end to end ${median(latency).toFixed(1)} ms (median)` });
-  expect(await app.highlightPixels()).toBeGreaterThan(20);
-  expect(app.errors).toEqual([]);
+    // Tap a point: point 0 lies at the middle of the tablet (the R2 sequence starts at (½, ½)).
+    const candidates = Array.from({ length: 50 }, (_, k) => (k * 7919) % 200000);
+    const { at } = await app.visiblePoint(demo.id, candidates);
+    await app.tap(at);
+    const picked = (await app.waitForState((x) => x.picked?.status === 'ready')).picked!;
+    expect(picked.profile).toHaveLength(20);
+    await expect(page.locator('#profile-plot')).toBeVisible();
+
+    // The same point at the same scales natively.
+    const dir = scratch('analysis');
+    const ply = join(dir, 'demo.ply');
+    pharos(['demo', 'analysis', '--out', ply]);
+    const native = analyzePoint(ply, s.analysis.scales, picked.index, dir);
+    expect(native).toHaveLength(20);
+    const rel = (a: number, b: number, floor: number) => Math.abs(a - b) / Math.max(Math.abs(b), floor);
+    const k = 10;
+    const row = picked.profile[k];
+    const kappa = Number(native[k].kappa);
+    const v = Number(native[k].v);
+    expect(Number(native[k].t)).toBe(row.t);
+    expect(rel(row.kappa!, kappa, 0)).toBeLessThan(1e-4);
+    expect(rel(row.v!, v, 0)).toBeLessThan(1e-4);
+    for (let j = 0; j < 20; j++) {
+      const n = native[j];
+      const t = Number(n.t);
+      expect(rel(picked.profile[j].kappa!, Number(n.kappa), 1e-3 / t), `kappa at scale ${j}`).toBeLessThan(1e-4);
+      expect(rel(picked.profile[j].v!, Number(n.v), 1e-6), `v at scale ${j}`).toBeLessThan(1e-4);
+    }
+    console.log(`point ${picked.index} at t = ${row.t}: kappa ${row.kappa} (native ${kappa}), v ${row.v} (native ${v})`);
+
+    // Long-press: a similarity query over every scale; then the prior moved step by step.
+    await app.longPress(at);
+    let q = (await app.waitForState((x) => x.query?.status === 'ready' && x.query.latencyMs !== null)).query!;
+    expect(q.highlighted).toBeGreaterThan(0);
+    expect(q.highlighted).toBeLessThan(200000);
+    const compute: number[] = [q.computeMs!];
+    const latency: number[] = [q.latencyMs!];
+    await page.locator('#prior-hi').focus();
+    for (let step = 0; step < 6; step++) {
+      const seq = q.seq;
+      await page.keyboard.press('ArrowLeft');
+      q = (await app.waitForState((x) => x.query !== null && x.query.seq > seq && x.query.status === 'ready' && x.query.latencyMs !== null)).query!;
+      compute.push(q.computeMs!);
+      latency.push(q.latencyMs!);
+    }
+    expect(q.hi).toBe(13);
+    const median = (xs: number[]) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
+    console.log(`similarity query on 200k points: D in ${median(compute).toFixed(1)} ms (median of ${compute.length}), range change to highlight drawn ${median(latency).toFixed(1)} ms; all: ${latency.map((x) => x.toFixed(0)).join(', ')} ms`);
+    info.annotations.push({ type: 'similarity latency', description: `compute ${median(compute).toFixed(1)} ms, end to end ${median(latency).toFixed(1)} ms (median)` });
+    expect(await app.highlightPixels()).toBeGreaterThan(20);
+    expect(app.errors).toEqual([]);
+  });
+});
+
+test.describe('WebGPU (SwiftShader)', () => {  /** Small: WebGPU on SwiftShader costs about 2 ms per point here (20 scales). */
+  const N = 10000;
+
+  test('the default run picks WebGPU, says so, and its rows of a tapped point agree with pharos analyze', async ({ page }, info) => {
+    test.setTimeout(180_000);
+    const app = await open(page, `/analyze?demo=${N}`, 150_000);
+    const s = await app.state();
+    expect(s.analysis).toMatchObject({ status: 'done', done: N, total: N, workers: 0 });
+    expect(s.analysis.backend).toEqual({ kind: 'webgpu', adapter: expect.stringMatching(/swiftshader/i), fallback: null, requested: 'auto' });
+    expect(s.notice).toBeNull();
+    await expect(page.locator('#analysis-backend')).toHaveText(`GLS on WebGPU (${s.analysis.backend!.adapter})`);
+    await expect(page.locator('#analysis-fallback')).toHaveCount(0);
+    const gpuS = s.analysis.elapsedMs! / 1000;
+    console.log(`demo (${N} points) analysis on WebGPU: ${gpuS.toFixed(1)} s, adapter ${s.analysis.backend!.adapter}`);
+    info.annotations.push({ type: 'WebGPU analysis time', description: `${gpuS.toFixed(1)} s for ${N} points on ${s.analysis.backend!.adapter}` });
+
+    // A tapped point: its profile (the f64 evaluation of that point) and the stored WebGPU rows
+    // (f32 kernels: what the colours and the similarity query read) against the native f64 run.
+    const demo = s.fragments[0];
+    const { at } = await app.visiblePoint(demo.id, Array.from({ length: 50 }, (_, k) => (k * 7919) % N));
+    await app.tap(at);
+    const picked = (await app.waitForState((x) => x.picked?.status === 'ready')).picked!;
+    const dir = scratch('analysis-webgpu');
+    const ply = join(dir, 'demo.ply');
+    pharos(['demo', 'analysis', '--points', String(N), '--out', ply]);
+    const native = analyzePoint(ply, s.analysis.scales, picked.index, dir);
+    expect(native).toHaveLength(20);
+    const rel = (a: number, b: number, floor: number) => Math.abs(a - b) / Math.max(Math.abs(b), floor);
+    for (let j = 0; j < 20; j++) {
+      const t = Number(native[j].t);
+      expect(picked.profile[j].t).toBe(t);
+      expect(rel(picked.profile[j].kappa!, Number(native[j].kappa), 1e-3 / t), `profile kappa at scale ${j}`).toBeLessThan(1e-4);
+      expect(rel(picked.profile[j].v!, Number(native[j].v), 1e-6), `profile v at scale ${j}`).toBeLessThan(1e-4);
+    }
+    const [gpuRows] = await app.storedRows([picked.index]);
+    const worst = expectWithinTable(gpuRows, native.map(storedForm), native.map((n) => n.status), `point ${picked.index}, WebGPU vs pharos analyze`);
+    console.log(`point ${picked.index}, 20 scales, WebGPU rows vs pharos analyze (f64), worst stable: ${fmtWorst(worst)}`);
+    expect(app.errors).toEqual([]);
+  });
+
+  test('?backend=cpu runs on the CPU, and agrees with the WebGPU run of the same demo', async ({ page }, info) => {
+    test.setTimeout(180_000);
+    const M = 8192; // the smallest demo the CPU pool takes (4 ranges of 2,048)
+    const sample = Array.from({ length: 30 }, (_, k) => (k * 2719 + 11) % M);
+
+    let app = await open(page, `/analyze?demo=${M}`, 150_000);
+    const g = await app.state();
+    expect(g.analysis.backend?.kind).toBe('webgpu');
+    const gpuRows = await app.storedRows(sample);
+
+    app = await open(page, `/analyze?demo=${M}&backend=cpu`);
+    const c = await app.state();
+    expect(c.analysis.backend).toEqual({ kind: 'cpu', adapter: null, fallback: null, requested: 'cpu' });
+    expect(c.analysis.workers).toBeGreaterThan(0);
+    await expect(page.locator('#analysis-backend')).toHaveText(/^GLS on the CPU \(wasm, \d+ workers?\)$/);
+    expect(c.analysis.scales).toEqual(g.analysis.scales);
+    const cpuRows = await app.storedRows(sample);
+
+    // Row by row (600 rows), stable or not as the native run says.
+    const dir = scratch('analysis-backends');
+    const ply = join(dir, 'demo.ply');
+    pharos(['demo', 'analysis', '--points', String(M), '--out', ply]);
+    const native = analyzePoints(ply, c.analysis.scales, sample, dir);
+    const status = sample.flatMap((i) => native.filter((n) => Number(n.idx) === i).map((n) => n.status));
+    expect(status).toHaveLength(sample.length * 20);
+    const worst = expectWithinTable(gpuRows.flat(), cpuRows.flat(), status, 'WebGPU vs CPU');
+    const unstable = status.filter((x) => x !== 'stable').length;
+    const gpuS = g.analysis.elapsedMs! / 1000;
+    const cpuS = c.analysis.elapsedMs! / 1000;
+    console.log(
+      `demo (${M} points): WebGPU ${gpuS.toFixed(1)} s, CPU ${cpuS.toFixed(1)} s on ${c.analysis.workers} workers; ` +
+        `${status.length} rows (${unstable} not stable), WebGPU vs CPU worst stable: ${fmtWorst(worst)}`,
+    );
+    info.annotations.push({ type: 'WebGPU vs CPU', description: `${M} points: ${gpuS.toFixed(1)} s vs ${cpuS.toFixed(1)} s; worst ${fmtWorst(worst)}` });
+    expect(app.errors).toEqual([]);
+  });
+
+  test('a WebGPU analysis shows progress and stops at once when cancelled', async ({ page }) => {
+    test.setTimeout(120_000);
+    const app = new AppPage(page);
+    await app.goto(`/analyze?demo=${N}`);
+    const first = await app.waitForState((s) => s.analysis.status === 'running' && s.analysis.backend?.kind === 'webgpu' && s.analysis.done > 0, 60_000);
+    await app.waitForState((s) => s.analysis.done > first.analysis.done);
+    await expect(page.locator('#progress')).toBeVisible();
+    const t0 = Date.now();
+    await page.locator('#cancel-analysis').click();
+    const cancelled = await app.waitForState((s) => s.analysis.status === 'cancelled');
+    const ms = Date.now() - t0;
+    expect(cancelled.analysis.done).toBeLessThan(N);
+    // One WebGPU range is in flight at a time, sized to about 0.4 s.
+    expect(ms).toBeLessThan(5000);
+    console.log(`WebGPU analysis cancelled at ${cancelled.analysis.done} of ${N} points, ${ms} ms after the click`);
+    expect(app.errors).toEqual([]);
+  });
+});
+
+test.describe('a browser without a WebGPU adapter', () => {
+  test('the CPU runs; ?backend=gpu says that WebGPU could not be had', async ({ playwright, baseURL }) => {
+    // The configuration's launch (no --enable-unsafe-webgpu): navigator.gpu offers no adapter.
+    const browser = await playwright.chromium.launch({ executablePath: CHROMIUM, args: BASE_ARGS });
+    try {
+      const page = await (await browser.newContext({ baseURL, viewport: { width: 800, height: 600 }, hasTouch: true })).newPage();
+      let app = await open(page, '/analyze?demo=10000');
+      let s = await app.state();
+      expect(s.analysis.backend).toMatchObject({ kind: 'cpu', adapter: null, requested: 'auto', fallback: expect.stringMatching(/no WebGPU adapter/) });
+      expect(s.notice).toBeNull();
+      await expect(page.locator('#analysis-fallback')).toContainText('no WebGPU adapter');
+
+      app = await open(page, '/analyze?demo=10000&backend=gpu');
+      s = await app.state();
+      expect(s.analysis).toMatchObject({ status: 'done', done: 10000 });
+      expect(s.analysis.backend).toMatchObject({ kind: 'cpu', adapter: null, requested: 'gpu', fallback: expect.stringMatching(/no WebGPU adapter/) });
+      expect(s.notice).toMatchObject({ kind: 'error', message: expect.stringMatching(/\?backend=gpu.*runs on the CPU/) });
+      await expect(page.getByRole('alert')).toContainText('backend=gpu');
+      await expect(page.locator('#analysis-backend')).toHaveText(/^GLS on the CPU \(wasm, /);
+      expect(app.errors).toEqual([]);
+    } finally {
+      await browser.close();
+    }
+  });
 });

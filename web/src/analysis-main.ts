@@ -39,6 +39,7 @@ const engine = startEngine();
 const controller = createController(store, scene, engine, view, {
   neighbourBudget: params.neighbourBudget,
   workers: params.workers ?? defaultWorkers(navigator.hardwareConcurrency),
+  backend: params.backend,
 });
 
 mountAlert(byId('alert'), store);
@@ -75,6 +76,7 @@ const api: PharosTestApi = {
   ready: () => view.firstFrame.then(() => controller.whenReady()),
   state: () => store.snapshot(),
   screenPosition: (name, fragmentId, pointIndex) => (name === 'analysis' ? view.screenPosition(fragmentId, pointIndex) : null),
+  storedRows: async (indices) => Array.from(await engine.storedRows(indices), (x) => (Number.isFinite(x) ? x : null)),
 };
 window.pharos = api;
 

@@ -5,15 +5,18 @@
 import { fieldKey, fieldSpec, legendRange, quantile } from './app/fields';
 import type { Actions, UserFile } from './app/ports';
 import { boundingSphere, type Scene } from './app/scene';
-import type { AppState, FragmentInfo, ProfileRow, Vec3 } from './app/state';
+import type { AnalysisBackend, AppState, BackendRequest, FragmentInfo, ProfileRow, Vec3 } from './app/state';
 import { IDENTITY_POSE, currentFragment, isAnalysed } from './app/state';
 import type { Store } from './app/store';
+import { backendNotice } from './engine/backend';
 import type { CloudData, Engine, ProfileData } from './engine/client';
 import type { FieldIndex } from './engine/protocol';
 
 export interface ControllerOptions {
   neighbourBudget: number;
   workers: number;
+  /** The evaluator to ask the engine for (`?backend=`); default 'auto'. */
+  backend?: BackendRequest;
 }
 
 export interface Controller extends Actions {
@@ -87,8 +90,17 @@ export function createController(store: Store, scene: Scene, engine: Engine, vie
     const f = currentFragment(store.getState());
     if (!f) return;
     const gen = ++analysisGen;
+    let told: string | null = null;
+    const backend = (b: AnalysisBackend, workers: number) => {
+      store.dispatch({ type: 'analysis/backend', backend: b, workers });
+      const notice = backendNotice(b);
+      if (notice && notice.message !== told) {
+        told = notice.message;
+        store.dispatch({ type: 'notice/show', kind: notice.kind, message: notice.message });
+      }
+    };
     try {
-      const r = await engine.analyze({ neighbourBudget: options.neighbourBudget, workers: options.workers }, (p) => {
+      const r = await engine.analyze({ neighbourBudget: options.neighbourBudget, workers: options.workers, backend: options.backend ?? 'auto' }, (p) => {
         if (gen !== analysisGen) return;
         if (p.scales) {
           store.dispatch({
@@ -102,6 +114,7 @@ export function createController(store: Store, scene: Scene, engine: Engine, vie
         } else {
           store.dispatch({ type: 'analysis/progress', done: p.done });
         }
+        if (p.backend) backend(p.backend, p.workers ?? 0);
       });
       if (gen !== analysisGen || r.superseded) return;
       store.dispatch(r.cancelled ? { type: 'analysis/cancelled' } : { type: 'analysis/finished', elapsedMs: r.elapsedMs });

@@ -19,6 +19,10 @@ export interface PharosTestApi {
    * mouse and touchscreen take), or null when it is hidden (off-screen, behind the camera, behind
    * other points) or the view is unknown. */
   screenPosition(view: ViewName, fragmentId: string, pointIndex: number): { x: number; y: number } | null;
+  /** Analysis page only: the stored descriptors of the current analysis at points `indices`,
+   * row-major (index, scale, [τ/t, t·κ, φ, v]), f32 values, null where undefined. They come from
+   * whichever backend ran (`state().analysis.backend`), so that tests can compare backends. */
+  storedRows?(indices: number[]): Promise<(number | null)[]>;
 }
 
 declare global {

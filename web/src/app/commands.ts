@@ -2,6 +2,7 @@
 // so that undo/redo and replay can be added without touching the callers.
 import { orbitFrame } from './geometry';
 import type {
+  AnalysisBackend,
   AppState,
   ColorBy,
   FragmentInfo,
@@ -28,6 +29,8 @@ export type Command =
   | { type: 'notice/dismiss' }
   | { type: 'analysis/started'; fragmentId: string; scales: number[]; total: number; workers: number; neighbourBudget: number }
   | { type: 'analysis/progress'; done: number }
+  /** The running analysis chose (or changed) its evaluator; `workers`: CPU evaluation workers now. */
+  | { type: 'analysis/backend'; backend: AnalysisBackend; workers: number }
   | { type: 'analysis/finished'; elapsedMs: number }
   | { type: 'analysis/cancelled' }
   | { type: 'analysis/failed'; error: string }
@@ -123,12 +126,16 @@ export function reduce(state: AppState, cmd: Command): AppState {
           neighbourBudget: cmd.neighbourBudget,
           elapsedMs: null,
           error: null,
+          backend: null,
         },
         view: { ...state.view, scaleIndex: clampIndex(state.view.scaleIndex, cmd.scales.length) },
       };
     case 'analysis/progress':
       if (state.analysis.status !== 'running') return state;
       return { ...state, analysis: { ...state.analysis, done: Math.min(cmd.done, state.analysis.total) } };
+    case 'analysis/backend':
+      if (state.analysis.status !== 'running') return state;
+      return { ...state, analysis: { ...state.analysis, backend: cmd.backend, workers: cmd.workers } };
     case 'analysis/finished':
       if (state.analysis.status !== 'running') return state;
       return { ...state, analysis: { ...state.analysis, status: 'done', done: state.analysis.total, elapsedMs: cmd.elapsedMs } };

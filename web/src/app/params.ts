@@ -4,6 +4,9 @@
 //   workers=N   evaluation workers (default: one per core, at most 6; 0 = the engine worker alone)
 //   fragment=fragment-NN  open fragment NN of the demo statue (the reassembly page's) instead of
 //               the analysis demo, with its 60 000 points (unless demo=N says otherwise)
+//   backend=cpu|gpu  the analysis evaluator: the wasm CPU workers, or WebGPU (an error notice and
+//               the CPU when the browser has none); default: WebGPU when available, else the CPU
+import type { BackendRequest } from './state';
 
 /** Default neighbour budget of the browser's scale set (README "Scales in the browser"). */
 export const DEFAULT_NEIGHBOUR_BUDGET = 1500;
@@ -16,6 +19,8 @@ export interface AppParams {
   workers: number | null;
   /** The demo statue's fragment to open (0-based), or null for the analysis demo object. */
   demoFragment: number | null;
+  /** `?backend=`: 'auto' unless the URL says cpu or gpu (webgpu is taken for gpu). */
+  backend: BackendRequest;
 }
 
 /** Points of a demo statue fragment (`pharos demo reassembly`'s default). */
@@ -36,7 +41,15 @@ export function parseParams(search: string): AppParams {
     neighbourBudget: intParam(q, 'budget', 15, 1_000_000) ?? DEFAULT_NEIGHBOUR_BUDGET,
     workers: intParam(q, 'workers', 0, 16),
     demoFragment: /^fragment-(\d{2})$/.test(q.get('fragment') ?? '') ? Number((q.get('fragment') as string).slice(9)) - 1 : null,
+    backend: backendParam(q.get('backend')),
   };
+}
+
+function backendParam(raw: string | null): BackendRequest {
+  const v = (raw ?? '').trim().toLowerCase();
+  if (v === 'cpu' || v === 'wasm') return 'cpu';
+  if (v === 'gpu' || v === 'webgpu') return 'gpu';
+  return 'auto';
 }
 
 /** Evaluation workers for `cores` logical cores (the browser's hardwareConcurrency). */

@@ -45,6 +45,21 @@ export interface ContentState {
   phase: string | null;
 }
 
+/** Which evaluator the analysis asks for (`?backend=cpu|gpu`; 'auto': WebGPU when the browser has it). */
+export type BackendRequest = 'auto' | 'cpu' | 'gpu';
+
+/** Where the analysis computes its descriptors (README "The analysis view"). */
+export interface AnalysisBackend {
+  /** 'webgpu': gls-gpu's WGSL kernels through the browser's WebGPU; 'cpu': the wasm evaluator. */
+  kind: 'webgpu' | 'cpu';
+  /** The WebGPU adapter that ran (or began) the evaluation; null when WebGPU did not run. */
+  adapter: string | null;
+  /** Why the CPU runs instead of WebGPU, or took over part-way; null when nothing fell back. */
+  fallback: string | null;
+  /** What was asked for. */
+  requested: BackendRequest;
+}
+
 export interface AnalysisState {
   status: 'idle' | 'running' | 'done' | 'cancelled' | 'error';
   fragmentId: string | null;
@@ -59,6 +74,8 @@ export interface AnalysisState {
   /** Wall time of the analysis (descriptors of every point at every scale), when done. */
   elapsedMs: number | null;
   error: string | null;
+  /** Where the descriptors are computed; null until the running analysis has chosen. */
+  backend: AnalysisBackend | null;
 }
 
 export interface ViewState {
@@ -184,6 +201,7 @@ export function initialState(route: Route = 'analyze'): AppState {
       neighbourBudget: 0,
       elapsedMs: null,
       error: null,
+      backend: null,
     },
     view: initialView(),
     legend: null,
@@ -203,4 +221,13 @@ export function currentFragment(s: AppState): FragmentInfo | null {
 export function isAnalysed(s: AppState): boolean {
   const f = currentFragment(s);
   return f !== null && s.content.status === 'ready' && s.analysis.status === 'done' && s.analysis.fragmentId === f.id;
+}
+
+/** How the page names where a finished analysis ran ("GLS on WebGPU (adapter)", "GLS on the CPU
+ * (wasm, 2 workers)"); `workers`: the CPU evaluation workers (0: the engine worker alone). */
+export function backendLabel(b: AnalysisBackend | null, workers: number): string {
+  if (!b) return '';
+  if (b.kind === 'webgpu') return `GLS on WebGPU (${b.adapter ?? 'unnamed adapter'})`;
+  const w = workers > 0 ? `${workers} worker${workers > 1 ? 's' : ''}` : 'the engine worker';
+  return `GLS on the CPU (wasm, ${w})`;
 }

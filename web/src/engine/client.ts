@@ -1,4 +1,5 @@
 // The main-thread side of the engine: starts the worker and turns requests into promises.
+import type { AnalysisBackend, BackendRequest } from '../app/state';
 import { transferables, type CloudReply, type EngineReply, type EngineRequest, type FieldIndex } from './protocol';
 
 type Pending = { resolve: (r: EngineReply) => void; reject: (e: Error) => void; progress?: (p: Progress) => void };
@@ -12,6 +13,8 @@ export interface Progress {
   total: number;
   scales?: number[];
   workers?: number;
+  /** With the first progress of an analysis, and whenever the evaluator changes. */
+  backend?: AnalysisBackend;
 }
 
 export type CloudData = Omit<CloudReply, 'id' | 'type'>;
@@ -23,6 +26,8 @@ export interface AnalysisResult {
   cancelled: boolean;
   /** Stopped because its cloud or the analysis itself was replaced (ignore it). */
   superseded: boolean;
+  /** Where the descriptors were computed (the last evaluator, with the reason of a fallback). */
+  backend: AnalysisBackend;
 }
 
 export interface ProfileData {
@@ -43,12 +48,14 @@ export interface Engine {
   loadDemo(points: number, onProgress?: (p: Progress) => void, fragment?: number): Promise<CloudData>;
   /** Parses a file in the worker (the bytes are transferred); the current cloud stays on failure. */
   importFile(bytes: Uint8Array, name: string, onProgress?: (p: Progress) => void): Promise<CloudData>;
-  analyze(opts: { neighbourBudget: number; workers: number; scales?: Float64Array }, onProgress?: (p: Progress) => void): Promise<AnalysisResult>;
+  analyze(opts: { neighbourBudget: number; workers: number; scales?: Float64Array; backend?: BackendRequest }, onProgress?: (p: Progress) => void): Promise<AnalysisResult>;
   cancel(): Promise<void>;
   field(field: FieldIndex, scale: number): Promise<{ values: Float32Array; computeMs: number }>;
   featureValues(): Promise<{ values: Float32Array; computeMs: number }>;
   profile(index: number): Promise<ProfileData>;
   similarity(index: number, lo: number, hi: number): Promise<{ values: Float32Array; computeMs: number }>;
+  /** The stored descriptors of `indices` (test hook): row-major (index, scale, [τ/t, tκ, φ, v]), NaN where undefined. */
+  storedRows(indices: number[]): Promise<Float32Array>;
   terminate(): void;
 }
 
@@ -70,7 +77,7 @@ export function startEngine(): Engine {
     const p = pending.get(reply.id);
     if (!p) return;
     if (reply.type === 'progress') {
-      p.progress?.({ phase: reply.phase, done: reply.done, total: reply.total, scales: reply.scales, workers: reply.workers });
+      p.progress?.({ phase: reply.phase, done: reply.done, total: reply.total, scales: reply.scales, workers: reply.workers, backend: reply.backend });
       return;
     }
     pending.delete(reply.id);
@@ -115,9 +122,9 @@ export function startEngine(): Engine {
     loadDemo: (points, onProgress, fragment) => cloud(fragment === undefined ? { type: 'demo', points } : { type: 'demo', points, fragment }, onProgress),
     importFile: (bytes, name, onProgress) => cloud({ type: 'import', bytes, name }, onProgress),
     async analyze(opts, onProgress) {
-      const r = await call({ type: 'analyze', neighbourBudget: opts.neighbourBudget, workers: opts.workers, scales: opts.scales ?? null }, onProgress);
+      const r = await call({ type: 'analyze', neighbourBudget: opts.neighbourBudget, workers: opts.workers, scales: opts.scales ?? null, backend: opts.backend ?? 'auto' }, onProgress);
       if (r.type !== 'analyzed') throw unexpected(r);
-      return { scales: r.scales, elapsedMs: r.elapsedMs, workers: r.workers, cancelled: r.cancelled, superseded: r.superseded };
+      return { scales: r.scales, elapsedMs: r.elapsedMs, workers: r.workers, cancelled: r.cancelled, superseded: r.superseded, backend: r.backend };
     },
     async cancel() {
       await call({ type: 'cancel' });
@@ -130,6 +137,7 @@ export function startEngine(): Engine {
       return r;
     },
     similarity: (index, lo, hi) => values({ type: 'similarity', index, lo, hi }),
+    storedRows: async (indices) => (await values({ type: 'stored-rows', indices: Uint32Array.from(indices) })).values,
     terminate: () => worker.terminate(),
   };
 }

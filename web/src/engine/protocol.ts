@@ -1,6 +1,7 @@
 // Messages between the main thread (client.ts) and the engine worker (worker.ts), and between
 // the engine worker and its evaluation workers (pool-worker.ts). Typed arrays cross as
 // transferables: the sender gives up its buffer, nothing is copied, nothing becomes JSON.
+import type { AnalysisBackend, BackendRequest } from '../app/state';
 
 /** Stored descriptor fields of the engine (gls-core similarity::Field). */
 export type FieldIndex = 0 | 1 | 2 | 3;
@@ -14,10 +15,11 @@ export type EngineRequest =
   | { id: number; type: 'import'; bytes: Uint8Array; name: string }
   /**
    * Analyses the current cloud: every point at every scale (`scales`, or the browser default
-   * capped by `neighbourBudget`), on `workers` evaluation workers (0: in the engine worker).
+   * capped by `neighbourBudget`), on WebGPU in the engine worker or on `workers` evaluation
+   * workers (0: in the engine worker), as `backend` asks (engine/backend.ts).
    * Replies with `progress` messages, then `analyzed`.
    */
-  | { id: number; type: 'analyze'; neighbourBudget: number; workers: number; scales: Float64Array | null }
+  | { id: number; type: 'analyze'; neighbourBudget: number; workers: number; scales: Float64Array | null; backend: BackendRequest }
   /** Stops the running analysis (its reply says `cancelled`). */
   | { id: number; type: 'cancel' }
   | { id: number; type: 'field'; field: FieldIndex; scale: number }
@@ -25,7 +27,9 @@ export type EngineRequest =
   /** The full profile of one point at every scale, with its pertinence. */
   | { id: number; type: 'profile'; index: number }
   /** D from point `index` to every point, box prior over scale indices lo..=hi. */
-  | { id: number; type: 'similarity'; index: number; lo: number; hi: number };
+  | { id: number; type: 'similarity'; index: number; lo: number; hi: number }
+  /** The stored descriptors of some points (a test hook): `values` row-major (index, scale, [τ/t, tκ, φ, v]). */
+  | { id: number; type: 'stored-rows'; indices: Uint32Array };
 
 /** A cloud as the main thread receives it. */
 export interface CloudReply {
@@ -44,12 +48,13 @@ export interface CloudReply {
 export type EngineReply =
   | { type: 'ready'; version: string }
   | { type: 'failed'; error: string }
-  /** Intermediate news of a long request (same id); `scales` and `workers` come with the first of an analysis. */
-  | { id: number; type: 'progress'; phase: string; done: number; total: number; scales?: number[]; workers?: number }
+  /** Intermediate news of a long request (same id); `scales`, `workers` and `backend` come with the
+   * first of an analysis, `backend` and `workers` again whenever the evaluator changes. */
+  | { id: number; type: 'progress'; phase: string; done: number; total: number; scales?: number[]; workers?: number; backend?: AnalysisBackend }
   | { id: number; type: 'version'; version: string }
   | CloudReply
   /** `superseded`: stopped because a new cloud or a new analysis replaced it (not by `cancel`). */
-  | { id: number; type: 'analyzed'; scales: number[]; elapsedMs: number; workers: number; cancelled: boolean; superseded: boolean }
+  | { id: number; type: 'analyzed'; scales: number[]; elapsedMs: number; workers: number; cancelled: boolean; superseded: boolean; backend: AnalysisBackend }
   | { id: number; type: 'values'; values: Float32Array; computeMs: number }
   | {
       id: number;

@@ -3,10 +3,15 @@
 // once, then answers requests.
 //
 // It owns the current cloud (gls-wasm PointCloud) and its Analyzer, which stores every point's
-// descriptors compactly (f32, scale-major) as the analysis runs. An analysis hands point ranges
-// to a pool of evaluation workers (one wasm instance each, same cloud and scales) and stores the
-// rows they send back; with no pool it evaluates the ranges itself, yielding between them so that
-// `cancel` and other requests are answered meanwhile.
+// descriptors compactly (f32, scale-major) as the analysis runs. An analysis evaluates point
+// ranges on WebGPU when the worker has it (gls-wasm GpuAnalyzer: gls-gpu's WGSL kernels; one
+// range in flight, sized to a fraction of a second, so that `cancel` and other requests are
+// answered meanwhile), or hands them to a pool of evaluation workers (one wasm instance each, same
+// cloud and scales), or with no pool evaluates them itself, yielding between them. If WebGPU
+// cannot start or an evaluation fails, the CPU evaluates what remains (backend.ts decides and
+// words it); every path stores the same rows (gls-wasm COMPACT_FIELDS).
+import type { AnalysisBackend } from '../app/state';
+import { adapterName, gpuBackend, gpuFailed, gpuUnavailable, GPU_FIRST_CHUNK, nextGpuChunk, planBackend } from './backend';
 import init, * as wasm from './pkg/gls_wasm.js';
 import wasmUrl from './pkg/gls_wasm_bg.wasm?url';
 import { transferables, type EngineReply, type EngineRequest, type PoolReply, type PoolRequest } from './protocol';
@@ -100,20 +105,21 @@ function requireAnalyzer(): { c: Current; a: wasm.Analyzer } {
   return { c: current, a: current.analyzer };
 }
 
-/** Evaluates `0..n` on a pool of evaluation workers, storing the rows as they arrive. */
+/** Evaluates `from..n` on a pool of evaluation workers, storing the rows as they arrive. */
 function runPool(
   c: Current,
   a: wasm.Analyzer,
   scales: Float64Array,
   workers: number,
+  from: number,
   token: { cancelled: boolean },
   onStored: (count: number) => void,
 ): { done: Promise<void>; stop: () => void } {
   const n = c.cloud.len;
   const pool: Worker[] = [];
-  let next = 0;
+  let next = from;
   let finished = 0;
-  const chunks = Math.ceil(n / CHUNK);
+  const chunks = Math.ceil((n - from) / CHUNK);
   let settle!: { resolve: () => void; reject: (e: Error) => void };
   const done = new Promise<void>((resolve, reject) => (settle = { resolve, reject }));
   const stop = () => {
@@ -159,6 +165,24 @@ function runPool(
   return { done, stop };
 }
 
+/** `navigator.gpu` of this worker (WebGPU is exposed to dedicated workers), with the adapter
+ * info that names it; the types are local (the DOM lib of TypeScript has no WebGPU). */
+type AdapterInfo = { vendor?: string; architecture?: string; device?: string; description?: string };
+function webGpu(): { requestAdapter(): Promise<{ info?: AdapterInfo } | null> } | null {
+  const gpu = (navigator as unknown as { gpu?: { requestAdapter(): Promise<{ info?: AdapterInfo } | null> } }).gpu;
+  return gpu ?? null;
+}
+
+/** The adapter's info, or why there is none (`requestAdapter` resolves to null without one). */
+async function probeAdapter(): Promise<{ info: AdapterInfo } | { error: string }> {
+  try {
+    const adapter = await webGpu()?.requestAdapter();
+    return adapter ? { info: adapter.info ?? {} } : { error: 'the browser offers no WebGPU adapter' };
+  } catch (e) {
+    return { error: `requestAdapter failed: ${message(e)}` };
+  }
+}
+
 async function analyze(req: Extract<EngineRequest, { type: 'analyze' }>): Promise<EngineReply> {
   if (!current) throw new Error('no point cloud is loaded');
   stopAnalysis(true);
@@ -173,12 +197,47 @@ async function analyze(req: Extract<EngineRequest, { type: 'analyze' }>): Promis
   c.analyzer = a;
   c.scales = scales;
   const n = a.len;
-  const workers = n >= 4 * CHUNK ? Math.max(0, Math.floor(req.workers)) : 0;
+  const cpuWorkers = n >= 4 * CHUNK && module ? Math.max(0, Math.floor(req.workers)) : 0;
   const token = { cancelled: false, superseded: false, stop: () => undefined as void };
   running = token;
   const scaleList = Array.from(scales);
-  post({ id: req.id, type: 'progress', phase: 'analysing', done: 0, total: n, scales: scaleList, workers });
+  const reply = (backend: AnalysisBackend, workers: number): EngineReply => ({
+    id: req.id,
+    type: 'analyzed',
+    scales: scaleList,
+    elapsedMs: performance.now() - t0,
+    workers,
+    cancelled: token.cancelled || stored < n,
+    superseded: token.superseded,
+    backend,
+  });
   let stored = 0;
+
+  // The evaluator: WebGPU first unless the CPU is asked for or there is no navigator.gpu.
+  const plan = planBackend(req.backend, webGpu() !== null);
+  let backend = plan.cpu;
+  let gpu: wasm.GpuAnalyzer | null = null;
+  if (plan.tryGpu) {
+    const probe = await probeAdapter();
+    if ('error' in probe) {
+      backend = gpuUnavailable(req.backend, probe.error);
+    } else if (!token.cancelled) {
+      try {
+        gpu = await wasm.GpuAnalyzer.create(c.positions, c.normals, scales, false);
+        backend = gpuBackend(req.backend, adapterName(gpu.adapter, probe.info));
+      } catch (e) {
+        backend = gpuUnavailable(req.backend, message(e));
+      }
+    }
+    if (token.cancelled) {
+      gpu?.free();
+      if (running === token) running = null;
+      return reply(backend, 0);
+    }
+  }
+
+  let workers = gpu ? 0 : cpuWorkers;
+  post({ id: req.id, type: 'progress', phase: 'analysing', done: 0, total: n, scales: scaleList, workers, backend });
   let lastPost = 0;
   const onStored = (count: number) => {
     stored += count;
@@ -188,14 +247,43 @@ async function analyze(req: Extract<EngineRequest, { type: 'analyze' }>): Promis
       post({ id: req.id, type: 'progress', phase: 'analysing', done: stored, total: n });
     }
   };
-  if (workers > 0 && module) {
-    const pool = runPool(c, a, scales, workers, token, onStored);
-    token.stop = pool.stop;
-    await pool.done;
-  } else {
-    for (let start = 0; start < n && !token.cancelled; start += CHUNK) {
-      onStored(a.store_range(start, start + CHUNK));
-      await yieldToEvents();
+
+  // WebGPU: one range in flight, each sized from the last one's time (backend.ts nextGpuChunk).
+  let next = 0;
+  if (gpu) {
+    let size = GPU_FIRST_CHUNK;
+    try {
+      while (next < n && !token.cancelled) {
+        const end = Math.min(n, next + size);
+        const t = performance.now();
+        const rows = (await gpu.evaluateRange(next, end)) as Float32Array;
+        if (token.cancelled) break;
+        onStored(a.store_compact(next, rows));
+        size = nextGpuChunk(end - next, performance.now() - t);
+        next = end;
+      }
+    } catch (e) {
+      if (!token.cancelled) {
+        backend = gpuFailed(backend, message(e), next, n);
+        workers = cpuWorkers;
+        post({ id: req.id, type: 'progress', phase: 'analysing', done: stored, total: n, workers, backend });
+      }
+    } finally {
+      gpu.free();
+    }
+  }
+
+  // The CPU: what WebGPU did not evaluate (everything, on the CPU path).
+  if (next < n && !token.cancelled) {
+    if (workers > 0) {
+      const pool = runPool(c, a, scales, workers, next, token, onStored);
+      token.stop = pool.stop;
+      await pool.done;
+    } else {
+      for (let start = next; start < n && !token.cancelled; start += CHUNK) {
+        onStored(a.store_range(start, start + CHUNK));
+        await yieldToEvents();
+      }
     }
   }
   if (running === token) running = null;
@@ -204,7 +292,7 @@ async function analyze(req: Extract<EngineRequest, { type: 'analyze' }>): Promis
     c.analysed = true;
     c.featureValues = a.feature_values();
   }
-  return { id: req.id, type: 'analyzed', scales: scaleList, elapsedMs: performance.now() - t0, workers, cancelled, superseded: token.superseded };
+  return reply(backend, workers);
 }
 
 async function handle(req: EngineRequest): Promise<EngineReply> {
@@ -273,6 +361,12 @@ async function handle(req: EngineRequest): Promise<EngineReply> {
       if (!c.analysed) throw new Error('the analysis is not complete: similarity needs every point');
       const t0 = performance.now();
       const values = a.similarity(req.index, req.lo, req.hi);
+      return { id: req.id, type: 'values', values, computeMs: performance.now() - t0 };
+    }
+    case 'stored-rows': {
+      const { a } = requireAnalyzer();
+      const t0 = performance.now();
+      const values = a.stored_rows(req.indices);
       return { id: req.id, type: 'values', values, computeMs: performance.now() - t0 };
     }
   }

@@ -1,6 +1,6 @@
 // What is shown: the fragment's name, size, where its normals come from, and the analysis.
 import type { Actions } from '../app/ports';
-import { currentFragment } from '../app/state';
+import { backendLabel, currentFragment } from '../app/state';
 import type { Store } from '../app/store';
 import { fmt, h } from './dom';
 
@@ -30,11 +30,16 @@ export function mountInfo(el: HTMLElement, store: Store, actions: Actions): () =
         h(
           'p',
           { class: 'muted numbers', id: 'analysis-summary' },
-          `Analysed ${a.scales.length} scales (t ${fmt(a.scales[0])} – ${fmt(a.scales[a.scales.length - 1])}) in ${(a.elapsedMs! / 1000).toFixed(1)} s` +
-            ` on ${a.workers || 1} worker${a.workers > 1 ? 's' : ''}`,
+          `Analysed ${a.scales.length} scales (t ${fmt(a.scales[0])} – ${fmt(a.scales[a.scales.length - 1])}) in ${(a.elapsedMs! / 1000).toFixed(1)} s`,
         ),
       );
-    } else if (a.status === 'cancelled' || a.status === 'error') {
+    }
+    // Where the descriptors are computed: shown from the moment the analysis has chosen.
+    if (a.backend && a.fragmentId === f.id && a.status !== 'idle') {
+      el.append(h('p', { class: 'muted', id: 'analysis-backend', 'data-backend': a.backend.kind }, backendLabel(a.backend, a.workers)));
+      if (a.backend.fallback) el.append(h('p', { class: 'muted', id: 'analysis-fallback' }, `(${a.backend.fallback})`));
+    }
+    if (a.status === 'cancelled' || a.status === 'error') {
       const again = h('button', { type: 'button' }, 'Analyse again');
       again.addEventListener('click', () => actions.rerunAnalysis());
       el.append(h('p', { class: 'muted' }, a.status === 'cancelled' ? `Analysis cancelled at ${a.done.toLocaleString('en')} of ${a.total.toLocaleString('en')} points. ` : 'Analysis failed. '), again);
