@@ -21,52 +21,18 @@
 // Undefined and truncated rows hold zeros (the host turns them into NaN; WGSL has no portable NaN).
 //
 // Bindings (group 0; host structs in crates/gls-gpu/src/layout.rs):
-//   0  uniform               params: Params            same struct as gls_moments.wgsl
+//   0  uniform               params: Params            gls_common.wgsl (shared with gls_moments)
 //   1  storage, read         bins:   array<Bin>        slot-major: bins[slot * n_queries + i]
 //   2  storage, read_write   out:    array<Descriptor> point-major: out[i * n_scales + k]
 // Workgroup size: WG invocations along x (pipeline-overridable, default 64, lowered by the host
 // to the adapter's limit). Dispatch: ceil(n_queries * n_scales / WG) workgroups, along x then y.
+// Params, Scale, Bin, MAX_SCALES, MAX_SLOTS and the WG override are in gls_common.wgsl, which the
+// host prepends to this file.
 
-override WG: u32 = 64u;
-
-const MAX_SCALES: u32 = 64u;
-const MAX_SLOTS: u32 = 256u;
 // Plane fallback when |Sxx - |Sx|^2/W| < PLANE_EPS * max(Sxx, |Sx|^2/W) (f64 CPU: 1e-12).
 const PLANE_EPS: f32 = 1e-6;
 // A walk with this many loop iterations may have been stopped by the driver (lavapipe: 65535).
 const ITERATION_CAP: f32 = 60000.0;
-
-struct Scale {
-    t: f32,
-    t2: f32,
-    r_in2: f32,
-    segment_start: u32,
-    slot_begin: u32,
-    slot_count: u32,
-    _pad0: u32,
-    _pad1: u32,
-}
-
-// A work slot: (scale k, root node of the subtree this part walks, 0, 0).
-struct Params {
-    n_queries: u32,
-    n_scales: u32,
-    dim: u32,
-    n_slots: u32,
-    // First sample slot of the merged levels (level 1 on): second[slot - merged_base].
-    merged_base: u32,
-    _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
-    scales: array<Scale, MAX_SCALES>,
-    slots: array<vec4<u32>, MAX_SLOTS>,
-}
-
-struct Bin {
-    a: array<vec4<f32>, 3>,
-    x: array<vec4<f32>, 3>,
-    n: array<vec4<f32>, 3>,
-}
 
 struct Descriptor {
     eta: vec3<f32>,

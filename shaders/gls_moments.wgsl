@@ -33,40 +33,12 @@
 // / WG) workgroups, laid out along x then y when x would pass max_compute_workgroups_per_dimension.
 // Invocations are slot-major, so the lanes of one SIMD group walk the same subtree at the same
 // radius for neighbouring queries (coherent traversal).
+// Params, Scale, Bin, MAX_SCALES, MAX_SLOTS and the WG override are in gls_common.wgsl, which the
+// host prepends to this file.
 
-override WG: u32 = 64u;
-
-const MAX_SCALES: u32 = 64u;
-const MAX_SLOTS: u32 = 256u;
 const STACK: u32 = 32u;
 // Relative margin of the box culling tests (the sample test itself is exact in f32).
 const MARGIN: f32 = 1.0001;
-
-struct Scale {
-    t: f32,
-    t2: f32,
-    r_in2: f32,
-    segment_start: u32,
-    slot_begin: u32,
-    slot_count: u32,
-    _pad0: u32,
-    _pad1: u32,
-}
-
-// A work slot: (scale k, root node of the subtree this part walks, 0, 0).
-struct Params {
-    n_queries: u32,
-    n_scales: u32,
-    dim: u32,
-    n_slots: u32,
-    // First sample slot of the merged levels (level 1 on): second[slot - merged_base].
-    merged_base: u32,
-    _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
-    scales: array<Scale, MAX_SCALES>,
-    slots: array<vec4<u32>, MAX_SLOTS>,
-}
 
 struct Node {
     lo: vec3<f32>,
@@ -103,14 +75,6 @@ struct Query {
     _pad0: f32,
     lo: vec3<f32>,
     _pad1: f32,
-}
-
-// a[j] = (sum s^j N, sum s^j N (d^2 + spread), sum s^j N (x.m + qn), 0); x[j], n[j] = (sum, 0);
-// a[0].w = the walk's loop iterations.
-struct Bin {
-    a: array<vec4<f32>, 3>,
-    x: array<vec4<f32>, 3>,
-    n: array<vec4<f32>, 3>,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;

@@ -3,12 +3,15 @@
 
 use crate::layout::{GpuBin, GpuDescriptor, GpuNode, GpuParams, GpuQuery, GpuSample, GpuSecond};
 
-/// The WGSL source of `shaders/gls_moments.wgsl`.
-pub const MOMENTS_WGSL: &str = include_str!("../../../shaders/gls_moments.wgsl");
-/// The WGSL source of `shaders/gls_fit.wgsl`.
-pub const FIT_WGSL: &str = include_str!("../../../shaders/gls_fit.wgsl");
+/// `shaders/gls_common.wgsl`: the declarations both kernels share (WGSL has no include), put
+/// before each kernel's own file.
+pub const COMMON_WGSL: &str = include_str!("../../../shaders/gls_common.wgsl");
+/// The WGSL source of the moments kernel: `gls_common.wgsl` then `shaders/gls_moments.wgsl`.
+pub const MOMENTS_WGSL: &str = concat!(include_str!("../../../shaders/gls_common.wgsl"), include_str!("../../../shaders/gls_moments.wgsl"));
+/// The WGSL source of the fit kernel: `gls_common.wgsl` then `shaders/gls_fit.wgsl`.
+pub const FIT_WGSL: &str = concat!(include_str!("../../../shaders/gls_common.wgsl"), include_str!("../../../shaders/gls_fit.wgsl"));
 
-/// Every kernel: (file name, source, entry point).
+/// Every kernel: (its file in shaders/, the whole source given to the device, entry point).
 pub const KERNELS: [(&str, &str, &str); 2] = [("gls_moments.wgsl", MOMENTS_WGSL, "moments"), ("gls_fit.wgsl", FIT_WGSL, "fit")];
 
 /// Preferred workgroup size (the shaders' default of the `WG` override).

@@ -1,9 +1,10 @@
-//! Every `shaders/*.wgsl` parsed and validated by naga (no GPU needed), its header checked, its
-//! binding interface compared with a snapshot in `tests/snapshots/` (a change to it must be
-//! deliberate: rewrite the snapshots with `UPDATE_SNAPSHOTS=1 cargo test -p gls-gpu --test shaders`
-//! and review the diff), and the sizes of the host's Pod structs held to naga's layout.
+//! Every `shaders/*.wgsl` parsed and validated by naga (no GPU needed) as the device gets it
+//! (a kernel after `gls_common.wgsl`, the shared declarations; that file alone), its header
+//! checked, its binding interface compared with a snapshot in `tests/snapshots/` (a change to it
+//! must be deliberate: rewrite the snapshots with `UPDATE_SNAPSHOTS=1 cargo test -p gls-gpu --test
+//! shaders` and review the diff), and the sizes of the host's Pod structs held to naga's layout.
 
-use gls_gpu::kernels::KERNELS;
+use gls_gpu::kernels::{COMMON_WGSL, KERNELS};
 use gls_gpu::layout::STRUCT_SIZES;
 use naga::proc::Layouter;
 use naga::valid::{Capabilities, ValidationFlags, Validator};
@@ -24,8 +25,16 @@ fn wgsl_files() -> Vec<PathBuf> {
     v
 }
 
+const COMMON: &str = "gls_common.wgsl";
+
+/// The source the device gets for a file: a kernel after the shared declarations.
+fn device_source(path: &Path) -> String {
+    let own = std::fs::read_to_string(path).unwrap();
+    if path.file_name().is_some_and(|n| n == COMMON) { own } else { format!("{COMMON_WGSL}{own}") }
+}
+
 fn parse_and_validate(path: &Path) -> Module {
-    let src = std::fs::read_to_string(path).unwrap();
+    let src = device_source(path);
     let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}: {}", path.display(), e.emit_to_string(&src)));
     // Capabilities::empty(): only what every WebGPU device has.
     Validator::new(ValidationFlags::all(), Capabilities::empty())
@@ -113,8 +122,12 @@ fn every_wgsl_file_parses_validates_and_opens_with_its_header() {
 fn the_host_embeds_every_kernel_file() {
     for path in wgsl_files() {
         let name = path.file_name().unwrap().to_str().unwrap().to_string();
+        if name == COMMON {
+            assert_eq!(COMMON_WGSL, std::fs::read_to_string(&path).unwrap(), "{name}");
+            continue;
+        }
         let (_, src, _) = KERNELS.iter().find(|k| k.0 == name).unwrap_or_else(|| panic!("{name} has no host struct in kernels.rs"));
-        assert_eq!(*src, std::fs::read_to_string(&path).unwrap(), "{name}");
+        assert_eq!(*src, device_source(&path), "{name}");
     }
 }
 
