@@ -1,7 +1,8 @@
-// The composition root of the reassembly page (`/`): builds the workflow's store, its views
-// and gestures, starts the reassembly engine (an aligner worker and helpers that generate the
-// demo statue's fragments), sends every change of the pairs to the aligner (coalesced) and
-// shows the answers, and installs `window.pharos`.
+// The reassembly workflow (`/`, and share links of reassembly scenes): builds the workflow's
+// store, its views and gestures, starts the reassembly engine (an aligner worker and helpers
+// that generate the demo statue's fragments), loads the demo or a shared scene's fragments
+// (`openScene`), sends every change of the pairs to the aligner (coalesced) and shows the
+// answers. reassembly-page.ts installs it with the sharing panel and `window.pharos`.
 import { alignRequest } from './app/reassembly-align';
 import { assemblyFiles, zipStored, type ExportFragment } from './app/reassembly-export';
 import type { Matrix, Vec3 } from './app/reassembly-math';
