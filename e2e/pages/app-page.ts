@@ -40,6 +40,7 @@ export interface AppStateSnapshot {
     workers: number;
     neighbourBudget: number;
     backend: { kind: 'webgpu' | 'cpu'; adapter: string | null; fallback: string | null; requested: string } | null;
+    mode: 'exact' | 'lod';
   };
   view: { yaw: number; pitch: number; distance: number; target: number[] | null; colorBy: string; scaleIndex: number; showSphere: boolean };
   legend: { colorBy: string; min: number; max: number } | null;

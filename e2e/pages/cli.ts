@@ -31,13 +31,14 @@ export function analyzePoint(input: string, scales: number[], index: number, dir
   return analyzePoints(input, scales, [index], dir);
 }
 
-/** `pharos analyze` of some points at the given scales: rows point-major, as the points are given. */
-export function analyzePoints(input: string, scales: number[], indices: number[], dir: string): Record<string, string>[] {
+/** `pharos analyze` of some points at the given scales: rows point-major, as the points are given;
+ * `extra`: more options (e.g. `--mode lod`). */
+export function analyzePoints(input: string, scales: number[], indices: number[], dir: string, extra: string[] = []): Record<string, string>[] {
   const scalesFile = join(dir, 'scales.txt');
   const pointsFile = join(dir, 'points.txt');
   const out = join(dir, 'analyze.csv');
   writeFileSync(scalesFile, scales.map((t) => String(t)).join('\n') + '\n');
   writeFileSync(pointsFile, indices.map((i) => `${i}\n`).join(''));
-  pharos(['analyze', input, '--scales', scalesFile, '--points', pointsFile, '--out', out]);
+  pharos(['analyze', input, '--scales', scalesFile, '--points', pointsFile, '--out', out, ...extra]);
   return readCsv(out);
 }

@@ -1,7 +1,9 @@
 // The analysis and where it runs. The real default demo (200k points, default browser scales) on
 // the CPU pool (?backend=cpu): it loads and is analysed, the canvas shows it, a tapped point's
 // profile equals `pharos analyze` on the same point and scales (wasm vs native), and a long-press
-// similarity query with live range moves is timed. Then WebGPU (SwiftShader, a browser launched
+// similarity query with live range moves is timed. Level of detail (?mode=lod, on the CPU pool):
+// the state and the page say so, its rows are `pharos analyze --mode lod`'s and within the LOD
+// target of the exact run, and the tapped profile is the LOD fit. Then WebGPU (SwiftShader, a browser launched
 // with an adapter): the default run picks it, the state and the page say so, its rows agree with
 // `pharos analyze` and with ?backend=cpu within gls-gpu's GPU-vs-CPU tolerance table, and it can
 // be cancelled. SwiftShader's compute is a CPU emulation (about 20x slower than the CPU pool
@@ -137,6 +139,90 @@ test.describe('the real default demo on the CPU', () => {
     console.log(`similarity query on 200k points: D in ${median(compute).toFixed(1)} ms (median of ${compute.length}), range change to highlight drawn ${median(latency).toFixed(1)} ms; all: ${latency.map((x) => x.toFixed(0)).join(', ')} ms`);
     info.annotations.push({ type: 'similarity latency', description: `compute ${median(compute).toFixed(1)} ms, end to end ${median(latency).toFixed(1)} ms (median)` });
     expect(await app.highlightPixels()).toBeGreaterThan(20);
+    expect(app.errors).toEqual([]);
+  });
+});
+
+test.describe('level of detail (?mode=lod)', () => {
+  /** The project's LOD target (README "Level of detail and GPU", crates/gls-gpu/README.md):
+   * |Δ(τ/t)|, |Δ(tκ)| ≤ 1% of max(1, |exact|) and |Δφ| ≤ 0.01 on stable rows, for 95% of them. */
+  const LOD_REL = 0.01;
+  const LOD_SHARE = 0.95;
+
+  test('?mode=lod says so, completes on the CPU, matches pharos analyze --mode lod, and stays within the LOD target of exact', async ({ page }, info) => {
+    test.setTimeout(180_000);
+    const M = 8192;
+    const sample = Array.from({ length: 40 }, (_, k) => (k * 2719 + 11) % M);
+
+    let app = await open(page, `/analyze?demo=${M}&backend=cpu`);
+    const e = await app.state();
+    expect(e.analysis.mode).toBe('exact');
+    expect(await page.locator('#analysis-backend').getAttribute('data-mode')).toBe('exact');
+    const exactRows = (await app.storedRows(sample)).flat();
+
+    app = await open(page, `/analyze?demo=${M}&backend=cpu&mode=lod`);
+    const s = await app.state();
+    expect(s.analysis).toMatchObject({ status: 'done', done: M, total: M, mode: 'lod' });
+    expect(s.analysis.backend).toEqual({ kind: 'cpu', adapter: null, fallback: null, requested: 'cpu' });
+    expect(s.analysis.workers).toBeGreaterThan(0);
+    expect(s.analysis.scales).toEqual(e.analysis.scales);
+    await expect(page.locator('#analysis-backend')).toHaveText(/^GLS on the CPU \(wasm, \d+ workers?\) · level of detail for coarse scales$/);
+    await expect(page.locator('#analysis-backend')).toHaveAttribute('data-mode', 'lod');
+    const lodRows = (await app.storedRows(sample)).flat();
+
+    // The browser's LOD rows are gls_core::lod's: pharos analyze --mode lod, with the tolerance table.
+    const dir = scratch('analysis-lod');
+    const ply = join(dir, 'demo.ply');
+    pharos(['demo', 'analysis', '--points', String(M), '--out', ply]);
+    const nativeLod = analyzePoints(ply, s.analysis.scales, sample, dir, ['--mode', 'lod']);
+    expect(nativeLod).toHaveLength(sample.length * 20);
+    const twin = expectWithinTable(lodRows, nativeLod.map(storedForm), nativeLod.map((n) => n.status), 'browser LOD vs pharos analyze --mode lod');
+
+    // Against exact evaluation of the same demo, on the rows the exact fit calls stable.
+    const nativeExact = analyzePoints(ply, s.analysis.scales, sample, dir);
+    const status = nativeExact.map((n) => n.status);
+    let stable = 0;
+    let within = 0;
+    let differ = 0;
+    const worst = [0, 0, 0];
+    for (let r = 0; r < status.length; r++) {
+      const x = lodRows[r];
+      const y = exactRows[r];
+      if (x.some((v, f) => v !== y[f])) differ++;
+      if (status[r] !== 'stable') continue;
+      stable++;
+      if (x.slice(0, 3).some((v) => v === null) || y.slice(0, 3).some((v) => v === null)) continue;
+      const err = [0, 1, 2].map((f) => Math.abs(x[f]! - y[f]!) / (f < 2 ? Math.max(1, Math.abs(y[f]!)) : 1));
+      err.forEach((v, f) => (worst[f] = Math.max(worst[f], v)));
+      if (err.every((v) => v <= LOD_REL)) within++;
+    }
+    // The mode took effect (the coarse scales are fitted on merged levels) …
+    expect(differ).toBeGreaterThan(0);
+    // … and keeps the target.
+    expect(stable).toBeGreaterThan(status.length / 2);
+    expect(within / stable).toBeGreaterThanOrEqual(LOD_SHARE);
+
+    // The tapped point's profile is the LOD fit too (in f64; the stored rows are its f32).
+    const { at } = await app.visiblePoint(s.fragments[0].id, sample);
+    await app.tap(at);
+    const picked = (await app.waitForState((x) => x.picked?.status === 'ready')).picked!;
+    const [stored] = await app.storedRows([picked.index]);
+    for (let k = 0; k < 20; k++) {
+      const p = picked.profile[k];
+      if (stored[k][1] === null) continue;
+      expect(Math.abs(p.t * p.kappa! - stored[k][1]!), `profile t*kappa at scale ${k}`).toBeLessThanOrEqual(1e-5 * Math.max(1, Math.abs(stored[k][1]!)));
+      expect(Math.abs(p.phi! - stored[k][2]!), `profile phi at scale ${k}`).toBeLessThanOrEqual(1e-5);
+    }
+
+    const pct = ((100 * within) / stable).toFixed(2);
+    const lodS = s.analysis.elapsedMs! / 1000;
+    const exactS = e.analysis.elapsedMs! / 1000;
+    console.log(
+      `demo (${M} points), ${status.length} rows (${stable} stable, ${differ} differ from exact): LOD within the target on ${within} of ${stable} stable rows (${pct}%), ` +
+        `worst |Δ| tau/t ${worst[0].toExponential(2)}, t*kappa ${worst[1].toExponential(2)}, phi ${worst[2].toExponential(2)}; ` +
+        `vs pharos analyze --mode lod worst stable: ${fmtWorst(twin)}; time exact ${exactS.toFixed(1)} s, LOD ${lodS.toFixed(1)} s on ${s.analysis.workers} workers`,
+    );
+    info.annotations.push({ type: 'LOD vs exact', description: `${pct}% of ${stable} stable rows within 1%; worst tau/t ${worst[0].toExponential(1)}, t*kappa ${worst[1].toExponential(1)}, phi ${worst[2].toExponential(1)}` });
     expect(app.errors).toEqual([]);
   });
 });

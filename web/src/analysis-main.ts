@@ -40,6 +40,7 @@ const controller = createController(store, scene, engine, view, {
   neighbourBudget: params.neighbourBudget,
   workers: params.workers ?? defaultWorkers(navigator.hardwareConcurrency),
   backend: params.backend,
+  mode: params.mode,
 });
 
 mountAlert(byId('alert'), store);

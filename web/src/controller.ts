@@ -5,7 +5,7 @@
 import { fieldKey, fieldSpec, legendRange, quantile } from './app/fields';
 import type { Actions, UserFile } from './app/ports';
 import { boundingSphere, type Scene } from './app/scene';
-import type { AnalysisBackend, AppState, BackendRequest, FragmentInfo, ProfileRow, Vec3 } from './app/state';
+import type { AnalysisBackend, AnalysisMode, AppState, BackendRequest, FragmentInfo, ProfileRow, Vec3 } from './app/state';
 import { IDENTITY_POSE, currentFragment, isAnalysed } from './app/state';
 import type { Store } from './app/store';
 import { backendNotice } from './engine/backend';
@@ -17,6 +17,8 @@ export interface ControllerOptions {
   workers: number;
   /** The evaluator to ask the engine for (`?backend=`); default 'auto'. */
   backend?: BackendRequest;
+  /** Exact or level of detail for coarse scales (`?mode=`); default 'exact'. */
+  mode?: AnalysisMode;
 }
 
 export interface Controller extends Actions {
@@ -100,7 +102,7 @@ export function createController(store: Store, scene: Scene, engine: Engine, vie
       }
     };
     try {
-      const r = await engine.analyze({ neighbourBudget: options.neighbourBudget, workers: options.workers, backend: options.backend ?? 'auto' }, (p) => {
+      const r = await engine.analyze({ neighbourBudget: options.neighbourBudget, workers: options.workers, backend: options.backend ?? 'auto', mode: options.mode ?? 'exact' }, (p) => {
         if (gen !== analysisGen) return;
         if (p.scales) {
           store.dispatch({
@@ -110,6 +112,7 @@ export function createController(store: Store, scene: Scene, engine: Engine, vie
             total: p.total,
             workers: p.workers ?? 0,
             neighbourBudget: options.neighbourBudget,
+            mode: p.mode ?? 'exact',
           });
         } else {
           store.dispatch({ type: 'analysis/progress', done: p.done });

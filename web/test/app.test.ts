@@ -47,14 +47,21 @@ describe('routes and params', () => {
   });
 
   it('reads the URL options with defaults and clamps', () => {
-    expect(parseParams('')).toEqual({ demoPoints: 200000, neighbourBudget: DEFAULT_NEIGHBOUR_BUDGET, workers: null, demoFragment: null, backend: 'auto' });
-    expect(parseParams('?demo=20000&budget=300&workers=0')).toEqual({ demoPoints: 20000, neighbourBudget: 300, workers: 0, demoFragment: null, backend: 'auto' });
+    expect(parseParams('')).toEqual({ demoPoints: 200000, neighbourBudget: DEFAULT_NEIGHBOUR_BUDGET, workers: null, demoFragment: null, backend: 'auto', mode: 'exact' });
+    expect(parseParams('?demo=20000&budget=300&workers=0')).toEqual({ demoPoints: 20000, neighbourBudget: 300, workers: 0, demoFragment: null, backend: 'auto', mode: 'exact' });
     // the analysis evaluator: ?backend=cpu|gpu (webgpu and wasm are taken too), anything else: auto
     expect(parseParams('?backend=cpu').backend).toBe('cpu');
     expect(parseParams('?backend=GPU').backend).toBe('gpu');
     expect(parseParams('?backend=webgpu').backend).toBe('gpu');
     expect(parseParams('?backend=wasm').backend).toBe('cpu');
     expect(parseParams('?backend=quantum').backend).toBe('auto');
+    // the evaluation mode: ?mode=lod (any case) for level of detail, anything else exact
+    expect(parseParams('?mode=lod').mode).toBe('lod');
+    expect(parseParams('?mode=LOD ').mode).toBe('lod');
+    expect(parseParams('?mode=exact').mode).toBe('exact');
+    expect(parseParams('?mode=').mode).toBe('exact');
+    expect(parseParams('?mode=fast').mode).toBe('exact');
+    expect(parseParams('?demo=8192&backend=cpu&mode=lod')).toMatchObject({ demoPoints: 8192, backend: 'cpu', mode: 'lod' });
     // a fragment of the demo statue (the reassembly page's "GLS" link)
     expect(parseParams('?fragment=fragment-03')).toMatchObject({ demoFragment: 2, demoPoints: 60000 });
     expect(parseParams('?fragment=nope').demoFragment).toBeNull();

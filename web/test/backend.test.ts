@@ -2,7 +2,7 @@
 // words (notice, info panel label): pure, no browser, no wasm.
 import { describe, expect, it } from 'vitest';
 import { reduce, type Command } from '../src/app/commands';
-import { backendLabel, initialState, type AnalysisBackend, type AppState } from '../src/app/state';
+import { backendLabel, initialState, modeLabel, type AnalysisBackend, type AppState } from '../src/app/state';
 import {
   adapterName,
   backendNotice,
@@ -108,6 +108,19 @@ describe('the backend in the state and the page', () => {
     expect(reduce(s, started).analysis.backend).toBeNull();
     // plain JSON
     expect(JSON.parse(JSON.stringify(s))).toEqual(s);
+  });
+
+  it('records the mode the engine ran, and labels it', () => {
+    expect(initialState().analysis.mode).toBe('exact');
+    expect(running().analysis.mode).toBe('exact');
+    const lod = reduce(initialState(), { ...started, mode: 'lod' } as Command);
+    expect(lod.analysis.mode).toBe('lod');
+    const done = reduce(lod, { type: 'analysis/finished', elapsedMs: 10 });
+    expect(done.analysis).toMatchObject({ status: 'done', mode: 'lod' });
+    // the next analysis says its own mode
+    expect(reduce(done, started).analysis.mode).toBe('exact');
+    expect(modeLabel('exact')).toBe('');
+    expect(backendLabel(planBackend('cpu', true).cpu, 2) + modeLabel('lod')).toBe('GLS on the CPU (wasm, 2 workers) · level of detail for coarse scales');
   });
 
   it('labels where it ran', () => {

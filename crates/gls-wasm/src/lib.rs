@@ -8,7 +8,8 @@
 //!
 //! gls-core is a dependency with `default-features = false` (no rayon: single-threaded).
 use gls_core::fit::{Descriptor, FitStatus};
-use gls_core::math::to_points;
+use gls_core::lod::{Pyramid, ScalePlan, DEFAULT_FRACTION};
+use gls_core::math::{to_points, Vector};
 use gls_core::multiscale::MultiScale;
 use gls_core::point_set::PointSet;
 use gls_core::scales::{default_scales, scale_set, validate, Spacing, DEFAULT_NEIGHBORS};
@@ -34,21 +35,51 @@ pub const FULL_FIELDS: [&str; 14] =
 
 /// The multi-scale GLS analysis of one 3D point set, held by the engine worker so that it
 /// can evaluate points in chunks (progress, cancellation) and answer single-point profiles.
+///
+/// Two modes, chosen at construction and used by every evaluation ([`Analyzer::evaluate_range`],
+/// [`Analyzer::store_range`], [`Analyzer::evaluate_full`]): exact (gls_core::multiscale, every
+/// neighbour at every scale; the default) or level of detail (gls_core::lod: the pyramid is built
+/// once, with [`DEFAULT_FRACTION`], and each scale is fitted on the level its plan gives, as
+/// `pharos analyze --mode lod` and `GpuAnalyzer.create(…, lod = true)` do).
 #[wasm_bindgen]
 pub struct Analyzer {
-    ms: MultiScale<3>,
+    engine: Engine,
     scales: Vec<f64>,
     n: usize,
     /// Compact descriptors stored by [`Analyzer::store_range`] (allocated on first use).
     table: Option<DescriptorTable>,
 }
 
+/// How an [`Analyzer`] evaluates.
+enum Engine {
+    Exact(MultiScale<3>),
+    /// The pyramid, the level of each scale, and the cloud's positions (queries by index).
+    Lod { pyramid: Pyramid<3>, plan: Vec<ScalePlan>, positions: Vec<Vector<3>> },
+}
+
+impl Engine {
+    fn evaluate_points(&self, points: &[usize], scales: &[f64]) -> Vec<Descriptor<3>> {
+        match self {
+            Engine::Exact(ms) => ms.evaluate_points(points, scales),
+            Engine::Lod { pyramid, plan, positions } => pyramid.evaluate_points(positions, points, scales, plan),
+        }
+    }
+}
+
 #[wasm_bindgen]
 impl Analyzer {
     /// `positions`, `normals`: flat xyz; `scales`: strictly increasing, or empty for the
-    /// default set of the cloud (GLS.md "Scales").
+    /// default set of the cloud (GLS.md "Scales"). Exact evaluation ([`Analyzer::with_mode`] with
+    /// `lod = false`).
     #[wasm_bindgen(constructor)]
     pub fn new(positions: &[f64], normals: &[f64], scales: &[f64]) -> Result<Analyzer, JsError> {
+        Analyzer::with_mode(positions, normals, scales, false)
+    }
+
+    /// [`Analyzer::new`] in the mode `lod`: false, exact; true, level of detail for coarse scales
+    /// (gls_core::lod::Pyramid::build with [`DEFAULT_FRACTION`] here, once, and its plan for
+    /// `scales`; scales whose plan level is 0 are evaluated on the points themselves).
+    pub fn with_mode(positions: &[f64], normals: &[f64], scales: &[f64], lod: bool) -> Result<Analyzer, JsError> {
         if !positions.len().is_multiple_of(3) || normals.len() != positions.len() {
             return Err(JsError::new(&format!(
                 "positions ({}) and normals ({}) must be the same multiple of 3",
@@ -59,7 +90,33 @@ impl Analyzer {
         let set = PointSet::new(to_points::<3>(positions), to_points::<3>(normals)).map_err(|e| JsError::new(&e.to_string()))?;
         let scales = if scales.is_empty() { default_scales(&set).map_err(|e| JsError::new(&e))? } else { scales.to_vec() };
         validate(&scales).map_err(|e| JsError::new(&e))?;
-        Ok(Analyzer { n: set.len(), ms: MultiScale::new(&set), scales, table: None })
+        let n = set.len();
+        let engine = if lod {
+            let pyramid = Pyramid::build(&set, DEFAULT_FRACTION);
+            let plan = pyramid.plan(&scales);
+            Engine::Lod { pyramid, plan, positions: set.positions }
+        } else {
+            Engine::Exact(MultiScale::new(&set))
+        };
+        Ok(Analyzer { n, engine, scales, table: None })
+    }
+
+    /// "exact" or "lod".
+    #[wasm_bindgen(getter)]
+    pub fn mode(&self) -> String {
+        match self.engine {
+            Engine::Exact(_) => "exact".into(),
+            Engine::Lod { .. } => "lod".into(),
+        }
+    }
+
+    /// The pyramid level each scale is evaluated on (0: the points themselves; all 0 in exact mode).
+    #[wasm_bindgen(getter)]
+    pub fn levels(&self) -> Vec<u32> {
+        match &self.engine {
+            Engine::Exact(_) => vec![0; self.scales.len()],
+            Engine::Lod { plan, .. } => plan.iter().map(|p| p.level as u32).collect(),
+        }
     }
 
     #[wasm_bindgen(getter)]
@@ -77,21 +134,23 @@ impl Analyzer {
         self.n == 0
     }
 
-    /// Points `start..end` (clamped to the cloud), row-major (point, scale, [`COMPACT_FIELDS`]), f32.
+    /// Points `start..end` (clamped to the cloud), row-major (point, scale, [`COMPACT_FIELDS`]), f32,
+    /// in the analyzer's mode.
     pub fn evaluate_range(&self, start: usize, end: usize) -> Vec<f32> {
         let end = end.min(self.n);
         let start = start.min(end);
         let points: Vec<usize> = (start..end).collect();
-        let rows = self.ms.evaluate_points(&points, &self.scales);
+        let rows = self.engine.evaluate_points(&points, &self.scales);
         rows.iter().flat_map(|d| [d.tau as f32, d.kappa as f32, d.phi as f32, d.v as f32]).collect()
     }
 
-    /// Every value of point `index` at every scale, row-major (scale, [`FULL_FIELDS`]), f64.
+    /// Every value of point `index` at every scale, row-major (scale, [`FULL_FIELDS`]), f64, in the
+    /// analyzer's mode (so a profile in LOD mode is the LOD fit the stored rows hold, in f64).
     pub fn evaluate_full(&self, index: usize) -> Result<Vec<f64>, JsError> {
         if index >= self.n {
             return Err(JsError::new(&format!("point {index} is out of range ({} points)", self.n)));
         }
-        let rows = self.ms.evaluate_points(&[index], &self.scales);
+        let rows = self.engine.evaluate_points(&[index], &self.scales);
         Ok(rows.iter().flat_map(full_row).collect())
     }
 }
@@ -109,12 +168,21 @@ impl Analyzer {
         Analyzer::new(&cloud.positions, normals, scales)
     }
 
-    /// Evaluates points `start..end` (clamped) at every scale and stores them; returns how many.
+    /// [`Analyzer::from_cloud`] in the mode `lod` (see [`Analyzer::with_mode`]).
+    pub fn from_cloud_with_mode(cloud: &PointCloud, scales: &[f64], lod: bool) -> Result<Analyzer, JsError> {
+        let Some(normals) = &cloud.normals else {
+            return Err(JsError::new("the point cloud has no normals (estimate them first)"));
+        };
+        Analyzer::with_mode(&cloud.positions, normals, scales, lod)
+    }
+
+    /// Evaluates points `start..end` (clamped) at every scale in the analyzer's mode and stores
+    /// them; returns how many.
     pub fn store_range(&mut self, start: usize, end: usize) -> usize {
         let end = end.min(self.n);
         let start = start.min(end);
         let points: Vec<usize> = (start..end).collect();
-        let rows = self.ms.evaluate_points(&points, &self.scales);
+        let rows = self.engine.evaluate_points(&points, &self.scales);
         let (n, scales) = (self.n, &self.scales);
         self.table.get_or_insert_with(|| DescriptorTable::new(n, scales)).set_rows(start, &rows);
         end - start
@@ -502,6 +570,92 @@ mod tests {
         let p = super::pertinence_of(&scales, &v).unwrap_or_else(|_| panic!("pertinence"));
         assert_eq!(p.mu().len(), 20);
         assert!((p.feature() - an.feature_values()[7] as f64).abs() < 1e-4);
+    }
+
+    /// The stored form of a descriptor, as the table holds it: [τ/t, tκ, φ, v] in f32.
+    fn stored_form(d: &gls_core::fit::Descriptor<3>) -> [f32; 4] {
+        [(d.tau / d.t) as f32, (d.t * d.kappa) as f32, d.phi as f32, d.v as f32]
+    }
+
+    fn same_bits(a: f32, b: f32) -> bool {
+        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+    }
+
+    #[test]
+    fn lod_mode_is_the_pyramid_twin_and_exact_mode_is_unchanged() {
+        use gls_core::lod::{Pyramid, DEFAULT_FRACTION};
+        use gls_core::math::to_points;
+        use gls_core::multiscale::MultiScale;
+        use gls_core::point_set::PointSet;
+        let cloud = super::demo_cloud(6000);
+        let n = cloud.len();
+        let scales = super::budget_scales(&cloud.positions, 1500.0).unwrap_or_else(|e| panic!("{e}"));
+        let normals = cloud.normals().clone();
+        let set = PointSet::new(to_points::<3>(&cloud.positions), to_points::<3>(&normals)).unwrap_or_else(|e| panic!("{e}"));
+        let pyramid = Pyramid::build(&set, DEFAULT_FRACTION);
+        let plan = pyramid.plan(&scales);
+        // The coarse scales do sit on merged levels: the mode changes something.
+        assert_eq!(plan[0].level, 0);
+        assert!(plan[19].level > 0, "{plan:?}");
+        let points: Vec<usize> = (0..n).step_by(37).collect();
+        let indices: Vec<u32> = points.iter().map(|&i| i as u32).collect();
+        let lod_want = pyramid.evaluate_points(&set.positions, &points, &scales, &plan);
+        let exact_want = MultiScale::new(&set).evaluate_points(&points, &scales);
+
+        // LOD: stored rows (store_range in uneven chunks), compact rows and the full profile are
+        // gls_core::lod's, bit for bit.
+        let mut lod = super::Analyzer::from_cloud_with_mode(&cloud, &scales, true).unwrap_or_else(|_| panic!("analyzer"));
+        assert_eq!(lod.mode(), "lod");
+        assert_eq!(lod.levels(), plan.iter().map(|p| p.level as u32).collect::<Vec<_>>());
+        assert_eq!(lod.store_range(0, 2500) + lod.store_range(2500, 4100) + lod.store_range(4100, n), n);
+        let stored = lod.stored_rows(&indices).unwrap_or_else(|_| panic!("rows"));
+        assert_eq!(stored.len(), points.len() * 20 * 4);
+        for (r, d) in lod_want.iter().enumerate() {
+            let want = stored_form(d);
+            for f in 0..4 {
+                assert!(same_bits(stored[4 * r + f], want[f]), "row {r} field {f}: {} vs {}", stored[4 * r + f], want[f]);
+            }
+        }
+        let p = points[5];
+        let compact = lod.evaluate_range(p, p + 1);
+        let full = lod.evaluate_full(p).unwrap_or_else(|_| panic!("full"));
+        for k in 0..20 {
+            let d = &lod_want[5 * 20 + k];
+            assert_eq!(&compact[4 * k..4 * k + 4], &[d.tau as f32, d.kappa as f32, d.phi as f32, d.v as f32]);
+            assert_eq!(full[14 * k + 4].to_bits(), d.kappa.to_bits());
+            assert_eq!(full[14 * k + 11].to_bits(), d.v.to_bits());
+            assert_eq!(full[14 * k + 12], d.n_neighbors as f64);
+        }
+
+        // Exact: new and with_mode(false) store gls_core::multiscale's rows, as before.
+        for mut exact in [
+            super::Analyzer::from_cloud(&cloud, &scales).unwrap_or_else(|_| panic!("analyzer")),
+            super::Analyzer::with_mode(&cloud.positions, &normals, &scales, false).unwrap_or_else(|_| panic!("analyzer")),
+        ] {
+            assert_eq!(exact.mode(), "exact");
+            assert_eq!(exact.levels(), vec![0; 20]);
+            exact.store_range(0, n);
+            let stored = exact.stored_rows(&indices).unwrap_or_else(|_| panic!("rows"));
+            for (r, d) in exact_want.iter().enumerate() {
+                let want = stored_form(d);
+                for f in 0..4 {
+                    assert!(same_bits(stored[4 * r + f], want[f]), "exact row {r} field {f}");
+                }
+            }
+        }
+
+        // And LOD is close to exact (the project's LOD target on stable rows).
+        let (mut within, mut stable) = (0, 0);
+        for (a, b) in lod_want.iter().zip(&exact_want) {
+            if b.status != gls_core::fit::FitStatus::Stable || !a.status.is_defined() {
+                continue;
+            }
+            stable += 1;
+            let (x, y) = (stored_form(a), stored_form(b));
+            let ok = (0..2).all(|f| (x[f] - y[f]).abs() <= 0.01 * y[f].abs().max(1.0)) && (x[2] - y[2]).abs() <= 0.01;
+            within += ok as usize;
+        }
+        assert!(stable > 1000 && within as f64 >= 0.95 * stable as f64, "{within} of {stable} stable rows within the LOD target");
     }
 
     #[test]

@@ -3,6 +3,7 @@
 import { orbitFrame } from './geometry';
 import type {
   AnalysisBackend,
+  AnalysisMode,
   AppState,
   ColorBy,
   FragmentInfo,
@@ -27,7 +28,8 @@ export type Command =
   | { type: 'content/failed'; message: string }
   | { type: 'notice/show'; kind: 'error' | 'info'; message: string }
   | { type: 'notice/dismiss' }
-  | { type: 'analysis/started'; fragmentId: string; scales: number[]; total: number; workers: number; neighbourBudget: number }
+  /** `mode`: what the engine runs (default 'exact'). */
+  | { type: 'analysis/started'; fragmentId: string; scales: number[]; total: number; workers: number; neighbourBudget: number; mode?: AnalysisMode }
   | { type: 'analysis/progress'; done: number }
   /** The running analysis chose (or changed) its evaluator; `workers`: CPU evaluation workers now. */
   | { type: 'analysis/backend'; backend: AnalysisBackend; workers: number }
@@ -127,6 +129,7 @@ export function reduce(state: AppState, cmd: Command): AppState {
           elapsedMs: null,
           error: null,
           backend: null,
+          mode: cmd.mode ?? 'exact',
         },
         view: { ...state.view, scaleIndex: clampIndex(state.view.scaleIndex, cmd.scales.length) },
       };

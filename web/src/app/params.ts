@@ -6,7 +6,9 @@
 //               the analysis demo, with its 60 000 points (unless demo=N says otherwise)
 //   backend=cpu|gpu  the analysis evaluator: the wasm CPU workers, or WebGPU (an error notice and
 //               the CPU when the browser has none); default: WebGPU when available, else the CPU
-import type { BackendRequest } from './state';
+//   mode=exact|lod   exact evaluation (default), or level of detail for coarse scales (gls_core::lod,
+//               fraction 1/4, on either backend; `pharos analyze --mode lod`)
+import type { AnalysisMode, BackendRequest } from './state';
 
 /** Default neighbour budget of the browser's scale set (README "Scales in the browser"). */
 export const DEFAULT_NEIGHBOUR_BUDGET = 1500;
@@ -21,6 +23,8 @@ export interface AppParams {
   demoFragment: number | null;
   /** `?backend=`: 'auto' unless the URL says cpu or gpu (webgpu is taken for gpu). */
   backend: BackendRequest;
+  /** `?mode=`: 'lod' when the URL says lod, else 'exact'. */
+  mode: AnalysisMode;
 }
 
 /** Points of a demo statue fragment (`pharos demo reassembly`'s default). */
@@ -42,7 +46,12 @@ export function parseParams(search: string): AppParams {
     workers: intParam(q, 'workers', 0, 16),
     demoFragment: /^fragment-(\d{2})$/.test(q.get('fragment') ?? '') ? Number((q.get('fragment') as string).slice(9)) - 1 : null,
     backend: backendParam(q.get('backend')),
+    mode: modeParam(q.get('mode')),
   };
+}
+
+function modeParam(raw: string | null): AnalysisMode {
+  return (raw ?? '').trim().toLowerCase() === 'lod' ? 'lod' : 'exact';
 }
 
 function backendParam(raw: string | null): BackendRequest {

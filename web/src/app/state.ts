@@ -48,6 +48,11 @@ export interface ContentState {
 /** Which evaluator the analysis asks for (`?backend=cpu|gpu`; 'auto': WebGPU when the browser has it). */
 export type BackendRequest = 'auto' | 'cpu' | 'gpu';
 
+/** How the analysis evaluates (`?mode=exact|lod`): 'exact', every neighbour at every scale;
+ * 'lod', level of detail for coarse scales (gls_core::lod: scale t fitted on the pyramid level
+ * whose cell is at most t/4, as `pharos analyze --mode lod`). */
+export type AnalysisMode = 'exact' | 'lod';
+
 /** Where the analysis computes its descriptors (README "The analysis view"). */
 export interface AnalysisBackend {
   /** 'webgpu': gls-gpu's WGSL kernels through the browser's WebGPU; 'cpu': the wasm evaluator. */
@@ -76,6 +81,9 @@ export interface AnalysisState {
   error: string | null;
   /** Where the descriptors are computed; null until the running analysis has chosen. */
   backend: AnalysisBackend | null;
+  /** How they are computed: the mode the engine ran (stored rows, colours and the picked point's
+   * profile all come from it); 'exact' before any analysis. */
+  mode: AnalysisMode;
 }
 
 export interface ViewState {
@@ -202,6 +210,7 @@ export function initialState(route: Route = 'analyze'): AppState {
       elapsedMs: null,
       error: null,
       backend: null,
+      mode: 'exact',
     },
     view: initialView(),
     legend: null,
@@ -230,4 +239,9 @@ export function backendLabel(b: AnalysisBackend | null, workers: number): string
   if (b.kind === 'webgpu') return `GLS on WebGPU (${b.adapter ?? 'unnamed adapter'})`;
   const w = workers > 0 ? `${workers} worker${workers > 1 ? 's' : ''}` : 'the engine worker';
   return `GLS on the CPU (wasm, ${w})`;
+}
+
+/** What the page adds to `backendLabel` for the mode: nothing for exact evaluation. */
+export function modeLabel(mode: AnalysisMode): string {
+  return mode === 'lod' ? ' · level of detail for coarse scales' : '';
 }

@@ -1,5 +1,5 @@
 // The main-thread side of the engine: starts the worker and turns requests into promises.
-import type { AnalysisBackend, BackendRequest } from '../app/state';
+import type { AnalysisBackend, AnalysisMode, BackendRequest } from '../app/state';
 import { transferables, type CloudReply, type EngineReply, type EngineRequest, type FieldIndex } from './protocol';
 
 type Pending = { resolve: (r: EngineReply) => void; reject: (e: Error) => void; progress?: (p: Progress) => void };
@@ -15,6 +15,8 @@ export interface Progress {
   workers?: number;
   /** With the first progress of an analysis, and whenever the evaluator changes. */
   backend?: AnalysisBackend;
+  /** With the first progress of an analysis: the mode it runs in. */
+  mode?: AnalysisMode;
 }
 
 export type CloudData = Omit<CloudReply, 'id' | 'type'>;
@@ -28,6 +30,8 @@ export interface AnalysisResult {
   superseded: boolean;
   /** Where the descriptors were computed (the last evaluator, with the reason of a fallback). */
   backend: AnalysisBackend;
+  /** How: exact, or level of detail for coarse scales. */
+  mode: AnalysisMode;
 }
 
 export interface ProfileData {
@@ -48,7 +52,8 @@ export interface Engine {
   loadDemo(points: number, onProgress?: (p: Progress) => void, fragment?: number): Promise<CloudData>;
   /** Parses a file in the worker (the bytes are transferred); the current cloud stays on failure. */
   importFile(bytes: Uint8Array, name: string, onProgress?: (p: Progress) => void): Promise<CloudData>;
-  analyze(opts: { neighbourBudget: number; workers: number; scales?: Float64Array; backend?: BackendRequest }, onProgress?: (p: Progress) => void): Promise<AnalysisResult>;
+  /** `mode`: default 'exact'. */
+  analyze(opts: { neighbourBudget: number; workers: number; scales?: Float64Array; backend?: BackendRequest; mode?: AnalysisMode }, onProgress?: (p: Progress) => void): Promise<AnalysisResult>;
   cancel(): Promise<void>;
   field(field: FieldIndex, scale: number): Promise<{ values: Float32Array; computeMs: number }>;
   featureValues(): Promise<{ values: Float32Array; computeMs: number }>;
@@ -77,7 +82,7 @@ export function startEngine(): Engine {
     const p = pending.get(reply.id);
     if (!p) return;
     if (reply.type === 'progress') {
-      p.progress?.({ phase: reply.phase, done: reply.done, total: reply.total, scales: reply.scales, workers: reply.workers, backend: reply.backend });
+      p.progress?.({ phase: reply.phase, done: reply.done, total: reply.total, scales: reply.scales, workers: reply.workers, backend: reply.backend, mode: reply.mode });
       return;
     }
     pending.delete(reply.id);
@@ -122,9 +127,10 @@ export function startEngine(): Engine {
     loadDemo: (points, onProgress, fragment) => cloud(fragment === undefined ? { type: 'demo', points } : { type: 'demo', points, fragment }, onProgress),
     importFile: (bytes, name, onProgress) => cloud({ type: 'import', bytes, name }, onProgress),
     async analyze(opts, onProgress) {
-      const r = await call({ type: 'analyze', neighbourBudget: opts.neighbourBudget, workers: opts.workers, scales: opts.scales ?? null, backend: opts.backend ?? 'auto' }, onProgress);
+      const req = { type: 'analyze' as const, neighbourBudget: opts.neighbourBudget, workers: opts.workers, scales: opts.scales ?? null, backend: opts.backend ?? 'auto', mode: opts.mode ?? 'exact' };
+      const r = await call(req, onProgress);
       if (r.type !== 'analyzed') throw unexpected(r);
-      return { scales: r.scales, elapsedMs: r.elapsedMs, workers: r.workers, cancelled: r.cancelled, superseded: r.superseded, backend: r.backend };
+      return { scales: r.scales, elapsedMs: r.elapsedMs, workers: r.workers, cancelled: r.cancelled, superseded: r.superseded, backend: r.backend, mode: r.mode };
     },
     async cancel() {
       await call({ type: 'cancel' });

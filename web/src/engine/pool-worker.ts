@@ -1,5 +1,5 @@
-// An evaluation worker: holds its own gls-wasm Analyzer over the same cloud and scales as the
-// engine worker, and evaluates the point ranges it is given (gls-wasm `evaluate_range`). The
+// An evaluation worker: holds its own gls-wasm Analyzer over the same cloud and scales, in the same
+// mode (exact or level of detail: `Analyzer.with_mode`), as the engine worker, and evaluates the point ranges it is given (gls-wasm `evaluate_range`). The
 // engine worker stores the rows; this worker keeps nothing else.
 import { initSync, Analyzer } from './pkg/gls_wasm.js';
 import { transferables, type PoolReply, type PoolRequest } from './protocol';
@@ -16,7 +16,7 @@ scope.onmessage = (ev: MessageEvent<PoolRequest>) => {
   try {
     if (req.type === 'init') {
       initSync({ module: req.module });
-      analyzer = new Analyzer(req.positions, req.normals, req.scales);
+      analyzer = Analyzer.with_mode(req.positions, req.normals, req.scales, req.mode === 'lod');
       post({ type: 'ready' });
     } else {
       if (!analyzer) throw new Error('evaluation worker: not initialised');

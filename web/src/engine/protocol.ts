@@ -1,7 +1,7 @@
 // Messages between the main thread (client.ts) and the engine worker (worker.ts), and between
 // the engine worker and its evaluation workers (pool-worker.ts). Typed arrays cross as
 // transferables: the sender gives up its buffer, nothing is copied, nothing becomes JSON.
-import type { AnalysisBackend, BackendRequest } from '../app/state';
+import type { AnalysisBackend, AnalysisMode, BackendRequest } from '../app/state';
 
 /** Stored descriptor fields of the engine (gls-core similarity::Field). */
 export type FieldIndex = 0 | 1 | 2 | 3;
@@ -16,10 +16,11 @@ export type EngineRequest =
   /**
    * Analyses the current cloud: every point at every scale (`scales`, or the browser default
    * capped by `neighbourBudget`), on WebGPU in the engine worker or on `workers` evaluation
-   * workers (0: in the engine worker), as `backend` asks (engine/backend.ts).
-   * Replies with `progress` messages, then `analyzed`.
+   * workers (0: in the engine worker), as `backend` asks (engine/backend.ts), in `mode` (exact, or
+   * level of detail for coarse scales: every evaluator of the analysis, and the profiles of its
+   * points, use it). Replies with `progress` messages, then `analyzed`.
    */
-  | { id: number; type: 'analyze'; neighbourBudget: number; workers: number; scales: Float64Array | null; backend: BackendRequest }
+  | { id: number; type: 'analyze'; neighbourBudget: number; workers: number; scales: Float64Array | null; backend: BackendRequest; mode: AnalysisMode }
   /** Stops the running analysis (its reply says `cancelled`). */
   | { id: number; type: 'cancel' }
   | { id: number; type: 'field'; field: FieldIndex; scale: number }
@@ -48,13 +49,13 @@ export interface CloudReply {
 export type EngineReply =
   | { type: 'ready'; version: string }
   | { type: 'failed'; error: string }
-  /** Intermediate news of a long request (same id); `scales`, `workers` and `backend` come with the
-   * first of an analysis, `backend` and `workers` again whenever the evaluator changes. */
-  | { id: number; type: 'progress'; phase: string; done: number; total: number; scales?: number[]; workers?: number; backend?: AnalysisBackend }
+  /** Intermediate news of a long request (same id); `scales`, `workers`, `backend` and `mode` come
+   * with the first of an analysis, `backend` and `workers` again whenever the evaluator changes. */
+  | { id: number; type: 'progress'; phase: string; done: number; total: number; scales?: number[]; workers?: number; backend?: AnalysisBackend; mode?: AnalysisMode }
   | { id: number; type: 'version'; version: string }
   | CloudReply
   /** `superseded`: stopped because a new cloud or a new analysis replaced it (not by `cancel`). */
-  | { id: number; type: 'analyzed'; scales: number[]; elapsedMs: number; workers: number; cancelled: boolean; superseded: boolean; backend: AnalysisBackend }
+  | { id: number; type: 'analyzed'; scales: number[]; elapsedMs: number; workers: number; cancelled: boolean; superseded: boolean; backend: AnalysisBackend; mode: AnalysisMode }
   | { id: number; type: 'values'; values: Float32Array; computeMs: number }
   | {
       id: number;
@@ -70,9 +71,9 @@ export type EngineReply =
   | { id: number; type: 'done' }
   | { id: number; type: 'error'; error: string };
 
-/** Engine worker → evaluation worker. */
+/** Engine worker → evaluation worker (`mode`: the analysis's, so that its rows are the engine's). */
 export type PoolRequest =
-  | { type: 'init'; module: WebAssembly.Module; positions: Float64Array; normals: Float64Array; scales: Float64Array }
+  | { type: 'init'; module: WebAssembly.Module; positions: Float64Array; normals: Float64Array; scales: Float64Array; mode: AnalysisMode }
   | { type: 'range'; start: number; end: number };
 
 /** Evaluation worker → engine worker: rows are gls-wasm `evaluate_range` output. */

@@ -10,7 +10,12 @@
 // cloud and scales), or with no pool evaluates them itself, yielding between them. If WebGPU
 // cannot start or an evaluation fails, the CPU evaluates what remains (backend.ts decides and
 // words it); every path stores the same rows (gls-wasm COMPACT_FIELDS).
-import type { AnalysisBackend } from '../app/state';
+//
+// The analysis's mode (exact, or level of detail for coarse scales: gls_core::lod, fraction 1/4)
+// is that of every evaluator: the engine's Analyzer (`Analyzer.from_cloud_with_mode`, which also
+// computes the tapped point's profile, `evaluate_full`, so that in LOD mode the profile is the LOD
+// fit that the colours show, in f64), each evaluation worker's and the GpuAnalyzer's.
+import type { AnalysisBackend, AnalysisMode } from '../app/state';
 import { adapterName, gpuBackend, gpuFailed, gpuUnavailable, GPU_FIRST_CHUNK, nextGpuChunk, planBackend } from './backend';
 import init, * as wasm from './pkg/gls_wasm.js';
 import wasmUrl from './pkg/gls_wasm_bg.wasm?url';
@@ -110,6 +115,7 @@ function runPool(
   c: Current,
   a: wasm.Analyzer,
   scales: Float64Array,
+  mode: AnalysisMode,
   workers: number,
   from: number,
   token: { cancelled: boolean },
@@ -159,7 +165,7 @@ function runPool(
       settle.reject(new Error(`evaluation worker: ${ev.message || 'failed to start'}`));
     };
     // Each worker gets its own copies (the engine keeps its own for the next analysis).
-    const init: PoolRequest = { type: 'init', module: module!, positions: c.positions.slice(), normals: c.normals.slice(), scales: scales.slice() };
+    const init: PoolRequest = { type: 'init', module: module!, positions: c.positions.slice(), normals: c.normals.slice(), scales: scales.slice(), mode };
     w.postMessage(init, transferables(init));
   }
   return { done, stop };
@@ -193,7 +199,9 @@ async function analyze(req: Extract<EngineRequest, { type: 'analyze' }>): Promis
   c.analyzer = null;
   c.analysed = false;
   c.featureValues = null;
-  const a = wasm.Analyzer.from_cloud(c.cloud, scales);
+  const mode: AnalysisMode = req.mode === 'lod' ? 'lod' : 'exact';
+  const lod = mode === 'lod';
+  const a = wasm.Analyzer.from_cloud_with_mode(c.cloud, scales, lod);
   c.analyzer = a;
   c.scales = scales;
   const n = a.len;
@@ -210,6 +218,7 @@ async function analyze(req: Extract<EngineRequest, { type: 'analyze' }>): Promis
     cancelled: token.cancelled || stored < n,
     superseded: token.superseded,
     backend,
+    mode,
   });
   let stored = 0;
 
@@ -223,7 +232,7 @@ async function analyze(req: Extract<EngineRequest, { type: 'analyze' }>): Promis
       backend = gpuUnavailable(req.backend, probe.error);
     } else if (!token.cancelled) {
       try {
-        gpu = await wasm.GpuAnalyzer.create(c.positions, c.normals, scales, false);
+        gpu = await wasm.GpuAnalyzer.create(c.positions, c.normals, scales, lod);
         backend = gpuBackend(req.backend, adapterName(gpu.adapter, probe.info));
       } catch (e) {
         backend = gpuUnavailable(req.backend, message(e));
@@ -237,7 +246,7 @@ async function analyze(req: Extract<EngineRequest, { type: 'analyze' }>): Promis
   }
 
   let workers = gpu ? 0 : cpuWorkers;
-  post({ id: req.id, type: 'progress', phase: 'analysing', done: 0, total: n, scales: scaleList, workers, backend });
+  post({ id: req.id, type: 'progress', phase: 'analysing', done: 0, total: n, scales: scaleList, workers, backend, mode });
   let lastPost = 0;
   const onStored = (count: number) => {
     stored += count;
@@ -276,7 +285,7 @@ async function analyze(req: Extract<EngineRequest, { type: 'analyze' }>): Promis
   // The CPU: what WebGPU did not evaluate (everything, on the CPU path).
   if (next < n && !token.cancelled) {
     if (workers > 0) {
-      const pool = runPool(c, a, scales, workers, next, token, onStored);
+      const pool = runPool(c, a, scales, mode, workers, next, token, onStored);
       token.stop = pool.stop;
       await pool.done;
     } else {

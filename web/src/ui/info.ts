@@ -1,6 +1,6 @@
 // What is shown: the fragment's name, size, where its normals come from, and the analysis.
 import type { Actions } from '../app/ports';
-import { backendLabel, currentFragment } from '../app/state';
+import { backendLabel, currentFragment, modeLabel } from '../app/state';
 import type { Store } from '../app/store';
 import { fmt, h } from './dom';
 
@@ -34,9 +34,9 @@ export function mountInfo(el: HTMLElement, store: Store, actions: Actions): () =
         ),
       );
     }
-    // Where the descriptors are computed: shown from the moment the analysis has chosen.
+    // Where and how the descriptors are computed: shown from the moment the analysis has chosen.
     if (a.backend && a.fragmentId === f.id && a.status !== 'idle') {
-      el.append(h('p', { class: 'muted', id: 'analysis-backend', 'data-backend': a.backend.kind }, backendLabel(a.backend, a.workers)));
+      el.append(h('p', { class: 'muted', id: 'analysis-backend', 'data-backend': a.backend.kind, 'data-mode': a.mode }, backendLabel(a.backend, a.workers) + modeLabel(a.mode)));
       if (a.backend.fallback) el.append(h('p', { class: 'muted', id: 'analysis-fallback' }, `(${a.backend.fallback})`));
     }
     if (a.status === 'cancelled' || a.status === 'error') {
