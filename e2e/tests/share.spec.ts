@@ -327,3 +327,14 @@ test('a reassembly session shared by URL opens the same elsewhere (fragments, po
     await o.context.close();
   }
 });
+
+test('a link to a scene the server does not have says so, on the page and in the state', async ({ page }) => {
+  const app = new ReassemblyPage(page);
+  await app.goto('s/no-such-scene-42');
+  await expect(page.locator('#share-error')).toHaveText(/could not be opened: no scene no-such-scene-42/);
+  await expect(page.locator('.strip-status')).toContainText('no scene no-such-scene-42');
+  const s = await app.state();
+  expect(s.status).toBe('error');
+  expect(s.fragments).toEqual([]);
+  expect(app.errors.filter((e) => !/status of 404/.test(e))).toEqual([]);
+});
