@@ -1,7 +1,8 @@
 // Page object of the Pharos app: navigation, the `window.pharos` test API, real input events
 // (touch through the Chrome DevTools Protocol, mouse, keyboard), and canvas pixels.
-import { expect, type CDPSession, type Page } from '@playwright/test';
+import { expect, type Page } from '@playwright/test';
 import { PNG } from 'pngjs';
+import { collectErrors, Fingers } from './touch';
 
 /** Must match web/src/render/colors.ts (BACKGROUND). */
 export const BACKGROUND = { r: 0x0b, g: 0x0f, b: 0x14 };
@@ -75,14 +76,12 @@ export interface Point {
 }
 
 export class AppPage {
-  readonly errors: string[] = [];
-  private cdp: CDPSession | null = null;
+  readonly errors: string[];
+  private readonly fingers: Fingers;
 
   constructor(readonly page: Page) {
-    page.on('pageerror', (e) => this.errors.push(`pageerror: ${e.message}`));
-    page.on('console', (m) => {
-      if (m.type() === 'error') this.errors.push(`console: ${m.text()}`);
-    });
+    this.errors = collectErrors(page);
+    this.fingers = new Fingers(page);
   }
 
   async goto(path: string): Promise<void> {
@@ -145,14 +144,8 @@ export class AppPage {
   }
 
   // --- Touch, through the DevTools protocol (what a finger does) ---------------------------
-  private async session(): Promise<CDPSession> {
-    if (!this.cdp) this.cdp = await this.page.context().newCDPSession(this.page);
-    return this.cdp;
-  }
-
-  private async touch(type: 'touchStart' | 'touchMove' | 'touchEnd', points: Point[]): Promise<void> {
-    const cdp = await this.session();
-    await cdp.send('Input.dispatchTouchEvent', { type, touchPoints: points.map((p, id) => ({ x: p.x, y: p.y, id })) });
+  private touch(type: 'touchStart' | 'touchMove' | 'touchEnd', points: Point[]): Promise<void> {
+    return this.fingers.send(type, points);
   }
 
   async tap(p: Point): Promise<void> {

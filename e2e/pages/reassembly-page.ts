@@ -7,8 +7,9 @@ import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync, statSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import type { CDPSession, Page } from '@playwright/test';
+import type { Page } from '@playwright/test';
 import { PHAROS } from './cli';
+import { collectErrors, Fingers } from './touch';
 
 export type Matrix = number[];
 export type Vec3 = [number, number, number];
@@ -239,14 +240,12 @@ export function noise(seed: number): () => number {
 }
 
 export class ReassemblyPage {
-  readonly errors: string[] = [];
-  private cdp: CDPSession | null = null;
+  readonly errors: string[];
+  private readonly fingers: Fingers;
 
   constructor(readonly page: Page) {
-    page.on('pageerror', (e) => this.errors.push(`pageerror: ${e.message}`));
-    page.on('console', (m) => {
-      if (m.type() === 'error') this.errors.push(`console: ${m.text()}`);
-    });
+    this.errors = collectErrors(page);
+    this.fingers = new Fingers(page);
   }
 
   async goto(query = ''): Promise<void> {
@@ -282,51 +281,42 @@ export class ReassemblyPage {
     await this.page.touchscreen.tap(x, y);
   }
 
-  private async session(): Promise<CDPSession> {
-    this.cdp ??= await this.page.context().newCDPSession(this.page);
-    return this.cdp;
-  }
-
   /**
    * Fingers down at `paths[k].from` together, moved in `steps` steps to `paths[k].to`
    * together (one touchMove carries every finger), then lifted together.
    */
   async drag(paths: { from: { x: number; y: number }; to: { x: number; y: number } }[], steps = 12, stepMs = 30): Promise<void> {
-    const cdp = await this.session();
-    const at = (t: number) => paths.map((p, id) => ({ x: p.from.x + (p.to.x - p.from.x) * t, y: p.from.y + (p.to.y - p.from.y) * t, id, radiusX: 4, radiusY: 4, force: 1 }));
-    await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: at(0) });
+    const at = (t: number) => paths.map((p) => ({ x: p.from.x + (p.to.x - p.from.x) * t, y: p.from.y + (p.to.y - p.from.y) * t }));
+    await this.fingers.send('touchStart', at(0));
     for (let s = 1; s <= steps; s++) {
       await this.page.waitForTimeout(stepMs);
-      await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: at(s / steps) });
+      await this.fingers.send('touchMove', at(s / steps));
     }
     await this.page.waitForTimeout(stepMs);
-    await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+    await this.fingers.send('touchEnd', []);
   }
 
   /** One finger held still at (x, y) for `ms` (a long-press), then lifted. */
   async longPress(x: number, y: number, ms = 800): Promise<void> {
-    const cdp = await this.session();
-    await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: [{ x, y, id: 0, radiusX: 4, radiusY: 4, force: 1 }] });
+    await this.fingers.send('touchStart', [{ x, y }]);
     await this.page.waitForTimeout(ms);
-    await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+    await this.fingers.send('touchEnd', []);
   }
 
   /** One finger along a polyline (`steps` moves per segment). */
   async dragAlong(points: { x: number; y: number }[], steps = 8, stepMs = 20): Promise<void> {
-    const cdp = await this.session();
-    const touch = (p: { x: number; y: number }) => [{ x: p.x, y: p.y, id: 0, radiusX: 4, radiusY: 4, force: 1 }];
-    await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: touch(points[0]) });
+    await this.fingers.send('touchStart', [points[0]]);
     for (let k = 1; k < points.length; k++) {
       for (let s = 1; s <= steps; s++) {
         await this.page.waitForTimeout(stepMs);
         const t = s / steps;
         const a = points[k - 1];
         const b = points[k];
-        await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: touch({ x: a.x + (b.x - a.x) * t, y: a.y + (b.y - a.y) * t }) });
+        await this.fingers.send('touchMove', [{ x: a.x + (b.x - a.x) * t, y: a.y + (b.y - a.y) * t }]);
       }
     }
     await this.page.waitForTimeout(stepMs);
-    await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+    await this.fingers.send('touchEnd', []);
   }
 
   /** Waits until `predicate(state)` holds (polling), and returns that state. */
