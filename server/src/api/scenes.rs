@@ -34,6 +34,12 @@ fn read_text(req: &mut Request, limit: u64) -> Result<String, Response> {
 
 /// Parses and validates a scene document, and checks that every fragment it names is stored
 /// here with the point count it claims. The normalised JSON on success.
+/// The request body as an accepted scene document (size limit, then the format's rules and the
+/// fragments' presence), normalised; else the answer that says why not.
+fn read_document(api: &Api, req: &mut Request) -> Result<String, Response> {
+    accept_document(api, &read_text(req, api.limits.max_scene)?)
+}
+
 fn accept_document(api: &Api, text: &str) -> Result<String, Response> {
     let scene = pharos_scene::parse(text)
         .map_err(|e| error_with(400, &format!("invalid scene document: {e}"), json!({ "path": e.path })))?;
@@ -76,11 +82,7 @@ fn etag(revision: u64) -> String {
 }
 
 pub fn create(api: &Api, req: &mut Request) -> Response {
-    let text = match read_text(req, api.limits.max_scene) {
-        Ok(t) => t,
-        Err(r) => return r,
-    };
-    let doc = match accept_document(api, &text) {
+    let doc = match read_document(api, req) {
         Ok(d) => d,
         Err(r) => return r,
     };
@@ -158,11 +160,7 @@ pub fn update(api: &Api, req: &mut Request, id: &str) -> Response {
             None => return Response::json_error(400, "If-Match must name one revision, e.g. If-Match: \"3\""),
         },
     };
-    let text = match read_text(req, api.limits.max_scene) {
-        Ok(t) => t,
-        Err(r) => return r,
-    };
-    let doc = match accept_document(api, &text) {
+    let doc = match read_document(api, req) {
         Ok(d) => d,
         Err(r) => return r,
     };
