@@ -48,7 +48,13 @@ if [ "$have" = "$want" ]; then
   say "present: wasm-bindgen-cli $have"
 else
   say "installing: cargo install wasm-bindgen-cli --version $want --locked (found: ${have:-none}; takes a few minutes)"
-  cargo install wasm-bindgen-cli --version "$want" --locked
+  if ! cargo install wasm-bindgen-cli --version "$want" --locked; then
+    # The CLI's own Cargo.lock can pin a dependency the registry no longer serves (seen:
+    # webpki-roots 1.0.11). The same CLI version with freshly resolved dependencies is
+    # equivalent for our use (it only reads and writes files).
+    say "the locked install failed (a pinned dependency of wasm-bindgen-cli cannot be resolved): retrying without --locked"
+    cargo install wasm-bindgen-cli --version "$want"
+  fi
   hash -r
   have=$( (wasm-bindgen --version 2>/dev/null || true) | awk '{ print $2 }')
   [ "$have" = "$want" ] || die "installed wasm-bindgen-cli $want, but the wasm-bindgen on PATH is ${have:-missing} (put ~/.cargo/bin first on PATH)"
