@@ -1,7 +1,7 @@
 // `window.pharos`: the typed in-page API that the Playwright tests (and curious users in the
 // console) read the app through. It only reads: tests act through real input events.
-import type { AppState } from './app/state';
-import type { ReassemblyPageState } from './reassembly-main';
+import type { AppState } from './app/analysis/state';
+import type { ReassemblyPageState } from './reassembly/main';
 
 /** The views `screenPosition` knows: the analysis page's, and the reassembly page's two
  * manipulation panes, the result pane, and the selection strip (a fragment's thumbnail centre). */

@@ -1,13 +1,13 @@
 import { describe, expect, it } from 'vitest';
 import { colorOf, cssGradient, DIVERGING_STOPS, UNDEFINED_RGB } from '../src/app/colormap';
-import { reduce, type Command } from '../src/app/commands';
-import { fieldKey, fieldSpec, legendRange, quantile } from '../src/app/fields';
-import { fittedSphere, orbitFrame } from '../src/app/geometry';
-import { defaultWorkers, parseParams, DEFAULT_NEIGHBOUR_BUDGET } from '../src/app/params';
+import { reduce, type Command } from '../src/app/analysis/commands';
+import { fieldKey, fieldSpec, legendRange, quantile } from '../src/app/analysis/fields';
+import { fittedSphere, orbitFrame } from '../src/app/analysis/geometry';
+import { defaultWorkers, parseParams, DEFAULT_NEIGHBOUR_BUDGET } from '../src/app/analysis/params';
 import { pathFromRoute, routeFromPath } from '../src/app/routes';
-import { boundingSphere } from '../src/app/scene';
-import { initialState, isAnalysed, type AppState, type FragmentInfo, IDENTITY_POSE } from '../src/app/state';
-import { createStore } from '../src/app/store';
+import { boundingSphere } from '../src/app/analysis/scene';
+import { initialState, isAnalysed, type AppState, type FragmentInfo, IDENTITY_POSE } from '../src/app/analysis/state';
+import { createAnalysisStore } from '../src/app/analysis/commands';
 
 const fragment = (id: string, count = 100): FragmentInfo => ({
   id,
@@ -39,11 +39,19 @@ function analysed(): AppState {
 }
 
 describe('routes and params', () => {
-  it('shows the analysis view at /analyze and at every other path', () => {
-    expect(routeFromPath('/')).toBe('analyze');
+  it('shows the reassembly workflow at / and every other path, the analysis view at /analyze', () => {
+    expect(routeFromPath('/')).toBe('reassemble');
+    expect(routeFromPath('')).toBe('reassemble');
+    expect(routeFromPath('/something-else')).toBe('reassemble');
     expect(routeFromPath('/analyze')).toBe('analyze');
-    expect(routeFromPath('/something-else')).toBe('analyze');
+    expect(routeFromPath('/analyze/')).toBe('analyze');
+    expect(routeFromPath('//analyze')).toBe('analyze');
+    expect(routeFromPath('/analyzer')).toBe('reassemble');
+    expect(routeFromPath('/s/abc123')).toBe('scene');
+    expect(routeFromPath('/s/')).toBe('scene');
     expect(pathFromRoute('analyze')).toBe('/analyze');
+    expect(pathFromRoute('reassemble')).toBe('/');
+    for (const page of ['analyze', 'reassemble'] as const) expect(routeFromPath(pathFromRoute(page))).toBe(page);
   });
 
   it('reads the URL options with defaults and clamps', () => {
@@ -150,7 +158,7 @@ describe('commands', () => {
 
 describe('store', () => {
   it('notifies listeners and hands out detached JSON snapshots', () => {
-    const store = createStore(initialState());
+    const store = createAnalysisStore(initialState());
     const seen: number[] = [];
     const off = store.subscribe((s) => seen.push(s.frames));
     store.dispatch({ type: 'render/frame' });

@@ -1,8 +1,8 @@
 // The analysis engine's choice of evaluator (engine/backend.ts), its state (app reducer) and its
 // words (notice, info panel label): pure, no browser, no wasm.
 import { describe, expect, it } from 'vitest';
-import { reduce, type Command } from '../src/app/commands';
-import { backendLabel, initialState, modeLabel, type AnalysisBackend, type AppState } from '../src/app/state';
+import { reduce, type Command } from '../src/app/analysis/commands';
+import { backendLabel, initialState, modeLabel, type AnalysisBackend, type AppState } from '../src/app/analysis/state';
 import {
   adapterName,
   backendNotice,
@@ -15,7 +15,7 @@ import {
   GPU_TARGET_MS,
   nextGpuChunk,
   planBackend,
-} from '../src/engine/backend';
+} from '../src/engine/analysis/backend';
 
 describe('the choice of evaluator', () => {
   it('tries WebGPU by default when the browser has navigator.gpu, else the CPU says why', () => {

@@ -28,11 +28,26 @@ export function importsOf(code: string): string[] {
   return out;
 }
 
-/** The layer of a file or resolved import: 'app', 'engine', 'render', 'input', 'ui', 'pkg', or 'root'. */
-function layerOf(absPath: string): string {
+/** The layers: one folder each under src/; everything else (main.ts, test-api.ts and the page
+ * folders analysis/ and reassembly/ at the root) is the composition root, 'root'. */
+const LAYERS = ['app', 'engine', 'render', 'input', 'ui', 'share'];
+/** The page folders: inside each layer (app/analysis/, render/reassembly/, …) and at the root. */
+const PAGES = ['analysis', 'reassembly'];
+
+interface Place {
+  /** 'app', 'engine', 'render', 'input', 'ui', 'share', 'pkg' (the wasm package) or 'root'. */
+  layer: string;
+  /** 'analysis' or 'reassembly' inside a page folder, null for the layer's shared code. */
+  page: string | null;
+}
+
+/** Where a file or a resolved import lies: its layer and its page folder. */
+function placeOf(absPath: string): Place {
   const rel = relative(SRC, absPath).split(sep);
-  if (rel[0] === 'engine' && rel[1] === 'pkg') return 'pkg';
-  return rel.length > 1 ? rel[0] : 'root';
+  if (rel[0] === 'engine' && rel[1] === 'pkg') return { layer: 'pkg', page: null };
+  if (rel.length > 1 && LAYERS.includes(rel[0])) return { layer: rel[0], page: rel.length > 2 && PAGES.includes(rel[1]) ? rel[1] : null };
+  if (rel.length > 1) return { layer: PAGES.includes(rel[0]) ? 'root' : rel[0], page: PAGES.includes(rel[0]) ? rel[0] : null };
+  return { layer: 'root', page: null };
 }
 
 /** What each layer may import: other layers of ours, and packages. */
@@ -46,6 +61,20 @@ const RULES: Record<string, { layers: string[]; packages: string[] }> = {
   root: { layers: ['app', 'engine', 'render', 'input', 'ui', 'share', 'root'], packages: [] },
 };
 
+/**
+ * The page rule, in every layer: a page folder imports its own page's folders and shared code
+ * (a layer's root), never the other page's. Shared code imports no page folder, except the
+ * composition root's shared files: main.ts picks a page and loads it, and test-api.ts types
+ * `window.pharos` as either page's.
+ */
+const SHARED_MAY_IMPORT_PAGES = ['main.ts', 'test-api.ts'];
+
+function pageAllows(from: Place, name: string, to: Place): boolean {
+  if (to.page === null) return true;
+  if (from.page !== null) return from.page === to.page;
+  return SHARED_MAY_IMPORT_PAGES.includes(name);
+}
+
 const files = sources(SRC);
 
 describe('layering of web/src', () => {
@@ -55,17 +84,33 @@ describe('layering of web/src', () => {
     expect(importsOf("const w = new Worker(new URL('./worker.ts', import.meta.url));")).toEqual(['./worker.ts']);
   });
 
+  it('places files in layers and page folders', () => {
+    const at = (p: string) => placeOf(join(SRC, p));
+    expect(at('app/store.ts')).toEqual({ layer: 'app', page: null });
+    expect(at('app/reassembly/state.ts')).toEqual({ layer: 'app', page: 'reassembly' });
+    expect(at('render/analysis/renderer.ts')).toEqual({ layer: 'render', page: 'analysis' });
+    expect(at('engine/pkg/gls_wasm.js')).toEqual({ layer: 'pkg', page: null });
+    expect(at('analysis/main.ts')).toEqual({ layer: 'root', page: 'analysis' });
+    expect(at('main.ts')).toEqual({ layer: 'root', page: null });
+    expect(at('elsewhere/x.ts')).toEqual({ layer: 'elsewhere', page: null });
+    expect(pageAllows({ layer: 'ui', page: 'analysis' }, 'ui/analysis/x.ts', { layer: 'app', page: 'reassembly' })).toBe(false);
+    expect(pageAllows({ layer: 'ui', page: null }, 'ui/dom.ts', { layer: 'app', page: 'analysis' })).toBe(false);
+    expect(pageAllows({ layer: 'ui', page: 'analysis' }, 'ui/analysis/x.ts', { layer: 'ui', page: null })).toBe(true);
+  });
+
   for (const file of files) {
-    const layer = layerOf(file);
-    const name = relative(SRC, file);
-    it(`${name} (${layer}) imports only what its layer may`, () => {
+    const from = placeOf(file);
+    const layer = from.layer;
+    const name = relative(SRC, file).split(sep).join('/');
+    it(`${name} (${layer}${from.page ? `, ${from.page}` : ''}) imports only what its layer and page may`, () => {
       const rule = RULES[layer];
       expect(rule, `no rule for layer ${layer}`).toBeDefined();
       const code = readFileSync(file, 'utf8');
       for (const spec of importsOf(code)) {
         if (spec.startsWith('.')) {
-          const target = layerOf(resolve(dirname(file), spec));
-          expect(rule.layers, `${name} imports ${spec} (layer ${target})`).toContain(target);
+          const to = placeOf(resolve(dirname(file), spec));
+          expect(rule.layers, `${name} imports ${spec} (layer ${to.layer})`).toContain(to.layer);
+          expect(pageAllows(from, name, to), `${name} imports ${spec} (page ${to.page})`).toBe(true);
         } else {
           const pkg = spec.startsWith('@') ? spec.split('/').slice(0, 2).join('/') : spec.split('/')[0];
           expect(rule.packages, `${name} imports package ${spec}`).toContain(pkg);

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import { profileRows } from '../src/controller';
-import { FULL_FIELDS, transferables } from '../src/engine/protocol';
+import { profileRows } from '../src/analysis/controller';
+import { FULL_FIELDS, transferables } from '../src/engine/analysis/protocol';
 
 describe('engine protocol', () => {
   it('lists each typed array buffer of a message once, for transfer', () => {

@@ -1,14 +1,14 @@
-// A reassembly session through the scene document (web/src/share/reassembly-document.ts):
+// A reassembly session through the scene document (web/src/share/reassembly/document.ts):
 // captured, judged by the wasm build of pharos-scene (the server's rules), restored into a
 // fresh page, captured again (the same text), with what names missing fragments or points
 // dropped on restore; and which page a share link opens (share/scene-page.ts).
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { initSync, scene_format_version, scene_normalize } from '../src/engine/pkg/gls_wasm.js';
-import { initialReassembly, reassemblySnapshot, reduceReassembly, objectsKey, type FragmentMeta, type ReassemblyCommand, type ReassemblyState } from '../src/app/reassembly';
-import type { Matrix } from '../src/app/reassembly-math';
+import { initialReassembly, reassemblySnapshot, reduceReassembly, objectsKey, type FragmentMeta, type ReassemblyCommand, type ReassemblyState } from '../src/app/reassembly/state';
+import type { Matrix } from '../src/app/reassembly/math';
 import type { SceneDocument } from '../src/share/document';
-import { documentPose, reassemblyFromDocument, reassemblyRest, referencePoses } from '../src/share/reassembly-document';
+import { documentPose, reassemblyFromDocument, reassemblyRest, referencePoses } from '../src/share/reassembly/document';
 import { pageOfDocument, pageOfLink } from '../src/share/scene-page';
 import { memoryStore } from '../src/share/store';
 import { OfflineError, type ShareServer } from '../src/share/api';

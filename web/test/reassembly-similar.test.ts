@@ -1,6 +1,6 @@
 // The reassembly page's similarity query: D from scale-free rows, the threshold and the mask.
 import { describe, expect, it } from 'vitest';
-import { descriptorOf, dissimilarityFrom, similarMask, similarScales, similarThreshold, scaleFree } from '../src/app/reassembly-similar';
+import { descriptorOf, dissimilarityFrom, similarMask, similarScales, similarThreshold, scaleFree } from '../src/app/reassembly/similar';
 
 describe('similarity across fragments', () => {
   it('computes D like gls_core::similarity (box prior, undefined scales left out)', () => {

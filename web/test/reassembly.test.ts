@@ -2,9 +2,9 @@
 // markers, history, validation into groups, errors against a reference, the alignment
 // request, the export files, and the engine's request coalescing.
 import { describe, expect, it } from 'vitest';
-import { alignRequest, TAP_STRIDE } from '../src/app/reassembly-align';
-import { assemblyFiles, crc32, matrixText, mergedPly, unzipStored, zipStored } from '../src/app/reassembly-export';
-import { apply, IDENTITY, invert, multiply, poseError, rotationAngleDeg, type Matrix } from '../src/app/reassembly-math';
+import { alignRequest, TAP_STRIDE } from '../src/app/reassembly/align';
+import { assemblyFiles, crc32, matrixText, mergedPly, unzipStored, zipStored } from '../src/app/reassembly/export';
+import { apply, IDENTITY, invert, multiply, poseError, rotationAngleDeg, type Matrix } from '../src/app/reassembly/math';
 import {
   canValidate,
   fragmentErrors,
@@ -18,9 +18,8 @@ import {
   type FragmentMeta,
   type ReassemblyCommand,
   type ReassemblyState,
-} from '../src/app/reassembly';
+} from '../src/app/reassembly/state';
 import { latestWins } from '../src/engine/coalesce';
-import { pageFromPath } from '../src/app/routes';
 
 function rotZ(a: number, t: [number, number, number] = [0, 0, 0]): Matrix {
   const c = Math.cos(a);
@@ -366,15 +365,5 @@ describe('engine request coalescing', () => {
       { request: 4, changedAt: 110 },
     ]);
     expect(c.busy).toBe(false);
-  });
-});
-
-describe('pages', () => {
-  it('shows the reassembly workflow at / and the analysis view at /analyze and for share links', () => {
-    expect(pageFromPath('/')).toBe('reassemble');
-    expect(pageFromPath('/anything')).toBe('reassemble');
-    expect(pageFromPath('/analyze')).toBe('analyze');
-    expect(pageFromPath('/analyze/')).toBe('analyze');
-    expect(pageFromPath('/s/abc123')).toBe('scene');
   });
 });

@@ -1,24 +1,25 @@
-// URL paths <-> routes. Two pages: the analysis view at /analyze (its state's route) and the
-// reassembly workflow at / and every other path. A share link (/s/{id}, share/links.ts) opens
-// in the page its scene names (share/scene-page.ts).
-import type { Route } from './state';
+// URL paths <-> pages. Two pages: the reassembly workflow at / (and at every path that names no
+// other page) and the analysis view at /analyze. A share link (/s/{id}, share/links.ts) opens in
+// the page its scene names (share/scene-page.ts). main.ts loads the page this decides.
 
-/** The page a path shows; 'scene': a share link, whose scene says which page. */
-export type Page = 'reassemble' | 'analyze' | 'scene';
+/** A page of the app. */
+export type Page = 'reassemble' | 'analyze';
 
-export function pageFromPath(pathname: string): Page {
+/** What a path shows: a page, or 'scene' (a share link, whose scene says which page). */
+export type Route = Page | 'scene';
+
+export function routeFromPath(pathname: string): Route {
   const first = pathname.split('/').filter((s) => s.length > 0)[0] ?? '';
   return first === 'analyze' ? 'analyze' : first === 's' ? 'scene' : 'reassemble';
 }
 
-export function routeFromPath(_pathname: string): Route {
-  return 'analyze';
+/** The canonical path of a page (routeFromPath gives the page back). */
+export function pathFromRoute(page: Page): string {
+  return page === 'analyze' ? '/analyze' : '/';
 }
 
-export function pathFromRoute(route: Route): string {
-  return route === 'analyze' ? '/analyze' : '/';
-}
-
-export const ROUTE_TITLES: Record<Route, string> = {
+/** The subtitle of each page (the reassembly page says "Shared reassembly scene" for a share link). */
+export const ROUTE_TITLES: Record<Page, string> = {
   analyze: 'Multi-scale analysis',
+  reassemble: 'Reassembly of the demo statue',
 };

@@ -13,7 +13,7 @@
 //   the offline store's kept versions), never dropped.
 // - Opening a link uses the server's version, or the offline copy when the server cannot be
 //   reached or when the copy has pending changes.
-// No DOM here (panel.ts draws the status); the host adapts the app (share-host.ts).
+// No DOM here (panel.ts draws the status); the host adapts the app (analysis/share-host.ts, reassembly/share-host.ts).
 import { ApiError, ConflictError, OfflineError, type ShareServer } from './api';
 import { readDocument, type Matrix, type SceneDocument, type SceneFormat } from './document';
 import { sha256Hex } from './hash';

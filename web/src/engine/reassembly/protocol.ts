@@ -1,0 +1,63 @@
+// Messages between the main thread (reassembly/client.ts) and a reassembly worker
+// (reassembly/worker.ts). Typed arrays cross as transferables.
+import type { AlignObject } from '../../app/reassembly/align';
+import type { AlignOutcome } from '../../app/reassembly/state';
+
+export interface GeneratedFragment {
+  id: string;
+  /** Flat xyz and unit normals in the fragment's own frame. */
+  positions: Float64Array;
+  normals: Float64Array;
+  /** Row-major 4×4, own coordinates to the world: scattered, and assembled. */
+  pose: number[];
+  referencePose: number[];
+}
+
+export type ReassemblyRequest =
+  | { id: number; type: 'generate'; index: number; points: number }
+  | { id: number; type: 'add-fragment'; fragment: string; positions: Float64Array; normals: Float64Array }
+  /** A point file (a shared scene's PLY): its points and normals (estimated when it has none). */
+  | { id: number; type: 'parse'; name: string; bytes: Uint8Array }
+  | { id: number; type: 'align'; left: AlignObject; right: AlignObject; taps: Float64Array }
+  /** κ·t of every point of a fragment at scale t (GLS, gls-wasm's Analyzer). */
+  | { id: number; type: 'curvature'; fragment: string; t: number }
+  /** Similarity query: D from `point` of `fragment` to every point of each of `fragments`, at `scales`. */
+  | { id: number; type: 'similar'; fragment: string; point: number; fragments: string[]; scales: number[] }
+  /** Prepares a group ahead of its first alignment (a new group in a pane). */
+  | { id: number; type: 'prepare'; object: AlignObject };
+
+export type ReassemblyReply =
+  | { type: 'ready'; version: string; fragments: number }
+  | { type: 'failed'; error: string }
+  | { id: number; type: 'generated'; fragment: GeneratedFragment; ms: number }
+  | { id: number; type: 'added'; kept: number; ms: number }
+  | { id: number; type: 'parsed'; positions: Float64Array; normals: Float64Array; ms: number }
+  | { id: number; type: 'prepared'; ms: number }
+  | { id: number; type: 'curvature'; fragment: string; t: number; values: Float32Array; ms: number }
+  /** D per point of each requested fragment, in order (NaN where undefined). */
+  | { id: number; type: 'similar'; values: Float32Array[]; ms: number }
+  | {
+      id: number;
+      type: 'aligned';
+      outcome: AlignOutcome;
+      /** Contact points of A and of B (in A's frame), flat xyz. */
+      contactA: Float32Array;
+      contactB: Float32Array;
+      /** Time spent preparing group objects for this request (0 when cached). */
+      prepareMs: number;
+    }
+  | { id: number; type: 'error'; error: string };
+
+/** The buffers of a message, to pass as the transfer list of `postMessage`. */
+export function reassemblyTransferables(msg: ReassemblyRequest | ReassemblyReply): ArrayBuffer[] {
+  const out: ArrayBuffer[] = [];
+  const visit = (v: unknown, depth: number) => {
+    if (ArrayBuffer.isView(v)) {
+      if (v.buffer instanceof ArrayBuffer && !out.includes(v.buffer)) out.push(v.buffer);
+    } else if (v && typeof v === 'object' && depth < 2) {
+      for (const x of Object.values(v)) visit(x, depth + 1);
+    }
+  };
+  visit(msg, 0);
+  return out;
+}

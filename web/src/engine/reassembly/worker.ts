@@ -1,0 +1,149 @@
+// A reassembly worker: loads the wasm package (gls-wasm) and answers two kinds of work: the
+// built-in demo fragments (generated one at a time, so several workers can share them), and
+// alignments on the fragments added to its Aligner (fragments prepared once; groups prepared
+// when first matched and kept in a small cache).
+import init, * as wasm from '../pkg/gls_wasm.js';
+import wasmUrl from '../pkg/gls_wasm_bg.wasm?url';
+import { reassemblyTransferables, type ReassemblyReply, type ReassemblyRequest } from './protocol';
+import type { AlignObject } from '../../app/reassembly/align';
+import { descriptorOf, dissimilarityFrom, scaleFree } from '../../app/reassembly/similar';
+
+const scope = self as unknown as DedicatedWorkerGlobalScope;
+/** Groups kept prepared (each is a merged, downsampled fragment of ~30k points). */
+const GROUP_CACHE = 6;
+/** Neighbours of the normal estimation of a file without normals (as the analysis engine). */
+const NORMAL_K = 16;
+
+function post(reply: ReassemblyReply): void {
+  scope.postMessage(reply, reassemblyTransferables(reply));
+}
+
+function message(e: unknown): string {
+  return e instanceof Error ? e.message : String(e);
+}
+
+let aligner: wasm.Aligner | null = null;
+/** The points of every fragment added (for the GLS analysis). */
+const sources = new Map<string, { positions: Float64Array; normals: Float64Array }>();
+const groups: string[] = [];
+/** Scale-free descriptors (τ/t, tκ, φ) per fragment for the latest similarity scales. */
+const descriptors = new Map<string, { key: string; table: Float32Array }>();
+
+function descriptorTable(fragment: string, scales: number[]): Float32Array {
+  const key = scales.join(',');
+  const have = descriptors.get(fragment);
+  if (have && have.key === key) return have.table;
+  const src = sources.get(fragment);
+  if (!src) throw new Error(`no fragment ${fragment}`);
+  const an = new wasm.Analyzer(src.positions, src.normals, new Float64Array(scales));
+  const table = scaleFree(an.evaluate_range(0, an.len), scales);
+  an.free();
+  descriptors.set(fragment, { key, table });
+  return table;
+}
+
+function prepare(obj: AlignObject): number {
+  const al = aligner as wasm.Aligner;
+  if (obj.members.length === 1 || al.has(obj.key)) {
+    const at = groups.indexOf(obj.key);
+    if (at >= 0) groups.push(...groups.splice(at, 1));
+    return 0;
+  }
+  const t0 = performance.now();
+  al.add_group(obj.key, obj.members.join('\n'), new Float64Array(obj.toFrame.flat()));
+  groups.push(obj.key);
+  while (groups.length > GROUP_CACHE) al.remove_group(groups.shift() as string);
+  return performance.now() - t0;
+}
+
+function handle(req: ReassemblyRequest): ReassemblyReply {
+  switch (req.type) {
+    case 'generate': {
+      const t0 = performance.now();
+      const f = wasm.demo_reassembly_fragment(req.index, req.points);
+      const fragment = { id: f.id, positions: f.positions, normals: f.normals, pose: Array.from(f.pose), referencePose: Array.from(f.reference_pose) };
+      f.free();
+      return { id: req.id, type: 'generated', fragment, ms: performance.now() - t0 };
+    }
+    case 'parse': {
+      const t0 = performance.now();
+      const cloud = wasm.parse_point_cloud(req.bytes, req.name);
+      try {
+        if (cloud.normals_source === 'none') cloud.estimate_normals(NORMAL_K);
+        return { id: req.id, type: 'parsed', positions: new Float64Array(cloud.positions), normals: new Float64Array(cloud.normals), ms: performance.now() - t0 };
+      } finally {
+        cloud.free();
+      }
+    }
+    case 'add-fragment': {
+      const t0 = performance.now();
+      aligner ??= new wasm.Aligner(0);
+      const kept = aligner.add_fragment(req.fragment, req.positions, req.normals);
+      sources.set(req.fragment, { positions: req.positions, normals: req.normals });
+      return { id: req.id, type: 'added', kept, ms: performance.now() - t0 };
+    }
+    case 'curvature': {
+      const src = sources.get(req.fragment);
+      if (!src) throw new Error(`no fragment ${req.fragment}`);
+      const t0 = performance.now();
+      const an = new wasm.Analyzer(src.positions, src.normals, new Float64Array([req.t]));
+      const rows = an.evaluate_range(0, an.len);
+      an.free();
+      // rows: tau, kappa, phi, v per point (one scale); κ·t, NaN where the fit is undefined
+      const values = new Float32Array(rows.length / 4);
+      for (let i = 0; i < values.length; i++) values[i] = rows[4 * i + 1] * req.t;
+      return { id: req.id, type: 'curvature', fragment: req.fragment, t: req.t, values, ms: performance.now() - t0 };
+    }
+    case 'similar': {
+      const t0 = performance.now();
+      const s = req.scales.length;
+      const query = descriptorOf(descriptorTable(req.fragment, req.scales), s, req.point);
+      const values = req.fragments.map((f) => dissimilarityFrom(query, descriptorTable(f, req.scales), s));
+      return { id: req.id, type: 'similar', values, ms: performance.now() - t0 };
+    }
+    case 'prepare':
+      if (!aligner) throw new Error('no fragments were added');
+      return { id: req.id, type: 'prepared', ms: prepare(req.object) };
+    case 'align': {
+      if (!aligner) throw new Error('no fragments were added');
+      const prepareMs = prepare(req.left) + prepare(req.right);
+      const t0 = performance.now();
+      const r = aligner.align(req.left.key, req.right.key, req.taps);
+      const ms = performance.now() - t0;
+      const reply: ReassemblyReply = {
+        id: req.id,
+        type: 'aligned',
+        outcome: { transform: Array.from(r.transform), rms: r.rms, iterations: r.iterations, pairsUsed: r.pairs_used, method: r.method, ms, dT: r.d_t },
+        contactA: r.contact_a,
+        contactB: r.contact_b,
+        prepareMs,
+      };
+      r.free();
+      return reply;
+    }
+  }
+}
+
+const started = init({ module_or_path: wasmUrl }).then(
+  () => {
+    post({ type: 'ready', version: wasm.version(), fragments: wasm.demo_reassembly_fragments() });
+    return true;
+  },
+  (e: unknown) => {
+    post({ type: 'failed', error: `wasm: ${message(e)}` });
+    return false;
+  },
+);
+
+scope.onmessage = async (ev: MessageEvent<ReassemblyRequest>) => {
+  const req = ev.data;
+  if (!(await started)) {
+    post({ id: req.id, type: 'error', error: 'engine failed to start' });
+    return;
+  }
+  try {
+    post(handle(req));
+  } catch (e) {
+    post({ id: req.id, type: 'error', error: message(e) });
+  }
+};

@@ -1,0 +1,312 @@
+// Gestures of the reassembly workflow (Hammer.js, one manager per pane so that each pane
+// follows its own fingers: one hand on each pane works), the thumbnails of the selection
+// strip (tap or click: to the free pane; drag onto a pane: there), and the toolbar buttons,
+// all turned into reassembly commands. Knows the store and a picker (the render layer's
+// answers about what is under a finger, handed over by the composition root); never the
+// renderer itself.
+//
+// In a manipulation pane: one finger (or the mouse) orbits; pinch zooms; two fingers pan
+// (shift-drag with the mouse); the wheel zooms; double-tap focuses the point under the finger
+// (or frames the object again off it). A tap on the object drops the next marker (or
+// completes the open pair); a tap on a marker selects it; dragging a marker slides it along
+// the surface; a long-press on a marker deletes it; a long-press on the surface elsewhere runs
+// the similarity query from that point (`onSurfacePress`), or clears the one shown. The
+// result pane orbits, zooms and pans.
+import Hammer from 'hammerjs';
+import type { Anchor, PaneView, Side } from '../../app/reassembly/state';
+import type { ReassemblyStore } from '../../app/reassembly/state';
+import type { Vec3 } from '../../app/reassembly/math';
+import { preventNativeGestures } from '../no-fling';
+
+export interface PanePicker {
+  pick(side: Side, clientX: number, clientY: number): Anchor | null;
+  markerAt(side: Side, clientX: number, clientY: number): { pair: number } | null;
+  worldPoint(view: PaneView, anchor: Anchor): Vec3 | null;
+}
+
+/** Radians of orbit per pixel dragged. */
+const ORBIT_PER_PIXEL = 0.008;
+export const LONG_PRESS_MS = 550;
+/** A tap: released within TAP_MS; a double tap: the next tap down within DOUBLE_TAP_MS, DOUBLE_TAP_SLOP px. */
+export const TAP_MS = 350;
+export const DOUBLE_TAP_MS = 280;
+const SLOP = 8;
+const DOUBLE_TAP_SLOP = 24;
+
+export function attachPaneGestures(
+  element: HTMLElement,
+  view: PaneView,
+  store: ReassemblyStore,
+  picker: PanePicker,
+  onSurfacePress?: (side: Side, anchor: Anchor) => void,
+): () => void {
+  const side: Side | null = view === 'result' ? null : view;
+  const mc = new Hammer.Manager(element, { touchAction: 'none' });
+  const releaseTouch = preventNativeGestures(element);
+  const pan1 = new Hammer.Pan({ event: 'pan', pointers: 1, threshold: 4, direction: Hammer.DIRECTION_ALL });
+  const pan2 = new Hammer.Pan({ event: 'twopan', pointers: 2, threshold: 0, direction: Hammer.DIRECTION_ALL });
+  const pinch = new Hammer.Pinch({ threshold: 0 });
+  pinch.recognizeWith(pan2);
+  mc.add([pan2, pinch, pan1]);
+
+  const dispatch = store.dispatch;
+  // Taps, double taps and long-presses are told apart here from the input events' own time
+  // stamps, not by Hammer's Tap and Press: those time the gesture when they process it, and
+  // on a busy main thread (a software-rendered frame, a queued alignment) a quick tap is
+  // processed late and fails, and Press's timer fires before the queued moves that cancel it.
+  // One finger, moved less than SLOP px: released within TAP_MS is a tap (held back
+  // DOUBLE_TAP_MS for a second one: a double tap), held LONG_PRESS_MS or more a long-press.
+  let held: { at: number; x: number; y: number; far: boolean; single: boolean } | null = null;
+  let lastTap: { up: number; x: number; y: number } | null = null;
+  let pendingTap: ReturnType<typeof setTimeout> | null = null;
+  mc.on('hammer.input', (e: HammerInput) => {
+    const t = (e.srcEvent as Event).timeStamp;
+    if (e.isFirst) held = { at: t, x: e.center.x, y: e.center.y, far: false, single: true };
+    if (!held) return;
+    if (e.pointers.length > 1) held.single = false;
+    if (Math.hypot(e.center.x - held.x, e.center.y - held.y) > SLOP) held.far = true;
+    if (!e.isFinal) return;
+    const h = held;
+    held = null;
+    if (!h.single || h.far) return;
+    const duration = t - h.at;
+    if (duration >= LONG_PRESS_MS) return longPress(h.x, h.y);
+    if (duration > TAP_MS) return;
+    if (lastTap && pendingTap !== null && h.at - lastTap.up <= DOUBLE_TAP_MS && Math.hypot(h.x - lastTap.x, h.y - lastTap.y) <= DOUBLE_TAP_SLOP) {
+      clearTimeout(pendingTap);
+      pendingTap = null;
+      lastTap = null;
+      return doubleTap(h.x, h.y);
+    }
+    lastTap = { up: t, x: h.x, y: h.y };
+    if (pendingTap !== null) clearTimeout(pendingTap);
+    pendingTap = setTimeout(() => {
+      pendingTap = null;
+      tap(h.x, h.y);
+    }, DOUBLE_TAP_MS);
+  });
+  mc.on('panstart twopanstart pinchstart', () => {
+    if (held) held.far = true;
+  });
+  let mode: 'orbit' | 'pan' | 'marker' | null = null;
+  let dragPair: number | null = null;
+  let dragStarted = false;
+  let last = { x: 0, y: 0 };
+
+  const heightOf = () => Math.max(1, element.clientHeight);
+
+  mc.on('panstart', (e: HammerInput) => {
+    last = { x: 0, y: 0 };
+    const x0 = e.center.x - e.deltaX;
+    const y0 = e.center.y - e.deltaY;
+    const marker = side ? picker.markerAt(side, x0, y0) : null;
+    dragStarted = false;
+    if (marker) {
+      mode = 'marker';
+      dragPair = marker.pair;
+      moveMarker(e, 'start');
+    } else {
+      const src = e.srcEvent as PointerEvent | MouseEvent;
+      mode = 'shiftKey' in src && src.shiftKey ? 'pan' : 'orbit';
+    }
+  });
+
+  function moveMarker(e: HammerInput, phase: 'start' | 'move' | 'end'): void {
+    if (!side || dragPair === null) return;
+    // Off the surface the marker stays where it was last on it.
+    const anchor = picker.pick(side, e.center.x, e.center.y);
+    if (!anchor) return;
+    dispatch({ type: 'marker/move', pair: dragPair, side, anchor, phase: dragStarted ? phase : 'start' });
+    dragStarted = true;
+  }
+
+  mc.on('panmove', (e: HammerInput) => {
+    if (mode === 'marker') return moveMarker(e, 'move');
+    const dx = e.deltaX - last.x;
+    const dy = e.deltaY - last.y;
+    last = { x: e.deltaX, y: e.deltaY };
+    if (mode === 'pan') dispatch({ type: 'camera/pan', view, fx: dx / heightOf(), fy: dy / heightOf() });
+    else if (mode === 'orbit') dispatch({ type: 'camera/orbit', view, dYaw: -dx * ORBIT_PER_PIXEL, dPitch: dy * ORBIT_PER_PIXEL });
+  });
+  mc.on('panend pancancel', (e: HammerInput) => {
+    if (mode === 'marker') moveMarker(e, 'end');
+    mode = null;
+    dragPair = null;
+  });
+
+  let lastTwo = { x: 0, y: 0 };
+  let lastScale = 1;
+  mc.on('twopanstart', () => (lastTwo = { x: 0, y: 0 }));
+  mc.on('twopanmove', (e: HammerInput) => {
+    dispatch({ type: 'camera/pan', view, fx: (e.deltaX - lastTwo.x) / heightOf(), fy: (e.deltaY - lastTwo.y) / heightOf() });
+    lastTwo = { x: e.deltaX, y: e.deltaY };
+  });
+  mc.on('pinchstart', () => (lastScale = 1));
+  mc.on('pinchmove', (e: HammerInput) => {
+    if (e.scale > 0) dispatch({ type: 'camera/zoom', view, factor: e.scale / lastScale });
+    lastScale = e.scale;
+  });
+
+  function tap(x: number, y: number): void {
+    if (!side) return;
+    const marker = picker.markerAt(side, x, y);
+    if (marker) {
+      const selected = store.getState().selectedPair;
+      dispatch({ type: 'pair/select', pair: selected === marker.pair ? null : marker.pair });
+      return;
+    }
+    const anchor = picker.pick(side, x, y);
+    if (anchor) dispatch({ type: 'marker/tap', side, anchor });
+    else dispatch({ type: 'pair/select', pair: null });
+  }
+  function doubleTap(x: number, y: number): void {
+    const anchor = side ? picker.pick(side, x, y) : null;
+    const w = anchor ? picker.worldPoint(view, anchor) : null;
+    if (w) dispatch({ type: 'camera/focus', view, target: w });
+    else dispatch({ type: 'camera/reset', view });
+  }
+  function longPress(x: number, y: number): void {
+    if (!side) return;
+    const marker = picker.markerAt(side, x, y);
+    if (marker) return dispatch({ type: 'marker/delete', pair: marker.pair, side });
+    if (store.getState().similar) return dispatch({ type: 'view/similar', similar: null });
+    const anchor = picker.pick(side, x, y);
+    if (anchor && onSurfacePress) onSurfacePress(side, anchor);
+  }
+
+  const onWheel = (e: WheelEvent) => {
+    e.preventDefault();
+    dispatch({ type: 'camera/zoom', view, factor: Math.exp(-e.deltaY * 0.0015) });
+  };
+  element.addEventListener('wheel', onWheel, { passive: false });
+  return () => {
+    if (pendingTap !== null) clearTimeout(pendingTap);
+    releaseTouch();
+    element.removeEventListener('wheel', onWheel);
+    mc.destroy();
+  };
+}
+
+/**
+ * A thumbnail of the selection strip: a tap or click (or Enter) puts the fragment in the free
+ * pane, or the last-used one; dragging it onto a pane puts it in that pane; dragging it
+ * sideways scrolls the strip.
+ *
+ * The thumbnail takes every touch itself (no-fling.ts) and scrolls the strip in code: with the
+ * browser's own scrolling, a drop that ended with the finger still moving left a fling behind,
+ * and the next tap on the page (the Undo after a drop) was lost.
+ */
+export function attachThumbnail(button: HTMLButtonElement, fragment: string, store: ReassemblyStore, strip: HTMLElement): () => void {
+  // A click that ends a drag of this press is not a tap (keyboard clicks have detail 0).
+  let dragged = false;
+  const onPointerDown = () => (dragged = false);
+  const onClick = (e: MouseEvent) => {
+    if (dragged && e.detail !== 0) return;
+    store.dispatch({ type: 'pane/assign-free', fragment });
+  };
+  button.addEventListener('pointerdown', onPointerDown, true);
+  button.addEventListener('click', onClick);
+  const releaseTouch = preventNativeGestures(button);
+  const mc = new Hammer.Manager(button, { touchAction: 'none' });
+  mc.add(new Hammer.Pan({ threshold: 10, direction: Hammer.DIRECTION_ALL }));
+  let mode: 'scroll' | 'drag' | null = null;
+  let ghost: HTMLElement | null = null;
+  let lastX = 0;
+  mc.on('panstart', (e: HammerInput) => {
+    dragged = true;
+    lastX = e.deltaX;
+    // sideways first: the strip scrolls; any other way: the thumbnail is dragged
+    mode = Math.abs(e.deltaX) > Math.abs(e.deltaY) ? 'scroll' : 'drag';
+    if (mode === 'scroll') return;
+    ghost = button.cloneNode(true) as HTMLElement;
+    ghost.classList.add('thumb-ghost');
+    ghost.removeAttribute('data-fragment');
+    ghost.setAttribute('aria-hidden', 'true');
+    document.body.append(ghost);
+    place(e);
+  });
+  const place = (e: HammerInput) => {
+    if (ghost) ghost.style.transform = `translate(${e.center.x - 40}px, ${e.center.y - 30}px)`;
+  };
+  mc.on('panmove', (e: HammerInput) => {
+    if (mode === 'drag') return place(e);
+    strip.scrollLeft -= e.deltaX - lastX;
+    lastX = e.deltaX;
+  });
+  mc.on('panend pancancel', (e: HammerInput) => {
+    const wasDragging = mode === 'drag';
+    mode = null;
+    ghost?.remove();
+    ghost = null;
+    if (e.type === 'pancancel' || !wasDragging) return;
+    const target = document.elementFromPoint(e.center.x, e.center.y)?.closest<HTMLElement>('[data-view]');
+    const v = target?.dataset.view;
+    if (v === 'left' || v === 'right') store.dispatch({ type: 'pane/assign', side: v, fragment });
+  });
+  return () => {
+    releaseTouch();
+    button.removeEventListener('pointerdown', onPointerDown, true);
+    button.removeEventListener('click', onClick);
+    ghost?.remove();
+    mc.destroy();
+  };
+}
+
+export interface ToolbarActions {
+  export(): void;
+  /** The curvature slider's value to a scale. */
+  sliderToScale(v: number): number;
+}
+
+/** The toolbar buttons and the keyboard shortcuts (Ctrl+Z, Ctrl+Shift+Z / Ctrl+Y, Delete). */
+export function attachToolbar(buttons: Record<string, HTMLButtonElement>, store: ReassemblyStore, actions: ToolbarActions, curvatureScale?: HTMLInputElement): () => void {
+  const d = store.dispatch;
+  const handlers: [string, () => void][] = [
+    ['undo', () => d({ type: 'history/undo' })],
+    ['redo', () => d({ type: 'history/redo' })],
+    ['validate', () => d({ type: 'assembly/validate' })],
+    [
+      'deletePair',
+      () => {
+        const p = store.getState().selectedPair;
+        if (p !== null) d({ type: 'pair/delete', pair: p });
+      },
+    ],
+    [
+      'ungroup',
+      () => {
+        const f = store.getState().doc.panes.left;
+        if (f !== null) d({ type: 'assembly/ungroup', fragment: f });
+      },
+    ],
+    ['transparent', () => d({ type: 'view/transparent', on: !store.getState().transparent })],
+    ['training', () => d({ type: 'view/training', on: !store.getState().training })],
+    ['curvature', () => d({ type: 'view/curvature', on: !store.getState().curvature.on })],
+    ['clearSimilar', () => d({ type: 'view/similar', similar: null })],
+    ['export', () => actions.export()],
+  ];
+  for (const [name, h] of handlers) buttons[name]?.addEventListener('click', h);
+  const onScale = () => curvatureScale && d({ type: 'view/curvature', scale: actions.sliderToScale(Number(curvatureScale.value)) });
+  curvatureScale?.addEventListener('change', onScale);
+  const onKey = (e: KeyboardEvent) => {
+    const target = e.target as HTMLElement | null;
+    if (target && (target.tagName === 'INPUT' || target.tagName === 'TEXTAREA')) return;
+    const mod = e.ctrlKey || e.metaKey;
+    if (mod && e.key.toLowerCase() === 'z') {
+      e.preventDefault();
+      d({ type: e.shiftKey ? 'history/redo' : 'history/undo' });
+    } else if (mod && e.key.toLowerCase() === 'y') {
+      e.preventDefault();
+      d({ type: 'history/redo' });
+    } else if (e.key === 'Delete' || e.key === 'Backspace') {
+      const p = store.getState().selectedPair;
+      if (p !== null) d({ type: 'pair/delete', pair: p });
+    }
+  };
+  window.addEventListener('keydown', onKey);
+  return () => {
+    for (const [name, h] of handlers) buttons[name]?.removeEventListener('click', h);
+    curvatureScale?.removeEventListener('change', onScale);
+    window.removeEventListener('keydown', onKey);
+  };
+}

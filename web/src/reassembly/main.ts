@@ -1,0 +1,398 @@
+// The reassembly workflow (`/`, and share links of reassembly scenes): builds the workflow's
+// store, its views and gestures, starts the reassembly engine (an aligner worker and helpers
+// that generate the demo statue's fragments), loads the demo or a shared scene's fragments
+// (`openScene`), sends every change of the pairs to the aligner (coalesced) and shows the
+// answers. reassembly/page.ts installs it with the sharing panel and `window.pharos`.
+import { alignRequest } from '../app/reassembly/align';
+import { assemblyFiles, zipStored, type ExportFragment } from '../app/reassembly/export';
+import type { Matrix, Vec3 } from '../app/reassembly/math';
+import { membersOf, paneObject, quantile, type Anchor, type Doc, type FragmentMeta, type PaneView, type ReassemblySnapshot, type RestoredView, type Side } from '../app/reassembly/state';
+import { similarMask, similarScales, similarThreshold } from '../app/reassembly/similar';
+import { createReassemblyStore, type ReassemblyStore } from '../app/reassembly/state';
+import type { GeneratedFragment } from '../engine/reassembly/protocol';
+import { startReassemblyEngine, type AlignAnswer } from '../engine/reassembly/client';
+import type { Delivery } from '../engine/coalesce';
+import type { AlignRequest } from '../app/reassembly/align';
+import { attachPaneGestures, attachThumbnail, attachToolbar } from '../input/reassembly/gestures';
+import { createReassemblyViews } from '../render/reassembly/views';
+import { createThumbnailer, type Thumbnailer } from '../render/reassembly/thumbnails';
+import { createReassemblyLayout, sliderToScale } from '../ui/reassembly/layout';
+import './reassembly.css';
+
+/** Points per demo fragment: `pharos demo reassembly`'s default, so point indices match it. */
+export const DEMO_POINTS = 60_000;
+
+/** What `window.pharos.state()` returns on the reassembly page. */
+export interface ReassemblyPageState extends ReassemblySnapshot {
+  route: 'reassemble';
+  engine: { status: 'starting' | 'ready' | 'error'; version: string | null; error: string | null };
+  /** p50 / p95 of the measured result latencies (ms), null before any, and the median of each
+   * part: waiting for the aligner (a request in flight), the round trip to the worker, the
+   * alignment itself in the worker, and from the reply to the drawn frame. */
+  latency: {
+    count: number;
+    p50: number | null;
+    p95: number | null;
+    parts: { queueMs: number | null; roundTripMs: number | null; alignMs: number | null; drawMs: number | null };
+  };
+}
+
+export type ReassemblyViewName = PaneView | 'selection';
+
+/** A fragment loaded into the page: its own coordinates, its pose, its reference pose. */
+interface LoadedFragment {
+  id: string;
+  name: string;
+  positions: Float64Array;
+  normals: Float64Array;
+  pose: Matrix;
+  referencePose: Matrix | null;
+}
+
+/** A shared scene's fragment as a point file. */
+export interface SceneFragmentFile {
+  id: string;
+  name: string;
+  points: number;
+  bytes: Uint8Array;
+  pose: Matrix;
+  referencePose: Matrix | null;
+}
+
+export interface ReassemblyPage {
+  /** The workflow's store (the share host captures and restores through it). */
+  readonly store: ReassemblyStore;
+  /** The scene loaded (the demo or a shared scene) and a first frame drawn. */
+  ready(): Promise<void>;
+  /** The points of a loaded fragment, as drawn (float32), or null. */
+  points(id: string): { positions: Float32Array; normals: Float32Array } | null;
+  /** Loads a shared scene's fragments (a page started with `demo: false`) and its record. */
+  openScene(fragments: SceneFragmentFile[], doc: Doc, view: RestoredView): Promise<void>;
+  /** Says why the scene could not be loaded (a share link that could not be opened). */
+  fail(error: string): void;
+  /** Where the sharing panel goes. */
+  readonly shareParent: HTMLElement;
+  state(): ReassemblyPageState;
+  screenPosition(view: ReassemblyViewName, fragmentId: string, pointIndex: number): { x: number; y: number } | null;
+}
+
+function centroidAndDiag(p: Float64Array): { centroid: Vec3; diag: number } {
+  const lo = [Infinity, Infinity, Infinity];
+  const hi = [-Infinity, -Infinity, -Infinity];
+  const c = [0, 0, 0];
+  const n = p.length / 3;
+  for (let i = 0; i < p.length; i += 3)
+    for (let k = 0; k < 3; k++) {
+      const v = p[i + k];
+      c[k] += v;
+      if (v < lo[k]) lo[k] = v;
+      if (v > hi[k]) hi[k] = v;
+    }
+  return { centroid: [c[0] / n, c[1] / n, c[2] / n], diag: Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) };
+}
+
+function download(name: string, data: Uint8Array, type: string): void {
+  const url = URL.createObjectURL(new Blob([data as BlobPart], { type }));
+  const a = document.createElement('a');
+  a.href = url;
+  a.download = name;
+  a.hidden = true;
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 10_000);
+}
+
+export interface ReassemblyPageOptions {
+  points?: number;
+  workers?: number;
+  /** False: no demo, a shared scene is coming (`openScene`). */
+  demo?: boolean;
+}
+
+export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOptions = {}): ReassemblyPage {
+  const store = createReassemblyStore();
+  const layout = createReassemblyLayout(host, store);
+  const views = createReassemblyViews(layout.panes, store);
+  const buffers = new Map<string, { positions: Float32Array; normals: Float32Array }>();
+  const engineState: ReassemblyPageState['engine'] = { status: 'starting', version: null, error: null };
+
+  for (const view of ['left', 'right', 'result'] as PaneView[]) attachPaneGestures(layout.panes[view], view, store, views, (side, anchor) => similarQuery(side, anchor));
+  layout.onThumbnail((fragment, button) => attachThumbnail(button, fragment, store, layout.strip));
+
+  // alignment: every change of the input is sent (coalesced); answers are shown if still valid
+  const changedAt = new Map<number, { changedAt: number; sentAt: number; repliedAt: number; alignMs: number }>();
+  const parts: { queueMs: number[]; roundTripMs: number[]; alignMs: number[]; drawMs: number[] } = { queueMs: [], roundTripMs: [], alignMs: [], drawMs: [] };
+  const keep = (list: number[], v: number) => {
+    list.push(v);
+    if (list.length > 1000) list.shift();
+  };
+  function onAnswer(d: Delivery<AlignRequest, AlignAnswer>): void {
+    const { ticket } = d.request;
+    if (d.error || !d.result) {
+      store.dispatch({ type: 'result/failed', ticket, error: d.error?.message ?? 'no answer' });
+      return;
+    }
+    changedAt.set(ticket.input, { changedAt: d.changedAt, sentAt: d.result.sentAt, repliedAt: d.result.repliedAt, alignMs: d.result.outcome.ms });
+    store.dispatch({ type: 'result/arrived', ticket, outcome: d.result.outcome });
+    if (store.getState().result?.input === ticket.input) views.setContact(ticket.input, d.result.contactA, d.result.contactB);
+  }
+  const engine = startReassemblyEngine(onAnswer, () => store.dispatch({ type: 'engine/superseded' }));
+  views.onResultDrawn((input) => {
+    const t = changedAt.get(input);
+    if (t === undefined) return;
+    changedAt.delete(input);
+    const now = performance.now();
+    keep(parts.queueMs, t.sentAt - t.changedAt);
+    keep(parts.roundTripMs, t.repliedAt - t.sentAt);
+    keep(parts.alignMs, t.alignMs);
+    keep(parts.drawMs, now - t.repliedAt);
+    store.dispatch({ type: 'result/shown', input, latencyMs: now - t.changedAt });
+  });
+  // A group that appears in a pane is prepared for matching at once (merging and downsampling
+  // its members takes longer than an alignment), not at its first pair.
+  const prepared = new Set<string>();
+  store.subscribe((s, prev) => {
+    if (s.doc === prev.doc || s.status !== 'ready') return;
+    for (const side of ['left', 'right'] as const) {
+      const o = paneObject(s.doc, side);
+      if (!o || o.members.length < 2 || prepared.has(o.key)) continue;
+      prepared.add(o.key);
+      engine.prepare({ key: o.key, members: o.members, toFrame: o.toFrame }).catch(() => prepared.delete(o.key));
+    }
+  });
+  store.subscribe((s, prev) => {
+    if (s.input === prev.input || s.status !== 'ready') return;
+    const req = alignRequest(s, (f) => buffers.get(f));
+    if (req) engine.align(req, performance.now());
+  });
+
+  // GLS aid: κ·t at the chosen scale for the fragments in the panes, one request at a time
+  // (they share the aligner worker), the latest scale wins.
+  const curvatureOf = new Map<string, number>();
+  let curvatureBusy = false;
+  function updateCurvature(): void {
+    const s = store.getState();
+    if (curvatureBusy || !s.curvature.on || s.status !== 'ready') return;
+    const shown = (['left', 'right'] as const).flatMap((side) => (s.doc.panes[side] === null ? [] : membersOf(s.doc, s.doc.panes[side] as string)));
+    const next = shown.find((f) => curvatureOf.get(f) !== s.curvature.scale);
+    if (next === undefined) return layout.setCurvatureStatus('');
+    const t = s.curvature.scale;
+    curvatureBusy = true;
+    layout.setCurvatureStatus(`computing ${next}…`);
+    engine.curvature(next, t).then(
+      (r) => {
+        curvatureOf.set(next, t);
+        views.setCurvature(next, r.values);
+        curvatureBusy = false;
+        updateCurvature();
+      },
+      (e: unknown) => {
+        curvatureBusy = false;
+        layout.setCurvatureStatus(`failed: ${e instanceof Error ? e.message : String(e)}`);
+      },
+    );
+  }
+  store.subscribe((s, prev) => {
+    if (s.curvature !== prev.curvature || s.doc.panes !== prev.doc.panes || s.doc.groups !== prev.doc.groups) updateCurvature();
+  });
+
+  // GLS aid: the similarity query across fragments. D (gls_core::similarity, box prior over the
+  // curvature scale and its neighbours) from the pressed point to every point of both panes'
+  // fragments, in the aligner worker; the closest SIMILAR_FRACTION are highlighted in magenta.
+  let similarTicket = 0;
+  const highlighted = new Set<string>();
+  function clearHighlights(): void {
+    for (const f of highlighted) views.setSimilar(f, null);
+    highlighted.clear();
+  }
+  function similarQuery(pane: Side, anchor: Anchor): void {
+    const s = store.getState();
+    if (s.status !== 'ready') return;
+    const sides = (['left', 'right'] as const).map((side) => (s.doc.panes[side] === null ? [] : membersOf(s.doc, s.doc.panes[side] as string)));
+    const all = [...sides[0], ...sides[1]];
+    const ticket = ++similarTicket;
+    const base = { pane, fragment: anchor.fragment, point: anchor.point };
+    store.dispatch({ type: 'view/similar', similar: { ...base, status: 'computing', count: null, threshold: null, ms: null } });
+    engine.similar(anchor.fragment, anchor.point, all, similarScales(s.curvature.scale)).then(
+      (r) => {
+        const now = store.getState().similar;
+        if (ticket !== similarTicket || !now || now.fragment !== anchor.fragment || now.point !== anchor.point) return;
+        const threshold = similarThreshold(r.values);
+        const count = { left: 0, right: 0 };
+        clearHighlights();
+        all.forEach((f, k) => {
+          const m = similarMask(r.values[k], threshold);
+          views.setSimilar(f, m.mask);
+          highlighted.add(f);
+          count[k < sides[0].length ? 'left' : 'right'] += m.count;
+        });
+        store.dispatch({ type: 'view/similar', similar: { ...base, status: 'done', count, threshold, ms: r.ms } });
+      },
+      () => {
+        if (ticket === similarTicket && store.getState().similar) store.dispatch({ type: 'view/similar', similar: { ...base, status: 'failed', count: null, threshold: null, ms: null } });
+      },
+    );
+  }
+  store.subscribe((s, prev) => {
+    if (s.similar === prev.similar) return;
+    if (s.similar === null || s.similar.status === 'computing') {
+      if (s.similar === null) similarTicket++;
+      clearHighlights();
+    }
+  });
+
+  attachToolbar(layout.buttons, store, {
+    sliderToScale,
+    export() {
+      const snap = store.snapshot();
+      const fragments: ExportFragment[] = snap.fragments.map((f) => ({
+        id: f.id,
+        name: f.name,
+        pose: f.pose,
+        referencePose: f.referencePose,
+        group: f.group,
+        positions: buffers.get(f.id)?.positions ?? new Float32Array(0),
+        normals: buffers.get(f.id)?.normals ?? null,
+      }));
+      download('pharos-assembly.zip', zipStored(assemblyFiles(fragments, snap.groups)), 'application/zip');
+    },
+  }, layout.curvatureScale);
+
+  /** A fragment into the views, the aligner and the strip (the f64 buffers go to the worker). */
+  function addFragment(f: LoadedFragment, thumbnailer: Thumbnailer): Promise<void> {
+    const positions = Float32Array.from(f.positions);
+    const normals = Float32Array.from(f.normals);
+    buffers.set(f.id, { positions, normals });
+    const { centroid, diag } = centroidAndDiag(f.positions);
+    const meta: FragmentMeta = { id: f.id, name: f.name, count: positions.length / 3, centroid, diag, startPose: f.pose, referencePose: f.referencePose };
+    views.addFragment({ id: f.id, positions, normals });
+    return engine.addFragment(f.id, f.positions, f.normals).then(() => {
+      store.dispatch({ type: 'scene/fragment', fragment: meta });
+      const canvas = layout.thumbnailCanvas(f.id);
+      if (canvas) thumbnailer.draw(canvas, positions, normals);
+    });
+  }
+  function failed(e: unknown): never {
+    store.dispatch({ type: 'scene/failed', error: e instanceof Error ? e.message : String(e) });
+    throw e;
+  }
+  const started = engine.ready.then(
+    ({ version, fragments }) => {
+      engineState.status = 'ready';
+      engineState.version = version;
+      return fragments;
+    },
+    (e: unknown) => {
+      engineState.status = 'error';
+      engineState.error = e instanceof Error ? e.message : String(e);
+      store.dispatch({ type: 'scene/failed', error: engineState.error });
+      throw e;
+    },
+  );
+  started.catch(() => undefined);
+
+  // the demo statue, fragment by fragment (unless the page opens a shared scene)
+  if (options.demo !== false) {
+    const points = options.points ?? DEMO_POINTS;
+    const workers = options.workers ?? Math.max(1, Math.min(3, navigator.hardwareConcurrency || 2));
+    started
+      .then(async (count) => {
+        store.dispatch({ type: 'scene/loading', total: count });
+        const thumbnailer = createThumbnailer();
+        const added: Promise<void>[] = [];
+        await engine.generateDemo(count, points, workers, (f: GeneratedFragment) => {
+          added.push(addFragment({ id: f.id, name: f.id, positions: f.positions, normals: f.normals, pose: f.pose, referencePose: f.referencePose }, thumbnailer));
+        });
+        await Promise.all(added);
+        thumbnailer.dispose();
+        store.dispatch({ type: 'scene/ready' });
+      })
+      .catch(failed)
+      .catch(() => undefined);
+  }
+
+  async function openScene(fragments: SceneFragmentFile[], doc: Doc, view: RestoredView): Promise<void> {
+    await started;
+    const have = store.getState().fragments;
+    if (have.length > 0) {
+      // The same scene again (a conflict resolved with their version): only the record changes.
+      const same = have.length === fragments.length && fragments.every((f) => have.some((h) => h.id === f.id && h.count === f.points));
+      if (!same) throw new Error('this page already shows other fragments: open the link in a new tab');
+      store.dispatch({ type: 'scene/restore', doc, view });
+      return;
+    }
+    try {
+      store.dispatch({ type: 'scene/loading', total: fragments.length });
+      const thumbnailer = createThumbnailer();
+      for (const f of fragments) {
+        const { positions, normals } = await engine.parse(f.name || `${f.id}.ply`, f.bytes);
+        if (positions.length / 3 !== f.points) throw new Error(`fragment ${f.name || f.id} has ${positions.length / 3} points, the scene says ${f.points}`);
+        await addFragment({ id: f.id, name: f.name, positions, normals, pose: f.pose, referencePose: f.referencePose }, thumbnailer);
+      }
+      thumbnailer.dispose();
+      store.dispatch({ type: 'scene/restore', doc, view });
+      store.dispatch({ type: 'scene/ready' });
+    } catch (e) {
+      failed(e);
+    }
+  }
+
+  // ready: the scene (the demo or a shared one) loaded and a frame drawn
+  const loaded = new Promise<void>((resolve, reject) => {
+    const check = (s: ReturnType<typeof store.getState>) => {
+      if (s.status === 'loading') return;
+      off();
+      if (s.status === 'ready') resolve();
+      else reject(new Error(s.error ?? 'the scene failed to load'));
+    };
+    const off = store.subscribe((s) => check(s));
+    check(store.getState());
+  });
+  loaded.catch(() => undefined);
+  const ready = Promise.all([loaded, views.firstFrame]).then(() => undefined);
+  ready.catch(() => undefined);
+
+  return {
+    store,
+    ready: () => ready,
+    points: (id) => buffers.get(id) ?? null,
+    openScene,
+    shareParent: layout.share,
+    fail: (error) => {
+      if (store.getState().status === 'loading') store.dispatch({ type: 'scene/failed', error });
+    },
+    state() {
+      const snap = store.snapshot();
+      const p50 = quantile(snap.latencies, 0.5);
+      const p95 = quantile(snap.latencies, 0.95);
+      const median = (v: number[]) => (v.length ? quantile(v, 0.5) : null);
+      return {
+        route: 'reassemble',
+        engine: { ...engineState },
+        ...snap,
+        latency: {
+          count: snap.latencies.length,
+          p50: Number.isFinite(p50) ? p50 : null,
+          p95: Number.isFinite(p95) ? p95 : null,
+          parts: { queueMs: median(parts.queueMs), roundTripMs: median(parts.roundTripMs), alignMs: median(parts.alignMs), drawMs: median(parts.drawMs) },
+        },
+      };
+    },
+    screenPosition(view, fragmentId, pointIndex) {
+      if (view === 'selection') {
+        const b = layout.thumbnail(fragmentId);
+        if (!b) return null;
+        const r = b.getBoundingClientRect();
+        const strip = layout.strip.getBoundingClientRect();
+        const x = r.left + r.width / 2;
+        const y = r.top + r.height / 2;
+        // hidden when scrolled out of the strip
+        if (r.width === 0 || x < strip.left || x > strip.right) return null;
+        return { x, y };
+      }
+      if (view !== 'left' && view !== 'right' && view !== 'result') return null;
+      return views.screenPosition(view, fragmentId, pointIndex);
+    },
+  };
+}

@@ -1,0 +1,51 @@
+// The reassembly page's bootstrap (/, and share links of reassembly scenes): the page chrome
+// (title, the link to the analysis view), the workflow (reassembly/main.ts) in <main>, the
+// sharing panel (share/, reassembly/share-host.ts), and `window.pharos`. A share link opens its
+// scene instead of the demo.
+//   ?points=N   points per demo fragment (default 60 000, `pharos demo reassembly`'s count)
+//   ?workers=N  workers generating the demo (default: the cores, at most 3)
+import { loadSceneFormat } from '../engine/scene-format';
+import { startReassemblyPage, DEMO_POINTS } from './main';
+import { createReassemblyShareHost } from './share-host';
+import { ROUTE_TITLES } from '../app/routes';
+import { installShare, parseSceneLink } from '../share';
+import type { PharosTestApi } from '../test-api';
+
+function intParam(q: URLSearchParams, name: string, lo: number, hi: number): number | undefined {
+  const v = Number(q.get(name) ?? NaN);
+  return Number.isFinite(v) && (q.get(name) ?? '').trim() !== '' ? Math.min(hi, Math.max(lo, Math.round(v))) : undefined;
+}
+
+const q = new URLSearchParams(location.search);
+const shareLink = parseSceneLink(location.pathname, location.hash);
+document.body.classList.add('page-reassemble');
+document.title = 'Pharos · reassembly';
+const subtitle = document.getElementById('subtitle');
+const title = shareLink ? 'Shared reassembly scene' : ROUTE_TITLES.reassemble;
+if (subtitle) subtitle.textContent = title;
+const main = document.querySelector('main') ?? document.body;
+const page = startReassemblyPage(main, { points: intParam(q, 'points', 100, 1_000_000) ?? DEMO_POINTS, workers: intParam(q, 'workers', 1, 8), demo: !shareLink });
+void installShare({ host: createReassemblyShareHost(page, 'Demo statue'), format: loadSceneFormat, link: shareLink, parent: page.shareParent }).then(
+  (session) => {
+    // A link that could not be opened (never seen here and no server): the panel says why; the strip too.
+    if (shareLink && session.status().error) page.fail(session.status().error as string);
+  },
+  (e: unknown) => page.fail(e instanceof Error ? e.message : String(e)),
+);
+
+const status = document.getElementById('engine-status');
+function paintStatus(): void {
+  if (!status) return;
+  const e = page.state().engine;
+  status.dataset.status = e.status;
+  status.textContent = e.status === 'ready' ? `engine ${e.version}` : e.status === 'error' ? `engine error: ${e.error}` : 'engine: starting';
+}
+paintStatus();
+void page.ready().then(paintStatus, paintStatus);
+
+const api: PharosTestApi = {
+  ready: () => page.ready(),
+  state: () => page.state(),
+  screenPosition: (view, fragmentId, pointIndex) => (view === 'analysis' ? null : page.screenPosition(view, fragmentId, pointIndex)),
+};
+window.pharos = api;
