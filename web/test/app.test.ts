@@ -1,7 +1,8 @@
 import { describe, expect, it } from 'vitest';
 import { colorOf, cssGradient, DIVERGING_STOPS, UNDEFINED_RGB } from '../src/app/colormap';
 import { reduce, type Command } from '../src/app/analysis/commands';
-import { fieldKey, fieldSpec, legendRange, quantile } from '../src/app/analysis/fields';
+import { fieldKey, fieldSpec, legendRange } from '../src/app/analysis/fields';
+import { quantile } from '../src/app/quantile';
 import { fittedSphere, orbitFrame } from '../src/app/analysis/geometry';
 import { defaultWorkers, parseParams, DEFAULT_NEIGHBOUR_BUDGET } from '../src/app/analysis/params';
 import { pathFromRoute, routeFromPath } from '../src/app/routes';

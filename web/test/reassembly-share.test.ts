@@ -5,7 +5,10 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { initSync, scene_format_version, scene_normalize } from '../src/engine/pkg/gls_wasm.js';
-import { initialReassembly, reassemblySnapshot, reduceReassembly, objectsKey, type FragmentMeta, type ReassemblyCommand, type ReassemblyState } from '../src/app/reassembly/state';
+import { reduceReassembly, type ReassemblyCommand } from '../src/app/reassembly/commands';
+import { objectsKey } from '../src/app/reassembly/doc';
+import { reassemblySnapshot } from '../src/app/reassembly/snapshot';
+import { initialReassembly, type FragmentMeta, type ReassemblyState } from '../src/app/reassembly/state';
 import type { Matrix } from '../src/app/reassembly/math';
 import type { SceneDocument } from '../src/share/document';
 import { documentPose, reassemblyFromDocument, reassemblyRest, referencePoses } from '../src/share/reassembly/document';

@@ -5,20 +5,12 @@ import { describe, expect, it } from 'vitest';
 import { alignRequest, TAP_STRIDE } from '../src/app/reassembly/align';
 import { assemblyFiles, crc32, matrixText, mergedPly, unzipStored, zipStored } from '../src/app/reassembly/export';
 import { apply, IDENTITY, invert, multiply, poseError, rotationAngleDeg, type Matrix } from '../src/app/reassembly/math';
-import {
-  canValidate,
-  fragmentErrors,
-  initialReassembly,
-  objectsKey,
-  paneObject,
-  quantile,
-  reassemblySnapshot,
-  reduceReassembly,
-  resultPoses,
-  type FragmentMeta,
-  type ReassemblyCommand,
-  type ReassemblyState,
-} from '../src/app/reassembly/state';
+import { quantile } from '../src/app/quantile';
+import { reduceReassembly, type ReassemblyCommand } from '../src/app/reassembly/commands';
+import { objectsKey, paneObject } from '../src/app/reassembly/doc';
+import { canValidate, fragmentErrors, resultPoses } from '../src/app/reassembly/result';
+import { reassemblySnapshot } from '../src/app/reassembly/snapshot';
+import { initialReassembly, type FragmentMeta, type ReassemblyState } from '../src/app/reassembly/state';
 import { latestWins } from '../src/engine/coalesce';
 
 function rotZ(a: number, t: [number, number, number] = [0, 0, 0]): Matrix {

@@ -2,7 +2,8 @@
 // progress and cancellation, and answers state changes with engine requests: the values of the
 // current colouring, the picked point's profile, similarity queries (latest wins). Results go
 // into the scene (buffers) and the state (commands). Knows the engine and the view, by interface.
-import { fieldKey, fieldSpec, legendRange, quantile } from '../app/analysis/fields';
+import { fieldKey, fieldSpec, legendRange, QUANTILE_SAMPLE } from '../app/analysis/fields';
+import { quantile } from '../app/quantile';
 import type { Actions, UserFile } from '../app/analysis/ports';
 import { boundingSphere, type Scene } from '../app/analysis/scene';
 import type { AnalysisBackend, AnalysisMode, AppState, BackendRequest, FragmentInfo, ProfileRow, Vec3 } from '../app/analysis/state';
@@ -202,7 +203,7 @@ export function createController(store: AnalysisStore, scene: Scene, engine: Eng
         const cur = store.getState().query;
         if (!cur || cur.seq !== q.seq) continue;
         scene.query = { fragmentId: q.fragmentId, seq: q.seq, values: r.values };
-        const threshold = cur.autoThreshold ? quantile(r.values, AUTO_THRESHOLD_QUANTILE) : cur.threshold;
+        const threshold = cur.autoThreshold ? quantile(r.values, AUTO_THRESHOLD_QUANTILE, QUANTILE_SAMPLE) : cur.threshold;
         const highlighted = countBelow(r.values, threshold);
         store.dispatch({ type: 'query/result', seq: q.seq, threshold: cur.autoThreshold ? threshold : null, highlighted, computeMs: r.computeMs });
         await view.nextFrame();

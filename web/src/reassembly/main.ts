@@ -6,9 +6,13 @@
 import { alignRequest } from '../app/reassembly/align';
 import { assemblyFiles, zipStored, type ExportFragment } from '../app/reassembly/export';
 import type { Matrix, Vec3 } from '../app/reassembly/math';
-import { membersOf, paneObject, quantile, type Anchor, type Doc, type FragmentMeta, type PaneView, type ReassemblySnapshot, type RestoredView, type Side } from '../app/reassembly/state';
+import { quantile } from '../app/quantile';
+import { membersOf, paneObject, type Anchor, type Doc } from '../app/reassembly/doc';
+import type { RestoredView } from '../app/reassembly/restore';
+import type { ReassemblySnapshot } from '../app/reassembly/snapshot';
+import type { FragmentMeta, PaneView, Side } from '../app/reassembly/state';
 import { similarMask, similarScales, similarThreshold } from '../app/reassembly/similar';
-import { createReassemblyStore, type ReassemblyStore } from '../app/reassembly/state';
+import { createReassemblyStore, type ReassemblyStore } from '../app/reassembly/commands';
 import type { GeneratedFragment } from '../engine/reassembly/protocol';
 import { startReassemblyEngine, type AlignAnswer } from '../engine/reassembly/client';
 import type { Delivery } from '../engine/coalesce';

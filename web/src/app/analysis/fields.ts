@@ -1,5 +1,6 @@
 // The colourings of the analysis view: which engine field each one shows, its palette and how
 // its legend range is chosen. Pure data and functions (no DOM, no three.js).
+import { quantile } from '../quantile';
 import type { ColorBy } from './state';
 
 export interface FieldSpec {
@@ -32,37 +33,26 @@ export function fieldKey(c: ColorBy, scaleIndex: number): string {
   return f.perScale ? `${c}@${scaleIndex}` : c;
 }
 
-/** The q-quantile (0..1) of the finite values, from at most `sample` of them (fixed stride). */
-export function quantile(values: ArrayLike<number>, q: number, sample = 20000): number {
-  const stride = Math.max(1, Math.floor(values.length / sample));
-  const picked: number[] = [];
-  for (let i = 0; i < values.length; i += stride) {
-    const v = values[i];
-    if (Number.isFinite(v)) picked.push(v);
-  }
-  if (picked.length === 0) return Number.NaN;
-  picked.sort((a, b) => a - b);
-  const k = Math.min(picked.length - 1, Math.max(0, Math.round(q * (picked.length - 1))));
-  return picked[k];
-}
+/** Values a legend range or an auto threshold is read from, at most (a fixed stride). */
+export const QUANTILE_SAMPLE = 20000;
 
 /** The legend range of a field's values: symmetric around 0 (98% of |x|) for diverging
  * palettes, the 1%–99% quantiles for sequential ones. */
 export function legendRange(values: ArrayLike<number>, palette: FieldSpec['palette']): { min: number; max: number } {
   if (palette === 'diverging') {
-    const stride = Math.max(1, Math.floor(values.length / 20000));
+    const stride = Math.max(1, Math.floor(values.length / QUANTILE_SAMPLE));
     const abs: number[] = [];
     for (let i = 0; i < values.length; i += stride) {
       const v = values[i];
       if (Number.isFinite(v)) abs.push(Math.abs(v));
     }
-    const m = quantile(abs, 0.98, abs.length);
+    const m = quantile(abs, 0.98);
     const r = Number.isFinite(m) && m > 0 ? m : 1;
     return { min: -r, max: r };
   }
   if (palette === 'sequential') {
-    const lo = quantile(values, 0.01);
-    const hi = quantile(values, 0.99);
+    const lo = quantile(values, 0.01, QUANTILE_SAMPLE);
+    const hi = quantile(values, 0.99, QUANTILE_SAMPLE);
     if (!Number.isFinite(lo) || !Number.isFinite(hi)) return { min: 0, max: 1 };
     return hi > lo ? { min: lo, max: hi } : { min: lo, max: lo + 1 };
   }

@@ -2,7 +2,9 @@
 // fragment, or a group in the frame of the pane's fragment) and the complete pairs as tap
 // coordinates in those frames. Pure: the point buffers come through `PointSource`.
 import { apply, rotate, type Matrix } from './math';
-import { alignable, isComplete, objectsKey, paneObject, type Anchor, type AlignTicket, type PaneObject, type ReassemblyState } from './state';
+import { alignable, isComplete, objectsKey, paneObject, type Anchor, type PaneObject } from './doc';
+import type { AlignTicket } from './result';
+import type { ReassemblyState } from './state';
 
 /** The points of a fragment in its own frame (what the views keep). */
 export type PointSource = (fragment: string) => { positions: ArrayLike<number>; normals: ArrayLike<number> } | undefined;

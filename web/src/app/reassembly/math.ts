@@ -74,3 +74,7 @@ export function poseError(estimate: Matrix, truth: Matrix, point: Vec3, diag: nu
 export function matrixKey(m: Matrix): string {
   return m.map((v) => (Math.abs(v) < 1e-12 ? '0' : v.toPrecision(10))).join(',');
 }
+
+export function clamp(v: number, lo: number, hi: number): number {
+  return Math.max(lo, Math.min(hi, v));
+}

@@ -3,6 +3,8 @@
 // scales around the curvature slider's, from one pressed point to every point of the fragments
 // in both panes; the closest SIMILAR_FRACTION of them are highlighted. Pure functions; the
 // aligner worker evaluates the descriptors with gls-wasm's Analyzer.
+import { quantile } from '../quantile';
+import type { Side } from './state';
 
 /** The share of the panes' points highlighted as similar (the D quantile used as threshold). */
 export const SIMILAR_FRACTION = 0.03;
@@ -66,9 +68,7 @@ export function dissimilarityFrom(query: Float32Array, table: Float32Array, scal
 export function similarThreshold(lists: Float32Array[], fraction = SIMILAR_FRACTION): number {
   const all: number[] = [];
   for (const l of lists) for (const v of l) if (Number.isFinite(v)) all.push(v);
-  if (all.length === 0) return NaN;
-  all.sort((a, b) => a - b);
-  return all[Math.min(all.length - 1, Math.max(0, Math.ceil(fraction * all.length) - 1))];
+  return quantile(all, fraction);
 }
 
 /** 1 where D ≤ threshold (0 where NaN), and how many. */
@@ -81,4 +81,18 @@ export function similarMask(d: Float32Array, threshold: number): { mask: Uint8Ar
       count++;
     }
   return { mask, count };
+}
+
+/** A similarity query from a pressed point: computing, then how many points are highlighted per pane. */
+export interface SimilarQuery {
+  pane: Side;
+  fragment: string;
+  point: number;
+  status: 'computing' | 'done' | 'failed';
+  /** Highlighted points in each pane (null until done). */
+  count: Record<Side, number> | null;
+  /** The threshold on D (the SIMILAR_FRACTION quantile), null until done. */
+  threshold: number | null;
+  /** Time in the worker (descriptors of the fragments not yet evaluated at these scales, then D), null until done. */
+  ms: number | null;
 }

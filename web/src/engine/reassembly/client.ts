@@ -3,7 +3,7 @@
 import { reassemblyTransferables, type GeneratedFragment, type ReassemblyReply, type ReassemblyRequest } from './protocol';
 import { latestWins, type Coalescer, type Delivery } from '../coalesce';
 import type { AlignObject, AlignRequest } from '../../app/reassembly/align';
-import type { AlignOutcome } from '../../app/reassembly/state';
+import type { AlignOutcome } from '../../app/reassembly/result';
 
 type WithoutId<T> = T extends unknown ? Omit<T, 'id'> : never;
 

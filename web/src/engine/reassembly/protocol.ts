@@ -1,7 +1,7 @@
 // Messages between the main thread (reassembly/client.ts) and a reassembly worker
 // (reassembly/worker.ts). Typed arrays cross as transferables.
 import type { AlignObject } from '../../app/reassembly/align';
-import type { AlignOutcome } from '../../app/reassembly/state';
+import type { AlignOutcome } from '../../app/reassembly/result';
 
 export interface GeneratedFragment {
   id: string;

@@ -13,8 +13,9 @@
 // the similarity query from that point (`onSurfacePress`), or clears the one shown. The
 // result pane orbits, zooms and pans.
 import Hammer from 'hammerjs';
-import type { Anchor, PaneView, Side } from '../../app/reassembly/state';
-import type { ReassemblyStore } from '../../app/reassembly/state';
+import type { Anchor } from '../../app/reassembly/doc';
+import type { PaneView, Side } from '../../app/reassembly/state';
+import type { ReassemblyStore } from '../../app/reassembly/commands';
 import type { Vec3 } from '../../app/reassembly/math';
 import { preventNativeGestures } from '../no-fling';
 

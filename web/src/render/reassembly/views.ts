@@ -7,18 +7,11 @@
 // nothing. Picking (the point under a finger) and the test interface's screen positions are
 // answered here because they need the cameras.
 import * as THREE from 'three';
-import {
-  FOV_DEG,
-  membersOf,
-  resultPoses,
-  viewRadius,
-  type Anchor,
-  type CameraState,
-  type PaneView,
-  type ReassemblyState,
-  type Side,
-} from '../../app/reassembly/state';
-import type { ReassemblyStore } from '../../app/reassembly/state';
+import { FOV_DEG, viewRadius, type CameraState } from '../../app/reassembly/camera';
+import { membersOf, type Anchor } from '../../app/reassembly/doc';
+import { resultPoses } from '../../app/reassembly/result';
+import type { PaneView, ReassemblyState, Side } from '../../app/reassembly/state';
+import type { ReassemblyStore } from '../../app/reassembly/commands';
 import type { Matrix, Vec3 } from '../../app/reassembly/math';
 import { pixelScale, setOpacity, shadowMaterial, splatMaterial } from './points-material';
 import { MARKER_RADIUS_PX, markerColor, REASSEMBLY_BACKGROUND, TINT } from './colors';

@@ -10,7 +10,10 @@
 //   the selected pair, the cameras, and the toggles (transparent, training, curvature).
 // Numbers are rounded to 12 significant digits, so that restoring a document and capturing it
 // again gives the same document back.
-import { DEFAULT_CURVATURE_SCALE, type Anchor, type AssemblyEvent, type CameraState, type Doc, type Pair, type PaneView, type ReassemblyState, type RestoredView, type Side } from '../../app/reassembly/state';
+import type { CameraState } from '../../app/reassembly/camera';
+import type { Anchor, AssemblyEvent, Doc, Pair } from '../../app/reassembly/doc';
+import type { RestoredView } from '../../app/reassembly/restore';
+import { DEFAULT_CURVATURE_SCALE, type PaneView, type ReassemblyState, type Side } from '../../app/reassembly/state';
 import type { Matrix, SceneDocument, SceneHistoryEntry, ScenePair, ScenePairing } from '../document';
 
 /** The view key naming the page a scene opens in. */

@@ -3,17 +3,10 @@
 // pane, the result pane and the right manipulation pane, the toolbar (buttons with accessible
 // names), the RMS gauge and the training panel. Builds the DOM and keeps it in step with the
 // store; the input layer attaches the handlers. Each view's element carries `data-view`.
-import {
-  canValidate,
-  CURVATURE_SCALE_MAX,
-  CURVATURE_SCALE_MIN,
-  groupOf,
-  membersOf,
-  reassemblySnapshot,
-  type PaneView,
-  type ReassemblyState,
-  type Side,
-} from '../../app/reassembly/state';
+import { groupOf, membersOf } from '../../app/reassembly/doc';
+import { canValidate } from '../../app/reassembly/result';
+import { reassemblySnapshot } from '../../app/reassembly/snapshot';
+import { CURVATURE_SCALE_MAX, CURVATURE_SCALE_MIN, type PaneView, type ReassemblyState, type Side } from '../../app/reassembly/state';
 
 /** Steps of the curvature scale slider. */
 export const SLIDER_STEPS = 40;
@@ -25,7 +18,7 @@ export function sliderToScale(v: number): number {
 export function scaleToSlider(t: number): number {
   return Math.round((SLIDER_STEPS * Math.log(t / CURVATURE_SCALE_MIN)) / Math.log(CURVATURE_SCALE_MAX / CURVATURE_SCALE_MIN));
 }
-import type { ReassemblyStore } from '../../app/reassembly/state';
+import type { ReassemblyStore } from '../../app/reassembly/commands';
 
 export interface ReassemblyLayout {
   root: HTMLElement;

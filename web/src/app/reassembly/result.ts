@@ -1,0 +1,88 @@
+// The alignment result: what the engine answers, the request it answers (a result is for the
+// input and the pane objects it was asked for), the poses it puts B's group at, its error
+// against the reference assembly (training scenes), and whether it can be validated.
+import { alignable, membersOf, objectsKey } from './doc';
+import { invert, multiply, poseError, type Matrix, type PoseError } from './math';
+import type { ReassemblyState } from './state';
+
+/** What the engine answers for one alignment. */
+export interface AlignOutcome {
+  transform: Matrix;
+  rms: number;
+  iterations: number;
+  pairsUsed: number;
+  method: string;
+  /** Time of the alignment in the worker. */
+  ms: number;
+  dT: number;
+}
+
+/** The request an outcome answers: which input and which pane objects. */
+export interface AlignTicket {
+  input: number;
+  objects: string;
+}
+
+export interface ResultState extends AlignOutcome {
+  left: string;
+  right: string;
+  objects: string;
+  input: number;
+  /** From the change to the frame that showed this result (set once it is drawn). */
+  latencyMs: number | null;
+}
+
+/** The pose at which the result pane shows member `m` of B's group: `P_a T P_b⁻¹ P_m`. */
+export function resultPoses(state: ReassemblyState): Record<string, Matrix> | null {
+  const r = state.result;
+  const { doc } = state;
+  if (!r || doc.panes.left === null || doc.panes.right === null) return null;
+  const move = multiply(multiply(doc.poses[doc.panes.left], r.transform), invert(doc.poses[doc.panes.right]));
+  const out: Record<string, Matrix> = {};
+  for (const m of membersOf(doc, doc.panes.right)) out[m] = multiply(move, doc.poses[m]);
+  return out;
+}
+
+/** The error of the result against the reference assembly, when both fragments have one. */
+export function resultError(state: ReassemblyState): PoseError | null {
+  const r = state.result;
+  if (!r) return null;
+  const a = state.fragments.find((f) => f.id === r.left);
+  const b = state.fragments.find((f) => f.id === r.right);
+  if (!a?.referencePose || !b?.referencePose) return null;
+  const truth = multiply(invert(a.referencePose), b.referencePose);
+  return poseError(r.transform, truth, b.centroid, Math.max(a.diag, b.diag));
+}
+
+export interface FragmentError extends PoseError {
+  /** The group member the error is measured relative to (its first one). */
+  relativeTo: string;
+}
+
+/**
+ * Training mode: the error of every validated fragment (a member of a group) against the
+ * reference assembly, relative to the group's first member: the rotation between
+ * `P_g⁻¹ P_f` and `R_g⁻¹ R_f`, and the distance between the images of f's centroid, also in
+ * percent of f's bounding-box diagonal. The first member's error is 0 by construction.
+ */
+export function fragmentErrors(state: ReassemblyState): Record<string, FragmentError> {
+  const out: Record<string, FragmentError> = {};
+  const meta = (id: string) => state.fragments.find((f) => f.id === id);
+  for (const g of state.doc.groups) {
+    const first = meta(g.fragments[0]);
+    if (!first?.referencePose) continue;
+    for (const id of g.fragments) {
+      const f = meta(id);
+      if (!f?.referencePose) continue;
+      const est = multiply(invert(state.doc.poses[first.id]), state.doc.poses[id]);
+      const truth = multiply(invert(first.referencePose), f.referencePose);
+      out[id] = { ...poseError(est, truth, f.centroid, f.diag), relativeTo: first.id };
+    }
+  }
+  return out;
+}
+
+export function canValidate(state: ReassemblyState): boolean {
+  const r = state.result;
+  return r !== null && r.input === state.input && r.objects === objectsKey(state.doc) && alignable(state.doc);
+}

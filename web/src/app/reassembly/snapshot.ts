@@ -1,0 +1,107 @@
+// The snapshot of the reassembly state that the test interface's `state()` returns (test-api.ts):
+// a detached JSON copy, with what the tests read derived (current, errors, undo).
+import { jsonCopy } from '../store';
+import type { CameraState } from './camera';
+import { groupOf, type Doc, type Group, type Pair } from './doc';
+import type { Matrix, PoseError } from './math';
+import { canValidate, fragmentErrors, resultError, type FragmentError, type ResultState } from './result';
+import type { SimilarQuery } from './similar';
+import type { PaneView, ReassemblyState } from './state';
+
+export interface ReassemblySnapshot {
+  status: ReassemblyState['status'];
+  loaded: number;
+  total: number;
+  error: string | null;
+  panes: Doc['panes'];
+  pairs: Pair[];
+  selectedPair: number | null;
+  /** The transform of B (the right pane's fragment) into A's frame, row-major 4×4. */
+  result:
+    | (Omit<ResultState, 'objects' | 'input'> & {
+        /** False while newer input is being aligned. */
+        current: boolean;
+        /** Against the reference assembly (training scenes). */
+        error: PoseError | null;
+      })
+    | null;
+  resultError: string | null;
+  groups: Group[];
+  fragments: {
+    id: string;
+    name: string;
+    count: number;
+    placed: boolean;
+    group: string | null;
+    pose: Matrix;
+    referencePose: Matrix | null;
+    error: FragmentError | null;
+  }[];
+  canUndo: boolean;
+  canRedo: boolean;
+  canValidate: boolean;
+  transparent: boolean;
+  training: boolean;
+  curvature: { on: boolean; scale: number };
+  similar: SimilarQuery | null;
+  cameras: Record<PaneView, CameraState>;
+  latencies: number[];
+  superseded: number;
+  stale: number;
+}
+
+export function reassemblySnapshot(state: ReassemblyState): ReassemblySnapshot {
+  const errors = fragmentErrors(state);
+  const r = state.result;
+  return jsonCopy({
+    status: state.status,
+    loaded: state.loaded,
+    total: state.total,
+    error: state.error,
+    panes: state.doc.panes,
+    pairs: state.doc.pairs,
+    selectedPair: state.selectedPair,
+    result: r
+      ? {
+          left: r.left,
+          right: r.right,
+          transform: r.transform,
+          rms: r.rms,
+          iterations: r.iterations,
+          ms: r.ms,
+          pairsUsed: r.pairsUsed,
+          method: r.method,
+          dT: r.dT,
+          latencyMs: r.latencyMs,
+          current: r.input === state.input,
+          error: resultError(state),
+        }
+      : null,
+    resultError: state.resultError,
+    groups: state.doc.groups,
+    fragments: state.fragments.map((f) => {
+      const g = groupOf(state.doc, f.id);
+      return {
+        id: f.id,
+        name: f.name,
+        count: f.count,
+        placed: g !== null,
+        group: g?.id ?? null,
+        pose: state.doc.poses[f.id] ?? f.startPose,
+        referencePose: f.referencePose,
+        error: errors[f.id] ?? null,
+      };
+    }),
+    canUndo: state.past.length > 0,
+    canRedo: state.future.length > 0,
+    canValidate: canValidate(state),
+    transparent: state.transparent,
+    training: state.training,
+    curvature: state.curvature,
+    similar: state.similar,
+    cameras: state.cameras,
+    latencies: state.latencies,
+    superseded: state.superseded,
+    stale: state.stale,
+  });
+}
