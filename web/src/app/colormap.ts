@@ -1,5 +1,7 @@
-// Colour maps as pure functions of a value in [0, 1] (or [-1, 1] for the diverging map), shared
-// by the renderer (per-point colours) and the legend (CSS gradients). RGB in [0, 1].
+// The colour maps: one table of stops per map, the only definition of their colours. The
+// analysis renderer's per-point colours (`colorOf`), the legend's CSS gradient (`cssGradient`)
+// and the reassembly shader (render/colormap-glsl.ts generates its GLSL function from these
+// stops) all read them, so every view shows the same colours. RGB in [0, 1].
 
 export type Rgb = [number, number, number];
 

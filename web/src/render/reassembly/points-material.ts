@@ -1,8 +1,10 @@
 // The point material of the reassembly views: splats (round, or square where speed matters)
 // shaded by a head light from the per-point normals (two-sided), tinted per role, sized so the
 // surface stays closed at any zoom (a splat covers about one point spacing, never less than
-// `minSize` pixels).
+// `minSize` pixels). The curvature colouring is app/colormap.ts's diverging map, as the
+// analysis view's legend shows it (render/colormap-glsl.ts).
 import * as THREE from 'three';
+import { GLSL_DIVERGING } from '../colormap-glsl';
 
 const vertexShader = /* glsl */ `
 uniform float spacing;
@@ -16,15 +18,16 @@ attribute float hl;
 varying float vShade;
 varying vec3 vColor;
 varying float vUseColor;
+${GLSL_DIVERGING}
 void main() {
-  // GLS aid: κ·t on a diverging map (blue convex, orange concave, grey where undefined)
+  // GLS aid: κ·t on the diverging map (blue convex, orange concave), ±ktRange at its ends,
+  // the undefined colour where there is no fit
   vUseColor = useKt;
   if (useKt > 0.5) {
     if (abs(kt) > 1e6) {
-      vColor = vec3(0.45);
+      vColor = UNDEFINED_COLOR;
     } else {
-      float x = clamp(kt / ktRange, -1.0, 1.0);
-      vColor = x >= 0.0 ? mix(vec3(0.92), vec3(0.16, 0.45, 0.95), x) : mix(vec3(0.92), vec3(0.98, 0.5, 0.08), -x);
+      vColor = divergingColor(0.5 + 0.5 * clamp(kt / ktRange, -1.0, 1.0));
     }
   }
   // the similarity query's highlighted points (magenta, over either colouring)
