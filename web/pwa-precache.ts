@@ -32,7 +32,7 @@ export function pwaPrecache(): Plugin {
       for (const f of files) hash.update(f).update(readFileSync(join(out, f)));
       const build = hash.digest('hex').slice(0, 16);
       const urls = files.map((f) => (f === 'index.html' ? '/' : `/${f}`));
-      writeFileSync(join(out, 'precache.json'), JSON.stringify({ build, files: urls }, null, 1) + '\n');
+      writeFileSync(join(out, 'precache.json'), `${JSON.stringify({ build, files: urls }, null, 1)}\n`);
       const sw = join(out, 'sw.js');
       writeFileSync(sw, readFileSync(sw, 'utf8').replace('__PHAROS_BUILD__', build));
     },

@@ -195,7 +195,7 @@ describe('fields and colours', () => {
 
   it('maps values to the palette ends, the middle, and undefined', () => {
     expect(colorOf(-1, -1, 1, 'diverging')).toEqual([...DIVERGING_STOPS[0]]);
-    colorOf(1, -1, 1, 'diverging').forEach((c, k) => expect(c).toBeCloseTo(DIVERGING_STOPS[4][k], 12));
+    for (const [k, c] of colorOf(1, -1, 1, 'diverging').entries()) expect(c).toBeCloseTo(DIVERGING_STOPS[4][k], 12);
     expect(colorOf(0, -1, 1, 'diverging')).toEqual([...DIVERGING_STOPS[2]]);
     expect(colorOf(Number.NaN, 0, 1, 'sequential')).toEqual([...UNDEFINED_RGB]);
     // Orange for concave (negative), blue for convex (positive).

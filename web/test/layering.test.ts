@@ -16,7 +16,7 @@ function sources(dir: string): string[] {
 }
 
 /** Module specifiers of static imports, re-exports, dynamic imports and `new URL(…)` worker references. */
-export function importsOf(code: string): string[] {
+function importsOf(code: string): string[] {
   const out: string[] = [];
   const patterns = [
     /\bimport\s+(?:type\s+)?(?:[\w*{}\s,]+?\s+from\s+)?['"]([^'"]+)['"]/g,

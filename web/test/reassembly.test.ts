@@ -62,7 +62,7 @@ describe('rigid transforms', () => {
   it('compose, invert and measure errors like score.py', () => {
     const m = multiply(rotZ(0.4, [1, 2, 3]), rotX(-0.7, [0, 1, 0]));
     const back = multiply(m, invert(m));
-    back.forEach((v, i) => expect(v).toBeCloseTo(IDENTITY[i], 12));
+    for (const [i, v] of back.entries()) expect(v).toBeCloseTo(IDENTITY[i], 12);
     expect(rotationAngleDeg(rotZ(0.1), IDENTITY)).toBeCloseTo((0.1 * 180) / Math.PI, 9);
     const e = poseError(rotZ(0, [0.3, 0.4, 0]), IDENTITY, [5, 5, 5], 50);
     expect(e.rotationDeg).toBeCloseTo(0, 6);

@@ -191,7 +191,7 @@ export function createController(store: AnalysisStore, scene: Scene, engine: Eng
         queryAgain = false;
         const s = store.getState();
         const q = s.query;
-        if (!q || q.status !== 'running' || !isAnalysed(s)) break;
+        if (q?.status !== 'running' || !isAnalysed(s)) break;
         const t0 = performance.now();
         let r: { values: Float32Array; computeMs: number };
         try {

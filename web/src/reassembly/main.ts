@@ -180,7 +180,10 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
     if (curvatureBusy || !s.curvature.on || s.status !== 'ready') return;
     const shown = (['left', 'right'] as const).flatMap((side) => (s.doc.panes[side] === null ? [] : membersOf(s.doc, s.doc.panes[side] as string)));
     const next = shown.find((f) => curvatureOf.get(f) !== s.curvature.scale);
-    if (next === undefined) return layout.setCurvatureStatus('');
+    if (next === undefined) {
+      layout.setCurvatureStatus('');
+      return;
+    }
     const t = s.curvature.scale;
     curvatureBusy = true;
     layout.setCurvatureStatus(`computing ${next}…`);

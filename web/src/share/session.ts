@@ -371,7 +371,8 @@ export class ShareSession {
       const keepLocal = !!local && local.dirty && this.mode === 'edit';
       let rec: LocalScene;
       if (keepLocal || (!fromServer && local)) {
-        rec = { ...local!, editKey: link.editKey, dirty: local!.dirty && this.mode === 'edit' };
+        const l = local as LocalScene;
+        rec = { ...l, editKey: link.editKey, dirty: l.dirty && this.mode === 'edit' };
       } else if (fromServer) {
         rec = { id: link.id, editKey: link.editKey, base: fromServer.revision, doc: fromServer.doc, dirty: false, conflict: local?.conflict ?? null, updatedAt: Date.now() };
       } else {
@@ -448,7 +449,7 @@ export class ShareSession {
       this.record = rec;
       this.mode = 'edit';
       this.viewDraft = null;
-      this.d.navigate(editPath(rec.id, rec.editKey!));
+      this.d.navigate(editPath(rec.id, rec.editKey as string));
     });
   }
 
@@ -515,7 +516,7 @@ export class ShareSession {
         r.conflict = null;
         await this.d.store.putScene(r);
         this.record = copy;
-        this.d.navigate(editPath(copy.id, copy.editKey!));
+        this.d.navigate(editPath(copy.id, copy.editKey as string));
       });
     }
   }

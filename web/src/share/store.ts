@@ -56,7 +56,7 @@ export function memoryStore(): OfflineStore {
   return {
     getBlob: async (h) => blobs.get(h) ?? null,
     putBlob: async (h, b) => void blobs.set(h, b.slice()),
-    getScene: async (id) => (scenes.has(id) ? structuredClone(scenes.get(id)!) : null),
+    getScene: async (id) => (scenes.has(id) ? structuredClone(scenes.get(id) as LocalScene) : null),
     putScene: async (s) => void scenes.set(s.id, structuredClone(s)),
     keep: async (v) => void kept.push(structuredClone(v)),
     kept: async (id) => kept.filter((k) => k.sceneId === id).map((k) => structuredClone(k)),

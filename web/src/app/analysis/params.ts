@@ -63,6 +63,6 @@ function backendParam(raw: string | null): BackendRequest {
 
 /** Evaluation workers for `cores` logical cores (the browser's hardwareConcurrency). */
 export function defaultWorkers(cores: number | undefined): number {
-  const c = Number.isFinite(cores) && cores! > 0 ? Math.floor(cores!) : 2;
+  const c = cores !== undefined && Number.isFinite(cores) && cores > 0 ? Math.floor(cores) : 2;
   return Math.max(1, Math.min(6, c));
 }

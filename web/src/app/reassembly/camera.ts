@@ -36,7 +36,9 @@ export function bounds(state: ReassemblyState, members: string[], poses: Record<
   });
   for (let i = 0; i < 3; i++) c[i] /= Math.max(total, 1);
   let radius = 0;
-  metas.forEach((f, k) => (radius = Math.max(radius, Math.hypot(centres[k][0] - c[0], centres[k][1] - c[1], centres[k][2] - c[2]) + f.diag / 2)));
+  metas.forEach((f, k) => {
+    radius = Math.max(radius, Math.hypot(centres[k][0] - c[0], centres[k][1] - c[1], centres[k][2] - c[2]) + f.diag / 2);
+  });
   return { center: c, radius: Math.max(radius, 1e-6) };
 }
 

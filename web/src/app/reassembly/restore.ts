@@ -24,7 +24,11 @@ export function restore(state: ReassemblyState, doc: Doc, view: RestoredView): R
   const anchorOk = (a: Anchor | null) => a === null || (count.has(a.fragment) && Number.isInteger(a.point) && a.point >= 0 && a.point < (count.get(a.fragment) as number));
   const seen = new Set<string>();
   const groups = doc.groups
-    .map((g) => ({ id: g.id, fragments: g.fragments.filter((f) => count.has(f) && !seen.has(f) && (seen.add(f), true)) }))
+    .map((g) => ({ id: g.id, fragments: g.fragments.filter((f) => {
+        if (!count.has(f) || seen.has(f)) return false;
+        seen.add(f);
+        return true;
+      }) }))
     .filter((g) => g.fragments.length >= 2);
   const poses = { ...state.doc.poses };
   for (const [id, m] of Object.entries(doc.poses)) if (count.has(id) && m.length === 16 && m.every(Number.isFinite)) poses[id] = m;

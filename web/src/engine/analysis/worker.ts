@@ -106,7 +106,7 @@ function cloudReply(id: number, c: Current): EngineReply {
 }
 
 function requireAnalyzer(): { c: Current; a: wasm.Analyzer } {
-  if (!current || !current.analyzer) throw new Error('no analysis has been started for the current cloud');
+  if (!current?.analyzer) throw new Error('no analysis has been started for the current cloud');
   return { c: current, a: current.analyzer };
 }
 
@@ -165,7 +165,7 @@ function runPool(
       settle.reject(new Error(`evaluation worker: ${ev.message || 'failed to start'}`));
     };
     // Each worker gets its own copies (the engine keeps its own for the next analysis).
-    const init: PoolRequest = { type: 'init', module: module!, positions: c.positions.slice(), normals: c.normals.slice(), scales: scales.slice(), mode };
+    const init: PoolRequest = { type: 'init', module: module as WebAssembly.Module, positions: c.positions.slice(), normals: c.normals.slice(), scales: scales.slice(), mode };
     w.postMessage(init, transferables(init));
   }
   return { done, stop };
@@ -206,7 +206,7 @@ async function analyze(req: Extract<EngineRequest, { type: 'analyze' }>): Promis
   c.scales = scales;
   const n = a.len;
   const cpuWorkers = n >= 4 * CHUNK && module ? Math.max(0, Math.floor(req.workers)) : 0;
-  const token = { cancelled: false, superseded: false, stop: () => undefined as void };
+  const token = { cancelled: false, superseded: false, stop: (): void => undefined };
   running = token;
   const scaleList = Array.from(scales);
   const reply = (backend: AnalysisBackend, workers: number): EngineReply => ({
@@ -348,7 +348,7 @@ async function handle(req: EngineRequest): Promise<EngineReply> {
     case 'profile': {
       const { c, a } = requireAnalyzer();
       const rows = new Float64Array(a.evaluate_full(req.index));
-      const scales = c.scales!;
+      const scales = c.scales as Float64Array;
       const v = new Float64Array(scales.length);
       for (let k = 0; k < scales.length; k++) v[k] = rows[k * 14 + 11];
       const p = wasm.pertinence_of(scales, v);

@@ -169,8 +169,14 @@ export function attachPaneGestures(
   function longPress(x: number, y: number): void {
     if (!side) return;
     const marker = picker.markerAt(side, x, y);
-    if (marker) return dispatch({ type: 'marker/delete', pair: marker.pair, side });
-    if (store.getState().similar) return dispatch({ type: 'view/similar', similar: null });
+    if (marker) {
+      dispatch({ type: 'marker/delete', pair: marker.pair, side });
+      return;
+    }
+    if (store.getState().similar) {
+      dispatch({ type: 'view/similar', similar: null });
+      return;
+    }
     const anchor = picker.pick(side, x, y);
     if (anchor && onSurfacePress) onSurfacePress(side, anchor);
   }

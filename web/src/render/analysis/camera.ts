@@ -1,5 +1,5 @@
 // The orbit camera of the views, placed from the view state.
-import * as THREE from 'three';
+import type * as THREE from 'three';
 import { orbitFrame } from '../../app/analysis/geometry';
 import type { Vec3, ViewState } from '../../app/analysis/state';
 

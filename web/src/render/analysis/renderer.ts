@@ -97,7 +97,8 @@ export function createView(canvas: HTMLCanvasElement, store: AnalysisStore, scen
   function colour(state: AppState, force = false): void {
     if (!shown) return;
     const from = [state.view.colorBy, state.view.scaleIndex, state.legend, state.query, scene.field, scene.query];
-    if (!force && from.every((v, i) => v === shown!.colouredFrom[i])) return;
+    const before = shown.colouredFrom;
+    if (!force && from.every((v, i) => v === before[i])) return;
     shown.colouredFrom = from;
     const { fragment, colors } = shown;
     const n = fragment.info.count;
@@ -159,7 +160,7 @@ export function createView(canvas: HTMLCanvasElement, store: AnalysisStore, scen
       overlay.remove(c);
       disposeObject(c);
     }
-    if (!p || p.status !== 'ready' || !state.view.showSphere) return;
+    if (p?.status !== 'ready' || !state.view.showSphere) return;
     const row = p.profile[state.view.scaleIndex];
     const sphere = row ? fittedSphere(p.position, row) : null;
     if (!row || !sphere) return;
@@ -294,7 +295,8 @@ export function createView(canvas: HTMLCanvasElement, store: AnalysisStore, scen
     if (!s) return null;
     // Hidden when some point drawn at the same place is clearly nearer the camera.
     const found = near(s.x, s.y, 2);
-    if (found && found.hits.some((h) => h[2] < s.w - FRONT_TOLERANCE * shown!.fragment.info.radius)) return null;
+    const radius = shown.fragment.info.radius;
+    if (found?.hits.some((h) => h[2] < s.w - FRONT_TOLERANCE * radius)) return null;
     return { x: s.x, y: s.y };
   }
 
@@ -340,7 +342,7 @@ function disposeObject(o: THREE.Object3D): void {
     const mesh = c as THREE.Mesh;
     mesh.geometry?.dispose();
     const mat = mesh.material as THREE.Material | THREE.Material[] | undefined;
-    if (Array.isArray(mat)) mat.forEach((x) => x.dispose());
+    if (Array.isArray(mat)) for (const x of mat) x.dispose();
     else mat?.dispose();
   });
 }

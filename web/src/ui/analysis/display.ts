@@ -49,7 +49,7 @@ export function mountDisplay(el: HTMLElement, store: AnalysisStore): () => void 
     const spec = fieldSpec(s.view.colorBy);
     const l = s.legend;
     if (spec.palette === 'none' || !l || l.colorBy !== s.view.colorBy) {
-      legend.hidden = spec.palette !== 'none' ? false : true;
+      legend.hidden = spec.palette === 'none';
       legendTitle.textContent = spec.palette === 'none' ? '' : s.analysis.status === 'done' ? 'loading values…' : 'available once analysed';
       legendBar.style.background = 'none';
       legendMin.textContent = legendMid.textContent = legendMax.textContent = '';

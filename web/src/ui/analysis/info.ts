@@ -30,7 +30,7 @@ export function mountInfo(el: HTMLElement, store: AnalysisStore, actions: Action
         h(
           'p',
           { class: 'muted numbers', id: 'analysis-summary' },
-          `Analysed ${a.scales.length} scales (t ${fmt(a.scales[0])} – ${fmt(a.scales[a.scales.length - 1])}) in ${(a.elapsedMs! / 1000).toFixed(1)} s`,
+          `Analysed ${a.scales.length} scales (t ${fmt(a.scales[0])} – ${fmt(a.scales[a.scales.length - 1])}) in ${((a.elapsedMs as number) / 1000).toFixed(1)} s`,
         ),
       );
     }

@@ -12,7 +12,7 @@ import { CURVATURE_SCALE_MAX, CURVATURE_SCALE_MIN, type PaneView, type Reassembl
 export const SLIDER_STEPS = 40;
 
 export function sliderToScale(v: number): number {
-  return CURVATURE_SCALE_MIN * Math.pow(CURVATURE_SCALE_MAX / CURVATURE_SCALE_MIN, v / SLIDER_STEPS);
+  return CURVATURE_SCALE_MIN * (CURVATURE_SCALE_MAX / CURVATURE_SCALE_MIN) ** (v / SLIDER_STEPS);
 }
 
 export function scaleToSlider(t: number): number {
