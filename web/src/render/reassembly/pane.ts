@@ -1,0 +1,143 @@
+// One pane of the reassembly page (left, right or result): its own WebGL canvas, camera and
+// scene, the splats of each fragment it shows (per role: A's tint or B's), where each is placed,
+// and the projections between its world and the page.
+import * as THREE from 'three';
+import { FOV_DEG, type CameraState } from '../../app/reassembly/camera';
+import type { Anchor } from '../../app/reassembly/doc';
+import type { Matrix, Vec3 } from '../../app/reassembly/math';
+import type { PaneView } from '../../app/reassembly/state';
+import { REASSEMBLY_BACKGROUND, TINT } from './colors';
+import type { FragmentData } from './fragments';
+import { splatMaterial } from './points-material';
+
+export interface ScreenPoint {
+  x: number;
+  y: number;
+}
+
+/** A, the left pane's object (fixed in the result), or B, the right pane's (moved onto A). */
+export type Role = 'a' | 'b';
+
+export interface Pane {
+  name: PaneView;
+  element: HTMLElement;
+  canvas: HTMLCanvasElement;
+  renderer: THREE.WebGLRenderer;
+  camera: THREE.PerspectiveCamera;
+  scene: THREE.Scene;
+  /** Per fragment and role, the splats of it in this view. */
+  objects: Map<string, THREE.Points>;
+  shadows: Map<string, THREE.Points>;
+  dirty: boolean;
+  /** Only the marker overlay needs updating (the pairs changed, nothing drawn in WebGL did). */
+  markersDirty: boolean;
+  drawn: boolean;
+  width: number;
+  height: number;
+  /** Where each shown fragment is drawn (its coordinates to the world). */
+  placed: Map<string, Matrix>;
+}
+
+/**
+ * Points drawn per fragment in the result pane (the demo's points are in random order, so a
+ * prefix is a uniform subset): the result pane is redrawn at every alignment, so its cost is
+ * on the latency path; splats grow to keep the surface closed.
+ */
+const RESULT_POINTS = 12000;
+
+export function createPane(name: PaneView, element: HTMLElement, pixelRatio: number): Pane {
+  const canvas = document.createElement('canvas');
+  canvas.className = 'pane-canvas';
+  canvas.setAttribute('aria-hidden', 'true');
+  element.prepend(canvas);
+  const renderer = new THREE.WebGLRenderer({ canvas, antialias: false, powerPreference: 'high-performance' });
+  renderer.setPixelRatio(pixelRatio);
+  renderer.setClearColor(REASSEMBLY_BACKGROUND, 1);
+  const camera = new THREE.PerspectiveCamera(FOV_DEG, 1, 0.01, 1000);
+  camera.up.set(0, 0, 1);
+  const scene = new THREE.Scene();
+  return { name, element, canvas, renderer, camera, scene, objects: new Map(), shadows: new Map(), dirty: true, markersDirty: false, drawn: false, width: 1, height: 1, placed: new Map() };
+}
+
+export function setMatrix(o: THREE.Object3D, m: Matrix): void {
+  o.matrixAutoUpdate = false;
+  o.matrix.set(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8], m[9], m[10], m[11], m[12], m[13], m[14], m[15]);
+  o.matrixWorldNeedsUpdate = true;
+}
+
+/** The splats of a fragment in a pane for a role, made on first use (a subset in the result pane). */
+export function objectFor(view: Pane, data: FragmentData, role: Role): THREE.Points {
+  const fragment = data.id;
+  const key = `${fragment}:${role}`;
+  let o = view.objects.get(key);
+  if (!o) {
+    let geometry = data.geometry;
+    let spacing = data.spacing;
+    const count = data.positions.length / 3;
+    if (view.name === 'result' && count > RESULT_POINTS) {
+      geometry = new THREE.BufferGeometry();
+      geometry.setAttribute('position', data.geometry.getAttribute('position'));
+      geometry.setAttribute('normal', data.geometry.getAttribute('normal'));
+      const kt = data.geometry.getAttribute('kt');
+      if (kt) geometry.setAttribute('kt', kt);
+      const hl = data.geometry.getAttribute('hl');
+      if (hl) geometry.setAttribute('hl', hl);
+      geometry.setDrawRange(0, RESULT_POINTS);
+      spacing *= Math.sqrt(count / RESULT_POINTS);
+      data.derived.push(geometry);
+    }
+    o = new THREE.Points(geometry, splatMaterial({ tint: role === 'a' ? TINT.a : TINT.b, spacing }));
+    o.userData.fragment = fragment;
+    o.frustumCulled = false;
+    view.objects.set(key, o);
+    view.scene.add(o);
+  }
+  return o;
+}
+
+/** Places the pane's camera on its orbit around the target, `radius` the shown object's. */
+export function placeCamera(view: Pane, cam: CameraState, radius: number): void {
+  const d = cam.distance * radius;
+  const [tx, ty, tz] = cam.target;
+  view.camera.position.set(tx + d * Math.cos(cam.pitch) * Math.cos(cam.yaw), ty + d * Math.cos(cam.pitch) * Math.sin(cam.yaw), tz + d * Math.sin(cam.pitch));
+  view.camera.near = Math.max(d - 4 * radius, d / 200, 1e-4);
+  view.camera.far = d + 6 * radius;
+  view.camera.lookAt(tx, ty, tz);
+  view.camera.updateProjectionMatrix();
+  view.camera.updateMatrixWorld();
+}
+
+/** Follows the pane element's size. */
+export function resize(view: Pane): void {
+  const w = Math.max(1, view.element.clientWidth);
+  const h = Math.max(1, view.element.clientHeight);
+  if (w !== view.width || h !== view.height) {
+    view.width = w;
+    view.height = h;
+    view.renderer.setSize(w, h, false);
+    view.camera.aspect = w / h;
+    view.camera.updateProjectionMatrix();
+  }
+}
+
+/** The world position of a fragment's point as the pane places it (null when not shown). */
+export function worldOf(view: Pane, data: FragmentData | undefined, anchor: Anchor): Vec3 | null {
+  const pose = view.placed.get(anchor.fragment);
+  if (!pose || !data || anchor.point < 0 || 3 * anchor.point + 2 >= data.positions.length) return null;
+  const p = data.positions;
+  const i = 3 * anchor.point;
+  return [
+    pose[0] * p[i] + pose[1] * p[i + 1] + pose[2] * p[i + 2] + pose[3],
+    pose[4] * p[i] + pose[5] * p[i + 1] + pose[6] * p[i + 2] + pose[7],
+    pose[8] * p[i] + pose[9] * p[i + 1] + pose[10] * p[i + 2] + pose[11],
+  ];
+}
+
+const tmp = new THREE.Vector3();
+/** Page position of a world point in a pane (null outside the view or behind the camera). */
+export function project(view: Pane, w: Vec3): ScreenPoint | null {
+  tmp.set(w[0], w[1], w[2]).project(view.camera);
+  if (!(tmp.z > -1 && tmp.z < 1) || Math.abs(tmp.x) > 1 || Math.abs(tmp.y) > 1) return null;
+  const rect = view.element.getBoundingClientRect();
+  return { x: rect.left + ((tmp.x + 1) / 2) * rect.width, y: rect.top + ((1 - tmp.y) / 2) * rect.height };
+}
