@@ -1,7 +1,7 @@
 // The reassembly workflow's state (web/src/app/reassembly*.ts): assignment, pairs and
 // markers, history, validation into groups, errors against a reference, the alignment
 // request, the export files, and the engine's request coalescing.
-import { describe, expect, it } from 'vitest';
+import { describe, expect, it, vi } from 'vitest';
 import { alignRequest, TAP_STRIDE } from '../src/app/reassembly/align';
 import { assemblyFiles, crc32, matrixText, mergedPly, unzipStored, zipStored } from '../src/app/reassembly/export';
 import { apply, IDENTITY, invert, multiply, poseError, rotationAngleDeg, type Matrix } from '../src/app/reassembly/math';
@@ -351,7 +351,7 @@ describe('engine request coalescing', () => {
     await Promise.resolve();
     expect(started).toEqual([1, 4]);
     finish.shift()?.();
-    await new Promise((r) => setTimeout(r, 0));
+    await vi.waitFor(() => expect(delivered).toHaveLength(2), { interval: 1 });
     expect(delivered).toEqual([
       { request: 1, changedAt: 100 },
       { request: 4, changedAt: 110 },

@@ -2,7 +2,7 @@
 // queue, offline, conflicts kept, view links) against an in-memory server that follows the
 // API's rules (If-Match, 409, 403), with the real scene format (wasm).
 import { readFileSync } from 'node:fs';
-import { describe, expect, it } from 'vitest';
+import { describe, expect, it, vi } from 'vitest';
 import { initSync, scene_format_version, scene_normalize } from '../src/engine/pkg/gls_wasm.js';
 import { ApiError, ConflictError, OfflineError, type ShareServer } from '../src/share/api';
 import { IDENTITY, matrixFromPose, poseFromMatrix, type SceneDocument } from '../src/share/document';
@@ -156,7 +156,11 @@ function session(server: ShareServer, host: ShareHost, store = memoryStore(), pa
   return new ShareSession({ host, server, store, format, origin: 'http://test', navigate: (p) => paths.push(p), debounceMs: 1, retryMs: 5 });
 }
 
-const tick = (ms = 20) => new Promise((r) => setTimeout(r, ms));
+/** Waits for the session's debounced capture of the last change to run, and for it to be recorded. */
+async function captured(ss: ShareSession): Promise<void> {
+  await vi.waitFor(() => expect(ss.capturePending).toBe(false), { interval: 1 });
+  await ss.flushCapture();
+}
 
 describe('share session', () => {
   it('shares, autosaves every change as a revision, and shows both links', async () => {
@@ -173,7 +177,7 @@ describe('share session', () => {
     expect(paths).toEqual(['/s/scene1#edit=key-scene1-0123456789abcdef']);
     expect(s.blobs.size).toBe(1);
     h.change(0.5);
-    await tick();
+    await captured(ss);
     await ss.save();
     expect(ss.status()).toMatchObject({ state: 'synced', revision: 2, pending: false });
     expect(JSON.parse(s.scenes.get('scene1')!.revisions[1]).view.yaw).toBe(0.5);
@@ -192,12 +196,12 @@ describe('share session', () => {
     await ss.share();
     s.offline = true;
     h.change(1);
-    await tick();
+    await captured(ss);
     await ss.save();
     expect(ss.status()).toMatchObject({ state: 'offline', pending: true, revision: 1 });
     expect(JSON.parse((await store.getScene('scene1'))!.doc).view.yaw).toBe(1);
     h.change(2);
-    await tick();
+    await captured(ss);
     // A new page on the same device (reload while offline) opens the local copy.
     const { h: h2, host: host2 } = fakeHost();
     const ss2 = session(api, host2, store);
@@ -207,8 +211,7 @@ describe('share session', () => {
     ss.dispose();
     s.offline = false;
     ss2.networkBack();
-    await tick(50);
-    expect(ss2.status()).toMatchObject({ state: 'synced', revision: 2, pending: false });
+    await vi.waitFor(() => expect(ss2.status()).toMatchObject({ state: 'synced', revision: 2, pending: false }), { interval: 1 });
     expect(JSON.parse(s.scenes.get('scene1')!.revisions[1]).view.yaw).toBe(2);
   });
 
@@ -221,7 +224,7 @@ describe('share session', () => {
     const theirs = s.scenes.get('scene1')!.revisions[0].replace('"yaw":0', '"yaw":7');
     s.edit('scene1', theirs);
     h.change(3);
-    await tick();
+    await captured(ss);
     await ss.save();
     expect(ss.status()).toMatchObject({ state: 'conflict', conflict: { revision: 2 }, pending: true });
     expect(s.scenes.get('scene1')!.revisions.length).toBe(2);
@@ -245,7 +248,7 @@ describe('share session', () => {
     await ss.share();
     s.edit('scene1', s.scenes.get('scene1')!.revisions[0].replace('"yaw":0', '"yaw":7'));
     h.change(3);
-    await tick();
+    await captured(ss);
     await ss.save();
     await ss.resolve('theirs');
     expect(h.yaw).toBe(7);
@@ -254,7 +257,7 @@ describe('share session', () => {
 
     s.edit('scene1', s.scenes.get('scene1')!.revisions[0].replace('"yaw":0', '"yaw":8'));
     h.change(4);
-    await tick();
+    await captured(ss);
     await ss.save();
     expect(ss.status().state).toBe('conflict');
     await ss.resolve('copy');
@@ -276,7 +279,7 @@ describe('share session', () => {
     expect(h2.restored[0].fragments[0].hash).toBe([...s.blobs.keys()][0]);
     expect(viewer.status()).toMatchObject({ mode: 'view', state: 'view', editLink: null, viewLink: 'http://test/s/scene1' });
     h2.change(9);
-    await tick();
+    await captured(viewer);
     await viewer.save();
     expect(s.scenes.get('scene1')!.revisions.length).toBe(1);
     expect(viewer.status().message).toContain('cannot save');
@@ -303,7 +306,7 @@ describe('share session', () => {
     await ss.share();
     s.scenes.get('scene1')!.key = 'rotated';
     h.change(5);
-    await tick();
+    await captured(ss);
     await ss.save();
     expect(ss.status()).toMatchObject({ mode: 'view' });
     expect(ss.status().error).toContain('edit key');

@@ -217,6 +217,11 @@ export class ShareSession {
     }, this.d.debounceMs ?? 400);
   }
 
+  /** A change waits for its pause to end before it is captured. */
+  get capturePending(): boolean {
+    return this.captureTimer !== null;
+  }
+
   /** Captures now (a pending pause is cut short); resolves once recorded. */
   async flushCapture(): Promise<void> {
     if (this.captureTimer) {
