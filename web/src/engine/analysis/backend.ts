@@ -66,8 +66,8 @@ export const GPU_MAX_CHUNK = 16384;
 export const GPU_TARGET_MS = 400;
 
 /** The next WebGPU range from the last one (`points` in `ms`): aimed at GPU_TARGET_MS, at most
- * doubling, within [GPU_MIN_CHUNK, GPU_MAX_CHUNK]. On a software adapter (SwiftShader, about 1 ms
- * per point at 20 scales) ranges stay a few hundred points; on a real GPU they grow to the cap. */
+ * doubling, within [GPU_MIN_CHUNK, GPU_MAX_CHUNK]: ranges stay small on a slow (software)
+ * adapter and grow to the cap on a fast GPU. */
 export function nextGpuChunk(points: number, ms: number): number {
   if (!(points > 0)) return GPU_FIRST_CHUNK;
   const aimed = ms > 0 && Number.isFinite(ms) ? Math.round((points * GPU_TARGET_MS) / ms) : 2 * points;

@@ -23,7 +23,7 @@ import { transferables, type EngineReply, type EngineRequest, type PoolReply, ty
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 
-/** Points per evaluated range: about 0.1–0.3 s of work at the default scales. */
+/** Points per evaluated range: small enough for progress to move and a cancel to land soon. */
 const CHUNK = 2048;
 /** Normals are estimated from this many nearest neighbours (gls-core normals::DEFAULT_K). */
 const NORMAL_K = 16;
