@@ -1,17 +1,19 @@
 // The analysis and where it runs. The real default demo (200k points, default browser scales) on
 // the CPU pool (?backend=cpu): it loads and is analysed, the canvas shows it, a tapped point's
-// profile equals `pharos analyze` on the same point and scales (wasm vs native), and a long-press
-// similarity query with live range moves is timed. Level of detail (?mode=lod, on the CPU pool):
-// the state and the page say so, its rows are `pharos analyze --mode lod`'s and within the LOD
-// target of the exact run, and the tapped profile is the LOD fit. Then WebGPU (SwiftShader, a browser launched
-// with an adapter): the default run picks it, the state and the page say so, its rows agree with
+// profile equals `pharos analyze` on the same point and scales (wasm vs native, both f64: 1e-9
+// relative on τ, κ, φ and v at every scale), and a long-press similarity query with live range
+// moves is timed. Level of detail (?mode=lod, on the CPU pool): the state and the page say so,
+// its rows are `pharos analyze --mode lod`'s and within the LOD target of the exact run, and the
+// tapped profile is the LOD fit (its stored rows, and `--mode lod` at 1e-9). Then WebGPU
+// (SwiftShader, a browser launched with an adapter): the default run picks it, the state and the
+// page say so, the tapped profile is `pharos analyze`'s at 1e-9, its rows agree with
 // `pharos analyze` and with ?backend=cpu within gls-gpu's GPU-vs-CPU tolerance table, and it can
 // be cancelled. SwiftShader's compute is a CPU emulation (about 20x slower than the CPU pool
 // here), so the WebGPU tests use a small demo. Last, a browser without an adapter: the CPU runs,
 // and ?backend=gpu says it could not have WebGPU.
 import { expect, test, type Page } from '@playwright/test';
 import { join } from 'node:path';
-import { AppPage } from '../pages/app-page';
+import { AppPage, type ProfileRow } from '../pages/app-page';
 import { BASE_ARGS, CHROMIUM, WEBGPU_ARGS } from '../pages/browser';
 import { analyzePoint, analyzePoints, pharos, scratch } from '../pages/cli';
 
@@ -51,6 +53,49 @@ function expectWithinTable(a: Row[], b: Row[], status: string[], what: string): 
 }
 
 const fmtWorst = (w: number[]) => w.map((e, f) => `${FIELDS[f]} ${e.toExponential(1)}`).join(', ');
+
+/** A tapped point's profile against `pharos analyze` of that point: both are gls-core in f64 on
+ * the same f64 input. The profile is gls-wasm `evaluate_full` (f64 rows, Float64Array through the
+ * engine worker, web/src/controller.ts profileRows: never the stored f32 rows); the CSV prints
+ * every f64 with its shortest round-trip digits (crates/pharos-cli/src/analyze.rs `num`, `{:e}`);
+ * the demo PLY holds doubles; the scales go to the CLI as JS's shortest round-trip digits. So the
+ * two agree to rounding (wasm and native may round libm calls differently): 1e-9 relative. */
+const PROFILE_REL = 1e-9;
+/** The floor of the relative error's denominator, `max(|native|, PROFILE_FLOOR · unit)`, in each
+ * field's natural unit at scale t: t for τ (an offset at the scale of the neighbourhood), 1/t for
+ * κ (a curvature of radius ~t), 1 for φ (the Pratt norm, ≈ 1) and v (dimension-less). A value
+ * below a millionth of its unit is a cancellation of O(1) terms (τ on a plane, κ on a flat part),
+ * whose absolute rounding is a few ulps of those terms, not of the tiny result; 1e-9 of the floor
+ * is 1e-15 in the unit, i.e. about 5 ulps of 1. */
+const PROFILE_FLOOR = 1e-6;
+const PROFILE_FIELDS = ['tau', 'kappa', 'phi', 'v'] as const;
+
+/** Holds `profile` (every scale) to the native rows of the same point: t exactly, the status, and
+ * τ, κ, φ, v to PROFILE_REL (undefined on both sides or neither). Returns the worst error per field. */
+function expectProfileMatchesNative(profile: ProfileRow[], native: Record<string, string>[], what: string): number[] {
+  expect(profile, `${what}: one row per scale`).toHaveLength(native.length);
+  const worst = [0, 0, 0, 0];
+  for (let j = 0; j < native.length; j++) {
+    const p = profile[j];
+    const n = native[j];
+    const t = Number(n.t);
+    expect(p.t, `${what}: t at scale ${j}`).toBe(t);
+    expect(p.status, `${what}: status at scale ${j} (t = ${t})`).toBe(n.status);
+    const unit = [t, 1 / t, 1, 1];
+    PROFILE_FIELDS.forEach((name, f) => {
+      const a = p[name];
+      const b = Number(n[name]);
+      expect(a === null, `${what}: ${name} at scale ${j} (t = ${t}) defined on one side only (${a} vs ${n[name]})`).toBe(!Number.isFinite(b));
+      if (a === null || !Number.isFinite(b)) return;
+      const e = Math.abs(a - b) / Math.max(Math.abs(b), PROFILE_FLOOR * unit[f]);
+      expect(e, `${what}: ${name} at scale ${j} (t = ${t}): ${a} vs native ${n[name]}`).toBeLessThanOrEqual(PROFILE_REL);
+      worst[f] = Math.max(worst[f], e);
+    });
+  }
+  return worst;
+}
+
+const fmtProfileWorst = (w: number[]) => w.map((e, f) => `${PROFILE_FIELDS[f]} ${e.toExponential(1)}`).join(', ');
 
 async function open(page: Page, path: string, timeout = 60_000): Promise<AppPage> {
   const app = new AppPage(page);
@@ -103,21 +148,13 @@ test.describe('the real default demo on the CPU', () => {
     pharos(['demo', 'analysis', '--out', ply]);
     const native = analyzePoint(ply, s.analysis.scales, picked.index, dir);
     expect(native).toHaveLength(20);
-    const rel = (a: number, b: number, floor: number) => Math.abs(a - b) / Math.max(Math.abs(b), floor);
+    const worstProfile = expectProfileMatchesNative(picked.profile, native, `point ${picked.index}, browser profile vs pharos analyze`);
     const k = 10;
-    const row = picked.profile[k];
-    const kappa = Number(native[k].kappa);
-    const v = Number(native[k].v);
-    expect(Number(native[k].t)).toBe(row.t);
-    expect(rel(row.kappa!, kappa, 0)).toBeLessThan(1e-4);
-    expect(rel(row.v!, v, 0)).toBeLessThan(1e-4);
-    for (let j = 0; j < 20; j++) {
-      const n = native[j];
-      const t = Number(n.t);
-      expect(rel(picked.profile[j].kappa!, Number(n.kappa), 1e-3 / t), `kappa at scale ${j}`).toBeLessThan(1e-4);
-      expect(rel(picked.profile[j].v!, Number(n.v), 1e-6), `v at scale ${j}`).toBeLessThan(1e-4);
-    }
-    console.log(`point ${picked.index} at t = ${row.t}: kappa ${row.kappa} (native ${kappa}), v ${row.v} (native ${v})`);
+    console.log(
+      `point ${picked.index}: profile vs pharos analyze at 20 scales, worst relative error ${fmtProfileWorst(worstProfile)}; ` +
+        `at t = ${picked.profile[k].t}: kappa ${picked.profile[k].kappa} (native ${native[k].kappa}), v ${picked.profile[k].v} (native ${native[k].v})`,
+    );
+    info.annotations.push({ type: 'profile vs native', description: `worst relative error ${fmtProfileWorst(worstProfile)}` });
 
     // Long-press: a similarity query over every scale; then the prior moved step by step.
     await app.longPress(at);
@@ -213,6 +250,12 @@ test.describe('level of detail (?mode=lod)', () => {
       expect(Math.abs(p.t * p.kappa! - stored[k][1]!), `profile t*kappa at scale ${k}`).toBeLessThanOrEqual(1e-5 * Math.max(1, Math.abs(stored[k][1]!)));
       expect(Math.abs(p.phi! - stored[k][2]!), `profile phi at scale ${k}`).toBeLessThanOrEqual(1e-5);
     }
+    // … and in f64 it is pharos analyze --mode lod's row of that point (the native LOD pyramid).
+    const at0 = 20 * sample.indexOf(picked.index);
+    expect(at0).toBeGreaterThanOrEqual(0);
+    const nativeRows = nativeLod.slice(at0, at0 + 20);
+    expect(nativeRows.every((n) => Number(n.idx) === picked.index)).toBe(true);
+    const worstProfile = expectProfileMatchesNative(picked.profile, nativeRows, `point ${picked.index}, LOD profile vs pharos analyze --mode lod`);
 
     const pct = ((100 * within) / stable).toFixed(2);
     const lodS = s.analysis.elapsedMs! / 1000;
@@ -220,7 +263,7 @@ test.describe('level of detail (?mode=lod)', () => {
     console.log(
       `demo (${M} points), ${status.length} rows (${stable} stable, ${differ} differ from exact): LOD within the target on ${within} of ${stable} stable rows (${pct}%), ` +
         `worst |Δ| tau/t ${worst[0].toExponential(2)}, t*kappa ${worst[1].toExponential(2)}, phi ${worst[2].toExponential(2)}; ` +
-        `vs pharos analyze --mode lod worst stable: ${fmtWorst(twin)}; time exact ${exactS.toFixed(1)} s, LOD ${lodS.toFixed(1)} s on ${s.analysis.workers} workers`,
+        `vs pharos analyze --mode lod worst stable: ${fmtWorst(twin)}; point ${picked.index}'s profile vs native LOD worst relative error ${fmtProfileWorst(worstProfile)}; time exact ${exactS.toFixed(1)} s, LOD ${lodS.toFixed(1)} s on ${s.analysis.workers} workers`,
     );
     info.annotations.push({ type: 'LOD vs exact', description: `${pct}% of ${stable} stable rows within 1%; worst tau/t ${worst[0].toExponential(1)}, t*kappa ${worst[1].toExponential(1)}, phi ${worst[2].toExponential(1)}` });
     expect(app.errors).toEqual([]);
@@ -254,13 +297,8 @@ test.describe('WebGPU (SwiftShader)', () => {  /** Small: WebGPU on SwiftShader 
     pharos(['demo', 'analysis', '--points', String(N), '--out', ply]);
     const native = analyzePoint(ply, s.analysis.scales, picked.index, dir);
     expect(native).toHaveLength(20);
-    const rel = (a: number, b: number, floor: number) => Math.abs(a - b) / Math.max(Math.abs(b), floor);
-    for (let j = 0; j < 20; j++) {
-      const t = Number(native[j].t);
-      expect(picked.profile[j].t).toBe(t);
-      expect(rel(picked.profile[j].kappa!, Number(native[j].kappa), 1e-3 / t), `profile kappa at scale ${j}`).toBeLessThan(1e-4);
-      expect(rel(picked.profile[j].v!, Number(native[j].v), 1e-6), `profile v at scale ${j}`).toBeLessThan(1e-4);
-    }
+    const worstProfile = expectProfileMatchesNative(picked.profile, native, `point ${picked.index}, profile (WebGPU run) vs pharos analyze`);
+    console.log(`point ${picked.index}: profile vs pharos analyze, worst relative error ${fmtProfileWorst(worstProfile)}`);
     const [gpuRows] = await app.storedRows([picked.index]);
     const worst = expectWithinTable(gpuRows, native.map(storedForm), native.map((n) => n.status), `point ${picked.index}, WebGPU vs pharos analyze`);
     console.log(`point ${picked.index}, 20 scales, WebGPU rows vs pharos analyze (f64), worst stable: ${fmtWorst(worst)}`);
