@@ -2,7 +2,7 @@
 // (touch through the Chrome DevTools Protocol, mouse, keyboard), and canvas pixels.
 import { expect, type Page } from '@playwright/test';
 import { PNG } from 'pngjs';
-import { collectErrors, Fingers } from './touch';
+import { collectErrors, Fingers, gesturePace } from './touch';
 
 /** Must match web/src/render/colors.ts (BACKGROUND). */
 export const BACKGROUND = { r: 0x0b, g: 0x0f, b: 0x14 };
@@ -152,11 +152,24 @@ export class AppPage {
     await this.page.touchscreen.tap(p.x, p.y);
   }
 
-  /** One finger held still for `ms`. */
-  async longPress(p: Point, ms = 800): Promise<void> {
+  /** One finger held still until the page has recognised a long-press (Hammer's Press fires
+   * after LONG_PRESS_MS, web/src/input/gestures.ts, and starts a similarity query: a new
+   * `query.seq`), then lifted. Fails if no query starts while the finger rests. */
+  async longPress(p: Point, timeout = 15_000): Promise<void> {
+    const before = (await this.state()).query?.seq ?? 0;
     await this.touch('touchStart', [p]);
-    await this.page.waitForTimeout(ms);
-    await this.touch('touchEnd', []);
+    try {
+      await expect
+        .poll(async () => (await this.state()).query?.seq ?? 0, { message: `a long-press at (${p.x.toFixed(0)}, ${p.y.toFixed(0)}) starts a query`, timeout, intervals: [100] })
+        .toBeGreaterThan(before);
+    } finally {
+      await this.touch('touchEnd', []);
+    }
+  }
+
+  /** The pause between two events of one gesture (see touch.ts). */
+  gesturePace(ms: number): Promise<void> {
+    return gesturePace(this.page, ms);
   }
 
   /** One finger dragged from `a` to `b`. */
@@ -164,7 +177,7 @@ export class AppPage {
     await this.touch('touchStart', [a]);
     for (let k = 1; k <= steps; k++) {
       await this.touch('touchMove', [{ x: a.x + ((b.x - a.x) * k) / steps, y: a.y + ((b.y - a.y) * k) / steps }]);
-      await this.page.waitForTimeout(16);
+      await gesturePace(this.page, 16);
     }
     await this.touch('touchEnd', []);
   }
@@ -184,7 +197,7 @@ export class AppPage {
     await this.touch('touchStart', at(0));
     for (let k = 1; k <= steps; k++) {
       await this.touch('touchMove', at(k));
-      await this.page.waitForTimeout(16);
+      await gesturePace(this.page, 16);
     }
     await this.touch('touchEnd', []);
   }

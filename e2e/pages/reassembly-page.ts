@@ -7,9 +7,9 @@ import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync, statSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import type { Page } from '@playwright/test';
+import { expect, type Page } from '@playwright/test';
 import { PHAROS } from './cli';
-import { collectErrors, Fingers } from './touch';
+import { collectErrors, Fingers, gesturePace } from './touch';
 
 export type Matrix = number[];
 export type Vec3 = [number, number, number];
@@ -283,50 +283,81 @@ export class ReassemblyPage {
 
   /**
    * Fingers down at `paths[k].from` together, moved in `steps` steps to `paths[k].to`
-   * together (one touchMove carries every finger), then lifted together.
+   * together (one touchMove carries every finger), then lifted together; `stepMs` apart (the
+   * gesture's pace, touch.ts). The lift comes one step after the last move, as a finger that
+   * stops before it lifts: a lift right on a move is a flick still moving, the case that left a
+   * fling behind to swallow the next tap (web/src/input/no-fling.ts).
    */
   async drag(paths: { from: { x: number; y: number }; to: { x: number; y: number } }[], steps = 12, stepMs = 30): Promise<void> {
     const at = (t: number) => paths.map((p) => ({ x: p.from.x + (p.to.x - p.from.x) * t, y: p.from.y + (p.to.y - p.from.y) * t }));
     await this.fingers.send('touchStart', at(0));
     for (let s = 1; s <= steps; s++) {
-      await this.page.waitForTimeout(stepMs);
+      await gesturePace(this.page, stepMs);
       await this.fingers.send('touchMove', at(s / steps));
     }
-    await this.page.waitForTimeout(stepMs);
+    await gesturePace(this.page, stepMs);
     await this.fingers.send('touchEnd', []);
   }
 
-  /** One finger held still at (x, y) for `ms` (a long-press), then lifted. */
+  /** One finger held still at (x, y) for `ms`, then lifted: a long-press. This page tells it
+   * from the events' own time stamps at the lift (held LONG_PRESS_MS = 550 or more,
+   * web/src/input/reassembly-gestures.ts), so the hold is the gesture itself, not a wait. */
   async longPress(x: number, y: number, ms = 800): Promise<void> {
     await this.fingers.send('touchStart', [{ x, y }]);
-    await this.page.waitForTimeout(ms);
+    await gesturePace(this.page, ms);
     await this.fingers.send('touchEnd', []);
   }
 
-  /** One finger along a polyline (`steps` moves per segment). */
+  /** One finger along a polyline (`steps` moves per segment, `stepMs` apart; the lift one step
+   * after the last move, as in `drag`). */
   async dragAlong(points: { x: number; y: number }[], steps = 8, stepMs = 20): Promise<void> {
     await this.fingers.send('touchStart', [points[0]]);
     for (let k = 1; k < points.length; k++) {
       for (let s = 1; s <= steps; s++) {
-        await this.page.waitForTimeout(stepMs);
+        await gesturePace(this.page, stepMs);
         const t = s / steps;
         const a = points[k - 1];
         const b = points[k];
         await this.fingers.send('touchMove', [{ x: a.x + (b.x - a.x) * t, y: a.y + (b.y - a.y) * t }]);
       }
     }
-    await this.page.waitForTimeout(stepMs);
+    await gesturePace(this.page, stepMs);
     await this.fingers.send('touchEnd', []);
+  }
+
+  /**
+   * Resolves once the page has run `count` animation frames from now. The views draw in a
+   * requestAnimationFrame callback scheduled when the state changes (web/src/render/
+   * reassembly-views.ts), and the browser dispatches queued input before a frame's callbacks:
+   * so after a state change has been seen, two frames later it is drawn and presented, and
+   * every event already sent (a gesture's trailing click) has been handled.
+   */
+  async frames(count = 2): Promise<void> {
+    await this.page.evaluate(
+      (n) =>
+        new Promise<void>((resolve) => {
+          const step = (left: number) => (left === 0 ? resolve() : requestAnimationFrame(() => step(left - 1)));
+          step(n);
+        }),
+      count,
+    );
   }
 
   /** Waits until `predicate(state)` holds (polling), and returns that state. */
   async until(predicate: (s: ReassemblyState) => boolean, what: string, timeoutMs = 20_000): Promise<ReassemblyState> {
-    const t0 = Date.now();
     let s = await this.state();
-    while (!predicate(s)) {
-      if (Date.now() - t0 > timeoutMs) throw new Error(`timed out waiting for ${what}; state: ${JSON.stringify({ panes: s.panes, pairs: s.pairs, result: s.result && { ...s.result, transform: undefined }, groups: s.groups })}`);
-      await this.page.waitForTimeout(50);
-      s = await this.state();
+    try {
+      await expect
+        .poll(
+          async () => {
+            s = await this.state();
+            return predicate(s);
+          },
+          { timeout: timeoutMs, intervals: [50] },
+        )
+        .toBe(true);
+    } catch {
+      throw new Error(`timed out waiting for ${what}; state: ${JSON.stringify({ panes: s.panes, pairs: s.pairs, result: s.result && { ...s.result, transform: undefined }, groups: s.groups })}`);
     }
     return s;
   }

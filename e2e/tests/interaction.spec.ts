@@ -34,8 +34,9 @@ test('one finger orbits, pinch zooms in and out, two fingers pan, double tap foc
 
   const frag = s4.fragments[0];
   const { index, at } = await app.visiblePoint(frag.id, [0, 1, 2, 3, 4, 5]);
+  // a double tap: the second tap 60 ms after the first (a finger's pace; Hammer's interval is 300 ms)
   await app.tap(at);
-  await page.waitForTimeout(60);
+  await app.gesturePace(60);
   await app.tap(at);
   const s5 = await app.waitForState((s) => s.view.distance < s4.view.distance);
   expect(s5.view.target).not.toEqual(s4.view.target);

@@ -1,7 +1,8 @@
 // The reassembly workflow at / on the demo statue, driven by emulated touch only: fragments
 // assigned from their thumbnails; three pairs tapped at corresponding points (found through
 // the reference assembly and screenPosition, plus a few pixels of noise) give a result within
-// 2° and 1 % of the diagonal of the reference; a tap off the fragment adds no marker; one
+// 2° and 1 % of the diagonal of the reference; a tap off the fragment adds no marker (it
+// deselects the selected pair: the sign that it was handled); one
 // marker in each pane dragged at the same time (two fingers, CDP touch events); undo and redo;
 // validation; a third fragment joined to the group; export. One page for the whole workflow
 // (the demo is generated once). The result latency (change → result drawn) is measured and
@@ -148,12 +149,6 @@ test('reassembling the demo statue with touch alone', async ({ page }, info) => 
     await app.until((x) => x.panes[side] === id, `${id} in the ${side} pane`);
   }
 
-  // a tap on the background (a corner of the pane) adds no marker
-  const lr = await app.rect('left');
-  await app.tap(lr.x + 12, lr.y + lr.height - 12);
-  await page.waitForTimeout(600);
-  expect((await app.state()).pairs).toEqual([]);
-
   // three pairs at corresponding points
   const rnd = noise(0x5eed);
   const a = demo.get('fragment-01') as DemoFragment;
@@ -167,6 +162,16 @@ test('reassembling the demo statue with touch alone', async ({ page }, info) => 
   expect(err.rotationDeg).toBeLessThan(2);
   expect(err.translationPct).toBeLessThan(1);
   expect(s.result?.error?.rotationDeg).toBeCloseTo(err.rotationDeg, 6);
+
+  // a tap on the background (a corner of the pane) adds no marker: it deselects the pair (a tap
+  // is held back DOUBLE_TAP_MS for a second one; the deselection says it has been handled)
+  const lr = await app.rect('left');
+  const tapped = s.pairs;
+  expect(s.selectedPair, 'the last tapped pair is selected').toBe(3);
+  await app.tap(lr.x + 12, lr.y + lr.height - 12);
+  s = await app.until((x) => x.selectedPair === null, 'the tap off the fragment handled (the pair deselected)');
+  expect(s.pairs, 'a tap off the fragment adds no marker').toEqual(tapped);
+  expect(s.result?.current, 'the result is still current').toBe(true);
 
   // one marker in each pane dragged at the same time (one finger per pane)
   const before = s.pairs;
@@ -266,7 +271,10 @@ test('reassembling the demo statue with touch alone', async ({ page }, info) => 
   // (downwards first: sideways, the strip scrolls)
   await app.dragAlong([t4, { x: t4.x, y: t4.y + 120 }, { x: rp.x + rp.width / 2, y: rp.y + rp.height / 2 }], 6, 20);
   await app.until((x) => x.panes.right === 'fragment-04', 'fragment-04 dropped on the right pane');
-  await page.waitForTimeout(400);
+  // the drop is final: the drag's end handled (its ghost gone) and two frames run, so every event
+  // of the gesture has been dispatched (a trailing click would put the fragment elsewhere)
+  await expect(page.locator('.thumb-ghost')).toHaveCount(0);
+  await app.frames();
   expect((await app.state()).panes.right).toBe('fragment-04');
   await page.getByRole('button', { name: 'Undo' }).tap();
   s = await app.until((x) => x.panes.right === null && x.groups[0].fragments.length === 3, 'the drop undone');
@@ -274,17 +282,27 @@ test('reassembling the demo statue with touch alone', async ({ page }, info) => 
   // GLS aid: colour by curvature (κ·t) at a scale; the left pane turns orange and blue
   await page.getByRole('button', { name: 'Curvature' }).tap();
   await expect(page.locator('.curvature-text')).toHaveText(/^t = [\d.]+$/, { timeout: 60_000 });
-  await page.waitForTimeout(300);
-  const png = PNG.sync.read(await page.locator('[data-view="left"] canvas').screenshot());
-  let orange = 0;
-  let blue = 0;
-  for (let i = 0; i < png.data.length; i += 4) {
-    const [r, g, b] = [png.data[i], png.data[i + 1], png.data[i + 2]];
-    if (r > 150 && r > 1.6 * g && g > 1.4 * b) orange++;
-    if (b > 120 && b > 1.5 * r) blue++;
-  }
-  expect(orange, 'concave (orange) points').toBeGreaterThan(200);
-  expect(blue, 'convex (blue) points').toBeGreaterThan(200);
+  const curvaturePixels = async () => {
+    const png = PNG.sync.read(await page.locator('[data-view="left"] canvas').screenshot());
+    let orange = 0;
+    let blue = 0;
+    for (let i = 0; i < png.data.length; i += 4) {
+      const [r, g, b] = [png.data[i], png.data[i + 1], png.data[i + 2]];
+      if (r > 150 && r > 1.6 * g && g > 1.4 * b) orange++;
+      if (b > 120 && b > 1.5 * r) blue++;
+    }
+    return { orange, blue };
+  };
+  // until the pane is drawn in the curvature colours (the next frames after the values arrive)
+  let colours = { orange: 0, blue: 0 };
+  await expect
+    .poll(async () => {
+      colours = await curvaturePixels();
+      return Math.min(colours.orange, colours.blue);
+    }, { message: 'the left pane drawn in concave (orange) and convex (blue) colours' })
+    .toBeGreaterThan(200);
+  expect(colours.orange, 'concave (orange) points').toBeGreaterThan(200);
+  expect(colours.blue, 'convex (blue) points').toBeGreaterThan(200);
   expect((await app.state()).canUndo).toBe(true);
   await page.getByRole('button', { name: 'Curvature' }).tap();
 
@@ -293,7 +311,8 @@ test('reassembling the demo statue with touch alone', async ({ page }, info) => 
   const t5 = (await app.screenPosition('selection', 'fragment-04', 0))!;
   await app.tap(t5.x, t5.y);
   const pairs4 = (await app.until((x) => x.panes.right === 'fragment-04', 'fragment-04 in the right pane')).pairs;
-  await page.waitForTimeout(400);
+  // fragment-04 drawn in the right pane (the magenta baseline below is a screenshot of it)
+  await app.frames();
   const rr4 = await app.rect('right');
   const centre = { x: rr4.x + rr4.width / 2, y: rr4.y + rr4.height / 2 };
   const candidates = await app.screenPositions('right', Array.from({ length: 60 }, (_, k) => ({ fragment: 'fragment-04', point: k * 997 })));
@@ -316,9 +335,8 @@ test('reassembling the demo statue with touch alone', async ({ page }, info) => 
   expect((await app.state()).pairs, 'a long-press on the surface adds no marker').toEqual(pairs4);
   expect(similar.count!.left, 'similar points on the other pane').toBeGreaterThan(100);
   expect(similar.count!.right, 'similar points on the pressed fragment').toBeGreaterThan(100);
-  // drawn in magenta on both panes
-  await page.waitForTimeout(300);
-  for (const v of ['left', 'right'] as const) expect(await magenta(v), `highlighted (magenta) pixels in the ${v} pane`).toBeGreaterThan(magentaBefore[v] + 100);
+  // drawn in magenta on both panes (by the frames that follow the query's result)
+  for (const v of ['left', 'right'] as const) await expect.poll(() => magenta(v), { message: `highlighted (magenta) pixels in the ${v} pane` }).toBeGreaterThan(magentaBefore[v] + 100);
   await page.getByRole('button', { name: 'Clear similar' }).tap();
   await app.until((x) => x.similar === null, 'the similar points cleared');
   await expect(page.getByRole('button', { name: 'Clear similar' })).toBeHidden();
