@@ -11,7 +11,8 @@ const root = fileURLToPath(new URL('..', import.meta.url));
 const port = Number(process.env.PHAROS_E2E_PORT ?? 8181);
 // The server's fragments and scenes for this run: a fresh temporary folder (shared with the
 // worker processes through the environment), never the checkout's ./data.
-const data = (process.env.PHAROS_E2E_DATA ??= mkdtempSync(join(tmpdir(), 'pharos-e2e-')));
+process.env.PHAROS_E2E_DATA ??= mkdtempSync(join(tmpdir(), 'pharos-e2e-'));
+const data = process.env.PHAROS_E2E_DATA;
 
 export default defineConfig({
   testDir: './tests',

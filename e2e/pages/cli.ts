@@ -37,7 +37,7 @@ export function analyzePoints(input: string, scales: number[], indices: number[]
   const scalesFile = join(dir, 'scales.txt');
   const pointsFile = join(dir, 'points.txt');
   const out = join(dir, 'analyze.csv');
-  writeFileSync(scalesFile, scales.map((t) => String(t)).join('\n') + '\n');
+  writeFileSync(scalesFile, scales.map((t) => `${t}\n`).join(''));
   writeFileSync(pointsFile, indices.map((i) => `${i}\n`).join(''));
   pharos(['analyze', input, '--scales', scalesFile, '--points', pointsFile, '--out', out, ...extra]);
   return readCsv(out);

@@ -230,7 +230,9 @@ test.describe('level of detail (?mode=lod)', () => {
       stable++;
       if (x.slice(0, 3).some((v) => v === null) || y.slice(0, 3).some((v) => v === null)) continue;
       const err = [0, 1, 2].map((f) => Math.abs(x[f]! - y[f]!) / (f < 2 ? Math.max(1, Math.abs(y[f]!)) : 1));
-      err.forEach((v, f) => (worst[f] = Math.max(worst[f], v)));
+      err.forEach((v, f) => {
+        worst[f] = Math.max(worst[f], v);
+      });
       if (err.every((v) => v <= LOD_REL)) within++;
     }
     // The mode took effect (the coarse scales are fitted on merged levels) …

@@ -65,7 +65,7 @@ test('a dropped XYZ text file without normals imports with estimated normals', a
     const a = i * Math.PI * (3 - Math.sqrt(5));
     lines.push(`${r * Math.cos(a)} ${r * Math.sin(a)} ${z}`);
   }
-  const text = lines.join('\n') + '\n';
+  const text = `${lines.join('\n')}\n`;
   // A drop as the browser delivers it from the desktop: a DataTransfer holding a File.
   const data = await page.evaluateHandle((t) => {
     const dt = new DataTransfer();

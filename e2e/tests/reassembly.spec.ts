@@ -98,7 +98,7 @@ async function tapPairs(app: ReassemblyPage, pairs: { left: { x: number; y: numb
     await app.tap(p.right.x + jitter(), p.right.y + jitter());
     await app.until((s) => s.pairs.length === before + 1 && s.pairs[before].right !== null, 'the pair completed on the right');
   }
-  return app.until((s) => s.result !== null && s.result.current && s.result.latencyMs !== null, 'the result of the last pair');
+  return app.until((s) => s.result?.current === true && s.result.latencyMs !== null, 'the result of the last pair');
 }
 
 function referenceError(s: ReassemblyState, demo: Map<string, DemoFragment>) {
@@ -196,7 +196,7 @@ test('reassembling the demo statue with touch alone', async ({ page }, info) => 
     24,
     30,
   );
-  s = await app.until((x) => x.result !== null && x.result.current && x.result.latencyMs !== null, 'the result after the drag');
+  s = await app.until((x) => x.result?.current === true && x.result.latencyMs !== null, 'the result after the drag');
   expect(s.pairs[0].left).not.toEqual(before[0].left);
   expect(s.pairs[1].right).not.toEqual(before[1].right);
   expect(s.pairs[0].right).toEqual(before[0].right);

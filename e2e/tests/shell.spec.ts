@@ -26,13 +26,13 @@ for (const path of ['/analyze', '/analyze/']) {
 
 test('the page is cross-origin isolated (COOP/COEP from pharos serve)', async ({ page }) => {
   const app = new AppPage(page);
-  await app.goto('/analyze' + SMALL);
+  await app.goto(`/analyze${SMALL}`);
   expect(await page.evaluate(() => self.crossOriginIsolated)).toBe(true);
 });
 
 test('the state snapshot is a detached copy', async ({ page }) => {
   const app = new AppPage(page);
-  await app.goto('/analyze' + SMALL);
+  await app.goto(`/analyze${SMALL}`);
   await app.ready();
   const changed = await page.evaluate(() => {
     const s = window.pharos.state() as { route: string };
