@@ -6,29 +6,30 @@
 //! `pharos-scene` format, with every revision kept). See the README, "API".
 //!
 //! Layers, each in its own module:
-//! - [`http`]: our own `Request` / `Response` types;
-//! - `transport`: HTTP/1.1 on `std::net` with limits on everything it reads (431, 413, …);
-//! - [`router`]: `Request -> Response`; `/api/...` to [`api`], the rest to [`static_files`];
-//!   a panic in a handler becomes a JSON 500, never a dead connection thread;
-//! - [`api`]: the endpoints, on two storage interfaces ([`storage::BlobStore`],
-//!   [`storage::SceneStore`]);
+//! - [`serve`]: the sockets: hyper 1 (HTTP/1.1 and HTTP/2) on tokio, limits on request heads,
+//!   header timeout, graceful shutdown on SIGINT / SIGTERM;
+//! - [`app`]: the axum router and its middleware: request guards (414, 417, absolute-form
+//!   targets, smuggling), COOP/COEP/CORP on every answer, tracing, a panic as a JSON 500;
+//!   `/api/...` to [`api`], the rest to [`site`];
+//! - [`api`]: the endpoints, synchronous code run on tokio's blocking threads, on two storage
+//!   interfaces ([`storage::BlobStore`], [`storage::SceneStore`]);
 //! - [`storage`]: blobs as files named by hash, scenes in SQLite;
-//! - [`static_files`], [`mime`], [`ids`].
+//! - [`site`]: the built app through tower-http's `ServeFile` (precompressed `.br` / `.gz`,
+//!   ETag / Last-Modified, conditional GETs), path traversal refused, SPA fallback;
+//! - [`ids`].
 pub mod api;
-pub mod http;
+pub mod app;
 pub mod ids;
-pub mod mime;
-pub mod router;
-pub mod static_files;
+pub mod serve;
+pub mod site;
 pub mod storage;
-mod transport;
 
 pub use api::ApiLimits;
-pub use router::App;
-pub use transport::{Running, Server};
+pub use serve::{Running, Server};
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
+use std::time::Duration;
 
 /// Everything `pharos serve` can configure.
 #[derive(Clone, Debug)]
@@ -37,18 +38,51 @@ pub struct Config {
     pub dist: PathBuf,
     /// Address to listen on; port 0 picks a free port (see [`Server::local_addr`]).
     pub addr: SocketAddr,
-    /// Connections answered at once (one thread each); more are answered 503.
+    /// API requests worked on at once (each holds one blocking thread while it runs); more
+    /// wait for their turn. Connections themselves are not limited (idle ones cost no thread).
     pub max_connections: usize,
     /// Where fragments and scenes are stored; `None`: static hosting only (the API answers 503).
     pub data: Option<PathBuf>,
     pub limits: ApiLimits,
-    /// One line per request on stdout (method, path without query, status, time; never headers).
+    /// One line per request through `tracing` (method, path without query, status, time;
+    /// never headers).
     pub log: bool,
+    pub timeouts: Timeouts,
+}
+
+/// How long the server waits for a client.
+#[derive(Clone, Debug)]
+pub struct Timeouts {
+    /// A whole request head, counted from the moment the server waits for it (so also the
+    /// idle time of a kept-alive connection): then the connection is closed.
+    pub head: Duration,
+    /// Between two pieces of a request body: then the body fails (the request is answered 400).
+    pub body: Duration,
+    /// In-flight requests get this long to finish after SIGINT / SIGTERM.
+    pub drain: Duration,
+}
+
+impl Default for Timeouts {
+    fn default() -> Timeouts {
+        Timeouts {
+            head: Duration::from_secs(20),
+            body: Duration::from_secs(60),
+            drain: Duration::from_secs(30),
+        }
+    }
 }
 
 impl Config {
     pub fn new(dist: impl Into<PathBuf>, addr: SocketAddr) -> Self {
-        Config { dist: dist.into(), addr, max_connections: 256, data: None, limits: ApiLimits::default(), log: false }
+        Config {
+            dist: dist.into(),
+            addr,
+            max_connections: 256,
+            data: None,
+            limits: ApiLimits::default(),
+            log: false,
+            timeouts: Timeouts::default(),
+        }
     }
 
     pub fn with_data(mut self, data: impl Into<PathBuf>) -> Self {

@@ -23,7 +23,8 @@ impl Drop for Fixture {
 
 /// `<tmp>/secret.txt` and `<tmp>/dist/{index.html, app.js, engine.wasm, assets/...}`.
 fn start(name: &str) -> (Fixture, std::net::SocketAddr) {
-    let dir = std::env::temp_dir().join(format!("pharos-server-test-{}-{name}", std::process::id()));
+    let dir =
+        std::env::temp_dir().join(format!("pharos-server-test-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let dist = dir.join("dist");
     std::fs::create_dir_all(dist.join("assets")).unwrap();
@@ -58,7 +59,8 @@ impl Reply {
 fn request(addr: std::net::SocketAddr, method: &str, target: &str) -> Reply {
     let mut s = TcpStream::connect(addr).unwrap();
     s.set_read_timeout(Some(std::time::Duration::from_secs(10))).unwrap();
-    write!(s, "{method} {target} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n").unwrap();
+    write!(s, "{method} {target} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n")
+        .unwrap();
     let mut raw = Vec::new();
     s.read_to_end(&mut raw).unwrap();
     let split = raw.windows(4).position(|w| w == b"\r\n\r\n").expect("end of headers");
@@ -108,7 +110,9 @@ fn scripts_and_wasm_get_the_mime_types_browsers_require() {
 #[test]
 fn client_routes_fall_back_to_index_html() {
     let (_f, addr) = start("fallback");
-    for target in ["/analyze", "/analyze/", "/reassemble/scene-42", "/analyze?cloud=bunny", "/assets"] {
+    for target in
+        ["/analyze", "/analyze/", "/reassemble/scene-42", "/analyze?cloud=bunny", "/assets"]
+    {
         let r = get(addr, target);
         assert_eq!(r.status, 200, "{target}");
         assert_eq!(r.text(), INDEX, "{target}");
@@ -181,9 +185,11 @@ fn head_has_length_and_no_body_and_other_methods_are_405() {
 
 #[test]
 fn serving_without_a_built_app_fails_with_a_hint() {
-    let dir = std::env::temp_dir().join(format!("pharos-server-test-{}-nodist", std::process::id()));
+    let dir =
+        std::env::temp_dir().join(format!("pharos-server-test-{}-nodist", std::process::id()));
     let _ = std::fs::create_dir_all(&dir);
-    let err = Server::bind(&Config::new(&dir, "127.0.0.1:0".parse().unwrap())).err().expect("must fail");
+    let err =
+        Server::bind(&Config::new(&dir, "127.0.0.1:0".parse().unwrap())).err().expect("must fail");
     assert!(err.to_string().contains("npm start"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -192,9 +198,82 @@ fn serving_without_a_built_app_fails_with_a_hint() {
 fn answers_many_concurrent_clients() {
     let (_f, addr) = start("concurrent");
     let threads: Vec<_> = (0..16)
-        .map(|i| std::thread::spawn(move || get(addr, if i % 2 == 0 { "/app.js" } else { "/analyze" }).status))
+        .map(|i| {
+            std::thread::spawn(move || {
+                get(addr, if i % 2 == 0 { "/app.js" } else { "/analyze" }).status
+            })
+        })
         .collect();
     for t in threads {
         assert_eq!(t.join().unwrap(), 200);
     }
+}
+
+fn request_with(addr: std::net::SocketAddr, target: &str, headers: &[(&str, &str)]) -> Reply {
+    let mut s = TcpStream::connect(addr).unwrap();
+    s.set_read_timeout(Some(std::time::Duration::from_secs(10))).unwrap();
+    let mut head = format!("GET {target} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n");
+    for (k, v) in headers {
+        head.push_str(&format!("{k}: {v}\r\n"));
+    }
+    head.push_str("\r\n");
+    s.write_all(head.as_bytes()).unwrap();
+    let mut raw = Vec::new();
+    s.read_to_end(&mut raw).unwrap();
+    let split = raw.windows(4).position(|w| w == b"\r\n\r\n").expect("end of headers");
+    let head = String::from_utf8(raw[..split].to_vec()).unwrap();
+    let mut lines = head.split("\r\n");
+    let status = lines.next().unwrap().split(' ').nth(1).unwrap().parse().unwrap();
+    let headers = lines
+        .filter_map(|l| l.split_once(':'))
+        .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
+        .collect();
+    Reply { status, headers, body: raw[split + 4..].to_vec() }
+}
+
+#[test]
+fn precompressed_copies_are_sent_to_clients_that_accept_them() {
+    let (f, addr) = start("precompressed");
+    let assets = f.dir.join("dist/assets");
+    std::fs::write(assets.join("app-123.js"), "console.log('plain');\n").unwrap();
+    std::fs::write(assets.join("app-123.js.br"), b"BROTLI-BYTES").unwrap();
+    std::fs::write(assets.join("app-123.js.gz"), b"GZIP-BYTES").unwrap();
+    let br = request_with(addr, "/assets/app-123.js", &[("Accept-Encoding", "gzip, deflate, br")]);
+    assert_eq!(br.status, 200);
+    assert_eq!(br.body, b"BROTLI-BYTES");
+    assert_eq!(br.header("Content-Encoding"), Some("br"));
+    assert_eq!(br.header("Content-Type"), Some("text/javascript"));
+    assert!(br.header("Vary").unwrap().to_ascii_lowercase().contains("accept-encoding"));
+    assert!(br.header("Cache-Control").unwrap().contains("immutable"));
+    let gz = request_with(addr, "/assets/app-123.js", &[("Accept-Encoding", "gzip")]);
+    assert_eq!(gz.body, b"GZIP-BYTES");
+    assert_eq!(gz.header("Content-Encoding"), Some("gzip"));
+    let plain = get(addr, "/assets/app-123.js");
+    assert_eq!(plain.text(), "console.log('plain');\n");
+    assert_eq!(plain.header("Content-Encoding"), None);
+}
+
+#[test]
+fn the_app_shell_is_no_cache_with_validators_and_conditional_gets_are_304() {
+    let (f, addr) = start("validators");
+    std::fs::write(f.dir.join("dist/sw.js"), "self.addEventListener('fetch', () => {});\n")
+        .unwrap();
+    std::fs::write(f.dir.join("dist/precache.json"), "{\"files\":[]}\n").unwrap();
+    for target in ["/", "/index.html", "/sw.js", "/precache.json", "/analyze"] {
+        let r = get(addr, target);
+        assert_eq!(r.status, 200, "{target}");
+        assert_eq!(r.header("Cache-Control"), Some("no-cache"), "{target}");
+        let etag = r.header("ETag").unwrap_or_else(|| panic!("{target}: no ETag")).to_string();
+        let modified = r.header("Last-Modified").expect("Last-Modified").to_string();
+        let again = request_with(addr, target, &[("If-None-Match", &etag)]);
+        assert_eq!(again.status, 304, "{target}");
+        assert!(again.body.is_empty());
+        assert_eq!(again.header("Cross-Origin-Embedder-Policy"), Some("require-corp"));
+        assert_eq!(again.header("Cross-Origin-Resource-Policy"), Some("same-origin"));
+        let since = request_with(addr, target, &[("If-Modified-Since", &modified)]);
+        assert_eq!(since.status, 304, "{target}");
+    }
+    let css = get(addr, "/assets/index-abc.css");
+    assert_eq!(css.header("Cache-Control"), Some("public, max-age=31536000, immutable"));
+    assert!(css.header("ETag").is_some());
 }

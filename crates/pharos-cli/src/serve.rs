@@ -24,10 +24,11 @@ pub struct Args {
     /// Largest scene document, in bytes or with a unit.
     #[arg(long, default_value = "16MiB", value_parser = parse_size)]
     pub max_scene: u64,
-    /// Connections answered at once (one thread each); more are answered 503.
+    /// API requests worked on at once (each holds a blocking thread while it runs); more wait
+    /// their turn. Connections are not limited: idle keep-alive ones cost no thread.
     #[arg(long, default_value_t = 256, alias = "workers")]
     pub max_connections: usize,
-    /// No line per request on stdout.
+    /// No line per request on stdout (warnings still go to stderr).
     #[arg(long)]
     pub quiet: bool,
 }
@@ -52,22 +53,35 @@ fn parse_size(s: &str) -> Result<u64, String> {
 }
 
 pub fn run(a: Args) -> CliResult {
-    let mut config = pharos_server::Config::new(&a.dist, SocketAddr::new(a.host, a.port)).with_data(&a.data);
+    let mut config =
+        pharos_server::Config::new(&a.dist, SocketAddr::new(a.host, a.port)).with_data(&a.data);
     config.max_connections = a.max_connections;
     config.limits.max_upload = a.max_upload;
     config.limits.max_scene = a.max_scene;
     config.log = !a.quiet;
-    let server = pharos_server::Server::bind(&config).map_err(|e| CliError::input(format!("serve: {e}")))?;
+    init_logging(a.quiet);
+    let server =
+        pharos_server::Server::bind(&config).map_err(|e| CliError::input(format!("serve: {e}")))?;
     let addr = server.local_addr();
-    let host = if addr.ip().is_loopback() { "localhost".to_string() } else { addr.ip().to_string() };
+    let host =
+        if addr.ip().is_loopback() { "localhost".to_string() } else { addr.ip().to_string() };
     println!(
         "pharos: serving {} on http://{host}:{}/ with data in {} (Ctrl-C stops)",
         a.dist.display(),
         addr.port(),
         a.data.display()
     );
-    server.run();
-    Ok(())
+    server.run().map_err(|e| CliError::internal(format!("serve: {e}")))
+}
+
+/// One line per request on stdout through `tracing`; with `--quiet` only warnings, on stderr.
+fn init_logging(quiet: bool) {
+    let builder = tracing_subscriber::fmt().with_target(false).with_ansi(false);
+    let _ = if quiet {
+        builder.with_max_level(tracing::Level::WARN).with_writer(std::io::stderr).try_init()
+    } else {
+        builder.with_max_level(tracing::Level::INFO).with_writer(std::io::stdout).try_init()
+    };
 }
 
 #[cfg(test)]

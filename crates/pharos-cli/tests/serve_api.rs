@@ -1,6 +1,7 @@
 //! The HTTP API of `pharos serve`, against a real server process on a temporary data
 //! directory: fragments (upload, dedup, range, 413, 400), scenes (create, read, update, 409 on
-//! a stale revision, 403 without the key, every revision kept), hostile requests, restart.
+//! a stale revision, 403 without the key, every revision kept), restart. The hostile-request
+//! tests are the server crate's (server/tests/hostile.rs).
 mod serve_support;
 use serve_support::*;
 use std::io::{Read, Write};
@@ -285,108 +286,6 @@ fn old_format_versions_are_migrated_on_the_way_in() {
     let r = create(&s, r#"{"formatVersion":99}"#);
     assert_eq!(r.status, 400);
     assert!(r.error().contains("newer Pharos"));
-}
-
-#[test]
-fn hostile_requests_get_clear_json_errors() {
-    let dir = TempDir::new("hostile");
-    let s = Serve::start(&dir, &["--max-scene", "4KiB"]);
-    let a = s.addr;
-
-    // Headers too large, too many, malformed.
-    let huge = format!("GET /api/status HTTP/1.1\r\nHost: x\r\nX-Big: {}", "a".repeat(100_000));
-    let r = raw(a, &huge, b"");
-    assert_eq!(r.status, 431);
-    assert!(r.error().contains("headers larger than"));
-    let many: String = (0..200).map(|i| format!("\r\nX-{i}: v")).collect();
-    let r = raw(a, &format!("GET /api/status HTTP/1.1\r\nHost: x{many}"), b"");
-    assert_eq!(r.status, 431);
-    let r = raw(a, &format!("GET /{} HTTP/1.1\r\nHost: x", "a".repeat(10_000)), b"");
-    assert_eq!(r.status, 414);
-    let r = raw(a, "GET /api/status HTTP/1.1\r\nHost: x\r\nno colon here", b"");
-    assert_eq!(r.status, 400);
-    assert!(r.error().contains("no colon"));
-    let r = raw(a, "NOT A REQUEST LINE AT ALL", b"");
-    assert_eq!(r.status, 400);
-    let r = raw(a, "GET /api/status HTTP/2.0\r\nHost: x", b"");
-    assert_eq!(r.status, 505);
-    let r = raw(a, "GET http://evil/api/status HTTP/1.1\r\nHost: x", b"");
-    assert_eq!(r.status, 400);
-    let r = raw(a, "POST /api/scenes HTTP/1.1\r\nHost: x\r\nContent-Length: ten", b"");
-    assert_eq!(r.status, 400);
-    let r = raw(a, "POST /api/scenes HTTP/1.1\r\nHost: x\r\nContent-Length: 2\r\nTransfer-Encoding: chunked", b"{}");
-    assert_eq!(r.status, 400, "no request smuggling");
-    let r = raw(a, "POST /api/scenes HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: gzip", b"");
-    assert_eq!(r.status, 501);
-    let r = raw(a, "POST /api/scenes HTTP/1.1\r\nHost: x\r\nExpect: something-else\r\nContent-Length: 2", b"{}");
-    assert_eq!(r.status, 417);
-    let r = raw(a, "POST /api/scenes HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked", b"zz\r\n{}\r\n0\r\n\r\n");
-    assert_eq!(r.status, 400, "{}", r.text());
-
-    // Bodies: bad JSON, wrong shape, too large, not UTF-8.
-    for (body, want) in [
-        (&b"{not json"[..], "not valid JSON"),
-        (b"[]", "a scene document is a JSON object"),
-        (b"{\"formatVersion\":2,\"fragments\":{}}", "invalid type"),
-        (b"\xff\xfe", "not UTF-8"),
-    ] {
-        let r = request(a, "POST", "/api/scenes", &[], body);
-        assert_eq!(r.status, 400, "{}", r.text());
-        assert!(r.error().contains(want), "{} vs {want}", r.text());
-    }
-    let deep = format!("{{\"formatVersion\":2,\"view\":{{\"x\":{}1{}}}}}", "[".repeat(1000), "]".repeat(1000));
-    let r = request(a, "POST", "/api/scenes", &[], deep.as_bytes());
-    assert!(r.status == 400 || r.status == 413, "{}", r.status);
-    let r = request(a, "POST", "/api/scenes", &[], format!("{{\"formatVersion\":2,\"title\":\"{}\"}}", "x".repeat(5000)).as_bytes());
-    assert_eq!(r.status, 413);
-
-    // Path tricks: every answer is a JSON 4xx, nothing outside the data is reached.
-    for target in [
-        "/api/fragments/..%2F..%2Fpharos.sqlite",
-        "/api/fragments/../../etc/passwd",
-        "/api/fragments/%2e%2e",
-        "/api/scenes/..%2f..",
-        "/api/scenes/a%00b",
-        "/api/scenes/x/revisions/-1",
-        "/api/scenes/x/revisions/1/../../../etc",
-        "/api/../api/status/..",
-        "/api/nothing",
-    ] {
-        let r = get(a, target);
-        assert!((400..500).contains(&r.status), "{target}: {}", r.status);
-        r.error();
-    }
-
-    // Wrong methods: 405 with Allow.
-    for (m, target, allow) in [
-        ("DELETE", "/api/scenes/abc", "GET, HEAD, PUT"),
-        ("PUT", "/api/fragments", "POST"),
-        ("GET", "/api/fragments", "POST"),
-        ("POST", &format!("/api/fragments/{}", "a".repeat(64)), "GET, HEAD"),
-        ("PATCH", "/api/scenes", "POST"),
-        ("BREW", "/api/scenes/x/revisions", "GET, HEAD"),
-    ] {
-        let r = request(a, m, target, &[], b"");
-        assert_eq!(r.status, 405, "{m} {target}");
-        assert_eq!(r.header("Allow"), Some(allow), "{m} {target}");
-        r.error();
-    }
-
-    // A body cut short: the upload is abandoned, nothing stored, the server goes on.
-    let mut c = TcpStream::connect(a).unwrap();
-    c.write_all(b"POST /api/fragments HTTP/1.1\r\nHost: x\r\nContent-Length: 100000\r\n\r\nply\nformat").unwrap();
-    drop(c);
-    // Slow client that never finishes its headers does not block others.
-    let _slow = {
-        let mut c = TcpStream::connect(a).unwrap();
-        c.write_all(b"GET /api/status HTTP/1.1\r\nHost:").unwrap();
-        c
-    };
-    let r = get(a, "/api/status");
-    assert_eq!(r.status, 200);
-    assert_eq!(r.json()["ok"], true);
-    std::thread::sleep(Duration::from_millis(200));
-    assert!(files_under(&dir.data().join("tmp")).is_empty());
 }
 
 #[test]

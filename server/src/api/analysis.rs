@@ -9,14 +9,15 @@
 //! `X-Pharos-Fields: tau,kappa,phi,v`. Without `scales`, gls-core's default set of the cloud
 //! (which reaches 33% of the diagonal: slow for large clouds; the app passes its own).
 //! Fragments without normals get estimated ones (PCA over 16 neighbours, MST orientation).
+use super::reply::{blob, json_error, ApiRequest, SetHeader};
 use super::{internal, Api};
-use crate::http::{Body, Request, Response};
-use crate::storage::StoreError;
+use crate::storage::{Blob, StoreError};
+use axum::response::Response;
 use gls_core::math::to_points;
 use gls_core::multiscale::MultiScale;
 use gls_core::point_set::PointSet;
 use std::fs::{self, File};
-use std::io::{BufWriter, Read, Write};
+use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 use std::sync::Mutex;
 
@@ -46,7 +47,7 @@ impl AnalysisCache {
 fn parse_scales(query: &str) -> Result<Option<Vec<f64>>, String> {
     for pair in query.split('&') {
         let Some(v) = pair.strip_prefix("scales=") else { continue };
-        let v = crate::static_files::percent_decode(v).ok_or("scales: malformed escape")?;
+        let v = crate::site::percent_decode(v).ok_or("scales: malformed escape")?;
         let list: Result<Vec<f64>, _> = v.split(',').map(|t| t.trim().parse::<f64>()).collect();
         let list = list.map_err(|_| "scales: a comma-separated list of numbers".to_string())?;
         if list.is_empty() || list.len() > MAX_SCALES {
@@ -59,29 +60,23 @@ fn parse_scales(query: &str) -> Result<Option<Vec<f64>>, String> {
 }
 
 fn read_blob(api: &Api, id: &str, len: u64) -> Result<Vec<u8>, StoreError> {
-    let mut bytes = Vec::with_capacity(len as usize);
-    match api.blobs.open(id, 0, len)? {
-        Body::File { file, len } => file.take(len).read_to_end(&mut bytes),
-        Body::Reader { reader, len } => reader.take(len).read_to_end(&mut bytes),
-        Body::Bytes(b) => return Ok(b),
-        Body::Empty => Ok(0),
-    }
-    .map_err(|e| StoreError::Internal(format!("blob: {e}")))?;
-    Ok(bytes)
+    api.blobs.open(id, 0, len)?.read_all().map_err(|e| StoreError::Internal(format!("blob: {e}")))
 }
 
-pub fn get(api: &Api, req: &Request, id: &str) -> Response {
+pub fn get(api: &Api, req: &ApiRequest, id: &str) -> Response {
     if !pharos_scene::is_valid_hash(id) {
-        return Response::json_error(400, "not a fragment id (a SHA-256: 64 lowercase hexadecimal digits)");
+        return json_error(400, "not a fragment id (a SHA-256: 64 lowercase hexadecimal digits)");
     }
-    let Some(cache) = &api.analysis else { return Response::json_error(503, "this server keeps no analysis cache") };
+    let Some(cache) = &api.analysis else {
+        return json_error(503, "this server keeps no analysis cache");
+    };
     let scales = match parse_scales(&req.query) {
         Ok(s) => s,
-        Err(e) => return Response::json_error(400, &e),
+        Err(e) => return json_error(400, &e),
     };
     let len = match api.blobs.len(id) {
         Ok(Some(n)) => n,
-        Ok(None) => return Response::json_error(404, &format!("no fragment {id}")),
+        Ok(None) => return json_error(404, &format!("no fragment {id}")),
         Err(e) => return internal(e),
     };
     let _one_at_a_time = cache.lock.lock().unwrap_or_else(|e| e.into_inner());
@@ -91,7 +86,11 @@ pub fn get(api: &Api, req: &Request, id: &str) -> Response {
     };
     let cloud = match gls_core::formats::parse_ply(&bytes) {
         Ok(c) => c,
-        Err(e) => return internal(StoreError::Internal(format!("stored fragment {id} does not parse: {e}"))),
+        Err(e) => {
+            return internal(StoreError::Internal(format!(
+                "stored fragment {id} does not parse: {e}"
+            )))
+        }
     };
     drop(bytes);
     let positions = to_points::<3>(&cloud.positions);
@@ -101,17 +100,19 @@ pub fn get(api: &Api, req: &Request, id: &str) -> Response {
     };
     let set = match set {
         Ok(s) => s,
-        Err(e) => return Response::json_error(422, &format!("this fragment cannot be analysed: {e}")),
+        Err(e) => return json_error(422, &format!("this fragment cannot be analysed: {e}")),
     };
     let scales = match scales {
         Some(s) => s,
         None => match gls_core::scales::default_scales(&set) {
             Ok(s) => s,
-            Err(e) => return Response::json_error(422, &format!("no default scales for this fragment: {e}")),
+            Err(e) => return json_error(422, &format!("no default scales for this fragment: {e}")),
         },
     };
     let scales_text: Vec<String> = scales.iter().map(|t| format!("{t:?}")).collect();
-    let key = crate::ids::hex(&crate::ids::sha256(format!("{id}|{}|{FIELDS}|v1", scales_text.join(",")).as_bytes()));
+    let key = crate::ids::hex(&crate::ids::sha256(
+        format!("{id}|{}|{FIELDS}|v1", scales_text.join(",")).as_bytes(),
+    ));
     let path = cache.dir.join(format!("{}.f32", &key[..32]));
     if !path.is_file() {
         if let Err(e) = compute(&set, &scales, &path) {
@@ -123,7 +124,7 @@ pub fn get(api: &Api, req: &Request, id: &str) -> Response {
         Err(e) => return internal(StoreError::Internal(format!("analysis: {e}"))),
     };
     let n = file.metadata().map(|m| m.len()).unwrap_or(0);
-    Response::new(200, "application/octet-stream", Body::File { file, len: n })
+    blob(200, "application/octet-stream", Blob::File { file, len: n })
         .with_header("ETag", &format!("\"{}\"", &key[..32]))
         .with_header("Cache-Control", "public, max-age=31536000, immutable")
         .with_header("X-Pharos-Points", &set.len().to_string())

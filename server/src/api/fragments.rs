@@ -4,9 +4,10 @@
 //! uploaded twice is stored once, and its URL never changes what it names (immutable caching,
 //! the hash as ETag).
 use super::range::{self, RangeRequest};
+use super::reply::{blob, empty, json, json_error, ApiRequest, SetHeader};
 use super::{error_with, internal, Api};
-use crate::http::{Body, Request, Response};
 use crate::storage::{FragmentMeta, StoreError};
+use axum::response::Response;
 use serde_json::json;
 
 const IMMUTABLE: &str = "public, max-age=31536000, immutable";
@@ -23,7 +24,7 @@ fn meta_json(m: &FragmentMeta, stored: bool) -> String {
     .to_string()
 }
 
-pub fn upload(api: &Api, req: &mut Request) -> Response {
+pub fn upload(api: &Api, req: &mut ApiRequest) -> Response {
     let limit = api.limits.max_upload;
     if let Some(n) = req.content_length {
         if n > limit {
@@ -31,21 +32,21 @@ pub fn upload(api: &Api, req: &mut Request) -> Response {
             return too_large(limit);
         }
         if n == 0 {
-            return Response::json_error(400, "empty body: send the PLY file as the request body");
+            return json_error(400, "empty body: send the PLY file as the request body");
         }
     }
-    let staged = match api.blobs.stage(&mut req.body, limit) {
+    let staged = match api.blobs.stage(req.body, limit) {
         Ok(s) => s,
         Err(StoreError::TooLarge(_)) => return too_large(limit),
-        Err(e @ StoreError::Client(_)) => return Response::json_error(400, &e.to_string()),
+        Err(e @ StoreError::Client(_)) => return json_error(400, &e.to_string()),
         Err(e) => return internal(e),
     };
     if staged.len == 0 {
-        return Response::json_error(400, "empty body: send the PLY file as the request body");
+        return json_error(400, "empty body: send the PLY file as the request body");
     }
     // Already stored: nothing to parse or write.
     match (api.store.fragment(&staged.hash), api.blobs.len(&staged.hash)) {
-        (Ok(Some(meta)), Ok(Some(_))) => return Response::json(200, meta_json(&meta, false)),
+        (Ok(Some(meta)), Ok(Some(_))) => return json(200, meta_json(&meta, false)),
         (Err(e), _) | (_, Err(e)) => return internal(e),
         _ => {}
     }
@@ -66,7 +67,11 @@ pub fn upload(api: &Api, req: &mut Request) -> Response {
     let cloud = match cloud {
         Ok(c) => c,
         Err(e) => {
-            return error_with(400, &format!("not a valid PLY point set: {e}"), json!({ "bytes": staged.len }));
+            return error_with(
+                400,
+                &format!("not a valid PLY point set: {e}"),
+                json!({ "bytes": staged.len }),
+            );
         }
     };
     let meta = FragmentMeta {
@@ -85,32 +90,39 @@ pub fn upload(api: &Api, req: &mut Request) -> Response {
         return internal(e);
     }
     let status = if created { 201 } else { 200 };
-    Response::json(status, meta_json(&meta, created)).with_header("Location", &format!("/api/fragments/{}", meta.hash))
+    json(status, meta_json(&meta, created))
+        .with_header("Location", &format!("/api/fragments/{}", meta.hash))
 }
 
 fn too_large(limit: u64) -> Response {
-    error_with(413, &format!("the fragment is larger than this server's limit of {limit} bytes"), json!({ "limit": limit }))
+    error_with(
+        413,
+        &format!("the fragment is larger than this server's limit of {limit} bytes"),
+        json!({ "limit": limit }),
+    )
 }
 
-pub fn get(api: &Api, req: &Request, id: &str) -> Response {
+pub fn get(api: &Api, req: &ApiRequest, id: &str) -> Response {
     if !pharos_scene::is_valid_hash(id) {
-        return Response::json_error(400, "not a fragment id (a SHA-256: 64 lowercase hexadecimal digits)");
+        return json_error(400, "not a fragment id (a SHA-256: 64 lowercase hexadecimal digits)");
     }
     let len = match api.blobs.len(id) {
         Ok(Some(n)) => n,
-        Ok(None) => return Response::json_error(404, &format!("no fragment {id}")),
+        Ok(None) => return json_error(404, &format!("no fragment {id}")),
         Err(e) => return internal(e),
     };
     let etag = format!("\"{id}\"");
     let common = |r: Response| {
-        r.with_header("ETag", &etag).with_header("Cache-Control", IMMUTABLE).with_header("Accept-Ranges", "bytes")
+        r.with_header("ETag", &etag)
+            .with_header("Cache-Control", IMMUTABLE)
+            .with_header("Accept-Ranges", "bytes")
     };
     if let Some(inm) = req.header("If-None-Match") {
         if inm.split(',').any(|t| {
             let t = t.trim();
             t == "*" || t == etag || t.strip_prefix("W/") == Some(etag.as_str())
         }) {
-            return common(Response::new(304, "application/octet-stream", Body::Empty));
+            return common(empty(304, "application/octet-stream"));
         }
     }
     // If-Range with another validator: the client's copy is not this one, send it whole.
@@ -122,15 +134,18 @@ pub fn get(api: &Api, req: &Request, id: &str) -> Response {
         RangeRequest::Full => (200, 0, len),
         RangeRequest::Part { start, end } => (206, start, end - start + 1),
         RangeRequest::Unsatisfiable => {
-            return common(Response::json_error(416, &format!("the range is outside the fragment ({len} bytes)")))
-                .with_header("Content-Range", &format!("bytes */{len}"));
+            return common(json_error(
+                416,
+                &format!("the range is outside the fragment ({len} bytes)"),
+            ))
+            .with_header("Content-Range", &format!("bytes */{len}"));
         }
     };
     let body = match api.blobs.open(id, start, n) {
         Ok(b) => b,
         Err(e) => return internal(e),
     };
-    let mut res = common(Response::new(status, "application/octet-stream", body));
+    let mut res = common(blob(status, "application/octet-stream", body));
     if status == 206 {
         res.set_header("Content-Range", &format!("bytes {}-{}/{len}", start, start + n - 1));
     }

@@ -4,10 +4,12 @@
 //! kind of mistake it was (400 malformed, 403 key, 404 unknown, 405 method, 409 stale,
 //! 413 too large, 428 missing If-Match) and a message that says which; 500 only for our own
 //! failures (disk, database), never for anything a client sends.
-use crate::http::{Method, Request, Response};
 use crate::storage::files::FileBlobStore;
 use crate::storage::sqlite::SqliteStore;
 use crate::storage::{BlobStore, SceneStore, StoreError};
+use axum::response::Response;
+pub use reply::ApiRequest;
+use reply::{json, json_error, SetHeader};
 use std::io;
 use std::path::Path;
 use std::sync::{Arc, Mutex};
@@ -15,6 +17,7 @@ use std::sync::{Arc, Mutex};
 pub mod analysis;
 pub mod fragments;
 pub mod range;
+pub mod reply;
 pub mod scenes;
 
 /// Sizes the API accepts.
@@ -45,10 +48,12 @@ pub struct Api {
 impl Api {
     /// The embedded storage under `data`: `blobs/`, `tmp/` and `pharos.sqlite`.
     pub fn open(data: &Path, limits: ApiLimits) -> io::Result<Api> {
-        std::fs::create_dir_all(data)
-            .map_err(|e| io::Error::new(e.kind(), format!("data directory {}: {e}", data.display())))?;
+        std::fs::create_dir_all(data).map_err(|e| {
+            io::Error::new(e.kind(), format!("data directory {}: {e}", data.display()))
+        })?;
         let blobs = FileBlobStore::open(data)?;
-        let store = SqliteStore::open(&data.join("pharos.sqlite")).map_err(|e| io::Error::other(e.to_string()))?;
+        let store = SqliteStore::open(&data.join("pharos.sqlite"))
+            .map_err(|e| io::Error::other(e.to_string()))?;
         let mut api = Api::new(Arc::new(blobs), Arc::new(store), limits);
         api.analysis = Some(analysis::AnalysisCache::open(data.join("analysis"))?);
         Ok(api)
@@ -59,33 +64,32 @@ impl Api {
         Api { blobs, store, limits, parse_lock: Mutex::new(()), analysis: None }
     }
 
-    pub fn handle(&self, req: &mut Request) -> Response {
-        let segments = segments(&req.path);
+    pub fn handle(&self, req: &mut ApiRequest) -> Response {
+        let segments = segments(req.path);
         let seg: Vec<&str> = segments.iter().map(String::as_str).collect();
-        use Method::*;
-        match (req.method, seg.as_slice()) {
-            (Get | Head, ["status"]) => self.status(),
+        match (req.method.as_str(), seg.as_slice()) {
+            ("GET" | "HEAD", ["status"]) => self.status(),
             (_, ["status"]) => not_allowed("GET, HEAD"),
-            (Post, ["fragments"]) => fragments::upload(self, req),
+            ("POST", ["fragments"]) => fragments::upload(self, req),
             (_, ["fragments"]) => not_allowed("POST"),
-            (Get | Head, ["fragments", id]) => fragments::get(self, req, id),
+            ("GET" | "HEAD", ["fragments", id]) => fragments::get(self, req, id),
             (_, ["fragments", _]) => not_allowed("GET, HEAD"),
-            (Get | Head, ["fragments", id, "analysis"]) => analysis::get(self, req, id),
+            ("GET" | "HEAD", ["fragments", id, "analysis"]) => analysis::get(self, req, id),
             (_, ["fragments", _, "analysis"]) => not_allowed("GET, HEAD"),
-            (Post, ["scenes"]) => scenes::create(self, req),
+            ("POST", ["scenes"]) => scenes::create(self, req),
             (_, ["scenes"]) => not_allowed("POST"),
-            (Get | Head, ["scenes", id]) => scenes::get(self, req, id),
-            (Put, ["scenes", id]) => scenes::update(self, req, id),
+            ("GET" | "HEAD", ["scenes", id]) => scenes::get(self, req, id),
+            ("PUT", ["scenes", id]) => scenes::update(self, req, id),
             (_, ["scenes", _]) => not_allowed("GET, HEAD, PUT"),
-            (Get | Head, ["scenes", id, "revisions"]) => scenes::revisions(self, id),
-            (Get | Head, ["scenes", id, "revisions", n]) => scenes::revision(self, id, n),
+            ("GET" | "HEAD", ["scenes", id, "revisions"]) => scenes::revisions(self, id),
+            ("GET" | "HEAD", ["scenes", id, "revisions", n]) => scenes::revision(self, id, n),
             (_, ["scenes", _, "revisions", ..]) => not_allowed("GET, HEAD"),
-            _ => not_found(&req.path),
+            _ => not_found(req.path),
         }
     }
 
     fn status(&self) -> Response {
-        Response::json(
+        json(
             200,
             serde_json::json!({
                 "ok": true,
@@ -100,13 +104,13 @@ impl Api {
 }
 
 /// The API without a data directory: known endpoints say why they cannot answer.
-pub fn handle_without_storage(req: &Request) -> Response {
-    let segments = segments(&req.path);
+pub fn handle_without_storage(req: &ApiRequest) -> Response {
+    let segments = segments(req.path);
     match segments.first().map(String::as_str) {
         Some("status") | Some("fragments") | Some("scenes") => {
-            Response::json_error(503, "this server has no data directory (pharos serve --data DIR)")
+            json_error(503, "this server has no data directory (pharos serve --data DIR)")
         }
-        _ => not_found(&req.path),
+        _ => not_found(req.path),
     }
 }
 
@@ -119,17 +123,18 @@ fn segments(path: &str) -> Vec<String> {
 pub(crate) fn not_found(path: &str) -> Response {
     // The path is echoed back as JSON text, escaped: never as markup.
     let shown: String = path.chars().take(200).collect();
-    Response::json_error(404, &format!("no such endpoint: {shown}"))
+    json_error(404, &format!("no such endpoint: {shown}"))
 }
 
 pub(crate) fn not_allowed(allow: &str) -> Response {
-    Response::json_error(405, &format!("method not allowed here (allowed: {allow})")).with_header("Allow", allow)
+    json_error(405, &format!("method not allowed here (allowed: {allow})"))
+        .with_header("Allow", allow)
 }
 
 /// A storage failure: 500, logged (it is ours, not the client's).
 pub(crate) fn internal(e: StoreError) -> Response {
     eprintln!("pharos-server: {e}");
-    Response::json_error(500, &e.to_string())
+    json_error(500, &e.to_string())
 }
 
 /// `{"error": message, ...extra}`.
@@ -139,5 +144,5 @@ pub(crate) fn error_with(status: u16, message: &str, extra: serde_json::Value) -
     if let serde_json::Value::Object(m) = extra {
         obj.extend(m);
     }
-    Response::json(status, serde_json::Value::Object(obj).to_string())
+    json(status, serde_json::Value::Object(obj).to_string())
 }

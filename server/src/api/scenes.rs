@@ -5,52 +5,63 @@
 //! `Authorization: Bearer <editKey>` (only its SHA-256 is stored), and `If-Match: <revision>`
 //! naming the revision the edit was based on: an edit based on an older revision is refused
 //! with 409 and the current revision, never written over it. Every revision is kept.
+use super::reply::{empty, json, json_error, json_string, ApiRequest, SetHeader};
 use super::{error_with, internal, Api};
-use crate::http::{json_string, Request, Response};
 use crate::ids;
 use crate::storage::{StoredScene, Update};
+use axum::response::Response;
 use serde_json::json;
 use std::io::Read;
 
 fn bad_id() -> Response {
-    Response::json_error(400, "not a scene id")
+    json_error(400, "not a scene id")
 }
 
 /// The body as UTF-8 text, at most `limit` bytes.
-fn read_text(req: &mut Request, limit: u64) -> Result<String, Response> {
-    let too_large = || error_with(413, &format!("the scene is larger than this server's limit of {limit} bytes"), json!({ "limit": limit }));
+fn read_text(req: &mut ApiRequest, limit: u64) -> Result<String, Response> {
+    let too_large = || {
+        error_with(
+            413,
+            &format!("the scene is larger than this server's limit of {limit} bytes"),
+            json!({ "limit": limit }),
+        )
+    };
     if req.content_length.is_some_and(|n| n > limit) {
         return Err(too_large());
     }
     let mut buf = Vec::new();
-    if let Err(e) = (&mut req.body).take(limit + 1).read_to_end(&mut buf) {
-        return Err(Response::json_error(400, &format!("the body could not be read: {e}")));
+    if let Err(e) = (&mut *req.body).take(limit + 1).read_to_end(&mut buf) {
+        return Err(json_error(400, &format!("the body could not be read: {e}")));
     }
     if buf.len() as u64 > limit {
         return Err(too_large());
     }
-    String::from_utf8(buf).map_err(|_| Response::json_error(400, "the body is not UTF-8 text"))
+    String::from_utf8(buf).map_err(|_| json_error(400, "the body is not UTF-8 text"))
 }
 
 /// Parses and validates a scene document, and checks that every fragment it names is stored
 /// here with the point count it claims. The normalised JSON on success.
 /// The request body as an accepted scene document (size limit, then the format's rules and the
 /// fragments' presence), normalised; else the answer that says why not.
-fn read_document(api: &Api, req: &mut Request) -> Result<String, Response> {
+fn read_document(api: &Api, req: &mut ApiRequest) -> Result<String, Response> {
     accept_document(api, &read_text(req, api.limits.max_scene)?)
 }
 
 fn accept_document(api: &Api, text: &str) -> Result<String, Response> {
-    let scene = pharos_scene::parse(text)
-        .map_err(|e| error_with(400, &format!("invalid scene document: {e}"), json!({ "path": e.path })))?;
+    let scene = pharos_scene::parse(text).map_err(|e| {
+        error_with(400, &format!("invalid scene document: {e}"), json!({ "path": e.path }))
+    })?;
     let mut missing = Vec::new();
     for f in &scene.fragments {
         match api.store.fragment(&f.hash) {
             Ok(Some(meta)) => {
                 if meta.points != f.points {
-                    return Err(Response::json_error(
+                    return Err(json_error(
                         400,
-                        &format!("fragment {:?} claims {} points, but {} has {}", f.id, f.points, f.hash, meta.points),
+                        &format!(
+                            "fragment {:?} claims {} points, but {} has {}",
+                            f.id, f.points, f.hash, meta.points
+                        ),
                     ));
                 }
             }
@@ -65,7 +76,10 @@ fn accept_document(api: &Api, text: &str) -> Result<String, Response> {
     if !missing.is_empty() {
         return Err(error_with(
             400,
-            &format!("{} fragment(s) of the scene are not uploaded (POST /api/fragments first)", missing.len()),
+            &format!(
+                "{} fragment(s) of the scene are not uploaded (POST /api/fragments first)",
+                missing.len()
+            ),
             json!({ "missing": missing }),
         ));
     }
@@ -74,14 +88,20 @@ fn accept_document(api: &Api, text: &str) -> Result<String, Response> {
 
 fn scene_body(id: &str, s: &StoredScene) -> String {
     // `s.doc` is JSON we wrote: embedded as is.
-    format!("{{\"id\":{},\"revision\":{},\"createdAt\":{},\"scene\":{}}}", json_string(id), s.revision, s.created_ms, s.doc)
+    format!(
+        "{{\"id\":{},\"revision\":{},\"createdAt\":{},\"scene\":{}}}",
+        json_string(id),
+        s.revision,
+        s.created_ms,
+        s.doc
+    )
 }
 
 fn etag(revision: u64) -> String {
     format!("\"{revision}\"")
 }
 
-pub fn create(api: &Api, req: &mut Request) -> Response {
+pub fn create(api: &Api, req: &mut ApiRequest) -> Response {
     let doc = match read_document(api, req) {
         Ok(d) => d,
         Err(r) => return r,
@@ -92,13 +112,13 @@ pub fn create(api: &Api, req: &mut Request) -> Response {
     if let Err(e) = api.store.create(&id, &key_hash, &doc) {
         return internal(e);
     }
-    Response::json(201, json!({ "id": id, "editKey": key, "revision": 1 }).to_string())
+    json(201, json!({ "id": id, "editKey": key, "revision": 1 }).to_string())
         .with_header("Location", &format!("/api/scenes/{id}"))
         .with_header("ETag", &etag(1))
         .with_header("Cache-Control", "no-store")
 }
 
-pub fn get(api: &Api, req: &Request, id: &str) -> Response {
+pub fn get(api: &Api, req: &ApiRequest, id: &str) -> Response {
     if !ids::is_scene_id(id) {
         return bad_id();
     }
@@ -106,13 +126,15 @@ pub fn get(api: &Api, req: &Request, id: &str) -> Response {
         Ok(Some(s)) => {
             let tag = etag(s.revision);
             if req.header("If-None-Match").is_some_and(|v| v.split(',').any(|t| t.trim() == tag)) {
-                return Response::new(304, "application/json", crate::http::Body::Empty)
+                return empty(304, "application/json")
                     .with_header("ETag", &tag)
                     .with_header("Cache-Control", "no-cache");
             }
-            Response::json(200, scene_body(id, &s)).with_header("ETag", &tag).with_header("Cache-Control", "no-cache")
+            json(200, scene_body(id, &s))
+                .with_header("ETag", &tag)
+                .with_header("Cache-Control", "no-cache")
         }
-        Ok(None) => Response::json_error(404, &format!("no scene {id}")),
+        Ok(None) => json_error(404, &format!("no scene {id}")),
         Err(e) => internal(e),
     }
 }
@@ -128,7 +150,7 @@ fn parse_if_match(v: &str) -> Option<u64> {
     v.parse().ok()
 }
 
-fn bearer<'r>(req: &'r Request) -> Option<&'r str> {
+fn bearer<'r>(req: &'r ApiRequest) -> Option<&'r str> {
     let v = req.header("Authorization")?.trim();
     let (scheme, token) = v.split_once(' ')?;
     if !scheme.eq_ignore_ascii_case("bearer") {
@@ -138,26 +160,30 @@ fn bearer<'r>(req: &'r Request) -> Option<&'r str> {
     (!token.is_empty()).then_some(token)
 }
 
-pub fn update(api: &Api, req: &mut Request, id: &str) -> Response {
+pub fn update(api: &Api, req: &mut ApiRequest, id: &str) -> Response {
     if !ids::is_scene_id(id) {
         return bad_id();
     }
-    let forbidden = || Response::json_error(403, "this link cannot edit the scene: the edit key is missing or wrong");
+    let forbidden =
+        || json_error(403, "this link cannot edit the scene: the edit key is missing or wrong");
     let Some(key) = bearer(req) else { return forbidden() };
     let key_hash = ids::sha256(key.as_bytes());
     match api.store.key_matches(id, &key_hash) {
-        Ok(None) => return Response::json_error(404, &format!("no scene {id}")),
+        Ok(None) => return json_error(404, &format!("no scene {id}")),
         Ok(Some(false)) => return forbidden(),
         Ok(Some(true)) => {}
         Err(e) => return internal(e),
     }
     let base = match req.header("If-Match") {
-        None => {
-            return Response::json_error(428, "If-Match is required: the revision this edit is based on (never a blind overwrite)")
-        }
+        None => return json_error(
+            428,
+            "If-Match is required: the revision this edit is based on (never a blind overwrite)",
+        ),
         Some(v) => match parse_if_match(v) {
             Some(n) => n,
-            None => return Response::json_error(400, "If-Match must name one revision, e.g. If-Match: \"3\""),
+            None => {
+                return json_error(400, "If-Match must name one revision, e.g. If-Match: \"3\"")
+            }
         },
     };
     let doc = match read_document(api, req) {
@@ -165,7 +191,7 @@ pub fn update(api: &Api, req: &mut Request, id: &str) -> Response {
         Err(r) => return r,
     };
     match api.store.update(id, &key_hash, base, &doc) {
-        Ok(Update::Stored(n)) => Response::json(200, json!({ "id": id, "revision": n }).to_string())
+        Ok(Update::Stored(n)) => json(200, json!({ "id": id, "revision": n }).to_string())
             .with_header("ETag", &etag(n))
             .with_header("Cache-Control", "no-store"),
         Ok(Update::Stale(current)) => {
@@ -178,9 +204,9 @@ pub fn update(api: &Api, req: &mut Request, id: &str) -> Response {
                 current.revision,
                 current.doc
             );
-            Response::json(409, body).with_header("ETag", &etag(current.revision))
+            json(409, body).with_header("ETag", &etag(current.revision))
         }
-        Ok(Update::NotFound) => Response::json_error(404, &format!("no scene {id}")),
+        Ok(Update::NotFound) => json_error(404, &format!("no scene {id}")),
         Ok(Update::Forbidden) => forbidden(),
         Err(e) => internal(e),
     }
@@ -195,9 +221,10 @@ pub fn revisions(api: &Api, id: &str) -> Response {
             let head = list.last().map(|r| r.revision).unwrap_or(0);
             let revs: Vec<_> =
                 list.iter().map(|r| json!({ "revision": r.revision, "createdAt": r.created_ms, "bytes": r.bytes })).collect();
-            Response::json(200, json!({ "id": id, "head": head, "revisions": revs }).to_string()).with_header("Cache-Control", "no-cache")
+            json(200, json!({ "id": id, "head": head, "revisions": revs }).to_string())
+                .with_header("Cache-Control", "no-cache")
         }
-        Ok(None) => Response::json_error(404, &format!("no scene {id}")),
+        Ok(None) => json_error(404, &format!("no scene {id}")),
         Err(e) => internal(e),
     }
 }
@@ -207,14 +234,14 @@ pub fn revision(api: &Api, id: &str, n: &str) -> Response {
         return bad_id();
     }
     let Some(n) = n.parse::<u64>().ok().filter(|n| *n >= 1) else {
-        return Response::json_error(400, "a revision is a positive integer");
+        return json_error(400, "a revision is a positive integer");
     };
     match api.store.get(id, Some(n)) {
         // A revision never changes.
-        Ok(Some(s)) => Response::json(200, scene_body(id, &s))
+        Ok(Some(s)) => json(200, scene_body(id, &s))
             .with_header("ETag", &etag(s.revision))
             .with_header("Cache-Control", "public, max-age=31536000, immutable"),
-        Ok(None) => Response::json_error(404, &format!("scene {id} has no revision {n}")),
+        Ok(None) => json_error(404, &format!("scene {id} has no revision {n}")),
         Err(e) => internal(e),
     }
 }

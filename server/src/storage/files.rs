@@ -1,7 +1,6 @@
 //! Fragment blobs as files: `DATA/blobs/ab/abcdef…` (the first two hex digits as a folder),
 //! staged in `DATA/tmp/` while they arrive.
-use super::{BlobStore, Staged, StoreError, StoreResult};
-use crate::http::Body;
+use super::{Blob, BlobStore, Staged, StoreError, StoreResult};
 use sha2::{Digest, Sha256};
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, Read, Seek, SeekFrom, Write};
@@ -53,7 +52,11 @@ impl BlobStore for FileBlobStore {
     fn stage(&self, body: &mut dyn Read, limit: u64) -> StoreResult<Staged> {
         let n = self.counter.fetch_add(1, Ordering::Relaxed);
         let path = self.tmp.join(format!("upload-{}-{n}", std::process::id()));
-        let mut file = OpenOptions::new().write(true).create_new(true).open(&path).map_err(|e| internal("staging", e))?;
+        let mut file = OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&path)
+            .map_err(|e| internal("staging", e))?;
         // From here on, dropping `staged` removes the file.
         let mut staged = Staged { hash: String::new(), len: 0, path };
         let mut hasher = Sha256::new();
@@ -102,12 +105,12 @@ impl BlobStore for FileBlobStore {
         }
     }
 
-    fn open(&self, hash: &str, start: u64, len: u64) -> StoreResult<Body> {
+    fn open(&self, hash: &str, start: u64, len: u64) -> StoreResult<Blob> {
         if !pharos_scene::is_valid_hash(hash) {
             return Err(StoreError::Internal(format!("not a blob hash: {hash:?}")));
         }
         let mut file = File::open(self.path_of(hash)).map_err(|e| internal("blob", e))?;
         file.seek(SeekFrom::Start(start)).map_err(|e| internal("blob", e))?;
-        Ok(Body::File { file, len })
+        Ok(Blob::File { file, len })
     }
 }

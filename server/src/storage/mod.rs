@@ -12,6 +12,7 @@
 //! S3-compatible object store (a blob is staged to a local temporary file as now, validated,
 //! then put under its hash as the key; `open` becomes a ranged GET). See the README, "Storage".
 use std::fmt;
+use std::fs::File;
 use std::io::{self, Read};
 use std::path::PathBuf;
 
@@ -62,6 +63,34 @@ impl Drop for Staged {
     }
 }
 
+/// `len` bytes of a stored blob, to be streamed to a client.
+pub enum Blob {
+    /// A local file, positioned at the first byte to send.
+    File { file: File, len: u64 },
+    /// Any other source (a remote object store's ranged GET).
+    Reader { reader: Box<dyn Read + Send>, len: u64 },
+}
+
+impl Blob {
+    pub fn len(&self) -> u64 {
+        match self {
+            Blob::File { len, .. } | Blob::Reader { len, .. } => *len,
+        }
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Reads all of it into memory.
+    pub fn read_all(self) -> io::Result<Vec<u8>> {
+        let mut bytes = Vec::with_capacity(self.len() as usize);
+        match self {
+            Blob::File { file, len } => file.take(len).read_to_end(&mut bytes)?,
+            Blob::Reader { reader, len } => reader.take(len).read_to_end(&mut bytes)?,
+        };
+        Ok(bytes)
+    }
+}
+
 pub trait BlobStore: Send + Sync {
     /// Streams `body` into staging while hashing it; [`StoreError::TooLarge`] as soon as
     /// more than `limit` bytes arrive (nothing beyond the limit is read).
@@ -72,7 +101,7 @@ pub trait BlobStore: Send + Sync {
     /// The length of a stored blob, or `None`.
     fn len(&self, hash: &str) -> StoreResult<Option<u64>>;
     /// `len` bytes of a stored blob from `start`.
-    fn open(&self, hash: &str, start: u64, len: u64) -> StoreResult<crate::http::Body>;
+    fn open(&self, hash: &str, start: u64, len: u64) -> StoreResult<Blob>;
 }
 
 /// What the server knows of a stored fragment without reading it.

@@ -53,14 +53,22 @@ impl SqliteStore {
         conn.busy_timeout(std::time::Duration::from_secs(10))?;
         let mode: String = conn.query_row("PRAGMA journal_mode=WAL", [], |r| r.get(0))?;
         if !mode.eq_ignore_ascii_case("wal") {
-            return Err(StoreError::Internal(format!("{}: WAL journal refused ({mode})", path.display())));
+            return Err(StoreError::Internal(format!(
+                "{}: WAL journal refused ({mode})",
+                path.display()
+            )));
         }
         conn.execute_batch("PRAGMA synchronous=FULL; PRAGMA foreign_keys=ON;")?;
         let version: i64 = conn.query_row("PRAGMA user_version", [], |r| r.get(0))?;
         match version {
             0 => conn.execute_batch(&format!("BEGIN; {SCHEMA} PRAGMA user_version=1; COMMIT;"))?,
             1 => {}
-            v => return Err(StoreError::Internal(format!("{}: schema version {v} is newer than this server", path.display()))),
+            v => {
+                return Err(StoreError::Internal(format!(
+                    "{}: schema version {v} is newer than this server",
+                    path.display()
+                )))
+            }
         }
         Ok(SqliteStore { conn: Mutex::new(conn) })
     }
@@ -88,15 +96,19 @@ impl SceneStore for SqliteStore {
     fn fragment(&self, hash: &str) -> StoreResult<Option<FragmentMeta>> {
         Ok(self
             .conn()
-            .query_row("SELECT bytes, points, has_color, has_normals FROM fragments WHERE hash = ?1", [hash], |r| {
-                Ok(FragmentMeta {
-                    hash: hash.to_string(),
-                    bytes: r.get::<_, i64>(0)? as u64,
-                    points: r.get::<_, i64>(1)? as u64,
-                    has_color: r.get::<_, i64>(2)? != 0,
-                    has_normals: r.get::<_, i64>(3)? != 0,
-                })
-            })
+            .query_row(
+                "SELECT bytes, points, has_color, has_normals FROM fragments WHERE hash = ?1",
+                [hash],
+                |r| {
+                    Ok(FragmentMeta {
+                        hash: hash.to_string(),
+                        bytes: r.get::<_, i64>(0)? as u64,
+                        points: r.get::<_, i64>(1)? as u64,
+                        has_color: r.get::<_, i64>(2)? != 0,
+                        has_normals: r.get::<_, i64>(3)? != 0,
+                    })
+                },
+            )
             .optional()?)
     }
 
@@ -108,7 +120,10 @@ impl SceneStore for SqliteStore {
             "INSERT INTO scenes (id, key_hash, head, created_ms, updated_ms) VALUES (?1, ?2, 1, ?3, ?3)",
             params![id, &key_hash[..], now],
         )?;
-        tx.execute("INSERT INTO revisions (scene_id, revision, doc, created_ms) VALUES (?1, 1, ?2, ?3)", params![id, doc, now])?;
+        tx.execute(
+            "INSERT INTO revisions (scene_id, revision, doc, created_ms) VALUES (?1, 1, ?2, ?3)",
+            params![id, doc, now],
+        )?;
         tx.commit()?;
         Ok(())
     }
@@ -135,16 +150,21 @@ impl SceneStore for SqliteStore {
     }
 
     fn key_matches(&self, id: &str, key_hash: &[u8; 32]) -> StoreResult<Option<bool>> {
-        let stored: Option<Vec<u8>> =
-            self.conn().query_row("SELECT key_hash FROM scenes WHERE id = ?1", [id], |r| r.get(0)).optional()?;
+        let stored: Option<Vec<u8>> = self
+            .conn()
+            .query_row("SELECT key_hash FROM scenes WHERE id = ?1", [id], |r| r.get(0))
+            .optional()?;
         Ok(stored.map(|k| crate::ids::constant_time_eq(&k, key_hash)))
     }
 
     fn update(&self, id: &str, key_hash: &[u8; 32], base: u64, doc: &str) -> StoreResult<Update> {
         let mut conn = self.conn();
         let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
-        let row: Option<(Vec<u8>, i64)> =
-            tx.query_row("SELECT key_hash, head FROM scenes WHERE id = ?1", [id], |r| Ok((r.get(0)?, r.get(1)?))).optional()?;
+        let row: Option<(Vec<u8>, i64)> = tx
+            .query_row("SELECT key_hash, head FROM scenes WHERE id = ?1", [id], |r| {
+                Ok((r.get(0)?, r.get(1)?))
+            })
+            .optional()?;
         let Some((stored_key, head)) = row else { return Ok(Update::NotFound) };
         if !crate::ids::constant_time_eq(&stored_key, key_hash) {
             return Ok(Update::Forbidden);
@@ -164,14 +184,19 @@ impl SceneStore for SqliteStore {
             "INSERT INTO revisions (scene_id, revision, doc, created_ms) VALUES (?1, ?2, ?3, ?4)",
             params![id, next as i64, doc, now],
         )?;
-        tx.execute("UPDATE scenes SET head = ?2, updated_ms = ?3 WHERE id = ?1", params![id, next as i64, now])?;
+        tx.execute(
+            "UPDATE scenes SET head = ?2, updated_ms = ?3 WHERE id = ?1",
+            params![id, next as i64, now],
+        )?;
         tx.commit()?;
         Ok(Update::Stored(next))
     }
 
     fn revisions(&self, id: &str) -> StoreResult<Option<Vec<RevisionInfo>>> {
         let conn = self.conn();
-        let exists: Option<i64> = conn.query_row("SELECT head FROM scenes WHERE id = ?1", [id], |r| r.get(0)).optional()?;
+        let exists: Option<i64> = conn
+            .query_row("SELECT head FROM scenes WHERE id = ?1", [id], |r| r.get(0))
+            .optional()?;
         if exists.is_none() {
             return Ok(None);
         }
@@ -179,7 +204,11 @@ impl SceneStore for SqliteStore {
             conn.prepare("SELECT revision, created_ms, length(CAST(doc AS BLOB)) FROM revisions WHERE scene_id = ?1 ORDER BY revision")?;
         let rows = stmt
             .query_map([id], |r| {
-                Ok(RevisionInfo { revision: r.get::<_, i64>(0)? as u64, created_ms: r.get(1)?, bytes: r.get::<_, i64>(2)? as u64 })
+                Ok(RevisionInfo {
+                    revision: r.get::<_, i64>(0)? as u64,
+                    created_ms: r.get(1)?,
+                    bytes: r.get::<_, i64>(2)? as u64,
+                })
             })?
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Some(rows))

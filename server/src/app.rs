@@ -1,0 +1,215 @@
+//! The axum application: `/api` and `/api/...` go to [`crate::api`] (run on tokio's blocking
+//! threads, at most `max_connections` at once), everything else to [`crate::site`].
+//!
+//! Middleware, outermost first: the cross-origin isolation headers on every answer (the app
+//! uses wasm in a worker and may use `SharedArrayBuffer`); one log line per request (tracing,
+//! when enabled); a panic becomes a JSON 500, never a dead connection; the request guards
+//! ([`guard`]); a timeout between two pieces of a request body.
+use crate::api::reply::{json_error, ApiRequest, SetHeader};
+use crate::api::{self, Api};
+use crate::site::Site;
+use crate::Config;
+use axum::body::Body;
+use axum::extract::{Request, State};
+use axum::http::{header, Method, Version};
+use axum::middleware::{self, Next};
+use axum::response::Response;
+use axum::Router;
+use futures_util::TryStreamExt;
+use std::io::{self, Read};
+use std::net::SocketAddr;
+use std::sync::Arc;
+use tokio::sync::Semaphore;
+use tokio_util::io::{StreamReader, SyncIoBridge};
+use tower_http::catch_panic::CatchPanicLayer;
+use tower_http::timeout::RequestBodyTimeoutLayer;
+use tower_http::trace::TraceLayer;
+
+/// Headers added to every response.
+pub const COMMON_HEADERS: [(&str, &str); 4] = [
+    ("Cross-Origin-Opener-Policy", "same-origin"),
+    ("Cross-Origin-Embedder-Policy", "require-corp"),
+    ("Cross-Origin-Resource-Policy", "same-origin"),
+    ("X-Content-Type-Options", "nosniff"),
+];
+
+/// Longest request target (path and query) accepted: 414 beyond.
+pub const MAX_TARGET: usize = 8 * 1024;
+
+/// The peer of a connection, put in each request's extensions by [`crate::serve`].
+#[derive(Clone, Copy, Debug)]
+pub struct Peer(pub SocketAddr);
+
+pub struct App {
+    site: Site,
+    api: Option<Arc<Api>>,
+    /// API requests worked on at once.
+    permits: Arc<Semaphore>,
+}
+
+impl App {
+    /// Checks the dist root and opens the data directory (if any).
+    pub fn new(config: &Config) -> io::Result<App> {
+        let site = Site::open(&config.dist)?;
+        let api = match &config.data {
+            Some(dir) => Some(Arc::new(Api::open(dir, config.limits.clone())?)),
+            None => None,
+        };
+        Ok(App { site, api, permits: Arc::new(Semaphore::new(config.max_connections.max(1))) })
+    }
+
+    pub fn site(&self) -> &Site {
+        &self.site
+    }
+}
+
+/// The whole application as an axum router.
+pub fn router(app: Arc<App>, config: &Config) -> Router {
+    // Each `layer` wraps what is above it: the last one is the outermost.
+    let mut router = Router::new()
+        .fallback(dispatch)
+        .with_state(app)
+        .layer(RequestBodyTimeoutLayer::new(config.timeouts.body))
+        .layer(middleware::from_fn(guard))
+        .layer(CatchPanicLayer::custom(|_| {
+            // The panic message went to stderr (the default hook); the client gets JSON.
+            json_error(500, "internal error (a bug: the server log has the details)")
+        }));
+    if config.log {
+        router = router.layer(
+            TraceLayer::new_for_http()
+                .make_span_with(|req: &Request| {
+                    let peer = req.extensions().get::<Peer>().map(|p| p.0.ip().to_string());
+                    // Never the query string or any header: an edit key must not reach a log.
+                    tracing::info_span!(
+                        "request",
+                        peer = peer.unwrap_or_default(),
+                        method = %req.method(),
+                        path = req.uri().path(),
+                    )
+                })
+                .on_request(())
+                .on_response(|res: &Response, latency: std::time::Duration, _: &tracing::Span| {
+                    tracing::info!(status = res.status().as_u16(), ms = latency.as_millis() as u64);
+                }),
+        );
+    }
+    router.layer(middleware::map_response(isolation_headers))
+}
+
+async fn isolation_headers(mut res: Response) -> Response {
+    for (k, v) in COMMON_HEADERS {
+        res.set_header(k, v);
+    }
+    res
+}
+
+fn is_api(path: &str) -> bool {
+    path == "/api" || path.starts_with("/api/")
+}
+
+async fn dispatch(State(app): State<Arc<App>>, req: Request) -> Response {
+    if is_api(req.uri().path()) {
+        api_call(app, req).await
+    } else {
+        app.site.respond(req).await
+    }
+}
+
+/// What hyper accepts but this server refuses, answered as the API answers (JSON), with the
+/// connection closed on HTTP/1 when a body may follow: absolute-form targets
+/// (`GET http://host/…`, 400), targets over [`MAX_TARGET`] (414), an `Expect` other than
+/// `100-continue` (417). (`Transfer-Encoding` with `Content-Length`: hyper drops the length,
+/// reads the body as chunked and closes the connection after the answer, RFC 9112 section
+/// 6.3, so nothing can be smuggled behind it.)
+pub async fn guard(req: Request, next: Next) -> Response {
+    match check(&req) {
+        Ok(()) => next.run(req).await,
+        Err(res) if req.version() < Version::HTTP_2 => res.with_header("Connection", "close"),
+        Err(res) => res,
+    }
+}
+
+fn check(req: &Request) -> Result<(), Response> {
+    let uri = req.uri();
+    let http1 = req.version() < Version::HTTP_2;
+    if (http1 && (uri.scheme().is_some() || uri.authority().is_some()))
+        || !uri.path().starts_with('/')
+    {
+        return Err(json_error(400, "the request target must be a path starting with /"));
+    }
+    let target = uri.path_and_query().map_or(0, |p| p.as_str().len());
+    if target > MAX_TARGET {
+        return Err(json_error(414, &format!("request target longer than {MAX_TARGET} bytes")));
+    }
+    if let Some(v) = req.headers().get(header::EXPECT) {
+        if !v.as_bytes().eq_ignore_ascii_case(b"100-continue") {
+            let v = String::from_utf8_lossy(v.as_bytes()).to_ascii_lowercase();
+            return Err(json_error(417, &format!("unsupported Expect {v:?}")));
+        }
+    }
+    Ok(())
+}
+
+/// A request body read as a blocking stream, noting whether it was read to its end.
+struct Tracked<R> {
+    inner: R,
+    done: bool,
+}
+
+impl<R: Read> Read for Tracked<R> {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        if n == 0 && !buf.is_empty() {
+            self.done = true;
+        }
+        Ok(n)
+    }
+}
+
+/// Runs the synchronous API on a blocking thread; the body reaches it as a `Read` bridged
+/// from the async stream (so an upload streams to disk while it is hashed).
+async fn api_call(app: Arc<App>, req: Request) -> Response {
+    let Ok(_permit) = app.permits.clone().acquire_owned().await else {
+        return json_error(503, "the server is stopping");
+    };
+    let is_head = req.method() == Method::HEAD;
+    let http1 = req.version() < Version::HTTP_2;
+    let (parts, body) = req.into_parts();
+    let has_body = parts.headers.contains_key(header::TRANSFER_ENCODING)
+        || parts.headers.get(header::CONTENT_LENGTH).is_some_and(|v| v.as_bytes() != b"0");
+    let stream = body.into_data_stream().map_err(io::Error::other);
+    let body = SyncIoBridge::new(StreamReader::new(stream));
+    let api = app.api.clone();
+    let joined = tokio::task::spawn_blocking(move || {
+        let mut body = Tracked { inner: body, done: false };
+        let mut req = ApiRequest::new(&parts, &mut body);
+        let res = match &api {
+            Some(api) => api.handle(&mut req),
+            None => api::handle_without_storage(&req),
+        };
+        (res, body.done)
+    })
+    .await;
+    let (mut res, body_done) = match joined {
+        Ok(r) => r,
+        // The panic message went to stderr (the default hook); the client gets JSON.
+        Err(_) => {
+            (json_error(500, "internal error (a bug: the server log has the details)"), false)
+        }
+    };
+    // A body left unread would have to be drained to find the next request: close instead.
+    if has_body && !body_done && http1 {
+        res.set_header("Connection", "close");
+    }
+    if is_head {
+        let (mut parts, body) = res.into_parts();
+        if !parts.headers.contains_key(header::CONTENT_LENGTH) {
+            if let Some(n) = axum::body::HttpBody::size_hint(&body).exact() {
+                parts.headers.insert(header::CONTENT_LENGTH, n.into());
+            }
+        }
+        res = Response::from_parts(parts, Body::empty());
+    }
+    res
+}
