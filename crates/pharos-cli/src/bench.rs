@@ -1,4 +1,5 @@
 //! `pharos bench gls [--cloud FILE] [--check N]`: the GLS benchmark program (not a test).
+//! `pharos bench serve` is [`crate::bench_serve`]'s.
 //!
 //! On `../shared/oracle/clouds/perf_bumpy_noisy_170k.txt`, all points, 20 geometric scales from
 //! 0.0101 to 33% (run A) and 10% (run B) of the diagonal: wall and process CPU time, neighbour
@@ -35,6 +36,8 @@ pub enum Which {
         #[arg(long)]
         subset: Option<usize>,
     },
+    /// Load on `pharos serve` from many concurrent clients (fragment ranges, scene GETs and PUTs).
+    Serve(crate::bench_serve::Args),
 }
 
 /// Ponca's recorded process CPU seconds (PERF.md) for runs A and B.
@@ -50,7 +53,10 @@ fn cpu_seconds() -> f64 {
 }
 
 pub fn run(a: Args) -> CliResult {
-    let Which::Gls { cloud, check, run, subset } = a.which;
+    let (cloud, check, run, subset) = match a.which {
+        Which::Gls { cloud, check, run, subset } => (cloud, check, run, subset),
+        Which::Serve(args) => return crate::bench_serve::run(args),
+    };
     let t0 = Instant::now();
     let (set, _) = read_point_set::<3>(&cloud)?;
     println!("cloud {}: {} points, read in {:.2} s", cloud.display(), set.len(), t0.elapsed().as_secs_f64());

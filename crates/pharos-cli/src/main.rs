@@ -6,6 +6,7 @@ mod analyze;
 mod backend;
 mod align;
 mod bench;
+mod bench_serve;
 mod demo;
 mod demo_analysis;
 mod demo_reassembly;
@@ -27,7 +28,7 @@ struct Cli {
 enum Command {
     /// GLS descriptor and scale derivatives of a point set at many scales (CSV or PLY out).
     Analyze(analyze::Args),
-    /// Benchmark programs (not tests): `pharos bench gls`.
+    /// Benchmark programs (not tests): `pharos bench gls`, `pharos bench serve`.
     Bench(bench::Args),
     /// Serve the built web app (and the API) over HTTP.
     Serve(serve::Args),
