@@ -1,12 +1,14 @@
 //! The axum application: `/api` and `/api/...` go to [`crate::api`] (run on tokio's blocking
-//! threads, at most `max_connections` at once), everything else to [`crate::site`].
+//! threads, at most `max_connections` at once), `/ca.crt` and `/connect` to
+//! [`crate::connect`] (with `--https`), everything else to [`crate::site`].
 //!
 //! Middleware, outermost first: the cross-origin isolation headers on every answer (the app
 //! uses wasm in a worker and may use `SharedArrayBuffer`); one log line per request (tracing,
 //! when enabled); a panic becomes a JSON 500, never a dead connection; the request guards
 //! ([`guard`]); a timeout between two pieces of a request body.
-use crate::api::reply::{json_error, ApiRequest, SetHeader};
+use crate::api::reply::{json_error, with_body, ApiRequest, SetHeader};
 use crate::api::{self, Api};
+use crate::connect::Connect;
 use crate::site::Site;
 use crate::Config;
 use axum::body::Body;
@@ -45,6 +47,7 @@ pub struct App {
     api: Option<Arc<Api>>,
     /// API requests worked on at once.
     permits: Arc<Semaphore>,
+    connect: Option<Connect>,
 }
 
 impl App {
@@ -55,7 +58,8 @@ impl App {
             Some(dir) => Some(Arc::new(Api::open(dir, config.limits.clone())?)),
             None => None,
         };
-        Ok(App { site, api, permits: Arc::new(Semaphore::new(config.max_connections.max(1))) })
+        let permits = Arc::new(Semaphore::new(config.max_connections.max(1)));
+        Ok(App { site, api, permits, connect: config.connect.clone() })
     }
 
     pub fn site(&self) -> &Site {
@@ -109,11 +113,33 @@ fn is_api(path: &str) -> bool {
 }
 
 async fn dispatch(State(app): State<Arc<App>>, req: Request) -> Response {
-    if is_api(req.uri().path()) {
-        api_call(app, req).await
-    } else {
-        app.site.respond(req).await
+    let path = req.uri().path();
+    if is_api(path) {
+        return api_call(app, req).await;
     }
+    if let (Some(c), "/ca.crt" | "/connect") = (&app.connect, path) {
+        if !matches!(*req.method(), Method::GET | Method::HEAD) {
+            return json_error(405, "method not allowed here (allowed: GET, HEAD)")
+                .with_header("Allow", "GET, HEAD");
+        }
+        return match (path, &c.ca_pem) {
+            ("/ca.crt", Some(pem)) => {
+                with_body(200, "application/x-pem-file", Body::from(pem.clone()))
+                    .with_header(
+                        "Content-Disposition",
+                        "attachment; filename=\"pharos-local-ca.crt\"",
+                    )
+                    .with_header("Cache-Control", "no-cache")
+            }
+            ("/ca.crt", None) => json_error(
+                404,
+                "this server uses its own certificate (--tls-cert): no local authority",
+            ),
+            _ => with_body(200, "text/html; charset=utf-8", Body::from(c.page()))
+                .with_header("Cache-Control", "no-cache"),
+        };
+    }
+    app.site.respond(req).await
 }
 
 /// What hyper accepts but this server refuses, answered as the API answers (JSON), with the

@@ -16,13 +16,17 @@
 //! - [`storage`]: blobs as files named by hash, scenes in SQLite;
 //! - [`site`]: the built app through tower-http's `ServeFile` (precompressed `.br` / `.gz`,
 //!   ETag / Last-Modified, conditional GETs), path traversal refused, SPA fallback;
+//! - [`tls`]: rustls configurations, the local certificate authority of `--https`;
+//!   [`connect`]: `GET /ca.crt` and the `GET /connect` page (how a tablet trusts it, QR code);
 //! - [`ids`].
 pub mod api;
 pub mod app;
+pub mod connect;
 pub mod ids;
 pub mod serve;
 pub mod site;
 pub mod storage;
+pub mod tls;
 
 pub use api::ApiLimits;
 pub use serve::{Running, Server};
@@ -48,6 +52,17 @@ pub struct Config {
     /// never headers).
     pub log: bool,
     pub timeouts: Timeouts,
+    /// A second listener, for HTTPS.
+    pub tls: Option<TlsListen>,
+    /// What `/ca.crt` and `/connect` serve (`pharos serve --https`); `None`: they are 404.
+    pub connect: Option<connect::Connect>,
+}
+
+/// Where HTTPS is served, with which certificate.
+#[derive(Clone, Debug)]
+pub struct TlsListen {
+    pub addr: SocketAddr,
+    pub config: std::sync::Arc<rustls::ServerConfig>,
 }
 
 /// How long the server waits for a client.
@@ -82,6 +97,8 @@ impl Config {
             limits: ApiLimits::default(),
             log: false,
             timeouts: Timeouts::default(),
+            tls: None,
+            connect: None,
         }
     }
 

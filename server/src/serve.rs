@@ -1,5 +1,6 @@
-//! The sockets: a tokio listener, one task per connection, hyper 1 for HTTP/1.1 and HTTP/2
-//! (h2c by prior knowledge), and a graceful stop.
+//! The sockets: tokio listeners (plain HTTP, and HTTPS through tokio-rustls when configured),
+//! one task per connection, hyper 1 for HTTP/1.1 and HTTP/2 (h2c by prior knowledge, or ALPN
+//! `h2` over TLS), and a graceful stop.
 //!
 //! Limits that hyper applies before the application sees a request (its own answers have
 //! no body): a request head over [`MAX_HEAD`] bytes is 431, more than 100 header lines 431, a
@@ -38,27 +39,54 @@ pub const MAX_HEAD: usize = 48 * 1024;
 pub const MAX_HEADERS: usize = 100;
 
 pub struct Server {
-    listener: std::net::TcpListener,
+    listeners: Vec<Bound>,
     app: Arc<App>,
     config: Config,
     addr: SocketAddr,
+    tls_addr: Option<SocketAddr>,
+}
+
+/// A bound socket, and the TLS configuration when it serves HTTPS.
+struct Bound {
+    listener: std::net::TcpListener,
+    tls: Option<Arc<rustls::ServerConfig>>,
+}
+
+/// Longest TLS handshake accepted.
+const HANDSHAKE: Duration = Duration::from_secs(10);
+
+fn bind(addr: SocketAddr) -> io::Result<(std::net::TcpListener, SocketAddr)> {
+    let listener = std::net::TcpListener::bind(addr)
+        .map_err(|e| io::Error::new(e.kind(), format!("cannot listen on {addr}: {e}")))?;
+    listener.set_nonblocking(true)?;
+    let local = listener.local_addr()?;
+    Ok((listener, local))
 }
 
 impl Server {
-    /// Checks the dist root, opens the data directory (if any) and binds the socket (port 0:
-    /// any free port).
+    /// Checks the dist root, opens the data directory (if any) and binds the socket, and the
+    /// HTTPS one when configured (port 0: any free port).
     pub fn bind(config: &Config) -> io::Result<Server> {
         let app = App::new(config)?;
-        let listener = std::net::TcpListener::bind(config.addr).map_err(|e| {
-            io::Error::new(e.kind(), format!("cannot listen on {}: {e}", config.addr))
-        })?;
-        listener.set_nonblocking(true)?;
-        let addr = listener.local_addr()?;
-        Ok(Server { listener, app: Arc::new(app), config: config.clone(), addr })
+        let (listener, addr) = bind(config.addr)?;
+        let mut listeners = vec![Bound { listener, tls: None }];
+        let mut tls_addr = None;
+        if let Some(tls) = &config.tls {
+            let (listener, local) = bind(tls.addr)?;
+            listeners.push(Bound { listener, tls: Some(tls.config.clone()) });
+            tls_addr = Some(local);
+        }
+        Ok(Server { listeners, app: Arc::new(app), config: config.clone(), addr, tls_addr })
     }
 
+    /// The plain HTTP address.
     pub fn local_addr(&self) -> SocketAddr {
         self.addr
+    }
+
+    /// The HTTPS address, when configured.
+    pub fn tls_addr(&self) -> Option<SocketAddr> {
+        self.tls_addr
     }
 
     /// Serves until SIGINT or SIGTERM, then stops gracefully.
@@ -79,7 +107,7 @@ impl Server {
     /// Serves on a background thread (its own runtime) until the handle is dropped.
     pub fn spawn(self) -> Running {
         let (tx, rx) = tokio::sync::oneshot::channel::<()>();
-        let addr = self.addr;
+        let (addr, tls_addr) = (self.addr, self.tls_addr);
         let thread = std::thread::Builder::new()
             .name("pharos-server".into())
             .spawn(move || {
@@ -91,13 +119,12 @@ impl Server {
                 result
             })
             .expect("spawn the server thread");
-        Running { stop: Some(tx), thread: Some(thread), addr }
+        Running { stop: Some(tx), thread: Some(thread), addr, tls_addr }
     }
 
     /// Accepts until `stop` completes, then drains.
     pub async fn serve(self, stop: impl Future<Output = ()>) -> io::Result<()> {
-        let Server { listener, app, config, .. } = self;
-        let listener = TcpListener::from_std(listener)?;
+        let Server { listeners, app, config, .. } = self;
         let router = app::router(app.clone(), &config);
         let mut builder = auto::Builder::new(TokioExecutor::new());
         builder
@@ -113,35 +140,16 @@ impl Server {
             .max_header_list_size(MAX_HEAD as u32)
             .keep_alive_interval(Some(Duration::from_secs(30)));
         let graceful = GracefulShutdown::new();
-        tokio::pin!(stop);
-        loop {
-            let (stream, peer) = tokio::select! {
-                accepted = listener.accept() => match accepted {
-                    Ok(a) => a,
-                    Err(e) => {
-                        // Out of file descriptors, or a connection reset before accept: wait a
-                        // little rather than spin.
-                        eprintln!("pharos-server: accept: {e}");
-                        tokio::time::sleep(Duration::from_millis(50)).await;
-                        continue;
-                    }
-                },
-                () = &mut stop => break,
-            };
-            let _ = stream.set_nodelay(true);
-            let service = router.clone().map_request(move |mut req: axum::extract::Request<_>| {
-                req.extensions_mut().insert(Peer(peer));
-                req
-            });
-            let service = hyper_util::service::TowerToHyperService::new(service);
-            let io = TokioIo::new(Linger(Some(stream)));
-            let conn = builder.serve_connection_with_upgrades(io, service).into_owned();
-            let conn = graceful.watch(conn);
-            tokio::spawn(async move {
-                let _ = conn.await;
-            });
+        let mut accepting = Vec::new();
+        for bound in listeners {
+            let listener = TcpListener::from_std(bound.listener)?;
+            accepting.push(accept_loop(listener, bound.tls, &router, &builder, &graceful));
         }
-        drop(listener);
+        // Dropping the accept loops closes the listeners.
+        tokio::select! {
+            _ = futures_util::future::join_all(accepting) => {}
+            () = stop => {}
+        }
         if tokio::time::timeout(config.timeouts.drain, graceful.shutdown()).await.is_err() {
             eprintln!(
                 "pharos-server: requests still running after the drain time; stopping anyway"
@@ -151,6 +159,55 @@ impl Server {
         drop(router);
         drop(app);
         Ok(())
+    }
+}
+
+async fn accept_loop(
+    listener: TcpListener,
+    tls: Option<Arc<rustls::ServerConfig>>,
+    router: &axum::Router,
+    builder: &auto::Builder<TokioExecutor>,
+    graceful: &GracefulShutdown,
+) {
+    let tls = tls.map(tokio_rustls::TlsAcceptor::from);
+    loop {
+        let (stream, peer) = match listener.accept().await {
+            Ok(a) => a,
+            Err(e) => {
+                // Out of file descriptors, or a connection reset before accept: wait a
+                // little rather than spin.
+                eprintln!("pharos-server: accept: {e}");
+                tokio::time::sleep(Duration::from_millis(50)).await;
+                continue;
+            }
+        };
+        let _ = stream.set_nodelay(true);
+        let service = router.clone().map_request(move |mut req: axum::extract::Request<_>| {
+            req.extensions_mut().insert(Peer(peer));
+            req
+        });
+        let service = hyper_util::service::TowerToHyperService::new(service);
+        let (watcher, builder, tls) = (graceful.watcher(), builder.clone(), tls.clone());
+        tokio::spawn(async move {
+            let stream = Linger(Some(stream));
+            match tls {
+                None => {
+                    let conn =
+                        builder.serve_connection_with_upgrades(TokioIo::new(stream), service);
+                    let _ = watcher.watch(conn).await;
+                }
+                Some(acceptor) => {
+                    let Ok(Ok(stream)) =
+                        tokio::time::timeout(HANDSHAKE, acceptor.accept(stream)).await
+                    else {
+                        return;
+                    };
+                    let conn =
+                        builder.serve_connection_with_upgrades(TokioIo::new(stream), service);
+                    let _ = watcher.watch(conn).await;
+                }
+            }
+        });
     }
 }
 
@@ -182,11 +239,15 @@ pub struct Running {
     stop: Option<tokio::sync::oneshot::Sender<()>>,
     thread: Option<JoinHandle<io::Result<()>>>,
     addr: SocketAddr,
+    tls_addr: Option<SocketAddr>,
 }
 
 impl Running {
     pub fn local_addr(&self) -> SocketAddr {
         self.addr
+    }
+    pub fn tls_addr(&self) -> Option<SocketAddr> {
+        self.tls_addr
     }
 }
 

@@ -1,7 +1,11 @@
-//! `pharos serve`: hosts the built web app and the scenes API over HTTP.
-//! All the work is in the `pharos-server` crate; this module only maps options to its Config.
+//! `pharos serve`: hosts the built web app and the scenes API over HTTP, and over HTTPS with
+//! `--https` (a local certificate authority in the data folder) or `--tls-cert` / `--tls-key`.
+//! All the work is in the `pharos-server` crate; this module only maps options to its Config
+//! and prints where to connect.
 use crate::error::{CliError, CliResult};
-use std::net::{IpAddr, SocketAddr};
+use pharos_server::connect::{qr_terminal, Connect};
+use pharos_server::tls;
+use std::net::{IpAddr, Ipv4Addr, Ipv6Addr, SocketAddr};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -31,6 +35,19 @@ pub struct Args {
     /// No line per request on stdout (warnings still go to stderr).
     #[arg(long)]
     pub quiet: bool,
+    /// Also serve HTTPS, on every interface, with a local certificate authority made in
+    /// DATA/tls on first use (a tablet trusts it once: /connect explains how).
+    #[arg(long)]
+    pub https: bool,
+    /// Port of HTTPS (0: any free port).
+    #[arg(long, default_value_t = 8443)]
+    pub https_port: u16,
+    /// Serve HTTPS with this certificate chain (PEM) instead of the local authority's.
+    #[arg(long, requires = "tls_key")]
+    pub tls_cert: Option<PathBuf>,
+    /// The private key (PEM) of --tls-cert.
+    #[arg(long, requires = "tls_cert")]
+    pub tls_key: Option<PathBuf>,
 }
 
 /// `1048576`, `64KiB`, `512MiB`, `2GiB` (also KB/MB/GB as powers of 1000).
@@ -60,18 +77,97 @@ pub fn run(a: Args) -> CliResult {
     config.limits.max_scene = a.max_scene;
     config.log = !a.quiet;
     init_logging(a.quiet);
-    let server =
-        pharos_server::Server::bind(&config).map_err(|e| CliError::input(format!("serve: {e}")))?;
+    let fail = |e: std::io::Error| CliError::input(format!("serve: {e}"));
+    let mut local = None;
+    if a.https || a.tls_cert.is_some() {
+        let (server_config, ca_pem, names) = match (&a.tls_cert, &a.tls_key) {
+            (Some(cert), Some(key)) => {
+                (tls::server_config_from_files(cert, key).map_err(fail)?, None, tls::local_names())
+            }
+            _ => {
+                let certs =
+                    tls::local_certs(&a.data.join("tls"), &tls::local_names()).map_err(fail)?;
+                let c = tls::server_config(certs.cert_pem.as_bytes(), certs.key_pem.as_bytes())
+                    .map_err(fail)?;
+                local = Some(certs.what);
+                (c, Some(certs.ca_pem), certs.names)
+            }
+        };
+        // --https: every interface (IPv6 and, dual-stack, IPv4); --tls-cert alone: --host.
+        let ip = if a.https { all_interfaces() } else { a.host };
+        let port = match a.https_port {
+            // Any free port, chosen now so that the /connect page can name it.
+            0 => std::net::TcpListener::bind((ip, 0))
+                .and_then(|l| l.local_addr())
+                .map_err(fail)?
+                .port(),
+            p => p,
+        };
+        let addr = SocketAddr::new(ip, port);
+        config.tls = Some(pharos_server::TlsListen { addr, config: server_config });
+        config.connect = Some(Connect { ca_pem, urls: https_urls(&names, port) });
+    }
+    let server = pharos_server::Server::bind(&config).map_err(fail)?;
     let addr = server.local_addr();
-    let host =
-        if addr.ip().is_loopback() { "localhost".to_string() } else { addr.ip().to_string() };
+    let host = if addr.ip().is_loopback() || addr.ip().is_unspecified() {
+        "localhost".to_string()
+    } else {
+        addr.ip().to_string()
+    };
     println!(
         "pharos: serving {} on http://{host}:{}/ with data in {} (Ctrl-C stops)",
         a.dist.display(),
         addr.port(),
         a.data.display()
     );
+    if let (Some(tls_addr), Some(connect)) = (server.tls_addr(), &config.connect) {
+        println!("pharos: HTTPS on https://localhost:{}/", tls_addr.port());
+        for url in connect.urls.iter().filter(|u| !u.contains("//localhost:")) {
+            println!("  {url}");
+        }
+        if let Some(what) = local {
+            println!(
+                "pharos: local certificate authority {what} in {} (a tablet trusts it once; scan the code, or open {}connect)",
+                a.data.join("tls").display(),
+                connect.urls.first().map(String::as_str).unwrap_or("/")
+            );
+        }
+        if let Some(main) = connect.urls.first() {
+            println!("{}", qr_terminal(&format!("{main}connect")));
+        }
+    }
     server.run().map_err(|e| CliError::internal(format!("serve: {e}")))
+}
+
+/// The unspecified IPv6 address when this machine has IPv6 (dual-stack: IPv4 too), else IPv4's.
+fn all_interfaces() -> IpAddr {
+    match std::net::TcpListener::bind((Ipv6Addr::UNSPECIFIED, 0)) {
+        Ok(_) => IpAddr::V6(Ipv6Addr::UNSPECIFIED),
+        Err(_) => IpAddr::V4(Ipv4Addr::UNSPECIFIED),
+    }
+}
+
+/// `https://NAME:PORT/` for every name, the tablet's likeliest first: a private IPv4 address,
+/// other addresses, `HOST.local`, the host name, then loopback.
+fn https_urls(names: &[String], port: u16) -> Vec<String> {
+    let rank = |n: &String| match n.parse::<IpAddr>() {
+        Ok(IpAddr::V4(ip)) if ip.is_private() => 0,
+        Ok(ip) if ip.is_loopback() => 5,
+        Ok(IpAddr::V4(_)) => 1,
+        Ok(IpAddr::V6(_)) => 2,
+        Err(_) if n == "localhost" => 5,
+        Err(_) if n.ends_with(".local") => 3,
+        Err(_) => 4,
+    };
+    let mut sorted: Vec<&String> = names.iter().collect();
+    sorted.sort_by_key(|n| rank(n));
+    sorted
+        .into_iter()
+        .map(|n| match n.parse::<IpAddr>() {
+            Ok(IpAddr::V6(ip)) => format!("https://[{ip}]:{port}/"),
+            _ => format!("https://{n}:{port}/"),
+        })
+        .collect()
 }
 
 /// One line per request on stdout through `tracing`; with `--quiet` only warnings, on stderr.
