@@ -13,7 +13,9 @@ fn raise_fd_limit(want: u64) {
     // SAFETY: getrlimit / setrlimit on a local struct.
     unsafe {
         let mut lim = libc::rlimit { rlim_cur: 0, rlim_max: 0 };
-        if libc::getrlimit(libc::RLIMIT_NOFILE, &mut lim) == 0 && (lim.rlim_cur as u64) < want {
+        if libc::getrlimit(libc::RLIMIT_NOFILE, &mut lim) == 0
+            && lim.rlim_cur < want as libc::rlim_t
+        {
             lim.rlim_cur = lim.rlim_max.min(want as libc::rlim_t);
             libc::setrlimit(libc::RLIMIT_NOFILE, &lim);
         }

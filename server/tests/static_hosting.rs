@@ -1,9 +1,10 @@
 //! Static hosting against a real socket: a server on 127.0.0.1 with an ephemeral port,
 //! a dist folder written by the test, and raw HTTP/1.1 requests (so that paths reach the
 //! server exactly as written, `..` included).
+#[path = "support/client.rs"]
+mod client;
+use client::Reply;
 use pharos_server::{Config, Running, Server};
-use std::io::{Read, Write};
-use std::net::TcpStream;
 use std::path::PathBuf;
 
 const INDEX: &str = "<!doctype html><title>pharos test index</title>";
@@ -41,37 +42,8 @@ fn start(name: &str) -> (Fixture, std::net::SocketAddr) {
     (Fixture { dir, server: Some(server.spawn()) }, addr)
 }
 
-struct Reply {
-    status: u16,
-    headers: Vec<(String, String)>,
-    body: Vec<u8>,
-}
-
-impl Reply {
-    fn header(&self, name: &str) -> Option<&str> {
-        self.headers.iter().find(|(k, _)| k.eq_ignore_ascii_case(name)).map(|(_, v)| v.as_str())
-    }
-    fn text(&self) -> String {
-        String::from_utf8_lossy(&self.body).into_owned()
-    }
-}
-
 fn request(addr: std::net::SocketAddr, method: &str, target: &str) -> Reply {
-    let mut s = TcpStream::connect(addr).unwrap();
-    s.set_read_timeout(Some(std::time::Duration::from_secs(10))).unwrap();
-    write!(s, "{method} {target} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n")
-        .unwrap();
-    let mut raw = Vec::new();
-    s.read_to_end(&mut raw).unwrap();
-    let split = raw.windows(4).position(|w| w == b"\r\n\r\n").expect("end of headers");
-    let head = String::from_utf8(raw[..split].to_vec()).unwrap();
-    let mut lines = head.split("\r\n");
-    let status = lines.next().unwrap().split(' ').nth(1).unwrap().parse().unwrap();
-    let headers = lines
-        .filter_map(|l| l.split_once(':'))
-        .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
-        .collect();
-    Reply { status, headers, body: raw[split + 4..].to_vec() }
+    client::request(addr, method, target, &[], b"")
 }
 
 fn get(addr: std::net::SocketAddr, target: &str) -> Reply {
@@ -210,25 +182,7 @@ fn answers_many_concurrent_clients() {
 }
 
 fn request_with(addr: std::net::SocketAddr, target: &str, headers: &[(&str, &str)]) -> Reply {
-    let mut s = TcpStream::connect(addr).unwrap();
-    s.set_read_timeout(Some(std::time::Duration::from_secs(10))).unwrap();
-    let mut head = format!("GET {target} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n");
-    for (k, v) in headers {
-        head.push_str(&format!("{k}: {v}\r\n"));
-    }
-    head.push_str("\r\n");
-    s.write_all(head.as_bytes()).unwrap();
-    let mut raw = Vec::new();
-    s.read_to_end(&mut raw).unwrap();
-    let split = raw.windows(4).position(|w| w == b"\r\n\r\n").expect("end of headers");
-    let head = String::from_utf8(raw[..split].to_vec()).unwrap();
-    let mut lines = head.split("\r\n");
-    let status = lines.next().unwrap().split(' ').nth(1).unwrap().parse().unwrap();
-    let headers = lines
-        .filter_map(|l| l.split_once(':'))
-        .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
-        .collect();
-    Reply { status, headers, body: raw[split + 4..].to_vec() }
+    client::request(addr, "GET", target, headers, b"")
 }
 
 #[test]

@@ -360,3 +360,24 @@ fn server_side_analysis_is_computed_once_and_matches_gls_core() {
     assert_eq!(get(s.addr, &format!("/api/fragments/{}/analysis", "0".repeat(64))).status, 404);
     assert_eq!(request(s.addr, "POST", &format!("/api/fragments/{id}/analysis"), &[], b"").status, 405);
 }
+
+#[test]
+fn sigterm_drains_and_closes_the_database_cleanly() {
+    let dir = TempDir::new("sigterm");
+    let mut s = Serve::start(&dir, &[]);
+    assert_eq!(upload(&s, &ply(30, 8)).status, 201);
+    assert!(dir.data().join("pharos.sqlite-wal").exists(), "WAL in use while serving");
+    let pid = s.child.id().to_string();
+    assert!(std::process::Command::new("kill").args(["-TERM", &pid]).status().unwrap().success());
+    let t0 = Instant::now();
+    let status = loop {
+        if let Some(status) = s.child.try_wait().unwrap() {
+            break status;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(20), "still running after SIGTERM");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    assert!(status.success(), "{status:?}");
+    // The last connection closed: SQLite checkpointed and removed its write-ahead log.
+    assert!(!dir.data().join("pharos.sqlite-wal").exists(), "the database was not closed");
+}

@@ -70,7 +70,7 @@ pub fn get(api: &Api, req: &ApiRequest, id: &str) -> Response {
     let Some(cache) = &api.analysis else {
         return json_error(503, "this server keeps no analysis cache");
     };
-    let scales = match parse_scales(&req.query) {
+    let scales = match parse_scales(req.query) {
         Ok(s) => s,
         Err(e) => return json_error(400, &e),
     };
