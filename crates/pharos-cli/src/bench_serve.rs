@@ -17,9 +17,10 @@ use std::time::{Duration, Instant};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The `pharos` binary whose `serve` is measured (default: this one).
+    /// A `pharos` binary whose `serve` is measured (default: this one). Repeat it to measure
+    /// several (an old build and this one) in one run, one after the other.
     #[arg(long)]
-    pub server: Option<PathBuf>,
+    pub server: Vec<PathBuf>,
     /// Measure a server already running at this address (host:port) instead of starting one.
     #[arg(long)]
     pub addr: Option<SocketAddr>,
@@ -228,18 +229,31 @@ struct Tally {
 }
 
 pub fn run(a: Args) -> CliResult {
-    let (_server, addr) = match a.addr {
-        Some(addr) => (None, addr),
-        None => {
-            let bin = match &a.server {
-                Some(b) => b.clone(),
-                None => std::env::current_exe().map_err(|e| CliError::internal(e.to_string()))?,
-            };
-            let (s, addr) = start_server(&bin)?;
-            println!("server: {} serve on {addr}", bin.display());
-            (Some(s), addr)
+    let mut rows = Vec::new();
+    if let Some(addr) = a.addr {
+        rows.push(measure(&a, &addr.to_string(), addr)?);
+    } else {
+        let mut bins = a.server.clone();
+        if bins.is_empty() {
+            bins.push(std::env::current_exe().map_err(|e| CliError::internal(e.to_string()))?);
         }
-    };
+        for bin in &bins {
+            let (server, addr) = start_server(bin)?;
+            rows.push(measure(&a, &bin.display().to_string(), addr)?);
+            drop(server);
+        }
+    }
+    println!("| server | clients | requests | wall s | requests/s | p50 ms | p99 ms | errors (connection / 5xx / other) | 409 conflicts |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for row in rows {
+        println!("{row}");
+    }
+    Ok(())
+}
+
+/// One load run against `addr`; the table row.
+fn measure(a: &Args, name: &str, addr: SocketAddr) -> Result<String, CliError> {
+    eprintln!("bench serve: {name} on {addr}: seeding, then {} clients", a.clients);
     // Seed.
     let mut seed = Client::new(addr);
     let mut frags: Vec<(String, u64, u64)> = Vec::new(); // hash, points, bytes
@@ -376,10 +390,8 @@ pub fn run(a: Args) -> CliResult {
             / 1000.0
     };
     let errors = all.errors_conn + all.errors_5xx + all.errors_other;
-    println!("| clients | requests | wall s | requests/s | p50 ms | p99 ms | errors (connection / 5xx / other) | 409 conflicts |");
-    println!("|---|---|---|---|---|---|---|---|");
-    println!(
-        "| {} | {} | {wall:.1} | {:.0} | {:.2} | {:.2} | {errors} ({} / {} / {}) | {} |",
+    Ok(format!(
+        "| {name} | {} | {} | {wall:.1} | {:.0} | {:.2} | {:.2} | {errors} ({} / {} / {}) | {} |",
         a.clients,
         lat.len(),
         lat.len() as f64 / wall,
@@ -389,6 +401,5 @@ pub fn run(a: Args) -> CliResult {
         all.errors_5xx,
         all.errors_other,
         all.conflicts
-    );
-    Ok(())
+    ))
 }
