@@ -2,7 +2,7 @@ import { fileURLToPath } from 'node:url';
 import { defineConfig } from 'vitest/config';
 import { pwaPrecache } from './pwa-precache';
 
-// The same cross-origin isolation headers as `pharos serve` (server/src/router.rs), so
+// The same cross-origin isolation headers as `pharos serve` (server/src/app.rs), so
 // that `npm run dev -w web` behaves like the served build.
 const isolation = {
   'Cross-Origin-Opener-Policy': 'same-origin',
