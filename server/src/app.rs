@@ -8,7 +8,7 @@
 //! ([`guard`]); a timeout between two pieces of a request body.
 use crate::api::reply::{json_error, with_body, ApiRequest, SetHeader};
 use crate::api::{self, Api};
-use crate::connect::Connect;
+use crate::connect::{without_https_page, Connect};
 use crate::site::Site;
 use crate::Config;
 use axum::body::Body;
@@ -116,6 +116,10 @@ async fn dispatch(State(app): State<Arc<App>>, req: Request) -> Response {
     let path = req.uri().path();
     if is_api(path) {
         return api_call(app, req).await;
+    }
+    if app.connect.is_none() && path == "/connect" {
+        return with_body(200, "text/html; charset=utf-8", Body::from(without_https_page()))
+            .with_header("Cache-Control", "no-cache");
     }
     if let (Some(c), "/ca.crt" | "/connect") = (&app.connect, path) {
         if !matches!(*req.method(), Method::GET | Method::HEAD) {

@@ -44,6 +44,24 @@ pub fn qr_terminal(url: &str) -> String {
     }
 }
 
+/// `/connect` on a server started without `--https`: how to turn it on.
+pub fn without_https_page() -> String {
+    r#"<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><meta name="viewport" content="width=device-width, initial-scale=1">
+<title>Pharos on a tablet</title>
+<style>body{font-family:system-ui,sans-serif;max-width:42rem;margin:1.5rem auto;padding:0 1rem;line-height:1.45}</style></head>
+<body><h1>Pharos on a tablet</h1>
+<p>A page opened as <code>http://</code> from another address is not a secure context: the
+browser keeps offline use and WebGPU from it (sharing and reassembly still work).</p>
+<p>This server runs without HTTPS. Stop it and start it again with</p>
+<pre>pharos serve --https</pre>
+<p>It then prints an <code>https://</code> address and a QR code; this page, opened there,
+explains how the tablet trusts the laptop's certificate once.</p>
+</body></html>
+"#
+    .to_string()
+}
+
 impl Connect {
     pub fn page(&self) -> String {
         let main = self.urls.first().map(String::as_str).unwrap_or("");

@@ -57,7 +57,7 @@ const RULES: Record<string, { layers: string[]; packages: string[] }> = {
   render: { layers: ['render', 'app'], packages: ['three'] },
   input: { layers: ['input', 'app'], packages: ['hammerjs'] },
   ui: { layers: ['ui', 'app'], packages: [] },
-  share: { layers: ['share', 'app'], packages: [] },
+  share: { layers: ['share', 'app'], packages: ['@noble/hashes'] },
   root: { layers: ['app', 'engine', 'render', 'input', 'ui', 'share', 'root'], packages: [] },
 };
 

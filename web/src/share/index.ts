@@ -5,6 +5,7 @@ import { httpServer } from './api';
 import type { SceneFormat } from './document';
 import type { SceneLink } from './links';
 import { mountSharePanel } from './panel';
+import { secureContextHint } from './secure-context';
 import { ShareSession, type ShareHost } from './session';
 import { memoryStore, openIndexedDbStore, requestPersistence } from './store';
 
@@ -43,7 +44,9 @@ export async function installShare(o: ShareOptions): Promise<ShareSession> {
     origin: location.origin,
     navigate: (path) => history.replaceState(history.state, '', path),
   });
-  mountSharePanel(o.parent ?? document.getElementById('panel') ?? document.body, session);
+  const panel = mountSharePanel(o.parent ?? document.getElementById('panel') ?? document.body, session);
+  const hint = secureContextHint();
+  if (hint) panel.prepend(hint);
   window.addEventListener('online', () => session.networkBack());
   window.addEventListener('offline', () => session.networkLost());
   if (o.link) await session.open(o.link);
