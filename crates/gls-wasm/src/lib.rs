@@ -308,7 +308,7 @@ impl PointCloud {
         self.colors.clone().unwrap_or_default()
     }
 
-    /// "ply", "obj", "text" or "demo".
+    /// "ply", "obj", "stl", "text" or "demo".
     #[wasm_bindgen(getter)]
     pub fn format(&self) -> String {
         self.format.clone()
@@ -355,8 +355,8 @@ pub fn demo_analysis_object(n: usize) -> PointCloud {
     demo_cloud(n)
 }
 
-/// Parses a point-cloud file: PLY (by its `ply` magic, ascii or binary), OBJ (`.obj`: v, vn, f)
-/// or whitespace text (`.xyz .txt .pts .asc .xyzn .xyzrgb .csv`: `x y z [nx ny nz] [r g b]`). Normals
+/// Parses a point-cloud file: PLY (by its `ply` magic, ascii or binary), OBJ (`.obj`: v, vn, f),
+/// STL (`.stl`, binary or ascii: the welded vertices, area-weighted face normals) or whitespace text (`.xyz .txt .pts .asc .xyzn .xyzrgb .csv`: `x y z [nx ny nz] [r g b]`). Normals
 /// read from the file are renormalised; when the file has none, or one of them is zero or not
 /// finite, the cloud comes back without normals and [`PointCloud::note`] says why, for the caller
 /// to run [`PointCloud::estimate_normals`]. Errors are one line, naming the file.
@@ -370,7 +370,7 @@ pub const TEXT_EXTENSIONS: [&str; 7] = ["xyz", "txt", "pts", "asc", "xyzn", "xyz
 
 /// [`parse_point_cloud`] with a plain error.
 pub fn parse_cloud(bytes: &[u8], file_name: &str) -> Result<PointCloud, String> {
-    use gls_core::formats::{parse_obj, parse_ply, parse_text};
+    use gls_core::formats::{parse_obj, parse_ply, parse_stl, parse_text};
     let ext = file_name.rsplit_once('.').map(|(_, e)| e.to_ascii_lowercase()).unwrap_or_default();
     let (parsed, format) = if bytes.starts_with(b"ply") {
         (parse_ply(bytes), "ply")
@@ -378,11 +378,13 @@ pub fn parse_cloud(bytes: &[u8], file_name: &str) -> Result<PointCloud, String> 
         return Err(format!("{file_name}: not a PLY file (it does not start with 'ply')"));
     } else if ext == "obj" {
         (parse_obj(bytes), "obj")
+    } else if ext == "stl" {
+        (parse_stl(bytes), "stl")
     } else if TEXT_EXTENSIONS.contains(&ext.as_str()) {
         (parse_text(bytes, 3), "text")
     } else {
         return Err(format!(
-            "{file_name}: unsupported file type{} (Pharos reads PLY, OBJ and XYZ-like text: .xyz .txt .pts .asc)",
+            "{file_name}: unsupported file type{} (Pharos reads PLY, OBJ, STL and XYZ-like text: .xyz .txt .pts .asc)",
             if ext.is_empty() { String::new() } else { format!(" .{ext}") }
         ));
     };
@@ -682,8 +684,14 @@ mod tests {
         // Colours are kept (x y z nx ny nz r g b).
         let c = super::parse_cloud(b"0 0 0 0 0 1.0 255 0 10\n1 0 0 0 0 1.0 0 128 20\n", "c.xyz").unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(c.colors(), vec![255, 0, 10, 0, 128, 20]);
+        let e = super::parse_cloud(b"solid x\n", "part.dxf").err().unwrap_or_default();
+        assert!(e.contains("unsupported file type .dxf"), "{e}");
+        let stl = b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid\n";
+        let c = super::parse_cloud(stl, "part.STL").unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!((c.len(), c.format().as_str(), c.normals_source().as_str()), (3, "stl", "file"));
+        assert_eq!(c.normals()[2], 1.0);
         let e = super::parse_cloud(b"solid x\n", "part.stl").err().unwrap_or_default();
-        assert!(e.contains("unsupported file type .stl"), "{e}");
+        assert!(e.starts_with("part.stl: ") && e.contains("no triangles"), "{e}");
         let e = super::parse_cloud(b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n", "t.ply").err().unwrap_or_default();
         assert!(e.starts_with("t.ply: "), "{e}");
         let e = super::parse_cloud(b"hello", "x.ply").err().unwrap_or_default();

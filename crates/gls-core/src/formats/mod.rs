@@ -7,6 +7,8 @@
 //! - `parse_text(bytes, dim) -> Result<Cloud, FormatError>`: whitespace text, one point a line:
 //!   `x y z [nx ny nz] [r g b]` (dim 3) or `x y [nx ny]` (dim 2); `#` comments and blank lines skipped.
 //! - `parse_obj(bytes) -> Result<Cloud, FormatError>`: `v`, `vn`, `f` (normals per vertex from `f v//vn`).
+//! - `parse_stl(bytes) -> Result<Cloud, FormatError>`: binary and ascii STL; welded vertices as points,
+//!   area-weighted face normals as their normals.
 //! - `write_ply(cloud, extra) -> Vec<u8>`: binary little-endian PLY with extra float scalar properties.
 //!
 //! Errors say where (line, element, byte offset) and what is wrong, on one line.
@@ -19,9 +21,11 @@ mod lines;
 mod obj;
 mod ply_read;
 mod ply_write;
+mod stl;
 mod text;
 pub use cloud::{Cloud, FormatError};
 pub use obj::parse_obj;
 pub use ply_read::parse_ply;
 pub use ply_write::write_ply;
+pub use stl::parse_stl;
 pub use text::parse_text;
