@@ -44,10 +44,10 @@ test('a truncated PLY or an unsupported file shows the error in the page and kee
   expect(s.analysis.status).toBe('done');
   await app.ready();
 
-  const stl = join(dir, 'part.stl');
-  writeFileSync(stl, 'solid part\nendsolid part\n');
-  await page.locator('#file-input').setInputFiles(stl);
-  await expect(alert).toContainText('unsupported file type .stl');
+  const dxf = join(dir, 'part.dxf');
+  writeFileSync(dxf, '0\nSECTION\n0\nEOF\n');
+  await page.locator('#file-input').setInputFiles(dxf);
+  await expect(alert).toContainText('unsupported file type .dxf');
   expect((await app.state()).fragments).toEqual(before.fragments);
   const { nonBackground, total } = await app.canvasCoverage();
   expect(nonBackground).toBeGreaterThan(total * 0.05);

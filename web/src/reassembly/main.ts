@@ -17,10 +17,13 @@ import type { GeneratedFragment } from '../engine/reassembly/protocol';
 import { startReassemblyEngine, type AlignAnswer } from '../engine/reassembly/client';
 import type { Delivery } from '../engine/coalesce';
 import type { AlignRequest } from '../app/reassembly/align';
-import { attachPaneGestures, attachThumbnail, attachToolbar } from '../input/reassembly/gestures';
+import { attachPaneGestures, attachStripWheel, attachThumbnail, attachToolbar } from '../input/reassembly/gestures';
 import { createReassemblyViews } from '../render/reassembly/views';
 import { createThumbnailer, type Thumbnailer } from '../render/reassembly/thumbnails';
 import { createReassemblyLayout, sliderToScale } from '../ui/reassembly/layout';
+import { mountFragmentImport } from '../ui/reassembly/import';
+import { DEFAULT_POINT_BUDGET, drawOrder, seedOf } from '../app/reassembly/decimate';
+import { removalTarget } from '../app/reassembly/assembly';
 import './reassembly.css';
 
 /** Points per demo fragment: `pharos demo reassembly`'s default, so point indices match it. */
@@ -33,6 +36,13 @@ export interface ReassemblyPageState extends ReassemblySnapshot {
   /** p50 / p95 of the measured result latencies (ms), null before any, and the median of each
    * part: waiting for the aligner (a request in flight), the round trip to the worker, the
    * alignment itself in the worker, and from the reply to the drawn frame. */
+  /** The user's session kept on this device (share/device.ts; page.ts adds it), null when none is kept. */
+  device?: { state: 'off' | 'saved' | 'error'; saves: number; fragments: number; error: string | null } | null;
+  /** The point budget per pane (`?budget=N`). */
+  budget: number;
+  /** Every file opened on this page: its fragment (null when it failed), points, and the time
+   * from the start of reading it to its fragment prepared for matching (ms). */
+  imports: { file: string; fragment: string | null; points: number; normals: 'file' | 'estimated' | null; ms: number; error: string | null }[];
   latency: {
     count: number;
     p50: number | null;
@@ -51,6 +61,27 @@ interface LoadedFragment {
   normals: Float64Array;
   pose: Matrix;
   referencePose: Matrix | null;
+  source: 'demo' | 'file';
+  normalsSource: 'exact' | 'file' | 'estimated';
+  format?: string;
+}
+
+/** Files larger than this are refused before they are read (the tab must not run out of memory). */
+export const MAX_FILE_BYTES = 1 << 30;
+
+/** A file name without its folder and its extension (the fragment's name). */
+export function fragmentName(fileName: string): string {
+  const base = fileName.split(/[\\/]/).pop() ?? fileName;
+  const dot = base.lastIndexOf('.');
+  return dot > 0 ? base.slice(0, dot) : base;
+}
+
+/** A fragment id from its name (the scene document's id characters), unique among `taken`. */
+export function fragmentId(name: string, taken: (id: string) => boolean): string {
+  const base = name.replace(/[^A-Za-z0-9._-]+/g, '_').replace(/^[._-]+/, '').slice(0, 60) || 'fragment';
+  let id = base;
+  for (let k = 2; taken(id); k++) id = `${base}-${k}`;
+  return id;
 }
 
 /** A shared scene's fragment as a point file. */
@@ -61,6 +92,8 @@ export interface SceneFragmentFile {
   bytes: Uint8Array;
   pose: Matrix;
   referencePose: Matrix | null;
+  source?: 'demo' | 'file';
+  normals?: 'exact' | 'file' | 'estimated';
 }
 
 export interface ReassemblyPage {
@@ -72,6 +105,14 @@ export interface ReassemblyPage {
   points(id: string): { positions: Float32Array; normals: Float32Array } | null;
   /** Loads a shared scene's fragments (a page started with `demo: false`) and its record. */
   openScene(fragments: SceneFragmentFile[], doc: Doc, view: RestoredView): Promise<void>;
+  /** Opens files as fragments (replacing the demo when only the demo is shown); resolves when all are loaded or failed. */
+  openFiles(files: File[]): Promise<void>;
+  /** Shows the demo statue again (the session shown is replaced). */
+  showDemo(): void;
+  /** Called when the session is replaced by the demo ("Demo"). */
+  onDemo(listener: () => void): void;
+  /** Reports a problem in the page's alert region. */
+  alert(message: string): void;
   /** Says why the scene could not be loaded (a share link that could not be opened). */
   fail(error: string): void;
   /** Where the sharing panel goes. */
@@ -95,6 +136,8 @@ function centroidAndDiag(p: Float64Array): { centroid: Vec3; diag: number } {
   return { centroid: [c[0] / n, c[1] / n, c[2] / n], diag: Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) };
 }
 
+const IDENTITY_POSE: Matrix = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1];
+
 function download(name: string, data: Uint8Array, type: string): void {
   const url = URL.createObjectURL(new Blob([data as BlobPart], { type }));
   const a = document.createElement('a');
@@ -112,6 +155,8 @@ export interface ReassemblyPageOptions {
   workers?: number;
   /** False: no demo, a shared scene is coming (`openScene`). */
   demo?: boolean;
+  /** Points drawn per pane (`?budget=N`; app/reassembly/decimate.ts). */
+  budget?: number;
 }
 
 export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOptions = {}): ReassemblyPage {
@@ -120,9 +165,14 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
   const views = createReassemblyViews(layout.panes, store);
   const buffers = new Map<string, { positions: Float32Array; normals: Float32Array }>();
   const engineState: ReassemblyPageState['engine'] = { status: 'starting', version: null, error: null };
+  const budget = options.budget ?? DEFAULT_POINT_BUDGET;
+  const imports: ReassemblyPageState['imports'] = [];
+  /** Bumped when the session is replaced: work for an older session is dropped. */
+  let epoch = 0;
 
   for (const view of ['left', 'right', 'result'] as PaneView[]) attachPaneGestures(layout.panes[view], view, store, views, (side, anchor) => similarQuery(side, anchor));
   layout.onThumbnail((fragment, button) => attachThumbnail(button, fragment, store, layout.strip));
+  attachStripWheel(layout.strip);
 
   // alignment: every change of the input is sent (coalesced); answers are shown if still valid
   const changedAt = new Map<number, { changedAt: number; sentAt: number; repliedAt: number; alignMs: number }>();
@@ -157,7 +207,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
   // its members takes longer than an alignment), not at its first pair.
   const prepared = new Set<string>();
   store.subscribe((s, prev) => {
-    if (s.doc === prev.doc || s.status !== 'ready') return;
+    if (s.doc === prev.doc || s.status === 'error') return;
     for (const side of ['left', 'right'] as const) {
       const o = paneObject(s.doc, side);
       if (!o || o.members.length < 2 || prepared.has(o.key)) continue;
@@ -166,7 +216,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
     }
   });
   store.subscribe((s, prev) => {
-    if (s.input === prev.input || s.status !== 'ready') return;
+    if (s.input === prev.input || s.status === 'error') return;
     const req = alignRequest(s, (f) => buffers.get(f));
     if (req) engine.align(req, performance.now());
   });
@@ -251,6 +301,11 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
 
   attachToolbar(layout.buttons, store, {
     sliderToScale,
+    demo: () => showDemo(),
+    remove() {
+      const f = removalTarget(store.getState().doc);
+      if (f !== null) store.dispatch({ type: 'fragment/remove', fragment: f });
+    },
     export() {
       const snap = store.snapshot();
       const fragments: ExportFragment[] = snap.fragments.map((f) => ({
@@ -267,14 +322,18 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
   }, layout.curvatureScale);
 
   /** A fragment into the views, the aligner and the strip (the f64 buffers go to the worker). */
-  function addFragment(f: LoadedFragment, thumbnailer: Thumbnailer): Promise<void> {
+  function addFragment(f: LoadedFragment, thumbnailer: Thumbnailer, session = epoch): Promise<void> {
+    if (session !== epoch) return Promise.resolve();
     const positions = Float32Array.from(f.positions);
     const normals = Float32Array.from(f.normals);
     buffers.set(f.id, { positions, normals });
     const { centroid, diag } = centroidAndDiag(f.positions);
-    const meta: FragmentMeta = { id: f.id, name: f.name, count: positions.length / 3, centroid, diag, startPose: f.pose, referencePose: f.referencePose };
-    views.addFragment({ id: f.id, positions, normals });
+    const count = positions.length / 3;
+    const meta: FragmentMeta = { id: f.id, name: f.name, count, centroid, diag, startPose: f.pose, referencePose: f.referencePose, source: f.source, normals: f.normalsSource, format: f.format };
+    // a pane draws at most `budget` points (imported files in random order: a prefix is uniform)
+    views.addFragment({ id: f.id, positions, normals, drawn: drawOrder(count, budget, f.source === 'file', seedOf(f.id)) });
     return engine.addFragment(f.id, f.positions, f.normals).then(() => {
+      if (session !== epoch) return;
       store.dispatch({ type: 'scene/fragment', fragment: meta });
       const canvas = layout.thumbnailCanvas(f.id);
       if (canvas) thumbnailer.draw(canvas, positions, normals);
@@ -299,25 +358,113 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
   );
   started.catch(() => undefined);
 
+  /** Forgets every fragment shown (views, buffers, the aligner's): the session is replaced. */
+  function clearSession(): void {
+    epoch++;
+    for (const f of store.getState().fragments) {
+      views.removeFragment(f.id);
+      buffers.delete(f.id);
+    }
+    prepared.clear();
+    curvatureOf.clear();
+    clearHighlights();
+    void engine.reset().catch(() => undefined);
+  }
+
   // the demo statue, fragment by fragment (unless the page opens a shared scene)
-  if (options.demo !== false) {
+  function startDemo(): void {
     const points = options.points ?? DEMO_POINTS;
     const workers = options.workers ?? Math.max(1, Math.min(3, navigator.hardwareConcurrency || 2));
+    const session = epoch;
     started
       .then(async (count) => {
+        if (session !== epoch) return;
         store.dispatch({ type: 'scene/loading', total: count });
         const thumbnailer = createThumbnailer();
         const added: Promise<void>[] = [];
         await engine.generateDemo(count, points, workers, (f: GeneratedFragment) => {
-          added.push(addFragment({ id: f.id, name: f.id, positions: f.positions, normals: f.normals, pose: f.pose, referencePose: f.referencePose }, thumbnailer));
+          added.push(addFragment({ id: f.id, name: f.id, positions: f.positions, normals: f.normals, pose: f.pose, referencePose: f.referencePose, source: 'demo', normalsSource: 'exact' }, thumbnailer, session));
         });
         await Promise.all(added);
         thumbnailer.dispose();
-        store.dispatch({ type: 'scene/ready' });
+        if (session === epoch) store.dispatch({ type: 'scene/ready' });
       })
-      .catch(failed)
+      .catch((e: unknown) => {
+        if (session === epoch) failed(e);
+      })
       .catch(() => undefined);
   }
+  if (options.demo !== false) startDemo();
+  const demoListeners: (() => void)[] = [];
+  function showDemo(): void {
+    clearSession();
+    layout.alert(null);
+    startDemo();
+    for (const l of demoListeners) l();
+  }
+
+  // the user's own files: one fragment per file, parsed in the parser worker one at a time
+  let importing: Promise<void> = Promise.resolve();
+  function openFiles(files: File[]): Promise<void> {
+    importing = importing.then(() => importBatch(files)).catch(() => undefined);
+    return importing;
+  }
+  async function importBatch(files: File[]): Promise<void> {
+    await started.catch(() => undefined);
+    if (engineState.status !== 'ready') return;
+    const onlyDemo = () => store.getState().fragments.every((f) => (f.source ?? 'demo') === 'demo');
+    let replace = onlyDemo();
+    let session = epoch;
+    store.dispatch({ type: 'scene/adding', count: files.length });
+    layout.alert(null);
+    const errors: string[] = [];
+    const thumbnailer = createThumbnailer();
+    let left = files.length;
+    for (const [k, file] of files.entries()) {
+      const key = `${session}:${k}:${file.name}`;
+      const t0 = performance.now();
+      left--;
+      try {
+        if (file.size === 0) throw new Error('the file is empty');
+        if (file.size > MAX_FILE_BYTES) throw new Error(`${(file.size / 2 ** 30).toFixed(1)} GiB: larger than the ${MAX_FILE_BYTES / 2 ** 30} GiB a fragment file may have here`);
+        layout.setProgress(key, `${file.name}: reading`);
+        const bytes = new Uint8Array(await file.arrayBuffer());
+        layout.setProgress(key, `${file.name}: parsing`);
+        const parsed = await engine.parse(file.name, bytes, (stage) => layout.setProgress(key, `${file.name}: ${stage}`));
+        const n = parsed.positions.length / 3;
+        if (replace) {
+          // the first file that opens replaces the demo (a file that fails keeps it)
+          clearSession();
+          session = epoch;
+          replace = false;
+          store.dispatch({ type: 'scene/loading', total: left + 1 });
+        }
+        if (session !== epoch) break;
+        layout.setProgress(key, `${file.name}: ${n.toLocaleString('en')} points, preparing for matching`);
+        const id = fragmentId(fragmentName(file.name), (x) => store.getState().fragments.some((f) => f.id === x));
+        await addFragment(
+          { id, name: fragmentName(file.name), positions: parsed.positions, normals: parsed.normals, pose: IDENTITY_POSE, referencePose: null, source: 'file', normalsSource: parsed.normalsSource, format: parsed.format },
+          thumbnailer,
+          session,
+        );
+        const ms = performance.now() - t0;
+        imports.push({ file: file.name, fragment: id, points: n, normals: parsed.normalsSource, ms, error: null });
+        layout.setProgress(key, null);
+      } catch (e) {
+        const m = e instanceof Error ? e.message : String(e);
+        const error = m.startsWith(file.name) ? m : `${file.name}: ${m}`;
+        errors.push(error);
+        imports.push({ file: file.name, fragment: null, points: 0, normals: null, ms: performance.now() - t0, error });
+        layout.setProgress(key, `${file.name}: not opened`, true);
+        store.dispatch({ type: 'scene/skipped' });
+      }
+    }
+    thumbnailer.dispose();
+    engine.releaseParser();
+    if (errors.length > 0) layout.alert(`Could not open ${errors.length === 1 ? 'a file' : `${errors.length} files`}: ${errors.join(' · ')}`);
+    if (session === epoch) store.dispatch({ type: 'scene/ready' });
+  }
+  mountFragmentImport(layout.fileInput, (files) => void openFiles(files));
 
   async function openScene(fragments: SceneFragmentFile[], doc: Doc, view: RestoredView): Promise<void> {
     await started;
@@ -333,11 +480,13 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
       store.dispatch({ type: 'scene/loading', total: fragments.length });
       const thumbnailer = createThumbnailer();
       for (const f of fragments) {
-        const { positions, normals } = await engine.parse(f.name || `${f.id}.ply`, f.bytes);
+        const { positions, normals, normalsSource } = await engine.parse(/\.[a-z]+$/i.test(f.name) ? f.name : `${f.id}.ply`, f.bytes.slice());
         if (positions.length / 3 !== f.points) throw new Error(`fragment ${f.name || f.id} has ${positions.length / 3} points, the scene says ${f.points}`);
-        await addFragment({ id: f.id, name: f.name, positions, normals, pose: f.pose, referencePose: f.referencePose }, thumbnailer);
+        const source = f.source ?? (f.referencePose ? 'demo' : 'file');
+        await addFragment({ id: f.id, name: f.name, positions, normals, pose: f.pose, referencePose: f.referencePose, source, normalsSource: f.normals ?? (source === 'demo' ? 'exact' : normalsSource) }, thumbnailer);
       }
       thumbnailer.dispose();
+      engine.releaseParser();
       store.dispatch({ type: 'scene/restore', doc, view });
       store.dispatch({ type: 'scene/ready' });
     } catch (e) {
@@ -365,6 +514,10 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
     ready: () => ready,
     points: (id) => buffers.get(id) ?? null,
     openScene,
+    openFiles,
+    showDemo,
+    onDemo: (l) => void demoListeners.push(l),
+    alert: (m) => layout.alert(m),
     shareParent: layout.share,
     fail: (error) => {
       if (store.getState().status === 'loading') store.dispatch({ type: 'scene/failed', error });
@@ -378,6 +531,8 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
         route: 'reassemble',
         engine: { ...engineState },
         ...snap,
+        budget,
+        imports: imports.map((x) => ({ ...x })),
         latency: {
           count: snap.latencies.length,
           p50: Number.isFinite(p50) ? p50 : null,

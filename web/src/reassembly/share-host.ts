@@ -3,11 +3,11 @@
 // its record and view to the scene document (share/reassembly/document.ts); restoring a
 // document loads its fragments into the page (parsed in the aligner worker) and replaces the
 // record, with an empty undo history.
-import type { ReassemblyState } from '../app/reassembly/state';
+import { shownFragments, type ReassemblyState } from '../app/reassembly/state';
 import type { ReassemblyPage } from './main';
 import type { SceneDocument } from '../share/document';
 import { encodePly } from '../share/ply';
-import { documentPose, reassemblyFromDocument, reassemblyRest, referencePoses } from '../share/reassembly/document';
+import { documentPose, fragmentInfo, reassemblyFromDocument, reassemblyRest, referencePoses } from '../share/reassembly/document';
 import type { HostContent, ShareHost } from '../share/session';
 
 export function createReassemblyShareHost(page: ReassemblyPage, defaultTitle: string): ShareHost {
@@ -20,9 +20,10 @@ export function createReassemblyShareHost(page: ReassemblyPage, defaultTitle: st
   return {
     capture(): HostContent | null {
       const s = store.getState();
-      if (restoring || s.status !== 'ready' || s.fragments.length === 0) return null;
+      const shown = shownFragments(s);
+      if (restoring || s.status !== 'ready' || shown.length === 0) return null;
       return {
-        fragments: s.fragments.map((f) => ({
+        fragments: shown.map((f) => ({
           id: f.id,
           name: f.name,
           points: f.count,
@@ -44,10 +45,11 @@ export function createReassemblyShareHost(page: ReassemblyPage, defaultTitle: st
       restoring = true;
       try {
         const reference = referencePoses(doc);
+        const info = fragmentInfo(doc);
         const files = doc.fragments.map((f) => {
           const bytes = blobs.get(f.hash);
           if (!bytes) throw new Error(`fragment ${f.name || f.id} is missing`);
-          return { id: f.id, name: f.name, points: f.points, bytes, pose: f.pose, referencePose: reference[f.id] ?? null };
+          return { id: f.id, name: f.name, points: f.points, bytes, pose: f.pose, referencePose: reference[f.id] ?? null, ...info[f.id] };
         });
         const { doc: record, view } = reassemblyFromDocument(doc);
         await page.openScene(files, record, view);

@@ -7,6 +7,9 @@ import type { SceneLink } from './links';
 import { mountSharePanel } from './panel';
 import { ShareSession, type ShareHost } from './session';
 import { memoryStore, openIndexedDbStore, requestPersistence } from './store';
+import { DeviceKeeper } from './device';
+
+export { DeviceKeeper, type DeviceStatus } from './device';
 
 export { parseSceneLink } from './links';
 export type { SceneLink } from './links';
@@ -28,14 +31,23 @@ export interface ShareOptions {
   link: SceneLink | null;
   /** Where the panel goes (default: #panel, else the body). */
   parent?: HTMLElement;
+  /** Keeps the user's own session on the device (the reassembly page); `report` shows errors. */
+  device?: { report(message: string): void };
 }
 
-export async function installShare(o: ShareOptions): Promise<ShareSession> {
+/** The share layer's offline store and scene format, opened once per page. */
+export async function openOffline(format: () => Promise<SceneFormat>): Promise<{ store: Awaited<ReturnType<typeof openIndexedDbStore>>; format: SceneFormat }> {
+  const store = await openIndexedDbStore().catch(() => memoryStore());
+  return { store, format: await format() };
+}
+
+export async function installShare(o: ShareOptions, offline?: { store: Awaited<ReturnType<typeof openIndexedDbStore>>; format: SceneFormat; keeper?: DeviceKeeper }): Promise<ShareSession> {
   registerServiceWorker();
   void requestPersistence();
-  const store = await openIndexedDbStore().catch(() => memoryStore());
-  const format = await o.format();
+  const { store, format } = offline ?? (await openOffline(o.format));
+  const keeper = offline?.keeper ?? (o.device ? new DeviceKeeper(store, format, o.device.report) : undefined);
   const session = new ShareSession({
+    captured: keeper,
     host: o.host,
     server: httpServer(),
     store,

@@ -80,6 +80,9 @@ export interface SessionDeps {
   debounceMs?: number;
   /** First retry delay when the server cannot be reached (ms); doubles up to 30 s. */
   retryMs?: number;
+  /** Hears every captured document (normalised JSON; its fragments' bytes already in the
+   * offline store) and every failure to capture one (device.ts keeps the session on the device). */
+  captured?: { document(json: string): Promise<void>; failed(message: string): void };
 }
 
 function message(e: unknown): string {
@@ -239,8 +242,9 @@ export class ShareSession {
     if (f.hash) return { hash: f.hash, bytes: null };
     const bytes = await f.bytes();
     const entry = { hash: await sha256Hex(bytes), bytes };
-    this.hashes.set(key, entry);
+    // stored first: a failure (quota) leaves the hash unknown, so the next capture tries again
     await this.d.store.putBlob(entry.hash, bytes);
+    this.hashes.set(key, entry);
     return entry;
   }
 
@@ -263,10 +267,12 @@ export class ShareSession {
       json = await this.currentJson();
     } catch (e) {
       this.error = `The scene cannot be saved: ${message(e)}`;
+      this.d.captured?.failed(this.error);
       this.emit();
       return;
     }
     if (json === null) return;
+    if (this.d.captured) await this.d.captured.document(json);
     const r = this.record;
     if (this.mode === 'view') {
       this.viewDraft = r && json === r.doc ? null : json;

@@ -33,6 +33,7 @@ export interface OfflineStore {
   putBlob(hash: string, bytes: Uint8Array): Promise<void>;
   getScene(id: string): Promise<LocalScene | null>;
   putScene(scene: LocalScene): Promise<void>;
+  deleteScene(id: string): Promise<void>;
   keep(version: KeptVersion): Promise<void>;
   kept(sceneId: string): Promise<KeptVersion[]>;
 }
@@ -58,6 +59,7 @@ export function memoryStore(): OfflineStore {
     putBlob: async (h, b) => void blobs.set(h, b.slice()),
     getScene: async (id) => (scenes.has(id) ? structuredClone(scenes.get(id) as LocalScene) : null),
     putScene: async (s) => void scenes.set(s.id, structuredClone(s)),
+    deleteScene: async (id) => void scenes.delete(id),
     keep: async (v) => void kept.push(structuredClone(v)),
     kept: async (id) => kept.filter((k) => k.sceneId === id).map((k) => structuredClone(k)),
   };
@@ -102,6 +104,11 @@ export async function openIndexedDbStore(name = 'pharos-share'): Promise<Offline
       return ((await promised(db.transaction('scenes').objectStore('scenes').get(id))) as LocalScene | undefined) ?? null;
     },
     putScene: (s) => put('scenes', s),
+    async deleteScene(id) {
+      const tx = db.transaction('scenes', 'readwrite');
+      tx.objectStore('scenes').delete(id);
+      await done(tx);
+    },
     keep: (v) => put('kept', v),
     async kept(sceneId) {
       return (await promised(db.transaction('kept').objectStore('kept').index('sceneId').getAll(sceneId))) as KeptVersion[];

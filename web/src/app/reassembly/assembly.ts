@@ -36,3 +36,27 @@ export function ungroup(state: ReassemblyState, fragment: string): ReassemblySta
   const history: AssemblyEvent[] = [...doc.history, { op: 'ungroup', group: g.id, fragments: g.fragments }];
   return { ...record(state, { ...doc, groups, pairs: [], history }), selectedPair: null };
 }
+
+/**
+ * Removes a fragment from the session (undoable: the record lists it as removed and undo brings
+ * it back with its group): it leaves the panes and its group (a group left with one member is
+ * dissolved), and the pairs on it go.
+ */
+export function removeFragment(state: ReassemblyState, fragment: string): ReassemblyState {
+  const { doc } = state;
+  if (!state.fragments.some((f) => f.id === fragment) || doc.removed?.includes(fragment)) return state;
+  const groups = doc.groups.map((g) => (g.fragments.includes(fragment) ? { ...g, fragments: g.fragments.filter((f) => f !== fragment) } : g)).filter((g) => g.fragments.length >= 2);
+  const inPane = (side: 'left' | 'right') => doc.panes[side] !== null && membersOf(doc, doc.panes[side] as string).includes(fragment);
+  const panes = { left: inPane('left') ? null : doc.panes.left, right: inPane('right') ? null : doc.panes.right };
+  const touched = panes.left !== doc.panes.left || panes.right !== doc.panes.right;
+  const pairs = touched ? [] : doc.pairs.filter((p) => p.left?.fragment !== fragment && p.right?.fragment !== fragment);
+  const next: Doc = { ...doc, panes, groups, pairs, removed: [...(doc.removed ?? []), fragment] };
+  const s = record(state, next);
+  return { ...s, selectedPair: null, result: touched ? null : s.result };
+}
+
+/** The fragment "Remove fragment" acts on: the last-used pane's, else the other pane's. */
+export function removalTarget(doc: Doc): string | null {
+  const last = doc.panes[doc.lastPane];
+  return last ?? doc.panes[doc.lastPane === 'left' ? 'right' : 'left'];
+}

@@ -1,7 +1,7 @@
 // Every change of the reassembly state is a command: a plain object reduced by
 // `reduceReassembly` (a pure function), and the page's store that dispatches them.
 import { createStore, type Store } from '../store';
-import { ungroup, validate } from './assembly';
+import { removeFragment, ungroup, validate } from './assembly';
 import { frameView, PITCH_LIMIT, pan, withCamera } from './camera';
 import { alignable, objectsKey, type Anchor, type Doc } from './doc';
 import { fromHistory, record } from './history';
@@ -16,6 +16,11 @@ import { CURVATURE_SCALE_MAX, CURVATURE_SCALE_MIN, initialReassembly, LATENCY_SA
 
 export type ReassemblyCommand =
   | { type: 'scene/loading'; total: number }
+  /** More fragments are being opened into the current session (`count` of them). */
+  | { type: 'scene/adding'; count: number }
+  /** One of the fragments being opened could not be loaded (it will not come). */
+  | { type: 'scene/skipped' }
+  | { type: 'fragment/remove'; fragment: string }
   | { type: 'scene/fragment'; fragment: FragmentMeta }
   | { type: 'scene/ready' }
   /** Replaces the record and the view settings (a shared scene opened); the undo history starts empty. */
@@ -57,8 +62,14 @@ function reduceInner(state: ReassemblyState, cmd: ReassemblyCommand): Reassembly
       fragments.sort((x, y) => x.id.localeCompare(y.id, 'en', { numeric: true }));
       return { ...state, fragments, loaded: fragments.length, doc: { ...state.doc, poses: { ...state.doc.poses, [f.id]: f.startPose } } };
     }
+    case 'scene/adding':
+      return { ...state, status: 'loading', total: Math.max(state.total, state.loaded) + cmd.count, error: null };
+    case 'scene/skipped':
+      return { ...state, total: Math.max(state.loaded, state.total - 1) };
+    case 'fragment/remove':
+      return removeFragment(state, cmd.fragment);
     case 'scene/ready':
-      return { ...state, status: 'ready' };
+      return { ...state, status: 'ready', total: state.loaded };
     case 'scene/failed':
       return { ...state, status: 'error', error: cmd.error };
     case 'scene/restore':
@@ -155,7 +166,7 @@ export function reduceReassembly(state: ReassemblyState, cmd: ReassemblyCommand)
   if (next === state) return state;
   const a = state.doc;
   const b = next.doc;
-  if (a.panes !== b.panes || a.pairs !== b.pairs || a.poses !== b.poses || a.groups !== b.groups) {
+  if (a.panes !== b.panes || a.pairs !== b.pairs || a.poses !== b.poses || a.groups !== b.groups || a.removed !== b.removed) {
     const objectsChanged = objectsKey(a) !== objectsKey(b);
     return {
       ...next,

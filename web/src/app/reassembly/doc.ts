@@ -46,6 +46,8 @@ export interface Doc {
   /** The pane assigned last (a thumbnail tap goes to the free pane, else this one). */
   lastPane: Side;
   history: AssemblyEvent[];
+  /** Fragments removed from the session ("Remove fragment"; undo brings them back). */
+  removed?: string[];
 }
 
 export function other(side: Side): Side {

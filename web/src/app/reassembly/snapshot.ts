@@ -6,7 +6,7 @@ import { groupOf, type Doc, type Group, type Pair } from './doc';
 import type { Matrix, PoseError } from './math';
 import { canValidate, fragmentErrors, resultError, type FragmentError, type ResultState } from './result';
 import type { SimilarQuery } from './similar';
-import type { PaneView, ReassemblyState } from './state';
+import { hasReference, shownFragments, type PaneView, type ReassemblyState } from './state';
 
 export interface ReassemblySnapshot {
   status: ReassemblyState['status'];
@@ -31,6 +31,8 @@ export interface ReassemblySnapshot {
     id: string;
     name: string;
     count: number;
+    source: 'demo' | 'file';
+    normals: 'exact' | 'file' | 'estimated';
     placed: boolean;
     group: string | null;
     pose: Matrix;
@@ -42,6 +44,8 @@ export interface ReassemblySnapshot {
   canValidate: boolean;
   transparent: boolean;
   training: boolean;
+  /** The session has a reference assembly (the demo): the Training panel and the reference error are offered. */
+  hasReference: boolean;
   curvature: { on: boolean; scale: number };
   similar: SimilarQuery | null;
   cameras: Record<PaneView, CameraState>;
@@ -79,12 +83,14 @@ export function reassemblySnapshot(state: ReassemblyState): ReassemblySnapshot {
       : null,
     resultError: state.resultError,
     groups: state.doc.groups,
-    fragments: state.fragments.map((f) => {
+    fragments: shownFragments(state).map((f) => {
       const g = groupOf(state.doc, f.id);
       return {
         id: f.id,
         name: f.name,
         count: f.count,
+        source: f.source ?? 'demo',
+        normals: f.normals ?? 'exact',
         placed: g !== null,
         group: g?.id ?? null,
         pose: state.doc.poses[f.id] ?? f.startPose,
@@ -97,6 +103,7 @@ export function reassemblySnapshot(state: ReassemblyState): ReassemblySnapshot {
     canValidate: canValidate(state),
     transparent: state.transparent,
     training: state.training,
+    hasReference: hasReference(state),
     curvature: state.curvature,
     similar: state.similar,
     cameras: state.cameras,

@@ -24,6 +24,23 @@ export interface FragmentMeta {
   /** Pose at load time and, for training scenes, in the reference assembly. */
   startPose: Matrix;
   referencePose: Matrix | null;
+  /** Where it came from: the built-in demo (default) or a file the user opened. */
+  source?: 'demo' | 'file';
+  /** Whether its normals are the demo's exact ones (default), the file's, or estimated. */
+  normals?: 'exact' | 'file' | 'estimated';
+  /** The file's format (ply, obj, stl, text), for imported fragments. */
+  format?: string;
+}
+
+/** The fragments shown: those not removed ("Remove fragment", undoable: the record keeps the list). */
+export function shownFragments(state: Pick<ReassemblyState, 'fragments' | 'doc'>): FragmentMeta[] {
+  const removed = state.doc.removed;
+  return removed && removed.length > 0 ? state.fragments.filter((f) => !removed.includes(f.id)) : state.fragments;
+}
+
+/** True when the session has a reference assembly (the demo, or a scene that supplies one): training is offered. */
+export function hasReference(state: Pick<ReassemblyState, 'fragments' | 'doc'>): boolean {
+  return shownFragments(state).some((f) => f.referencePose !== null);
 }
 
 export interface ReassemblyState {

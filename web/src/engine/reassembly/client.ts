@@ -17,15 +17,23 @@ export interface AlignAnswer {
   repliedAt: number;
 }
 
+export interface ParsedFile {
+  positions: Float64Array;
+  normals: Float64Array;
+  normalsSource: 'file' | 'estimated';
+  format: string;
+  ms: number;
+}
+
 interface Channel {
   ready: Promise<{ version: string; fragments: number }>;
-  call(req: WithoutId<ReassemblyRequest>): Promise<ReassemblyReply>;
+  call(req: WithoutId<ReassemblyRequest>, onProgress?: (stage: string) => void): Promise<ReassemblyReply>;
   terminate(): void;
 }
 
 function channel(name: string): Channel {
   const worker = new Worker(new URL('./worker.ts', import.meta.url), { type: 'module', name });
-  const pending = new Map<number, { resolve: (r: ReassemblyReply) => void; reject: (e: Error) => void }>();
+  const pending = new Map<number, { resolve: (r: ReassemblyReply) => void; reject: (e: Error) => void; progress?: (stage: string) => void }>();
   let nextId = 1;
   let settle!: { resolve: (v: { version: string; fragments: number }) => void; reject: (e: Error) => void };
   const ready = new Promise<{ version: string; fragments: number }>((resolve, reject) => (settle = { resolve, reject }));
@@ -35,6 +43,7 @@ function channel(name: string): Channel {
     if (reply.type === 'failed') return settle.reject(new Error(reply.error));
     const p = pending.get(reply.id);
     if (!p) return;
+    if (reply.type === 'progress') return p.progress?.(reply.stage);
     pending.delete(reply.id);
     if (reply.type === 'error') p.reject(new Error(reply.error));
     else p.resolve(reply);
@@ -47,10 +56,10 @@ function channel(name: string): Channel {
   };
   return {
     ready,
-    call(req) {
+    call(req, onProgress) {
       const msg = { ...req, id: nextId++ } as ReassemblyRequest;
       return new Promise((resolve, reject) => {
-        pending.set(msg.id, { resolve, reject });
+        pending.set(msg.id, { resolve, reject, progress: onProgress });
         worker.postMessage(msg, reassemblyTransferables(msg));
       });
     },
@@ -66,8 +75,16 @@ export interface ReassemblyEngine {
    * them), each delivered to `onFragment` as it is done.
    */
   generateDemo(count: number, points: number, workers: number, onFragment: (f: GeneratedFragment, ms: number) => void): Promise<void>;
-  /** Parses a point file (PLY, OBJ, XYZ) in the aligner worker. */
-  parse(name: string, bytes: Uint8Array): Promise<{ positions: Float64Array; normals: Float64Array }>;
+  /**
+   * Parses a point file (PLY, OBJ, STL, XYZ text; gls-wasm's dispatcher) in a parser worker
+   * (the aligner stays free for alignments); the bytes are transferred. Normals are estimated
+   * when the file has none (`normalsSource`); `onProgress` hears the stages.
+   */
+  parse(name: string, bytes: Uint8Array, onProgress?: (stage: string) => void): Promise<ParsedFile>;
+  /** Ends the parser worker (its wasm memory grows to the largest file and never shrinks). */
+  releaseParser(): void;
+  /** Forgets every fragment in the aligner (the session was replaced). */
+  reset(): Promise<void>;
   /** Prepares a fragment for matching (the buffers are transferred). */
   addFragment(id: string, positions: Float64Array, normals: Float64Array): Promise<number>;
   /** κ·t of every point of a fragment at scale `t` (NaN where the fit is undefined). */
@@ -96,6 +113,7 @@ export function startReassemblyEngine(
     onAnswer,
     onSuperseded,
   );
+  let parser: Channel | null = null;
   return {
     ready: main.ready,
     async generateDemo(count, points, workers, onFragment) {
@@ -117,10 +135,20 @@ export function startReassemblyEngine(
         for (const h of helpers) h.terminate();
       }
     },
-    async parse(name, bytes) {
-      const r = await main.call({ type: 'parse', name, bytes: bytes.slice() });
+    async parse(name, bytes, onProgress) {
+      parser ??= channel('pharos-parser');
+      const p = parser;
+      await p.ready;
+      const r = await p.call({ type: 'parse', name, bytes }, onProgress);
       if (r.type !== 'parsed') throw new Error(`unexpected reply ${r.type}`);
-      return { positions: r.positions, normals: r.normals };
+      return { positions: r.positions, normals: r.normals, normalsSource: r.normalsSource, format: r.format, ms: r.ms };
+    },
+    releaseParser() {
+      parser?.terminate();
+      parser = null;
+    },
+    async reset() {
+      await main.call({ type: 'reset' });
     },
     async addFragment(id, positions, normals) {
       const r = await main.call({ type: 'add-fragment', fragment: id, positions, normals });

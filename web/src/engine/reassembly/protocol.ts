@@ -24,14 +24,29 @@ export type ReassemblyRequest =
   /** Similarity query: D from `point` of `fragment` to every point of each of `fragments`, at `scales`. */
   | { id: number; type: 'similar'; fragment: string; point: number; fragments: string[]; scales: number[] }
   /** Prepares a group ahead of its first alignment (a new group in a pane). */
-  | { id: number; type: 'prepare'; object: AlignObject };
+  | { id: number; type: 'prepare'; object: AlignObject }
+  /** Forgets every fragment (the session was replaced). */
+  | { id: number; type: 'reset' };
 
 export type ReassemblyReply =
   | { type: 'ready'; version: string; fragments: number }
   | { type: 'failed'; error: string }
   | { id: number; type: 'generated'; fragment: GeneratedFragment; ms: number }
   | { id: number; type: 'added'; kept: number; ms: number }
-  | { id: number; type: 'parsed'; positions: Float64Array; normals: Float64Array; ms: number }
+  | {
+      id: number;
+      type: 'parsed';
+      positions: Float64Array;
+      normals: Float64Array;
+      /** Where the normals come from: the file's, or estimated (the file had none usable). */
+      normalsSource: 'file' | 'estimated';
+      /** ply, obj, stl or text. */
+      format: string;
+      ms: number;
+    }
+  /** A long request's stage (a file being parsed: "estimating normals"). */
+  | { id: number; type: 'progress'; stage: string }
+  | { id: number; type: 'reset' }
   | { id: number; type: 'prepared'; ms: number }
   | { id: number; type: 'curvature'; fragment: string; t: number; values: Float32Array; ms: number }
   /** D per point of each requested fragment, in order (NaN where undefined). */

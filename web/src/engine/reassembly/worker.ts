@@ -69,12 +69,31 @@ function handle(req: ReassemblyRequest): ReassemblyReply {
       const t0 = performance.now();
       const cloud = wasm.parse_point_cloud(req.bytes, req.name);
       try {
-        if (cloud.normals_source === 'none') cloud.estimate_normals(NORMAL_K);
-        return { id: req.id, type: 'parsed', positions: new Float64Array(cloud.positions), normals: new Float64Array(cloud.normals), ms: performance.now() - t0 };
+        const estimated = cloud.normals_source === 'none';
+        if (estimated) {
+          post({ id: req.id, type: 'progress', stage: `${cloud.len.toLocaleString('en')} points, estimating normals` });
+          cloud.estimate_normals(NORMAL_K);
+        }
+        return {
+          id: req.id,
+          type: 'parsed',
+          positions: new Float64Array(cloud.positions),
+          normals: new Float64Array(cloud.normals),
+          normalsSource: estimated ? 'estimated' : 'file',
+          format: cloud.format,
+          ms: performance.now() - t0,
+        };
       } finally {
         cloud.free();
       }
     }
+    case 'reset':
+      aligner?.free();
+      aligner = null;
+      sources.clear();
+      descriptors.clear();
+      groups.length = 0;
+      return { id: req.id, type: 'reset' };
     case 'add-fragment': {
       const t0 = performance.now();
       aligner ??= new wasm.Aligner(0);

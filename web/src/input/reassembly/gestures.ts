@@ -261,8 +261,23 @@ export function attachThumbnail(button: HTMLButtonElement, fragment: string, sto
 
 export interface ToolbarActions {
   export(): void;
+  /** "Demo": the demo statue again. */
+  demo?(): void;
+  /** "Remove fragment". */
+  remove?(): void;
   /** The curvature slider's value to a scale. */
   sliderToScale(v: number): number;
+}
+
+/** A vertical wheel over the strip scrolls it sideways (touch scrolls it through the thumbnails). */
+export function attachStripWheel(strip: HTMLElement): () => void {
+  const onWheel = (e: WheelEvent) => {
+    if (Math.abs(e.deltaY) <= Math.abs(e.deltaX)) return;
+    e.preventDefault();
+    strip.scrollLeft += e.deltaMode === 1 ? 40 * e.deltaY : e.deltaY;
+  };
+  strip.addEventListener('wheel', onWheel, { passive: false });
+  return () => strip.removeEventListener('wheel', onWheel);
 }
 
 /** The toolbar buttons and the keyboard shortcuts (Ctrl+Z, Ctrl+Shift+Z / Ctrl+Y, Delete). */
@@ -291,6 +306,8 @@ export function attachToolbar(buttons: Record<string, HTMLButtonElement>, store:
     ['curvature', () => d({ type: 'view/curvature', on: !store.getState().curvature.on })],
     ['clearSimilar', () => d({ type: 'view/similar', similar: null })],
     ['export', () => actions.export()],
+    ['demo', () => actions.demo?.()],
+    ['remove', () => actions.remove?.()],
   ];
   for (const [name, h] of handlers) buttons[name]?.addEventListener('click', h);
   const onScale = () => curvatureScale && d({ type: 'view/curvature', scale: actions.sliderToScale(Number(curvatureScale.value)) });

@@ -2,12 +2,15 @@
 // the GLS aid's per-point attributes: κ·t `kt`, the similarity highlight `hl`), shared by every
 // pane that shows the fragment, and its typical point spacing.
 import * as THREE from 'three';
+import { gather } from '../../app/reassembly/decimate';
 
 export interface FragmentBuffers {
   id: string;
   /** Flat xyz and unit normals in the fragment's own frame. */
   positions: Float32Array;
   normals: Float32Array;
+  /** The file indices of the points drawn, in drawing order (app/reassembly/decimate.ts); all, in order, when absent. */
+  drawn?: Uint32Array;
 }
 
 export interface FragmentData {
@@ -17,8 +20,19 @@ export interface FragmentData {
   derived: THREE.BufferGeometry[];
   /** κ·t is attached (the curvature colouring can show). */
   hasKt: boolean;
+  /** Every point of the file (file order): where a file index is. */
   positions: Float32Array;
+  /** The file index of each drawn point (null: every point, in file order). */
+  drawn: Uint32Array | null;
+  /** Points drawn. */
+  drawnCount: number;
+  /** Typical distance between the drawn points. */
   spacing: number;
+}
+
+/** The file index of a drawn point (what a pick reports). */
+export function fileIndexOf(data: FragmentData, drawnIndex: number): number {
+  return data.drawn ? data.drawn[drawnIndex] : drawnIndex;
 }
 
 /** 2 × the median distance from 128 spread points to their nearest neighbour. */
@@ -43,12 +57,17 @@ export function estimateSpacing(p: Float32Array): number {
 }
 
 export function createFragmentData(b: FragmentBuffers): FragmentData {
+  const count = b.positions.length / 3;
+  const identity = !b.drawn || (b.drawn.length === count && b.drawn.every((v, k) => v === k));
+  const drawn = identity ? null : (b.drawn as Uint32Array);
+  const positions = drawn ? gather(b.positions, drawn, 3) : b.positions;
+  const normals = drawn ? gather(b.normals, drawn, 3) : b.normals;
   const geometry = new THREE.BufferGeometry();
-  geometry.setAttribute('position', new THREE.BufferAttribute(b.positions, 3));
-  geometry.setAttribute('normal', new THREE.BufferAttribute(b.normals, 3));
+  geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
+  geometry.setAttribute('normal', new THREE.BufferAttribute(normals, 3));
   geometry.computeBoundingSphere();
   geometry.computeBoundingBox();
-  return { id: b.id, geometry, derived: [], hasKt: false, positions: b.positions, spacing: estimateSpacing(b.positions) };
+  return { id: b.id, geometry, derived: [], hasKt: false, positions: b.positions, drawn, drawnCount: positions.length / 3, spacing: estimateSpacing(positions) };
 }
 
 /** Attaches per point κ·t (NaN where undefined) to the fragment's geometries, or drops it (null). */
@@ -58,8 +77,9 @@ export function setCurvature(data: FragmentData, values: Float32Array | null): v
     return;
   }
   // NaN (no fit at that scale) travels as a large sentinel: the shader greys it
-  const kt = new Float32Array(values.length);
-  for (let i = 0; i < values.length; i++) kt[i] = Number.isFinite(values[i]) ? values[i] : 1e9;
+  const shown = data.drawn ? gather(values, data.drawn) : values;
+  const kt = new Float32Array(shown.length);
+  for (let i = 0; i < shown.length; i++) kt[i] = Number.isFinite(shown[i]) ? shown[i] : 1e9;
   const attr = new THREE.BufferAttribute(kt, 1);
   for (const g of [data.geometry, ...data.derived]) g.setAttribute('kt', attr);
   data.hasKt = true;
@@ -74,7 +94,7 @@ export function setSimilar(data: FragmentData, mask: Uint8Array | null): boolean
     (have.array as Float32Array).fill(0);
     have.needsUpdate = true;
   } else {
-    const attr = new THREE.BufferAttribute(Float32Array.from(mask), 1);
+    const attr = new THREE.BufferAttribute(Float32Array.from(data.drawn ? gather(mask, data.drawn) : mask), 1);
     for (const g of [data.geometry, ...data.derived]) g.setAttribute('hl', attr);
   }
   return true;

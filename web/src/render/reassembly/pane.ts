@@ -39,8 +39,9 @@ export interface Pane {
 }
 
 /**
- * Points drawn per fragment in the result pane (the demo's points are in random order, so a
- * prefix is a uniform subset): the result pane is redrawn at every alignment, so its cost is
+ * Points drawn per fragment in the result pane (the demo's points are in random order, and
+ * imported fragments are drawn in random order, app/reassembly/decimate.ts, so a prefix is a
+ * uniform subset): the result pane is redrawn at every alignment, so its cost is
  * on the latency path; splats grow to keep the surface closed.
  */
 const RESULT_POINTS = 12000;
@@ -73,7 +74,7 @@ export function objectFor(view: Pane, data: FragmentData, role: Role): THREE.Poi
   if (!o) {
     let geometry = data.geometry;
     let spacing = data.spacing;
-    const count = data.positions.length / 3;
+    const count = data.drawnCount;
     if (view.name === 'result' && count > RESULT_POINTS) {
       geometry = new THREE.BufferGeometry();
       geometry.setAttribute('position', data.geometry.getAttribute('position'));

@@ -13,7 +13,7 @@ import { type Anchor, membersOf } from '../../app/reassembly/doc';
 import type { Matrix, Vec3 } from '../../app/reassembly/math';
 import { resultPoses } from '../../app/reassembly/result';
 import type { PaneView, ReassemblyState, Side } from '../../app/reassembly/state';
-import { createFragmentData, type FragmentBuffers, type FragmentData, setCurvature, setSimilar } from './fragments';
+import { createFragmentData, type FragmentBuffers, type FragmentData, fileIndexOf, setCurvature, setSimilar } from './fragments';
 import { createMarkers } from './markers';
 import { createPane, objectFor, type Pane, placeCamera, project, type Role, resize, type ScreenPoint, setMatrix, worldOf } from './pane';
 import { rayHit } from './picking';
@@ -27,6 +27,8 @@ export interface ReassemblyViews {
   /** Resolves once each view has drawn a frame. */
   readonly firstFrame: Promise<void>;
   addFragment(b: FragmentBuffers): void;
+  /** Forgets a fragment's GPU data (a session replaced). */
+  removeFragment(id: string): void;
   /** The contact surface of the result for input `input`: flat xyz in A's frame. */
   setContact(input: number, contactA: Float32Array, contactB: Float32Array): void;
   /** The front-most point of the pane's object under a page position, or null (background). */
@@ -159,6 +161,28 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       fragments.set(b.id, createFragmentData(b));
       request('left', 'right', 'result');
     },
+    removeFragment(id) {
+      const data = fragments.get(id);
+      if (!data) return;
+      fragments.delete(id);
+      for (const v of Object.values(views)) {
+        for (const [key, o] of v.objects) {
+          if (o.userData.fragment !== id) continue;
+          v.scene.remove(o);
+          (o.material as THREE.Material).dispose();
+          v.objects.delete(key);
+        }
+        const shadow = v.shadows.get(id);
+        if (shadow) {
+          v.scene.remove(shadow);
+          shadow.geometry.dispose();
+          (shadow.material as THREE.Material).dispose();
+          v.shadows.delete(id);
+        }
+      }
+      for (const g of [data.geometry, ...data.derived]) g.dispose();
+      request('left', 'right', 'result');
+    },
     setContact(input, a, b) {
       result.setContact(input, a, b);
       request('result');
@@ -169,7 +193,10 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       sync(view, s);
       const hit = rayHit(view, s, fragments, clientX, clientY);
       if (!hit || hit.index === undefined) return null;
-      return { fragment: hit.object.userData.fragment as string, point: hit.index };
+      const fragment = hit.object.userData.fragment as string;
+      const data = fragments.get(fragment);
+      // taps pick among the drawn points and name the point by its index in the file
+      return data ? { fragment, point: fileIndexOf(data, hit.index) } : null;
     },
     worldPoint(view, anchor) {
       const v = views[view];

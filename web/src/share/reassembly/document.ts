@@ -13,7 +13,7 @@
 import type { CameraState } from '../../app/reassembly/camera';
 import type { Anchor, AssemblyEvent, Doc, Pair } from '../../app/reassembly/doc';
 import type { RestoredView } from '../../app/reassembly/restore';
-import { DEFAULT_CURVATURE_SCALE, type PaneView, type ReassemblyState, type Side } from '../../app/reassembly/state';
+import { DEFAULT_CURVATURE_SCALE, shownFragments, type FragmentMeta, type PaneView, type ReassemblyState, type Side } from '../../app/reassembly/state';
 import type { Matrix, SceneDocument, SceneHistoryEntry, ScenePair, ScenePairing } from '../document';
 
 /** The view key naming the page a scene opens in. */
@@ -45,8 +45,12 @@ export function reassemblyRest(state: ReassemblyState, title: string): Rest {
   const { doc } = state;
   const pairings: ScenePairing[] = [];
   const history: SceneHistoryEntry[] = [];
+  const shown = shownFragments(state);
+  const kept = new Set(shown.map((f) => f.id));
+  // a removed fragment leaves the document, and so do the events that name it
+  const names = (e: AssemblyEvent) => e.fragments.every((f) => kept.has(f)) && (e.op !== 'join' || e.pairs.every((p) => (!p.left || kept.has(p.left.fragment)) && (!p.right || kept.has(p.right.fragment))));
   let joins = 0;
-  for (const e of doc.history) {
+  for (const e of doc.history.filter(names)) {
     if (e.op === 'join') {
       const id = `join-${++joins}`;
       pairings.push({ id, pairs: e.pairs, validated: true, result: roundAll(e.transform) });
@@ -57,7 +61,13 @@ export function reassemblyRest(state: ReassemblyState, title: string): Rest {
   }
   if (doc.pairs.length > 0) pairings.push({ id: OPEN_PAIRING, pairs: doc.pairs, validated: false });
   const reference: Record<string, Matrix> = {};
-  for (const f of state.fragments) if (f.referencePose) reference[f.id] = roundAll(f.referencePose);
+  for (const f of shown) if (f.referencePose) reference[f.id] = roundAll(f.referencePose);
+  const sources: Record<string, string> = {};
+  const normals: Record<string, string> = {};
+  for (const f of shown) {
+    sources[f.id] = f.source ?? 'demo';
+    normals[f.id] = f.normals ?? 'exact';
+  }
   const c = state.cameras;
   return {
     title,
@@ -75,8 +85,26 @@ export function reassemblyRest(state: ReassemblyState, title: string): Rest {
       transparent: state.transparent,
       training: state.training,
       curvature: { on: state.curvature.on, scale: round(state.curvature.scale) },
+      sources,
+      normals,
     },
   };
+}
+
+/** Where each fragment of a document came from and its normals (view.sources / view.normals; a
+ * document without them: the demo's fragments have a reference pose, other fragments are files). */
+export function fragmentInfo(d: SceneDocument): Record<string, Pick<FragmentMeta, 'source' | 'normals'>> {
+  const v = isRecord(d.view) ? d.view : {};
+  const sources = isRecord(v.sources) ? v.sources : {};
+  const normals = isRecord(v.normals) ? v.normals : {};
+  const reference = referencePoses(d);
+  const out: Record<string, Pick<FragmentMeta, 'source' | 'normals'>> = {};
+  for (const f of d.fragments) {
+    const source = sources[f.id] === 'demo' || sources[f.id] === 'file' ? sources[f.id] : reference[f.id] ? 'demo' : 'file';
+    const n = normals[f.id];
+    out[f.id] = { source: source as 'demo' | 'file', normals: n === 'exact' || n === 'file' || n === 'estimated' ? n : source === 'demo' ? 'exact' : 'file' };
+  }
+  return out;
 }
 
 function isRecord(v: unknown): v is Record<string, unknown> {

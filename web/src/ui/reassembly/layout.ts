@@ -6,7 +6,8 @@
 import { groupOf, membersOf } from '../../app/reassembly/doc';
 import { canValidate } from '../../app/reassembly/result';
 import { reassemblySnapshot } from '../../app/reassembly/snapshot';
-import { CURVATURE_SCALE_MAX, CURVATURE_SCALE_MIN, type PaneView, type ReassemblyState, type Side } from '../../app/reassembly/state';
+import { CURVATURE_SCALE_MAX, CURVATURE_SCALE_MIN, hasReference, shownFragments, type FragmentMeta, type PaneView, type ReassemblyState, type Side } from '../../app/reassembly/state';
+import { removalTarget } from '../../app/reassembly/assembly';
 
 /** Steps of the curvature scale slider. */
 export const SLIDER_STEPS = 40;
@@ -35,12 +36,29 @@ export interface ReassemblyLayout {
   thumbnailCanvas(fragment: string): HTMLCanvasElement | null;
   /** Where the sharing panel goes (below the toolbar). */
   share: HTMLElement;
+  /** "Open fragments…": the page's file input (several files) and the button that opens it. */
+  fileInput: HTMLInputElement;
+  /** The strip's filter (by name or group). */
+  filter: HTMLInputElement;
+  /** Shows a message in the page's alert region (role="alert"), or clears it (null). */
+  alert(message: string | null): void;
+  /** One progress line per file being opened (null removes the line). */
+  setProgress(key: string, text: string | null, failed?: boolean): void;
   /** Called with each new thumbnail button (for the input layer). */
   onThumbnail(listener: (fragment: string, button: HTMLButtonElement) => void): void;
   dispose(): void;
 }
 
-export type ButtonName = 'undo' | 'redo' | 'validate' | 'deletePair' | 'ungroup' | 'transparent' | 'training' | 'curvature' | 'clearSimilar' | 'export';
+export type ButtonName = 'open' | 'demo' | 'undo' | 'redo' | 'validate' | 'deletePair' | 'ungroup' | 'remove' | 'transparent' | 'training' | 'curvature' | 'clearSimilar' | 'export';
+
+/** The files the page opens (the file input's accept list). */
+export const FRAGMENT_FILES = '.ply,.obj,.stl,.xyz,.txt,.pts,.asc,.xyzn,.xyzrgb,.csv';
+
+/** Buttons of the strip's bar (before the strip). */
+const BAR_BUTTONS: { name: ButtonName; label: string; title: string }[] = [
+  { name: 'open', label: 'Open fragments…', title: 'Open point files or meshes as fragments (PLY, OBJ, STL, XYZ text); or drop files or a folder on the page' },
+  { name: 'demo', label: 'Demo', title: 'Show the demo statue again (your fragments stay on this device)' },
+];
 
 const BUTTONS: { name: ButtonName; label: string; title: string; toggle?: boolean }[] = [
   { name: 'undo', label: 'Undo', title: 'Undo the last action' },
@@ -48,12 +66,23 @@ const BUTTONS: { name: ButtonName; label: string; title: string; toggle?: boolea
   { name: 'deletePair', label: 'Delete pair', title: 'Delete the selected pair (or long-press a marker)' },
   { name: 'validate', label: 'Validate', title: 'Accept the match: join B to A’s group' },
   { name: 'ungroup', label: 'Ungroup', title: 'Split the left pane’s group into its fragments' },
+  { name: 'remove', label: 'Remove fragment', title: 'Remove the last-used pane’s fragment from the session (Undo brings it back)' },
   { name: 'transparent', label: 'Semi-transparent', title: 'Show the result semi-transparent', toggle: true },
   { name: 'training', label: 'Training', title: 'Show the error against the reference assembly', toggle: true },
   { name: 'curvature', label: 'Curvature', title: 'Colour the fragments by curvature (GLS κ·t) at the chosen scale', toggle: true },
   { name: 'clearSimilar', label: 'Clear similar', title: 'Clear the points highlighted by the similarity query (long-press a fragment’s surface to run one)' },
   { name: 'export', label: 'Export', title: 'Download the assembly: a 4×4 matrix per fragment, a JSON, a merged PLY (one ZIP)' },
 ];
+
+/** An RMS in the file's own unit: 3 significant digits at every scale (metres or millimetres). */
+export function rmsText(rms: number): string {
+  return rms === 0 ? '0' : rms.toPrecision(3);
+}
+
+/** The unit the gauge states: the files' own (imported fragments) or the demo scene's. */
+function unit(s: ReassemblyState): string {
+  return s.fragments.some((f) => f.source === 'file') ? 'file units' : 'scene units';
+}
 
 function el<K extends keyof HTMLElementTagNameMap>(tag: K, cls: string, attrs: Record<string, string> = {}): HTMLElementTagNameMap[K] {
   const e = document.createElement(tag);
@@ -64,6 +93,23 @@ function el<K extends keyof HTMLElementTagNameMap>(tag: K, cls: string, attrs: R
 
 export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore): ReassemblyLayout {
   const root = el('section', 'reassembly', { 'aria-label': 'Reassembly' });
+  const bar = el('div', 'strip-bar');
+  const fileInput = el('input', 'visually-hidden', { type: 'file', multiple: '', accept: FRAGMENT_FILES, 'aria-label': 'Open fragments (PLY, OBJ, STL or XYZ text)' });
+  const filter = el('input', 'strip-filter', { type: 'search', placeholder: 'Filter by name', 'aria-label': 'Filter fragments' });
+  const progress = el('ul', 'import-progress', { role: 'status', 'aria-label': 'Opening fragments' });
+  bar.append(fileInput);
+  const buttons = {} as Record<ButtonName, HTMLButtonElement>;
+  for (const b of BAR_BUTTONS) {
+    const button = el('button', `tool tool-${b.name}`, { type: 'button', title: b.title });
+    button.textContent = b.label;
+    buttons[b.name] = button;
+    bar.append(button);
+  }
+  buttons.open.addEventListener('click', () => fileInput.click());
+  bar.append(filter, progress);
+  const progressLines = new Map<string, HTMLLIElement>();
+  const alertRegion = document.getElementById('alert') ?? el('div', 'reassembly-alert', { role: 'alert', 'aria-live': 'assertive' });
+  if (!alertRegion.isConnected) root.append(alertRegion);
   const strip = el('div', 'strip', { 'data-view': 'selection', role: 'list', 'aria-label': 'Fragments' });
   const status = el('p', 'strip-status', { role: 'status' });
   strip.append(status);
@@ -100,7 +146,6 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
   panes.result.append(gauge);
 
   const toolbar = el('div', 'toolbar', { role: 'toolbar', 'aria-label': 'Reassembly controls' });
-  const buttons = {} as Record<ButtonName, HTMLButtonElement>;
   for (const b of BUTTONS) {
     const button = el('button', `tool tool-${b.name}`, { type: 'button', title: b.title });
     button.textContent = b.label;
@@ -117,13 +162,18 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
   const training = el('div', 'training-panel', { 'aria-live': 'polite', 'aria-label': 'Error against the reference' });
 
   const share = el('div', 'reassembly-share');
-  root.append(strip, paneRow, toolbar, training, share);
+  root.append(bar, strip, paneRow, toolbar, training, share);
   host.append(root);
 
   const thumbs = new Map<string, { item: HTMLElement; button: HTMLButtonElement; canvas: HTMLCanvasElement; info: HTMLElement; placed: HTMLElement }>();
   const thumbListeners: ((fragment: string, button: HTMLButtonElement) => void)[] = [];
 
   function ensureThumbs(s: ReassemblyState): void {
+    for (const [id, t] of thumbs) {
+      if (s.fragments.some((f) => f.id === id)) continue;
+      t.item.remove();
+      thumbs.delete(id);
+    }
     for (const f of s.fragments) {
       if (thumbs.has(f.id)) continue;
       const item = el('div', 'thumb-item', { role: 'listitem' });
@@ -146,8 +196,20 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
     }
   }
 
+  function visible(f: FragmentMeta, s: ReassemblyState, q: string): boolean {
+    if (s.doc.removed?.includes(f.id)) return false;
+    if (!q) return true;
+    const g = groupOf(s.doc, f.id);
+    return f.name.toLowerCase().includes(q) || f.id.toLowerCase().includes(q) || !!g?.id.toLowerCase().includes(q);
+  }
+
   function paint(s: ReassemblyState): void {
     ensureThumbs(s);
+    const q = filter.value.trim().toLowerCase();
+    for (const f of s.fragments) {
+      const t = thumbs.get(f.id);
+      if (t) t.item.hidden = !visible(f, s, q);
+    }
     status.textContent =
       s.status === 'loading' ? `Loading the fragments: ${s.loaded} of ${s.total || '…'}` : s.status === 'error' ? `Could not load the scene: ${s.error}` : '';
     status.hidden = s.status === 'ready';
@@ -156,11 +218,11 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
       if (!t) continue;
       const g = groupOf(s.doc, f.id);
       const where = s.doc.panes.left !== null && membersOf(s.doc, s.doc.panes.left).includes(f.id) ? 'left' : s.doc.panes.right !== null && membersOf(s.doc, s.doc.panes.right).includes(f.id) ? 'right' : null;
-      t.info.textContent = `${f.count.toLocaleString('en')} points`;
-      t.placed.textContent = g ? `placed (${g.fragments.length})` : 'not placed';
+      t.info.textContent = `${f.count.toLocaleString('en')} points${f.normals === 'estimated' ? ' · normals estimated' : ''}`;
+      t.placed.textContent = g ? `${g.id} (${g.fragments.length})` : 'not placed';
       t.button.classList.toggle('placed', g !== null);
       t.button.dataset.pane = where ?? '';
-      t.button.setAttribute('aria-label', `${f.name}: ${f.count} points, ${g ? `placed in ${g.id}` : 'not placed'}${where ? `, in the ${where} pane` : ''}`);
+      t.button.setAttribute('aria-label', `${f.name}: ${f.count} points${f.normals === 'estimated' ? ', normals estimated' : ''}, ${g ? `placed in ${g.id}` : 'not placed'}${where ? `, in the ${where} pane` : ''}`);
     }
     for (const side of ['left', 'right'] as Side[]) {
       const f = s.doc.panes[side];
@@ -178,11 +240,13 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
       gauge.hidden = false;
       gauge.setAttribute('aria-valuemax', scale.toPrecision(3));
       gauge.setAttribute('aria-valuenow', Math.max(r.rms, 0).toPrecision(3));
-      gauge.setAttribute('aria-valuetext', `RMS ${r.rms < 0 ? 'none' : r.rms.toFixed(3)}, ${r.iterations} iterations`);
+      gauge.setAttribute('aria-valuetext', `RMS ${r.rms < 0 ? 'none' : `${rmsText(r.rms)} ${unit(s)}`}, ${r.iterations} iterations`);
       gaugeFill.style.width = `${(100 * frac).toFixed(1)}%`;
       gaugeFill.style.background = `hsl(${Math.round(120 * (1 - frac))}, 75%, 48%)`;
       const err = s.training && snap?.error ? ` · vs reference ${snap.error.rotationDeg.toFixed(2)}° ${snap.error.translationPct.toFixed(2)}%` : '';
-      gaugeText.textContent = `RMS ${r.rms < 0 ? '—' : r.rms.toFixed(3)} · ${r.iterations} it · ${r.ms.toFixed(0)} ms${r.input === s.input ? '' : ' …'}${err}`;
+      const diag = s.fragments.find((f) => f.id === r.left)?.diag ?? 0;
+      const pct = r.rms >= 0 && diag > 0 ? ` (${((100 * r.rms) / diag).toPrecision(2)} % of A)` : '';
+      gaugeText.textContent = `RMS ${r.rms < 0 ? '—' : `${rmsText(r.rms)} ${unit(s)}${pct}`} · ${r.iterations} it · ${r.ms.toFixed(0)} ms${r.input === s.input ? '' : ' …'}${err}`;
     } else {
       gauge.hidden = s.resultError === null;
       gaugeFill.style.width = '0%';
@@ -193,6 +257,9 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
     buttons.validate.disabled = !canValidate(s);
     buttons.deletePair.disabled = s.selectedPair === null;
     buttons.ungroup.disabled = s.doc.panes.left === null || groupOf(s.doc, s.doc.panes.left) === null;
+    buttons.remove.disabled = removalTarget(s.doc) === null;
+    buttons.demo.hidden = !s.fragments.some((f) => f.source === 'file') || s.fragments.some((f) => (f.source ?? 'demo') === 'demo');
+    buttons.training.hidden = !hasReference(s);
     buttons.transparent.setAttribute('aria-pressed', String(s.transparent));
     buttons.training.setAttribute('aria-pressed', String(s.training));
     buttons.export.disabled = s.status !== 'ready';
@@ -205,12 +272,12 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
   }
 
   function paintTraining(s: ReassemblyState): void {
-    training.hidden = !s.training;
-    if (!s.training) return;
+    training.hidden = !s.training || !hasReference(s);
+    if (training.hidden) return;
     const snap = reassemblySnapshot(s);
     const rows = snap.fragments.filter((f) => f.error !== null);
     if (rows.length === 0) {
-      training.textContent = s.fragments.some((f) => f.referencePose) ? 'Training: validate a match to see its error against the reference.' : '';
+      training.textContent = shownFragments(s).some((f) => f.referencePose) ? 'Training: validate a match to see its error against the reference.' : '';
       return;
     }
     training.textContent = '';
@@ -243,6 +310,7 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
       paint(s);
   });
   paint(store.getState());
+  filter.addEventListener('input', () => paint(store.getState()));
 
   return {
     root,
@@ -251,6 +319,33 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
     buttons,
     curvatureScale,
     share,
+    fileInput,
+    filter,
+    alert(message) {
+      alertRegion.replaceChildren();
+      if (message === null) return;
+      const close = el('button', '', { type: 'button', 'aria-label': 'Dismiss' });
+      close.textContent = 'Dismiss';
+      close.addEventListener('click', () => alertRegion.replaceChildren());
+      const text = el('span', '');
+      text.textContent = message;
+      alertRegion.append(text, close);
+    },
+    setProgress(key, text, failed = false) {
+      let line = progressLines.get(key);
+      if (text === null) {
+        line?.remove();
+        progressLines.delete(key);
+        return;
+      }
+      if (!line) {
+        line = el('li', 'import-line');
+        progressLines.set(key, line);
+        progress.append(line);
+      }
+      line.textContent = text;
+      line.classList.toggle('failed', failed);
+    },
     setCurvatureStatus(text) {
       curvatureStatus = text;
       paint(store.getState());
