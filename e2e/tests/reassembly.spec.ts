@@ -11,6 +11,8 @@ import { writeFileSync } from 'node:fs';
 import { PNG } from 'pngjs';
 import {
   correspondences,
+  tapPairs,
+  visiblePairs,
   demoScene,
   invert,
   multiply,
@@ -27,78 +29,6 @@ import {
 
 test.use({ viewport: { width: 1280, height: 800 }, hasTouch: true });
 test.describe.configure({ mode: 'serial' });
-
-/** Radians of orbit per pixel of a one-finger drag (web/src/input/reassembly-gestures.ts); the loop below corrects any error. */
-const ORBIT_PER_PIXEL = 0.008;
-
-function wrap(a: number): number {
-  return Math.atan2(Math.sin(a), Math.cos(a));
-}
-
-/** Orbits a pane (one-finger drags) until its camera looks at the surface with world normal `n` from the front. */
-async function face(app: ReassemblyPage, view: 'left' | 'right', n: Vec3): Promise<void> {
-  const yaw = Math.atan2(n[1], n[0]);
-  const pitch = Math.max(-1.2, Math.min(1.2, Math.asin(Math.max(-1, Math.min(1, n[2])))));
-  const r = await app.rect(view);
-  for (let k = 0; k < 4; k++) {
-    const cam = (await app.state()).cameras[view];
-    const dYaw = wrap(yaw - cam.yaw);
-    const dPitch = pitch - cam.pitch;
-    if (Math.abs(dYaw) < 0.05 && Math.abs(dPitch) < 0.05) return;
-    // start off the centre so that the drag rarely starts on a marker (none yet, anyway)
-    const dx = Math.max(-0.8 * r.width, Math.min(0.8 * r.width, -dYaw / ORBIT_PER_PIXEL));
-    const dy = Math.max(-0.8 * r.height, Math.min(0.8 * r.height, dPitch / ORBIT_PER_PIXEL));
-    const from = { x: r.x + r.width / 2 - dx / 2, y: r.y + r.height / 2 - dy / 2 };
-    await app.drag([{ from, to: { x: from.x + dx, y: from.y + dy } }], 10, 16);
-  }
-}
-
-/** The world normal, in the pane's current poses, of a correspondence's point on fragment `f`. */
-function normalNow(s: ReassemblyState, f: DemoFragment, point: number): Vec3 {
-  const pose = s.fragments.find((x) => x.id === f.id)?.pose as number[];
-  return rotate(pose, f.normals, 3 * point);
-}
-
-function mean(vs: Vec3[]): Vec3 {
-  const c: Vec3 = [0, 0, 0];
-  for (const v of vs) for (let k = 0; k < 3; k++) c[k] += v[k] / vs.length;
-  const n = Math.hypot(...c) || 1;
-  return c.map((v) => v / n) as Vec3;
-}
-
-/**
- * Shows the shared face of `a` (a member of the left pane's object) and `b` (the right pane's)
- * in both panes and returns `count` spread correspondences visible in both.
- */
-async function visiblePairs(app: ReassemblyPage, demo: Map<string, DemoFragment>, cands: Correspondence[], count: number): Promise<{ c: Correspondence; left: { x: number; y: number }; right: { x: number; y: number } }[]> {
-  const s = await app.state();
-  const a = demo.get(cands[0].a.fragment) as DemoFragment;
-  const b = demo.get(cands[0].b.fragment) as DemoFragment;
-  await face(app, 'left', mean(cands.filter((_, i) => i % 7 === 0).map((c) => normalNow(s, a, c.a.point))));
-  await face(app, 'right', mean(cands.filter((_, i) => i % 7 === 0).map((c) => normalNow(s, b, c.b.point))));
-  const sample = cands.filter((_, i) => i % Math.max(1, Math.floor(cands.length / 400)) === 0);
-  const left = await app.screenPositions('left', sample.map((c) => c.a));
-  const right = await app.screenPositions('right', sample.map((c) => c.b));
-  const lr = await app.rect('left');
-  const rr = await app.rect('right');
-  const inside = (p: { x: number; y: number } | null, r: { x: number; y: number; width: number; height: number }) => p !== null && p.x > r.x + 30 && p.x < r.x + r.width - 30 && p.y > r.y + 40 && p.y < r.y + r.height - 30;
-  const both = sample.map((c, i) => ({ c, left: left[i], right: right[i] })).filter((x) => inside(x.left, lr) && inside(x.right, rr)) as { c: Correspondence; left: { x: number; y: number }; right: { x: number; y: number } }[];
-  expect(both.length, 'corresponding points visible in both panes').toBeGreaterThanOrEqual(count);
-  return spread(both, (x) => x.c.world, count);
-}
-
-/** Taps the pairs (left then right, each with ±3 px of noise) and waits for the current result. */
-async function tapPairs(app: ReassemblyPage, pairs: { left: { x: number; y: number }; right: { x: number; y: number } }[], rnd: () => number): Promise<ReassemblyState> {
-  const jitter = () => (rnd() - 0.5) * 6;
-  for (const p of pairs) {
-    const before = (await app.state()).pairs.length;
-    await app.tap(p.left.x + jitter(), p.left.y + jitter());
-    await app.until((s) => s.pairs.length === before + 1, 'a new marker on the left');
-    await app.tap(p.right.x + jitter(), p.right.y + jitter());
-    await app.until((s) => s.pairs.length === before + 1 && s.pairs[before].right !== null, 'the pair completed on the right');
-  }
-  return app.until((s) => s.result !== null && s.result.current && s.result.latencyMs !== null, 'the result of the last pair');
-}
 
 function referenceError(s: ReassemblyState, demo: Map<string, DemoFragment>) {
   const r = s.result;

@@ -37,7 +37,7 @@ export interface ReassemblyPageState extends ReassemblySnapshot {
    * part: waiting for the aligner (a request in flight), the round trip to the worker, the
    * alignment itself in the worker, and from the reply to the drawn frame. */
   /** The user's session kept on this device (share/device.ts; page.ts adds it), null when none is kept. */
-  device?: { state: 'off' | 'saved' | 'error'; saves: number; fragments: number; error: string | null } | null;
+  device?: { state: 'off' | 'saved' | 'error'; saves: number; fragments: number; groups: number; error: string | null } | null;
   /** The point budget per pane (`?budget=N`). */
   budget: number;
   /** Every file opened on this page: its fragment (null when it failed), points, and the time

@@ -17,6 +17,8 @@ export interface DeviceStatus {
   /** Saves done since the page opened. */
   saves: number;
   fragments: number;
+  /** Groups in the kept document. */
+  groups: number;
   error: string | null;
 }
 
@@ -28,7 +30,7 @@ export function isOwnSession(doc: SceneDocument): boolean {
 }
 
 export class DeviceKeeper {
-  private status: DeviceStatus = { state: 'off', saves: 0, fragments: 0, error: null };
+  private status: DeviceStatus = { state: 'off', saves: 0, fragments: 0, groups: 0, error: null };
   private last: string | null = null;
   private paused = false;
 
@@ -55,7 +57,7 @@ export class DeviceKeeper {
         blobs.set(f.hash, b);
       }
       this.last = rec.doc;
-      this.status = { state: 'saved', saves: 0, fragments: doc.fragments.length, error: null };
+      this.status = { state: 'saved', saves: 0, fragments: doc.fragments.length, groups: doc.groups.length, error: null };
       return { doc, blobs };
     } catch (e) {
       this.report(`Your fragments kept on this device could not be opened: ${e instanceof Error ? e.message : String(e)}`);
@@ -71,7 +73,7 @@ export class DeviceKeeper {
     try {
       await this.store.putScene({ id: DEVICE_SESSION, editKey: null, base: 0, doc: json, dirty: false, conflict: null, updatedAt: Date.now() });
       this.last = json;
-      this.status = { state: 'saved', saves: this.status.saves + 1, fragments: doc.fragments.length, error: null };
+      this.status = { state: 'saved', saves: this.status.saves + 1, fragments: doc.fragments.length, groups: doc.groups.length, error: null };
     } catch (e) {
       this.failed(`Could not keep the session on this device: ${e instanceof Error ? e.message : String(e)}`);
     }
@@ -86,7 +88,7 @@ export class DeviceKeeper {
   /** Forgets the kept session (the demo was brought back). */
   async forget(): Promise<void> {
     this.last = null;
-    this.status = { state: 'off', saves: this.status.saves, fragments: 0, error: null };
+    this.status = { state: 'off', saves: this.status.saves, fragments: 0, groups: 0, error: null };
     await this.store.deleteScene(DEVICE_SESSION).catch(() => undefined);
   }
 }
