@@ -57,7 +57,7 @@ export function stlBytes(n = 24): Buffer {
   const tris: number[][] = [];
   for (let k = 0; k < n; k++) {
     const a = (2 * Math.PI * k) / n;
-    const b = (2 * Math.PI * (k + 1)) / n;
+    const b = (2 * Math.PI * ((k + 1) % n)) / n;
     const p = [Math.cos(a), Math.sin(a), 0];
     const q = [Math.cos(b), Math.sin(b), 0];
     tris.push([0, 0, 1, ...p, ...q]);

@@ -13,8 +13,6 @@ import { join } from 'node:path';
 import { fragmentOf, objText, OwnFragmentsPage, realPair, stlBytes } from '../pages/own-fragments-page';
 import { correspondences, IDENTITY, invert, multiply, noise, poseError, tapPairs, visiblePairs } from '../pages/reassembly-page';
 
-test.describe.configure({ mode: 'serial' });
-
 test('real fragments opened, reassembled by touch, found again offline', async ({ page }) => {
   test.setTimeout(300_000);
   await page.setViewportSize({ width: 1280, height: 800 });
@@ -122,9 +120,9 @@ test('a truncated PLY among several files is named, the others open; STL and OBJ
   await expect(page.locator('[data-fragment="sheet"]')).toContainText('normals estimated');
 
   // the filter, and Remove fragment (undoable)
-  await page.getByRole('textbox', { name: 'Filter fragments' }).fill('cone');
+  await page.getByRole('searchbox', { name: 'Filter fragments' }).fill('cone');
   await expect(page.locator('[data-fragment="sheet"]')).toBeHidden();
-  await page.getByRole('textbox', { name: 'Filter fragments' }).fill('');
+  await page.getByRole('searchbox', { name: 'Filter fragments' }).fill('');
   await app.assign('sheet', 'left');
   await page.getByRole('button', { name: 'Remove fragment' }).tap();
   await app.untilOwn((x) => x.fragments.length === 1 && x.panes.left === null, 'sheet removed');
