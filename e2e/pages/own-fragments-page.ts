@@ -5,7 +5,7 @@
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { invert, readPly, ReassemblyPage, type DemoFragment, type Matrix, type ReassemblyState, type Vec3 } from './reassembly-page';
+import { fragmentFromPly, invert, ReassemblyPage, type Matrix, type ReassemblyState } from './reassembly-page';
 
 /** The shared data beside the checkout (never copied into the repository). */
 export const SHARED = join(fileURLToPath(new URL('../..', import.meta.url)), '..', 'shared');
@@ -37,20 +37,7 @@ export function realPair(name: string, fracture = 'fracture_1_2'): { files: [str
 }
 
 /** A file's points as the geometry helpers take them, with `referencePose` its pose in the solved pair. */
-export function fragmentOf(id: string, file: string, referencePose: Matrix): DemoFragment {
-  const { positions, normals } = readPly(file);
-  const lo = [Infinity, Infinity, Infinity];
-  const hi = [-Infinity, -Infinity, -Infinity];
-  const c = [0, 0, 0];
-  for (let i = 0; i < positions.length; i += 3)
-    for (let k = 0; k < 3; k++) {
-      c[k] += positions[i + k];
-      lo[k] = Math.min(lo[k], positions[i + k]);
-      hi[k] = Math.max(hi[k], positions[i + k]);
-    }
-  const n = positions.length / 3;
-  return { id, positions, normals, referencePose, centroid: [c[0] / n, c[1] / n, c[2] / n] as Vec3, diag: Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) };
-}
+export const fragmentOf = fragmentFromPly;
 
 /** A binary STL of a closed cone (`n` side and `n` base triangles), every corner written anew (unwelded). */
 export function stlBytes(n = 24): Buffer {

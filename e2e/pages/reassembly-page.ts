@@ -108,7 +108,7 @@ export interface DemoFragment {
   diag: number;
 }
 
-export function readPly(path: string): { positions: Float64Array; normals: Float64Array } {
+function readPly(path: string): { positions: Float64Array; normals: Float64Array } {
   const bytes = readFileSync(path);
   const end = bytes.indexOf('end_header\n') + 'end_header\n'.length;
   const header = bytes.subarray(0, end).toString('latin1');
@@ -126,6 +126,22 @@ export function readPly(path: string): { positions: Float64Array; normals: Float
   return { positions, normals };
 }
 
+/** A fragment's points from a PLY file, with its centroid and bounding-box diagonal. */
+export function fragmentFromPly(id: string, file: string, referencePose: Matrix): DemoFragment {
+  const { positions, normals } = readPly(file);
+  const lo = [Infinity, Infinity, Infinity];
+  const hi = [-Infinity, -Infinity, -Infinity];
+  const c = [0, 0, 0];
+  for (let i = 0; i < positions.length; i += 3)
+    for (let k = 0; k < 3; k++) {
+      c[k] += positions[i + k];
+      lo[k] = Math.min(lo[k], positions[i + k]);
+      hi[k] = Math.max(hi[k], positions[i + k]);
+    }
+  const n = positions.length / 3;
+  return { id, positions, normals, referencePose, centroid: [c[0] / n, c[1] / n, c[2] / n], diag: Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) };
+}
+
 /** The demo fragments written by the native `pharos demo reassembly` (cached per binary build). */
 export function demoScene(): Map<string, DemoFragment> {
   const stamp = Math.round(statSync(PHAROS).mtimeMs);
@@ -137,18 +153,7 @@ export function demoScene(): Map<string, DemoFragment> {
   const scene = JSON.parse(readFileSync(join(dir, 'scene.json'), 'utf8')) as { fragments: { id: string; file: string; referencePose: number[][] }[] };
   const out = new Map<string, DemoFragment>();
   for (const f of scene.fragments) {
-    const { positions, normals } = readPly(join(dir, f.file));
-    const lo = [Infinity, Infinity, Infinity];
-    const hi = [-Infinity, -Infinity, -Infinity];
-    const c = [0, 0, 0];
-    for (let i = 0; i < positions.length; i += 3)
-      for (let k = 0; k < 3; k++) {
-        c[k] += positions[i + k];
-        lo[k] = Math.min(lo[k], positions[i + k]);
-        hi[k] = Math.max(hi[k], positions[i + k]);
-      }
-    const n = positions.length / 3;
-    out.set(f.id, { id: f.id, positions, normals, referencePose: f.referencePose.flat(), centroid: [c[0] / n, c[1] / n, c[2] / n], diag: Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) });
+    out.set(f.id, fragmentFromPly(f.id, join(dir, f.file), f.referencePose.flat()));
   }
   return out;
 }

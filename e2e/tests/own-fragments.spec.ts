@@ -72,7 +72,7 @@ test('real fragments opened, reassembled by touch, found again offline', async (
   ]);
   expect(s.groups).toEqual(kept.groups);
   const pose = s.fragments.find((f) => f.id === b.id)?.pose as number[];
-  pose.forEach((v, k) => expect(v).toBeCloseTo(kept.pose[k], 9));
+  for (const [k, v] of pose.entries()) expect(v).toBeCloseTo(kept.pose[k], 9);
   await page.context().setOffline(false);
   expect(app.errors.filter((e) => !e.includes('net::'))).toEqual([]);
 });

@@ -18,7 +18,6 @@ import {
   multiply,
   noise,
   poseError,
-  rotate,
   spread,
   ReassemblyPage,
   type Correspondence,

@@ -65,7 +65,8 @@ void page.ready().then(paintStatus, paintStatus);
 
 const api: PharosTestApi = {
   ready: () => page.ready(),
-  state: () => ({ ...page.state(), device: keeper?.current() ?? null }),
+  // the kept session, null while nothing is kept (the demo, a share link)
+  state: () => ({ ...page.state(), device: keeper && keeper.current().state !== 'off' ? keeper.current() : null }),
   screenPosition: (view, fragmentId, pointIndex) => (view === 'analysis' ? null : page.screenPosition(view, fragmentId, pointIndex)),
 };
 window.pharos = api;
