@@ -18,12 +18,10 @@ import {
   multiply,
   noise,
   poseError,
-  spread,
   ReassemblyPage,
   type Correspondence,
   type DemoFragment,
   type ReassemblyState,
-  type Vec3,
 } from '../pages/reassembly-page';
 
 test.use({ viewport: { width: 1280, height: 800 }, hasTouch: true });
