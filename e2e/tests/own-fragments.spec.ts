@@ -6,11 +6,11 @@
 // an offline reload finds the four fragments, the group and the pose again. Then bad input: a
 // truncated PLY among several files is named in the alert region and the others load; STL and
 // OBJ imports (small files written here); and the layout at four tablet / phone sizes.
-import { expect, test } from '@playwright/test';
+import { expect, test, type Browser, type BrowserContext, type Page } from '@playwright/test';
 import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { fragmentOf, objText, OwnFragmentsPage, realPair, stlBytes } from '../pages/own-fragments-page';
+import { fragmentOf, objText, OwnFragmentsPage, realPair, stlBytes, type OwnState } from '../pages/own-fragments-page';
 import { correspondences, IDENTITY, invert, multiply, noise, poseError, tapPairs, visiblePairs } from '../pages/reassembly-page';
 
 test('real fragments opened, reassembled by touch, found again offline', async ({ page }) => {
@@ -160,3 +160,92 @@ for (const [width, height] of [
     expect(overflow).toBeLessThanOrEqual(0);
   });
 }
+
+// --- sharing imported fragments ------------------------------------------------------------
+
+/** Keys of the state that are per device or per moment (share.spec.ts's, plus the page's file
+ * imports and the device's kept session, which a view link has not). */
+const PER_DEVICE = new Set(['engine', 'latency', 'latencies', 'superseded', 'stale', 'result', 'resultError', 'canUndo', 'canRedo', 'canValidate', 'similar', 'imports', 'device', 'loaded', 'total']);
+
+/** Numbers to 5 significant digits (share.spec.ts: the shared fragment travels as float32). */
+function rounded(v: unknown): unknown {
+  if (typeof v === 'number') return Math.abs(v) < 1e-9 ? 0 : Number(v.toPrecision(5));
+  if (Array.isArray(v)) return v.map(rounded);
+  if (v && typeof v === 'object') return Object.fromEntries(Object.entries(v).map(([k, x]) => [k, rounded(x)]));
+  return v;
+}
+
+function sceneOf(s: OwnState): Record<string, unknown> {
+  return rounded(Object.fromEntries(Object.entries(s).filter(([k]) => !PER_DEVICE.has(k)))) as Record<string, unknown>;
+}
+
+async function shareStatus(page: Page): Promise<{ state: string; revision: string }> {
+  return page.locator('#share').evaluate((e: HTMLElement) => ({ state: e.dataset.state ?? '', revision: e.dataset.revision ?? '' }));
+}
+
+async function openLink(browser: Browser, link: string): Promise<{ context: BrowserContext; app: OwnFragmentsPage }> {
+  const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, hasTouch: true });
+  const app = new OwnFragmentsPage(await context.newPage());
+  const u = new URL(link);
+  await app.goto(`${u.pathname}${u.hash}`.replace(/^\//, ''));
+  await app.untilOwn((x) => x.status === 'ready', `${u.pathname} opened`, 120_000);
+  return { context, app };
+}
+
+test('imported fragments shared: the view link shows the same fragments, poses, pairs and groups', async ({ browser, request }) => {
+  test.setTimeout(300_000);
+  const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, hasTouch: true });
+  const app = new OwnFragmentsPage(await context.newPage());
+  await app.goto();
+  await app.ready();
+  const pot = realPair('Pot');
+  await app.open(pot.files);
+  await app.untilOwn((x) => x.status === 'ready' && x.fragments.length === 2 && x.fragments.every((f) => f.source === 'file'), 'the two pot files opened', 120_000);
+  const a = fragmentOf('obj1_challenge', pot.files[0], IDENTITY);
+  const b = fragmentOf('obj2_challenge', pot.files[1], pot.solution);
+  await app.assign(a.id, 'left');
+  await app.assign(b.id, 'right');
+  const chosen = await visiblePairs(app, new Map([a, b].map((f) => [f.id, f])), correspondences(a, b, 0.01 * a.diag, 3), 3);
+  await tapPairs(app, chosen, noise(0x5ea1));
+
+  // shared with three open pairs
+  await app.page.getByRole('button', { name: 'Share', exact: true }).tap();
+  await expect(app.page.locator('#share-view-link')).toHaveText(/\/s\/[A-Za-z0-9_-]+$/);
+  const view = (await app.page.locator('#share-view-link').textContent()) as string;
+  const edit = (await app.page.locator('#share-edit-link').textContent()) as string;
+  const id = new URL(view).pathname.split('/')[2];
+  const mine = await app.own();
+  expect(mine.pairs.length).toBe(3);
+  const stored = await (await request.get(`/api/scenes/${id}`)).json();
+  expect(stored.scene.fragments.map((f: { id: string; name: string; points: number }) => [f.id, f.name, f.points])).toEqual([
+    ['obj1_challenge', 'obj1_challenge', 50000],
+    ['obj2_challenge', 'obj2_challenge', 50000],
+  ]);
+
+  const v1 = await openLink(browser, view);
+  const theirs = await v1.app.own();
+  expect(theirs.fragments.map((f) => [f.id, f.name, f.count, f.source, f.normals])).toEqual([
+    ['obj1_challenge', 'obj1_challenge', 50000, 'file', 'file'],
+    ['obj2_challenge', 'obj2_challenge', 50000, 'file', 'file'],
+  ]);
+  expect(sceneOf(theirs)).toEqual(sceneOf(mine));
+  await expect(v1.app.page.locator('#share-status')).toContainText('View only');
+
+  // validated on the edit link (the sharer's page): saved as revision 2, a group of two
+  await app.until((s) => s.canValidate, 'a current result to validate');
+  await app.page.getByRole('button', { name: 'Validate' }).tap();
+  await app.untilOwn((x) => x.groups.length === 1 && x.groups[0].fragments.length === 2, 'a group of two');
+  await expect.poll(() => shareStatus(app.page), { timeout: 60_000 }).toMatchObject({ state: 'synced', revision: '2' });
+  const grouped = await app.own();
+  const v2 = await openLink(browser, view);
+  const again = await v2.app.own();
+  expect(again.groups).toEqual(grouped.groups);
+  expect(sceneOf(again)).toEqual(sceneOf(grouped));
+  const saved = await (await request.get(`/api/scenes/${id}`)).json();
+  expect(saved.scene.pairings.map((p: { id: string; validated: boolean; pairs: unknown[] }) => [p.id, p.validated, p.pairs.length])).toEqual([['join-1', true, 3]]);
+  // the edit link opens the same too
+  const e = await openLink(browser, edit);
+  expect(sceneOf(await e.app.own())).toEqual(sceneOf(grouped));
+  for (const o of [app, v1.app, v2.app, e.app]) expect(o.errors.filter((x) => !/status of 404|net::/.test(x))).toEqual([]);
+  for (const c of [context, v1.context, v2.context, e.context]) await c.close();
+});
