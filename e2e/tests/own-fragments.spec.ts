@@ -208,12 +208,22 @@ test('imported fragments shared: the view link shows the same fragments, poses, 
   const chosen = await visiblePairs(app, new Map([a, b].map((f) => [f.id, f])), correspondences(a, b, 0.01 * a.diag, 3), 3);
   await tapPairs(app, chosen, noise(0x5ea1));
 
-  // shared with three open pairs
+  // shared with three open pairs; every text of the Sharing panel's status is recorded
+  await app.page.evaluate(() => {
+    const status = document.getElementById('share-status') as HTMLElement;
+    const seen: string[] = [];
+    (window as unknown as { shareStatusSeen: string[] }).shareStatusSeen = seen;
+    new MutationObserver(() => seen.push(status.textContent ?? '')).observe(status, { childList: true, characterData: true, subtree: true });
+  });
+  const t0 = Date.now();
   await app.page.getByRole('button', { name: 'Share', exact: true }).tap();
   await expect(app.page.locator('#share-view-link')).toHaveText(/\/s\/[A-Za-z0-9_-]+$/);
   const view = (await app.page.locator('#share-view-link').textContent()) as string;
   const edit = (await app.page.locator('#share-edit-link').textContent()) as string;
   const id = new URL(view).pathname.split('/')[2];
+  const seen = await app.page.evaluate(() => (window as unknown as { shareStatusSeen: string[] }).shareStatusSeen);
+  console.log(`shared 2 fragments in ${((Date.now() - t0) / 1000).toFixed(1)} s; status: ${[...new Set(seen)].join(' | ')}`);
+  expect(seen.filter((x, k) => x.startsWith('Uploading') && x !== seen[k - 1])).toEqual([expect.stringMatching(/^Uploading fragment 1 of 2 \(1\.\d MB\)…$/), expect.stringMatching(/^Uploading fragment 2 of 2 /)]);
   const mine = await app.own();
   expect(mine.pairs.length).toBe(3);
   const stored = await (await request.get(`/api/scenes/${id}`)).json();

@@ -1,6 +1,6 @@
 import { createHash } from 'node:crypto';
 import { describe, expect, it } from 'vitest';
-import { sha256Hex, sha256Sliced } from '../src/share/hash';
+import { sha256Hex, sha256HexOf, sha256Sliced } from '../src/share/hash';
 
 const hex = (b: Uint8Array) => Array.from(b, (x) => x.toString(16).padStart(2, '0')).join('');
 
@@ -16,5 +16,15 @@ describe('sha256 (content address of fragments)', () => {
     const bytes = new Uint8Array(9 * (1 << 20) + 13);
     for (let i = 0; i < bytes.length; i++) bytes[i] = (i * 2654435761) >>> 24;
     expect(hex(sha256Sliced(bytes))).toBe(createHash('sha256').update(bytes).digest('hex'));
+  });
+
+  it('hashes a Blob, small (read whole) and large (read a slice at a time), as its bytes', async () => {
+    for (const size of [5, 17 * (1 << 20) + 3]) {
+      const bytes = new Uint8Array(size);
+      for (let i = 0; i < size; i++) bytes[i] = (i * 2654435761) >>> 24;
+      const want = createHash('sha256').update(bytes).digest('hex');
+      expect(await sha256HexOf(new Blob([bytes]))).toBe(want);
+      expect(await sha256HexOf(bytes)).toBe(want);
+    }
   });
 });

@@ -8,7 +8,7 @@ import { ApiError, ConflictError, OfflineError, type ShareServer } from '../src/
 import { IDENTITY, matrixFromPose, poseFromMatrix, type SceneDocument } from '../src/share/document';
 import { sha256Hex } from '../src/share/hash';
 import { editPath, parseSceneLink, viewLink } from '../src/share/links';
-import { encodePly } from '../src/share/ply';
+import { encodePly, encodePlyBlob } from '../src/share/ply';
 import { ShareSession, type HostContent, type ShareHost } from '../src/share/session';
 import { memoryStore } from '../src/share/store';
 
@@ -46,6 +46,16 @@ describe('PLY encoder', () => {
     expect(() => encodePly({ positions: new Float32Array(0), normals: null, colors: null })).toThrow('at least one point');
   });
 
+  it('writes the same bytes into a Blob part by part', async () => {
+    const n = 1000;
+    const positions = Float32Array.from({ length: 3 * n }, (_, i) => Math.sin(i));
+    const normals = Float32Array.from({ length: 3 * n }, (_, i) => Math.cos(i));
+    const whole = encodePly({ positions, normals, colors: null });
+    const blob = encodePlyBlob({ positions, normals, colors: null }, 64);
+    expect(blob.size).toBe(whole.length);
+    expect(new Uint8Array(await blob.arrayBuffer())).toEqual(whole);
+  });
+
   it('converts poses between quaternion + translation and row-major matrices', () => {
     const m = matrixFromPose([0, 0, Math.SQRT1_2, Math.SQRT1_2], [1, 2, 3]);
     expect(m.map((v) => Math.round(v * 1e12) / 1e12 + 0)).toEqual([0, -1, 0, 1, 1, 0, 0, 2, 0, 0, 1, 3, 0, 0, 0, 1]);
@@ -66,6 +76,8 @@ function fakeServer() {
     blobs,
     scenes,
     calls: [] as string[],
+    /** What each upload sent (a Blob from the offline store). */
+    uploads: [] as (Uint8Array | Blob)[],
     check(call: string) {
       s.calls.push(call);
       if (s.offline) throw new OfflineError();
@@ -80,8 +92,10 @@ function fakeServer() {
       s.check('head');
       return blobs.has(h);
     },
-    async uploadFragment(bytes) {
+    async uploadFragment(data) {
       s.check('upload');
+      s.uploads.push(data);
+      const bytes = data instanceof Blob ? new Uint8Array(await data.arrayBuffer()) : data;
       const id = await sha256Hex(bytes);
       blobs.set(id, bytes);
       return { id, points: 0 };
@@ -186,6 +200,45 @@ describe('share session', () => {
     expect(s.scenes.get('scene1')!.revisions.length).toBe(2);
     // The same fragment is uploaded once.
     expect(s.calls.filter((c) => c === 'upload').length).toBe(1);
+  });
+
+  it('uploads each missing fragment as a Blob from the offline store, saying which of how many', async () => {
+    const { s, api } = fakeServer();
+    const listeners = new Set<() => void>();
+    const cloud = (k: number) => encodePlyBlob({ positions: new Float32Array([k, 0, 0, 0, k, 0, 0, 0, k]), normals: null, colors: null });
+    const made: string[] = [];
+    const host: ShareHost = {
+      capture: () => ({
+        fragments: [1, 2, 3].map((k) => ({ id: `f${k}`, name: `f${k}`, points: 3, hasColor: false, hasNormals: false, pose: IDENTITY, bytes: () => {
+            made.push(`f${k}`);
+            return cloud(k);
+          },
+        })),
+        rest: { title: 'three' },
+      }),
+      restore: async () => undefined,
+      subscribe: (fn) => {
+        listeners.add(fn);
+        return () => listeners.delete(fn);
+      },
+    };
+    // the server has the second one already
+    const second = new Uint8Array(await cloud(2).arrayBuffer());
+    s.blobs.set(await sha256Hex(second), second);
+    const store = memoryStore();
+    const ss = session(api, host, store);
+    const seen: string[] = [];
+    ss.subscribe((st) => seen.push(st.message));
+    await ss.share();
+    expect(s.uploads.length).toBe(2);
+    expect(s.uploads.every((u) => u instanceof Blob)).toBe(true);
+    expect(seen.filter((m) => m.startsWith('Uploading'))).toEqual(['Uploading fragment 1 of 2 (1 kB)…', 'Uploading fragment 2 of 2 (1 kB)…']);
+    expect(ss.status().message).toMatch(/^Saved/);
+    // the bytes are asked once per fragment and kept in the store, by hash
+    await ss.save();
+    expect(made).toEqual(['f1', 'f2', 'f3']);
+    const doc = JSON.parse(s.scenes.get('scene1')!.revisions[0]) as SceneDocument;
+    for (const f of doc.fragments) expect(await store.file(f.hash)).toBeInstanceOf(Blob);
   });
 
   it('keeps offline edits on the device and syncs them when the server is back', async () => {

@@ -12,7 +12,7 @@ import type { AppState, FragmentInfo } from '../app/analysis/state';
 import type { AnalysisStore } from '../app/analysis/commands';
 import type { Controller } from './controller';
 import { matrixFromPose, type SceneDocument } from '../share/document';
-import { encodePly } from '../share/ply';
+import { encodePlyBlob } from '../share/ply';
 import type { HostContent, ShareHost } from '../share/session';
 
 /** Rounded so that replaying a view (sums of floats) gives back the same document. */
@@ -57,7 +57,7 @@ export function createShareHost(store: AnalysisStore, scene: Scene, controller: 
       bytes: () => {
         const b = scene.get(f.id);
         if (!b) throw new Error(`fragment ${f.id} has no points loaded`);
-        return encodePly({ positions: b.positions, normals: b.normals, colors: b.colors });
+        return encodePlyBlob({ positions: b.positions, normals: b.normals, colors: b.colors });
       },
     };
   }

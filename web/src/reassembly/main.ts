@@ -89,6 +89,7 @@ export interface SceneFragmentFile {
   id: string;
   name: string;
   points: number;
+  /** Given to the parser worker (transferred: detached once opened). */
   bytes: Uint8Array;
   pose: Matrix;
   referencePose: Matrix | null;
@@ -479,8 +480,10 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
     try {
       store.dispatch({ type: 'scene/loading', total: fragments.length });
       const thumbnailer = createThumbnailer();
+      // the bytes go to the parser (transferred); a copy only for bytes that serve two fragments
       for (const f of fragments) {
-        const { positions, normals, normalsSource } = await engine.parse(/\.[a-z]+$/i.test(f.name) ? f.name : `${f.id}.ply`, f.bytes.slice());
+        const bytes = fragments.filter((g) => g.bytes === f.bytes).length > 1 ? f.bytes.slice() : f.bytes;
+        const { positions, normals, normalsSource } = await engine.parse(/\.[a-z]+$/i.test(f.name) ? f.name : `${f.id}.ply`, bytes);
         if (positions.length / 3 !== f.points) throw new Error(`fragment ${f.name || f.id} has ${positions.length / 3} points, the scene says ${f.points}`);
         const source = f.source ?? (f.referencePose ? 'demo' : 'file');
         await addFragment({ id: f.id, name: f.name, positions, normals, pose: f.pose, referencePose: f.referencePose, source, normalsSource: f.normals ?? (source === 'demo' ? 'exact' : normalsSource) }, thumbnailer);

@@ -1,12 +1,13 @@
 // The adapter between the reassembly page and the share layer (share/session.ts `ShareHost`):
-// the page's fragments (their float32 points as PLY, their current poses) and the mapping of
+// the page's fragments (their float32 points as PLY, written into a Blob part by part so a large
+// fragment is not held twice in the page; their current poses) and the mapping of
 // its record and view to the scene document (share/reassembly/document.ts); restoring a
 // document loads its fragments into the page (parsed in the aligner worker) and replaces the
 // record, with an empty undo history.
 import { shownFragments, type ReassemblyState } from '../app/reassembly/state';
 import type { ReassemblyPage } from './main';
 import type { SceneDocument } from '../share/document';
-import { encodePly } from '../share/ply';
+import { encodePlyBlob } from '../share/ply';
 import { documentPose, fragmentInfo, reassemblyFromDocument, reassemblyRest, referencePoses } from '../share/reassembly/document';
 import type { HostContent, ShareHost } from '../share/session';
 
@@ -34,7 +35,7 @@ export function createReassemblyShareHost(page: ReassemblyPage, defaultTitle: st
           bytes: () => {
             const b = page.points(f.id);
             if (!b) throw new Error(`fragment ${f.id} has no points loaded`);
-            return encodePly({ positions: b.positions, normals: b.normals, colors: null });
+            return encodePlyBlob({ positions: b.positions, normals: b.normals, colors: null });
           },
         })),
         rest: reassemblyRest(s, title),

@@ -39,7 +39,8 @@ export interface StoredScene {
 
 export interface ShareServer {
   hasFragment(hash: string): Promise<boolean>;
-  uploadFragment(bytes: Uint8Array): Promise<{ id: string; points: number }>;
+  /** Sends a fragment's bytes; a Blob goes as it is (fetch streams it from the blob store). */
+  uploadFragment(bytes: Uint8Array | Blob): Promise<{ id: string; points: number }>;
   fragment(hash: string): Promise<Uint8Array>;
   createScene(json: string): Promise<{ id: string; editKey: string; revision: number }>;
   scene(id: string): Promise<StoredScene>;
@@ -102,7 +103,7 @@ export function httpServer(options: HttpOptions = {}): ShareServer {
     async uploadFragment(bytes) {
       const res = await call(
         '/api/fragments',
-        { method: 'POST', headers: { 'Content-Type': 'application/octet-stream' }, body: bytes as Uint8Array<ArrayBuffer> },
+        { method: 'POST', headers: { 'Content-Type': 'application/octet-stream' }, body: bytes as Uint8Array<ArrayBuffer> | Blob },
         timeoutMs * 20,
       );
       if (!res.ok) return fail(res);

@@ -3,6 +3,11 @@
 // the same bytes, hence the same content hash (a fragment shared twice is uploaded once).
 // gls_core::formats::parse_ply reads it back with the same point order, so point indices in
 // the scene document (constraint pairs) stay valid.
+//
+// `encodePlyBlob` writes it in parts of PART_POINTS points into a Blob, each part added to the
+// Blob before the next is written: the page never holds a second whole copy of a large
+// fragment (the Blob's bytes live in the browser's blob store, and go from there to IndexedDB
+// and to the upload without coming back into the page).
 
 export interface PlyInput {
   /** xyz per point. */
@@ -12,7 +17,11 @@ export interface PlyInput {
   colors: Uint8Array | null;
 }
 
-export function encodePly(c: PlyInput): Uint8Array {
+/** Points per part of `encodePlyBlob` (about 1.5 MiB with normals). */
+export const PART_POINTS = 65_536;
+
+/** The header, then the points in parts of `partPoints`. */
+export function* plyParts(c: PlyInput, partPoints = PART_POINTS): Generator<Uint8Array> {
   const n = c.positions.length / 3;
   if (!Number.isInteger(n) || n < 1) throw new Error('a fragment needs at least one point (xyz per point)');
   if (c.normals && c.normals.length !== c.positions.length) throw new Error('normals must match the positions');
@@ -20,16 +29,36 @@ export function encodePly(c: PlyInput): Uint8Array {
   const props = ['x', 'y', 'z'].map((p) => `property float ${p}\n`);
   if (c.normals) props.push(...['nx', 'ny', 'nz'].map((p) => `property float ${p}\n`));
   if (c.colors) props.push(...['red', 'green', 'blue'].map((p) => `property uchar ${p}\n`));
-  const header = new TextEncoder().encode(`ply\nformat binary_little_endian 1.0\nelement vertex ${n}\n${props.join('')}end_header\n`);
+  yield new TextEncoder().encode(`ply\nformat binary_little_endian 1.0\nelement vertex ${n}\n${props.join('')}end_header\n`);
   const stride = 12 + (c.normals ? 12 : 0) + (c.colors ? 3 : 0);
-  const out = new Uint8Array(header.length + n * stride);
-  out.set(header, 0);
-  const view = new DataView(out.buffer);
-  let o = header.length;
-  for (let i = 0; i < n; i++) {
-    for (let k = 0; k < 3; k++, o += 4) view.setFloat32(o, c.positions[3 * i + k], true);
-    if (c.normals) for (let k = 0; k < 3; k++, o += 4) view.setFloat32(o, c.normals[3 * i + k], true);
-    if (c.colors) for (let k = 0; k < 3; k++, o += 1) out[o] = c.colors[3 * i + k];
+  for (let first = 0; first < n; first += partPoints) {
+    const last = Math.min(n, first + partPoints);
+    const out = new Uint8Array((last - first) * stride);
+    const view = new DataView(out.buffer);
+    let o = 0;
+    for (let i = first; i < last; i++) {
+      for (let k = 0; k < 3; k++, o += 4) view.setFloat32(o, c.positions[3 * i + k], true);
+      if (c.normals) for (let k = 0; k < 3; k++, o += 4) view.setFloat32(o, c.normals[3 * i + k], true);
+      if (c.colors) for (let k = 0; k < 3; k++, o += 1) out[o] = c.colors[3 * i + k];
+    }
+    yield out;
+  }
+}
+
+export function encodePly(c: PlyInput): Uint8Array {
+  const parts = [...plyParts(c)];
+  const out = new Uint8Array(parts.reduce((s, p) => s + p.length, 0));
+  let o = 0;
+  for (const p of parts) {
+    out.set(p, o);
+    o += p.length;
   }
   return out;
+}
+
+/** The same bytes as `encodePly`, as a Blob built part by part. */
+export function encodePlyBlob(c: PlyInput, partPoints = PART_POINTS): Blob {
+  let blob = new Blob([], { type: 'application/octet-stream' });
+  for (const part of plyParts(c, partPoints)) blob = new Blob([blob, part as Uint8Array<ArrayBuffer>], { type: 'application/octet-stream' });
+  return blob;
 }

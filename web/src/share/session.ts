@@ -4,9 +4,12 @@
 // - Every change of the content (the host calls back) is captured as a scene document after a
 //   short pause, normalised by the shared format code, and, on an edit link, written to the
 //   offline store at once (the working copy) and marked pending: the sync queue is "every
-//   scene whose working copy is pending". Fragment bytes go to the offline store too.
+//   scene whose working copy is pending". Fragment bytes go to the offline store too, as the
+//   host gives them (a Blob: never a second copy of a large fragment in the page); the session
+//   keeps only their hashes.
 // - Sync sends the working copy with `If-Match` = the revision it is based on, after
-//   uploading the fragments the server lacks. Unreachable server: retried with back-off and at
+//   uploading the fragments the server lacks (each sent from the offline store as a Blob; the
+//   status says "Uploading fragment k of n"). Unreachable server: retried with back-off and at
 //   every `online` event. 409: the server's version is kept next to ours as a conflict, sync
 //   stops for that scene and the user chooses (keep mine as a new revision, use theirs, or
 //   save mine as a copy); whichever they choose, the other version is kept (server history or
@@ -16,7 +19,7 @@
 // No DOM here (panel.ts draws the status); the host adapts the app (analysis/share-host.ts, reassembly/share-host.ts).
 import { ApiError, ConflictError, OfflineError, type ShareServer } from './api';
 import { readDocument, type Matrix, type SceneDocument, type SceneFormat } from './document';
-import { sha256Hex } from './hash';
+import { sha256HexOf } from './hash';
 import { editLink, editPath, viewLink, type SceneLink } from './links';
 import type { LocalScene, OfflineStore } from './store';
 
@@ -29,8 +32,9 @@ export interface HostFragment {
   pose: Matrix;
   /** The content hash, when the host knows it (a fragment restored from a document). */
   hash?: string;
-  /** The fragment's PLY bytes (asked once per fragment and cached). */
-  bytes(): Uint8Array | Promise<Uint8Array>;
+  /** The fragment's PLY bytes (asked once per fragment; kept in the offline store, by hash). A
+   * Blob keeps a large fragment's bytes out of the page's memory. */
+  bytes(): Uint8Array | Blob | Promise<Uint8Array | Blob>;
 }
 
 export interface HostContent {
@@ -85,6 +89,10 @@ export interface SessionDeps {
   captured?: { document(json: string): Promise<void>; failed(message: string): void };
 }
 
+function megabytes(n: number): string {
+  return n < 1e6 ? `${Math.max(1, Math.round(n / 1e3))} kB` : `${(n / 1e6).toFixed(1)} MB`;
+}
+
 function message(e: unknown): string {
   return e instanceof Error ? e.message : String(e);
 }
@@ -100,7 +108,10 @@ export class ShareSession {
   private online = true;
   private error: string | null = null;
   private listeners = new Set<(s: ShareStatus) => void>();
-  private hashes = new Map<string, { hash: string; bytes: Uint8Array }>();
+  /** Fragment id + points -> content hash (the bytes are in the offline store). */
+  private hashes = new Map<string, string>();
+  /** What an upload is doing now ("Uploading fragment k of n…"), shown as the status. */
+  private progress: string | null = null;
   private onServer = new Set<string>();
   private captureTimer: ReturnType<typeof setTimeout> | null = null;
   private retryTimer: ReturnType<typeof setTimeout> | null = null;
@@ -160,6 +171,7 @@ export class ShareSession {
       state = 'synced';
       text = `Saved (revision ${r?.base}).`;
     }
+    if (this.progress) text = this.progress;
     return {
       mode: this.mode,
       state,
@@ -235,17 +247,17 @@ export class ShareSession {
     await this.capturing;
   }
 
-  private async fragmentHash(f: HostFragment): Promise<{ hash: string; bytes: Uint8Array | null }> {
+  private async fragmentHash(f: HostFragment): Promise<string> {
     const key = `${f.id}\u0000${f.points}`;
     const known = this.hashes.get(key);
     if (known) return known;
-    if (f.hash) return { hash: f.hash, bytes: null };
+    if (f.hash) return f.hash;
     const bytes = await f.bytes();
-    const entry = { hash: await sha256Hex(bytes), bytes };
+    const hash = await sha256HexOf(bytes);
     // stored first: a failure (quota) leaves the hash unknown, so the next capture tries again
-    await this.d.store.putBlob(entry.hash, bytes);
-    this.hashes.set(key, entry);
-    return entry;
+    await this.d.store.putBlob(hash, bytes);
+    this.hashes.set(key, hash);
+    return hash;
   }
 
   /** The current content as normalised JSON, or null when there is none to save. */
@@ -254,7 +266,7 @@ export class ShareSession {
     if (!c || c.fragments.length === 0) return null;
     const fragments = [];
     for (const f of c.fragments) {
-      const { hash } = await this.fragmentHash(f);
+      const hash = await this.fragmentHash(f);
       fragments.push({ id: f.id, hash, name: f.name, points: f.points, hasColor: f.hasColor, hasNormals: f.hasNormals, pose: f.pose });
     }
     const doc = { ...c.rest, formatVersion: this.d.format.version, fragments };
@@ -292,14 +304,26 @@ export class ShareSession {
 
   private async uploadMissing(json: string): Promise<void> {
     const doc = JSON.parse(json) as SceneDocument;
+    const missing: string[] = [];
     for (const hash of new Set(doc.fragments.map((f) => f.hash))) {
       if (this.onServer.has(hash)) continue;
-      if (!(await this.d.server.hasFragment(hash))) {
-        const bytes = (await this.d.store.getBlob(hash)) ?? [...this.hashes.values()].find((h) => h.hash === hash)?.bytes ?? null;
-        if (!bytes) throw new Error(`the bytes of fragment ${hash.slice(0, 12)}… are not on this device`);
-        await this.d.server.uploadFragment(bytes);
+      if (await this.d.server.hasFragment(hash)) this.onServer.add(hash);
+      else missing.push(hash);
+    }
+    try {
+      for (const [k, hash] of missing.entries()) {
+        const file = await this.d.store.file(hash);
+        if (!file) throw new Error(`the bytes of fragment ${hash.slice(0, 12)}… are not on this device`);
+        this.progress = `Uploading fragment ${k + 1} of ${missing.length} (${megabytes(file.size)})…`;
+        this.emit();
+        await this.d.server.uploadFragment(file);
+        this.onServer.add(hash);
       }
-      this.onServer.add(hash);
+    } finally {
+      if (this.progress) {
+        this.progress = null;
+        this.emit();
+      }
     }
   }
 

@@ -2,6 +2,10 @@
 // working copy of each scene opened here (with its sync state), and every version set aside
 // while resolving a conflict (never deleted by the app). `persist()` asks the browser not to
 // evict it under storage pressure.
+//
+// Fragment bytes are kept as Blobs (IndexedDB writes a Blob's bytes to disk without bringing
+// them into the page): `file` gives the Blob (an upload sends it as it is), `getBlob` reads it
+// into memory (a fragment about to be parsed). Records written as ArrayBuffers still read.
 
 export interface LocalScene {
   /** The server's scene id. */
@@ -30,7 +34,9 @@ export interface KeptVersion {
 
 export interface OfflineStore {
   getBlob(hash: string): Promise<Uint8Array | null>;
-  putBlob(hash: string, bytes: Uint8Array): Promise<void>;
+  /** A fragment's bytes as a Blob, not read into the page. */
+  file(hash: string): Promise<Blob | null>;
+  putBlob(hash: string, bytes: Uint8Array | Blob): Promise<void>;
   getScene(id: string): Promise<LocalScene | null>;
   putScene(scene: LocalScene): Promise<void>;
   deleteScene(id: string): Promise<void>;
@@ -51,18 +57,26 @@ export async function requestPersistence(): Promise<boolean> {
 
 /** In memory: tests, and browsers without IndexedDB (private modes). */
 export function memoryStore(): OfflineStore {
-  const blobs = new Map<string, Uint8Array>();
+  const blobs = new Map<string, Blob>();
   const scenes = new Map<string, LocalScene>();
   const kept: KeptVersion[] = [];
   return {
-    getBlob: async (h) => blobs.get(h) ?? null,
-    putBlob: async (h, b) => void blobs.set(h, b.slice()),
+    getBlob: async (h) => {
+      const b = blobs.get(h);
+      return b ? new Uint8Array(await b.arrayBuffer()) : null;
+    },
+    file: async (h) => blobs.get(h) ?? null,
+    putBlob: async (h, b) => void blobs.set(h, asBlob(b)),
     getScene: async (id) => (scenes.has(id) ? structuredClone(scenes.get(id) as LocalScene) : null),
     putScene: async (s) => void scenes.set(s.id, structuredClone(s)),
     deleteScene: async (id) => void scenes.delete(id),
     keep: async (v) => void kept.push(structuredClone(v)),
     kept: async (id) => kept.filter((k) => k.sceneId === id).map((k) => structuredClone(k)),
   };
+}
+
+function asBlob(b: Uint8Array | Blob): Blob {
+  return b instanceof Blob ? b : new Blob([b as Uint8Array<ArrayBuffer>], { type: 'application/octet-stream' });
 }
 
 function promised<T>(req: IDBRequest<T>): Promise<T> {
@@ -96,10 +110,14 @@ export async function openIndexedDbStore(name = 'pharos-share'): Promise<Offline
   }
   return {
     async getBlob(hash) {
-      const v = (await promised(db.transaction('blobs').objectStore('blobs').get(hash))) as ArrayBuffer | undefined;
-      return v ? new Uint8Array(v) : null;
+      const v = (await promised(db.transaction('blobs').objectStore('blobs').get(hash))) as ArrayBuffer | Blob | undefined;
+      return v ? new Uint8Array(v instanceof Blob ? await v.arrayBuffer() : v) : null;
     },
-    putBlob: (hash, bytes) => put('blobs', bytes.slice().buffer, hash),
+    async file(hash) {
+      const v = (await promised(db.transaction('blobs').objectStore('blobs').get(hash))) as ArrayBuffer | Blob | undefined;
+      return v ? asBlob(v instanceof Blob ? v : new Uint8Array(v)) : null;
+    },
+    putBlob: (hash, bytes) => put('blobs', asBlob(bytes), hash),
     async getScene(id) {
       return ((await promised(db.transaction('scenes').objectStore('scenes').get(id))) as LocalScene | undefined) ?? null;
     },
