@@ -23,8 +23,17 @@ function message(e: unknown): string {
 }
 
 let aligner: wasm.Aligner | null = null;
-/** The points of every fragment added (for the GLS analysis). */
-const sources = new Map<string, { positions: Float64Array; normals: Float64Array }>();
+/** The points of every fragment added (for the GLS analysis), kept as float32: half the memory
+ * of the f64 arrays the aligner is given (30 fragments of 1M points: 690 MiB instead of 1.4 GiB),
+ * widened again only while a fragment is analysed. */
+const sources = new Map<string, { positions: Float32Array; normals: Float32Array }>();
+
+/** A fragment's points for the GLS analyzer (f64, for the time of one analysis). */
+function analyzer(fragment: string, scales: number[]): wasm.Analyzer {
+  const src = sources.get(fragment);
+  if (!src) throw new Error(`no fragment ${fragment}`);
+  return new wasm.Analyzer(Float64Array.from(src.positions), Float64Array.from(src.normals), new Float64Array(scales));
+}
 const groups: string[] = [];
 /** Scale-free descriptors (τ/t, tκ, φ) per fragment for the latest similarity scales. */
 const descriptors = new Map<string, { key: string; table: Float32Array }>();
@@ -33,9 +42,7 @@ function descriptorTable(fragment: string, scales: number[]): Float32Array {
   const key = scales.join(',');
   const have = descriptors.get(fragment);
   if (have && have.key === key) return have.table;
-  const src = sources.get(fragment);
-  if (!src) throw new Error(`no fragment ${fragment}`);
-  const an = new wasm.Analyzer(src.positions, src.normals, new Float64Array(scales));
+  const an = analyzer(fragment, scales);
   const table = scaleFree(an.evaluate_range(0, an.len), scales);
   an.free();
   descriptors.set(fragment, { key, table });
@@ -98,14 +105,12 @@ function handle(req: ReassemblyRequest): ReassemblyReply {
       const t0 = performance.now();
       aligner ??= new wasm.Aligner(0);
       const kept = aligner.add_fragment(req.fragment, req.positions, req.normals);
-      sources.set(req.fragment, { positions: req.positions, normals: req.normals });
+      sources.set(req.fragment, { positions: Float32Array.from(req.positions), normals: Float32Array.from(req.normals) });
       return { id: req.id, type: 'added', kept, ms: performance.now() - t0 };
     }
     case 'curvature': {
-      const src = sources.get(req.fragment);
-      if (!src) throw new Error(`no fragment ${req.fragment}`);
       const t0 = performance.now();
-      const an = new wasm.Analyzer(src.positions, src.normals, new Float64Array([req.t]));
+      const an = analyzer(req.fragment, [req.t]);
       const rows = an.evaluate_range(0, an.len);
       an.free();
       // rows: tau, kappa, phi, v per point (one scale); κ·t, NaN where the fit is undefined

@@ -310,7 +310,11 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
       paint(s);
   });
   paint(store.getState());
-  filter.addEventListener('input', () => paint(store.getState()));
+  filter.addEventListener('input', () => {
+    paint(store.getState());
+    // the matches from the first: a strip scrolled far along would show only the last of them
+    strip.scrollLeft = 0;
+  });
 
   return {
     root,
