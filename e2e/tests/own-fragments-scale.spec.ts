@@ -234,6 +234,19 @@ test('a session of 32 fragments: the strip scrolls by touch and by the wheel, an
   await app.assign('sherd-12', 'left');
   await filter.fill('');
   await expect.poll(async () => (await stripNow(app)).shown.length).toBe(32);
+
+  // the curvature scale is relative to the fragments' size (spheres of radius 0.05 to 0.24: the
+  // median bounding-box diagonal, sherd-17's, is about 2√3 · 0.15 = 0.52): 3.35 % by default,
+  // 20 % at the slider's end, whatever the files' unit
+  const size = 2 * Math.sqrt(3) * 0.05 * (1 + 16 / 8);
+  await page.getByRole('button', { name: 'Curvature' }).tap();
+  await expect(page.locator('.curvature-text')).toHaveText(/^t = 0\.017$/, { timeout: 60_000 });
+  expect((await app.own()).curvature.scale / size).toBeCloseTo(0.0335, 2);
+  const slider = page.getByRole('slider', { name: 'Curvature scale' });
+  await expect(slider).toHaveAttribute('aria-valuetext', /^3\.[34] % of the fragments' size/);
+  await slider.fill('40');
+  await app.untilOwn((x) => Math.abs(x.curvature.scale / size - 0.2) < 0.01, 'the largest scale: a fifth of the size');
+  await expect(page.locator('.curvature-text')).toHaveText(/^t = 0\.1$/, { timeout: 60_000 });
   expect(app.errors).toEqual([]);
 });
 

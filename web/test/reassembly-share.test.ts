@@ -70,7 +70,7 @@ function session(): ReassemblyState {
       { type: 'camera/orbit', view: 'left', dYaw: 0.4, dPitch: -0.1 },
       { type: 'camera/zoom', view: 'result', factor: 1.7 },
       { type: 'view/transparent', on: true },
-      { type: 'view/curvature', on: true, scale: 2.5 },
+      { type: 'view/curvature', on: true, scale: 1.25 },
     ],
     s,
   );
@@ -110,7 +110,7 @@ describe('a reassembly session as a scene document', () => {
     expect(doc.groups).toEqual([{ id: 'group-1', fragments: ['fragment-01', 'fragment-02'] }]);
     expect(doc.history).toEqual([{ op: 'join', group: 'group-1', fragments: ['fragment-02'], pairing: 'join-1' }]);
     expect(Object.keys(doc.reference?.poses ?? {})).toEqual(['fragment-01', 'fragment-02', 'fragment-03']);
-    expect(doc.view).toMatchObject({ page: 'reassemble', panes: { left: 'fragment-01', right: 'fragment-03' }, transparent: true, curvature: { on: true, scale: 2.5 } });
+    expect(doc.view).toMatchObject({ page: 'reassemble', panes: { left: 'fragment-01', right: 'fragment-03' }, transparent: true, curvature: { on: true, scale: 1.25 } });
   });
 
   it('restores into a fresh page as the same session, and captures back to the same text', () => {

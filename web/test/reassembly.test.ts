@@ -10,7 +10,8 @@ import { reduceReassembly, type ReassemblyCommand } from '../src/app/reassembly/
 import { objectsKey, paneObject } from '../src/app/reassembly/doc';
 import { canValidate, fragmentErrors, resultPoses } from '../src/app/reassembly/result';
 import { reassemblySnapshot } from '../src/app/reassembly/snapshot';
-import { initialReassembly, type FragmentMeta, type ReassemblyState } from '../src/app/reassembly/state';
+import { CURVATURE_FRACTION_DEFAULT, CURVATURE_FRACTION_MAX, CURVATURE_FRACTION_MIN, curvatureSize, initialReassembly, type FragmentMeta, type ReassemblyState } from '../src/app/reassembly/state';
+import { scaleText, scaleToSlider, SLIDER_STEPS, sliderToScale } from '../src/ui/reassembly/layout';
 import { latestWins } from '../src/engine/coalesce';
 
 function rotZ(a: number, t: [number, number, number] = [0, 0, 0]): Matrix {
@@ -273,14 +274,43 @@ describe('cameras', () => {
 });
 
 describe('GLS aid', () => {
-  it('toggles the curvature colouring and clamps its scale', () => {
+  it('toggles the curvature colouring and clamps its scale to the fragments\' size', () => {
     let s = run([{ type: 'view/curvature', on: true }], loaded());
     expect(s.curvature.on).toBe(true);
+    // fragments of diagonal 10: the default fraction of it, then 1 % to 20 % of it
+    expect(s.curvature.scale).toBeCloseTo(10 * CURVATURE_FRACTION_DEFAULT, 12);
     s = run([{ type: 'view/curvature', scale: 1000 }], s);
-    expect(s.curvature).toEqual({ on: true, scale: 8 });
+    expect(s.curvature).toEqual({ on: true, scale: 10 * CURVATURE_FRACTION_MAX, chosen: true });
+    expect(run([{ type: 'view/curvature', scale: 0 }], s).curvature.scale).toBeCloseTo(10 * CURVATURE_FRACTION_MIN, 12);
     expect(run([{ type: 'view/curvature', scale: NaN }], s)).toBe(s);
     // not undoable: the view is not the record
     expect(s.past).toEqual(loaded().past);
+  });
+
+  it('is relative to the fragments\' size: metre and millimetre scans get the same slider', () => {
+    const session = (diag: number) =>
+      run([{ type: 'scene/loading', total: 3 }, ...[1, 2, 3].map((i) => ({ type: 'scene/fragment', fragment: { ...meta(i), diag: diag * (0.8 + 0.2 * i) } }) as ReassemblyCommand), { type: 'scene/ready' }]);
+    const metres = session(0.3);
+    const mm = session(300);
+    // the median diagonal
+    expect(curvatureSize(metres)).toBeCloseTo(0.3 * 1.2, 12);
+    expect(curvatureSize(mm)).toBeCloseTo(300 * 1.2, 12);
+    expect(mm.curvature.scale / metres.curvature.scale).toBeCloseTo(1000, 9);
+    for (const v of [0, 7, 20, SLIDER_STEPS]) {
+      const tm = sliderToScale(v, curvatureSize(metres));
+      const tmm = sliderToScale(v, curvatureSize(mm));
+      expect(tmm / tm).toBeCloseTo(1000, 9);
+      expect(scaleToSlider(tm, curvatureSize(metres))).toBe(v);
+      // the slider sets the scale in the files' units, within the bounds
+      expect(run([{ type: 'view/curvature', scale: tmm }], mm).curvature.scale).toBeCloseTo(tmm, 9);
+    }
+    expect(sliderToScale(0, 44.7)).toBeCloseTo(0.447, 9);
+    expect(scaleText(0.0093456)).toBe('0.0093');
+    expect(scaleText(153.2)).toBe('150');
+    // a new session takes its own default; a chosen scale stays, within the new bounds
+    const chosen = run([{ type: 'view/curvature', scale: 50 }], mm);
+    expect(run([{ type: 'scene/adding', count: 1 }, { type: 'scene/fragment', fragment: { ...meta(4), diag: 400 } }, { type: 'scene/ready' }], chosen).curvature.scale).toBe(50);
+    expect(run([{ type: 'scene/loading', total: 1 }, { type: 'scene/fragment', fragment: { ...meta(1), diag: 0.3 } }, { type: 'scene/ready' }], chosen).curvature.scale).toBeCloseTo(0.3 * CURVATURE_FRACTION_DEFAULT, 12);
   });
 });
 

@@ -10,7 +10,7 @@ import { quantile } from '../app/quantile';
 import { membersOf, paneObject, type Anchor, type Doc } from '../app/reassembly/doc';
 import type { RestoredView } from '../app/reassembly/restore';
 import type { ReassemblySnapshot } from '../app/reassembly/snapshot';
-import type { FragmentMeta, PaneView, Side } from '../app/reassembly/state';
+import { curvatureSize, type FragmentMeta, type PaneView, type Side } from '../app/reassembly/state';
 import { similarMask, similarScales, similarThreshold } from '../app/reassembly/similar';
 import { createReassemblyStore, type ReassemblyStore } from '../app/reassembly/commands';
 import type { GeneratedFragment } from '../engine/reassembly/protocol';
@@ -301,7 +301,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
   });
 
   attachToolbar(layout.buttons, store, {
-    sliderToScale,
+    sliderToScale: (v) => sliderToScale(v, curvatureSize(store.getState())),
     demo: () => showDemo(),
     remove() {
       const f = removalTarget(store.getState().doc);

@@ -12,7 +12,7 @@ import { restore, type RestoredView } from './restore';
 import type { AlignOutcome, AlignTicket, ResultState } from './result';
 import type { SimilarQuery } from './similar';
 import { reassemblySnapshot, type ReassemblySnapshot } from './snapshot';
-import { CURVATURE_SCALE_MAX, CURVATURE_SCALE_MIN, initialReassembly, LATENCY_SAMPLES, type FragmentMeta, type PaneView, type ReassemblyState, type Side } from './state';
+import { curvatureBounds, fitCurvature, initialReassembly, LATENCY_SAMPLES, type FragmentMeta, type PaneView, type ReassemblyState, type Side } from './state';
 
 export type ReassemblyCommand =
   | { type: 'scene/loading'; total: number }
@@ -69,7 +69,7 @@ function reduceInner(state: ReassemblyState, cmd: ReassemblyCommand): Reassembly
     case 'fragment/remove':
       return removeFragment(state, cmd.fragment);
     case 'scene/ready':
-      return { ...state, status: 'ready', total: state.loaded };
+      return { ...state, status: 'ready', total: state.loaded, curvature: fitCurvature(state) };
     case 'scene/failed':
       return { ...state, status: 'error', error: cmd.error };
     case 'scene/restore':
@@ -150,10 +150,12 @@ function reduceInner(state: ReassemblyState, cmd: ReassemblyCommand): Reassembly
     case 'view/training':
       return { ...state, training: cmd.on };
     case 'view/curvature': {
-      const scale = cmd.scale === undefined || !Number.isFinite(cmd.scale) ? state.curvature.scale : clamp(cmd.scale, CURVATURE_SCALE_MIN, CURVATURE_SCALE_MAX);
+      const given = cmd.scale !== undefined && Number.isFinite(cmd.scale);
+      const scale = given ? clamp(cmd.scale as number, ...curvatureBounds(state)) : state.curvature.scale;
       const on = cmd.on ?? state.curvature.on;
-      if (on === state.curvature.on && scale === state.curvature.scale) return state;
-      return { ...state, curvature: { on, scale } };
+      const chosen = given || state.curvature.chosen === true;
+      if (on === state.curvature.on && scale === state.curvature.scale && chosen === (state.curvature.chosen === true)) return state;
+      return { ...state, curvature: { on, scale, chosen } };
     }
     case 'view/similar':
       return cmd.similar === state.similar ? state : { ...state, similar: cmd.similar };

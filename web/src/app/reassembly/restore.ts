@@ -1,8 +1,7 @@
 // Opening a shared scene on this page: its record and view settings replace the current ones.
 import { frameView, type CameraState } from './camera';
 import { membersOf, type Anchor, type Doc } from './doc';
-import { clamp } from './math';
-import { CURVATURE_SCALE_MAX, CURVATURE_SCALE_MIN, type PaneView, type ReassemblyState } from './state';
+import { fitCurvature, type PaneView, type ReassemblyState } from './state';
 
 /** The view settings a shared scene carries for this page. */
 export interface RestoredView {
@@ -55,8 +54,10 @@ export function restore(state: ReassemblyState, doc: Doc, view: RestoredView): R
     selectedPair: next.pairs.some((p) => p.id === view.selectedPair) ? view.selectedPair : null,
     transparent: view.transparent,
     training: view.training,
-    curvature: { on: view.curvature.on, scale: clamp(view.curvature.scale, CURVATURE_SCALE_MIN, CURVATURE_SCALE_MAX) },
+    // the scene's scale (the files' units) within the fragments' bounds; none: the session's default
+    curvature: Number.isFinite(view.curvature.scale) ? { on: view.curvature.on, scale: view.curvature.scale, chosen: true } : { on: view.curvature.on, scale: state.curvature.scale, chosen: false },
   };
+  s = { ...s, curvature: fitCurvature(s) };
   const cameras = view.cameras;
   s = { ...s, cameras: cameras ?? { left: frameView(s, 'left', next), right: frameView(s, 'right', next), result: frameView(s, 'result', next) } };
   return s;

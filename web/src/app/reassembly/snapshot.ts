@@ -104,7 +104,7 @@ export function reassemblySnapshot(state: ReassemblyState): ReassemblySnapshot {
     transparent: state.transparent,
     training: state.training,
     hasReference: hasReference(state),
-    curvature: state.curvature,
+    curvature: { on: state.curvature.on, scale: state.curvature.scale },
     similar: state.similar,
     cameras: state.cameras,
     latencies: state.latencies,

@@ -61,8 +61,10 @@ export interface ReassemblyState {
   cameras: Record<PaneView, CameraState>;
   transparent: boolean;
   training: boolean;
-  /** GLS aid: colour the fragments by κ·t at scale `scale` (units of the scene). */
-  curvature: { on: boolean; scale: number };
+  /** GLS aid: colour the fragments by κ·t at scale `scale` (the files' units; the slider sets it
+   * as a fraction of the fragments' size, `curvatureBounds`). `chosen`: set by the user or a
+   * shared scene; until then each session takes CURVATURE_FRACTION_DEFAULT of its size. */
+  curvature: { on: boolean; scale: number; chosen?: boolean };
   /** GLS aid: the similarity query across the panes' fragments (a long-press on a surface), or null. */
   similar: SimilarQuery | null;
   /** Result latencies (ms) measured so far, the latest last (at most LATENCY_SAMPLES). */
@@ -73,10 +75,40 @@ export interface ReassemblyState {
 }
 
 export const LATENCY_SAMPLES = 1000;
-/** The curvature colouring's scales: geometric from MIN to MAX (scene units; the demo statue is about 100 across). */
-export const CURVATURE_SCALE_MIN = 0.4;
-export const CURVATURE_SCALE_MAX = 8;
+/** The curvature colouring's scales, relative to the fragments' size (`curvatureSize`: the median
+ * bounding-box diagonal of the session's fragments), so metre and millimetre scans work alike:
+ * geometric from MIN to MAX of the size (the slider), DEFAULT for a new session. The demo
+ * statue's fragments (median diagonal 44.7) get 0.45 to 8.9, default 1.5, as before. */
+export const CURVATURE_FRACTION_MIN = 0.01;
+export const CURVATURE_FRACTION_MAX = 0.2;
+export const CURVATURE_FRACTION_DEFAULT = 0.0335;
+/** The scale before any fragment is loaded (the demo's default). */
 export const DEFAULT_CURVATURE_SCALE = 1.5;
+
+/** The size the curvature scale is relative to: the median diagonal of the shown fragments (1 when none). */
+export function curvatureSize(state: Pick<ReassemblyState, 'fragments' | 'doc'>): number {
+  const d = shownFragments(state)
+    .map((f) => f.diag)
+    .filter((x) => Number.isFinite(x) && x > 0)
+    .sort((a, b) => a - b);
+  return d.length > 0 ? d[Math.floor(d.length / 2)] : 1;
+}
+
+/** The curvature scale's bounds for a state's fragments (the files' units). */
+export function curvatureBounds(state: Pick<ReassemblyState, 'fragments' | 'doc'>): [number, number] {
+  const size = curvatureSize(state);
+  return [CURVATURE_FRACTION_MIN * size, CURVATURE_FRACTION_MAX * size];
+}
+
+/** The curvature setting for the fragments shown: the session's default until one is chosen, else the chosen one within the bounds. */
+export function fitCurvature(state: ReassemblyState): ReassemblyState['curvature'] {
+  const c = state.curvature;
+  // no fragments yet: nothing to be relative to
+  if (shownFragments(state).length === 0) return c;
+  const [lo, hi] = curvatureBounds(state);
+  const scale = c.chosen ? Math.min(hi, Math.max(lo, c.scale)) : CURVATURE_FRACTION_DEFAULT * curvatureSize(state);
+  return scale === c.scale ? c : { ...c, scale };
+}
 
 export function initialReassembly(): ReassemblyState {
   return {

@@ -13,7 +13,7 @@
 import type { CameraState } from '../../app/reassembly/camera';
 import type { Anchor, AssemblyEvent, Doc, Pair } from '../../app/reassembly/doc';
 import type { RestoredView } from '../../app/reassembly/restore';
-import { DEFAULT_CURVATURE_SCALE, shownFragments, type FragmentMeta, type PaneView, type ReassemblyState, type Side } from '../../app/reassembly/state';
+import { shownFragments, type FragmentMeta, type PaneView, type ReassemblyState, type Side } from '../../app/reassembly/state';
 import type { Matrix, SceneDocument, SceneHistoryEntry, ScenePair, ScenePairing } from '../document';
 
 /** The view key naming the page a scene opens in. */
@@ -160,7 +160,8 @@ export function reassemblyFromDocument(d: SceneDocument): { doc: Doc; view: Rest
       cameras: cams.length === 3 && cams.every((c) => c !== null) ? { left: cams[0] as CameraState, right: cams[1] as CameraState, result: cams[2] as CameraState } : null,
       transparent: v.transparent === true,
       training: v.training !== false,
-      curvature: { on: curvature.on === true, scale: finite(curvature.scale) ? curvature.scale : DEFAULT_CURVATURE_SCALE },
+      // no scale: NaN, the session's default (app/reassembly/state.ts fitCurvature)
+      curvature: { on: curvature.on === true, scale: finite(curvature.scale) ? curvature.scale : Number.NaN },
     },
   };
 }

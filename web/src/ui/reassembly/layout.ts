@@ -6,18 +6,26 @@
 import { groupOf, membersOf } from '../../app/reassembly/doc';
 import { canValidate } from '../../app/reassembly/result';
 import { reassemblySnapshot } from '../../app/reassembly/snapshot';
-import { CURVATURE_SCALE_MAX, CURVATURE_SCALE_MIN, hasReference, shownFragments, type FragmentMeta, type PaneView, type ReassemblyState, type Side } from '../../app/reassembly/state';
+import { CURVATURE_FRACTION_MAX, CURVATURE_FRACTION_MIN, curvatureSize, hasReference, shownFragments, type FragmentMeta, type PaneView, type ReassemblyState, type Side } from '../../app/reassembly/state';
 import { removalTarget } from '../../app/reassembly/assembly';
 
 /** Steps of the curvature scale slider. */
 export const SLIDER_STEPS = 40;
 
-export function sliderToScale(v: number): number {
-  return CURVATURE_SCALE_MIN * (CURVATURE_SCALE_MAX / CURVATURE_SCALE_MIN) ** (v / SLIDER_STEPS);
+/** The slider's position to the curvature scale: a fraction of the fragments' size `size`
+ * (app/reassembly/state.ts curvatureSize), geometric between the app's bounds. */
+export function sliderToScale(v: number, size: number): number {
+  return size * CURVATURE_FRACTION_MIN * (CURVATURE_FRACTION_MAX / CURVATURE_FRACTION_MIN) ** (v / SLIDER_STEPS);
 }
 
-export function scaleToSlider(t: number): number {
-  return Math.round((SLIDER_STEPS * Math.log(t / CURVATURE_SCALE_MIN)) / Math.log(CURVATURE_SCALE_MAX / CURVATURE_SCALE_MIN));
+export function scaleToSlider(t: number, size: number): number {
+  const v = Math.round((SLIDER_STEPS * Math.log(t / (size * CURVATURE_FRACTION_MIN))) / Math.log(CURVATURE_FRACTION_MAX / CURVATURE_FRACTION_MIN));
+  return Math.min(SLIDER_STEPS, Math.max(0, v));
+}
+
+/** A scale for the page: two significant digits, never an exponent for the sizes scans have. */
+export function scaleText(t: number): string {
+  return String(Number(t.toPrecision(2)));
 }
 import type { ReassemblyStore } from '../../app/reassembly/commands';
 
@@ -266,8 +274,12 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
     buttons.curvature.setAttribute('aria-pressed', String(s.curvature.on));
     buttons.clearSimilar.hidden = s.similar === null;
     curvatureBox.hidden = !s.curvature.on;
-    if (document.activeElement !== curvatureScale) curvatureScale.value = String(scaleToSlider(s.curvature.scale));
-    curvatureText.textContent = `t = ${s.curvature.scale.toPrecision(2)}${curvatureStatus ? ` · ${curvatureStatus}` : ''}`;
+    const size = curvatureSize(s);
+    if (document.activeElement !== curvatureScale) curvatureScale.value = String(scaleToSlider(s.curvature.scale, size));
+    const pct = (100 * s.curvature.scale) / size;
+    curvatureScale.setAttribute('aria-valuetext', `${pct.toPrecision(2)} % of the fragments' size (t = ${scaleText(s.curvature.scale)})`);
+    curvatureScale.title = `Scale relative to the fragments' size: ${pct.toPrecision(2)} % of their median diagonal`;
+    curvatureText.textContent = `t = ${scaleText(s.curvature.scale)}${curvatureStatus ? ` · ${curvatureStatus}` : ''}`;
     paintTraining(s);
   }
 
