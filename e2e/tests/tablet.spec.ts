@@ -87,9 +87,15 @@ test('over plain HTTP from another address: sharing works and the page says what
   await browser.close();
 });
 
-/** Console errors other than the HEAD 404 the upload protocol asks on purpose. */
+/** Console errors other than the HEAD 404 the upload protocol asks on purpose, the offline
+ * reload's failed requests, and Chromium's own notice that it ignores COOP on an untrustworthy
+ * origin (the situation under test: the server sends it on every response). */
 function unexpected(errors: string[]): string[] {
-  return errors.filter((e) => !/Failed to load resource: (net::ERR_INTERNET_DISCONNECTED|the server responded with a status of 404)/.test(e));
+  return errors.filter(
+    (e) =>
+      !/Failed to load resource: (net::ERR_INTERNET_DISCONNECTED|the server responded with a status of 404)/.test(e) &&
+      !/The Cross-Origin-Opener-Policy header has been ignored, because the URL's origin was untrustworthy/.test(e),
+  );
 }
 
 /** `pharos serve --https` on its own ports and data folder; resolves once both listeners answer. */
@@ -148,7 +154,8 @@ test('over pharos serve --https with its authority trusted: secure, isolated, of
     await page.waitForFunction(() => typeof window.pharos?.ready === 'function');
     await app.ready();
     expect((await app.state()).fragments[0].count).toBe(20000);
-    await expect(page.locator('#share')).toHaveAttribute('data-state', 'offline');
+    expect(await page.evaluate(() => navigator.onLine)).toBe(false);
+    await expect(page.locator('#share')).toHaveAttribute('data-mode', 'edit');
     expect(unexpected(app.errors)).toEqual([]);
     await ctx.close();
   } finally {
