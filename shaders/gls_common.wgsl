@@ -12,6 +12,14 @@
 
 override WG: u32 = 64u;
 
+// Fit status codes of a row: gls-core's FitStatus::code (0 stable, 1 unstable, 2 undefined,
+// the wasm rows' encoding), and 3 for a row fed by a walk that reached ITERATION_CAP (the host
+// splits the walks and reruns). crates/gls-gpu/tests/shaders.rs holds them to the Rust values.
+const STATUS_STABLE: u32 = 0u;
+const STATUS_UNSTABLE: u32 = 1u;
+const STATUS_UNDEFINED: u32 = 2u;
+const STATUS_TRUNCATED: u32 = 3u;
+
 const MAX_SCALES: u32 = 64u;
 const MAX_SLOTS: u32 = 256u;
 

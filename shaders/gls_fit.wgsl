@@ -84,7 +84,7 @@ fn undefined_row(count: f32) -> Descriptor {
     d.phi = 0.0;
     d.v = 0.0;
     d.count = count;
-    d.status = 0u;
+    d.status = STATUS_UNDEFINED;
     d._pad0 = 0u;
     d._pad1 = 0u;
     return d;
@@ -139,7 +139,7 @@ fn fit(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) g
     let o = i * ns + k;
     if (most >= ITERATION_CAP) {
         var d = undefined_row(count);
-        d.status = 3u;
+        d.status = STATUS_TRUNCATED;
         out[o] = d;
         return;
     }
@@ -148,9 +148,9 @@ fn fit(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) g
         out[o] = undefined_row(count);
         return;
     }
-    var status = 2u;
+    var status = STATUS_STABLE;
     if (count < 2.0 * dim) {
-        status = 1u;
+        status = STATUS_UNSTABLE;
     }
 
     // Oriented sphere fit on dual numbers.

@@ -49,6 +49,34 @@ impl FitStatus {
     pub fn is_defined(self) -> bool {
         self != FitStatus::Undefined
     }
+
+    /// The one numeric encoding of a status, used by the wasm rows, the GPU buffers and the
+    /// WGSL kernels (`STATUS_*` in shaders/gls_common.wgsl): 0 stable, 1 unstable, 2 undefined.
+    ///
+    /// ```
+    /// use gls_core::fit::FitStatus;
+    /// for s in [FitStatus::Stable, FitStatus::Unstable, FitStatus::Undefined] {
+    ///     assert_eq!(FitStatus::from_code(s.code()), Some(s));
+    /// }
+    /// assert_eq!((FitStatus::Stable.code(), FitStatus::Undefined.code()), (0, 2));
+    /// ```
+    pub const fn code(self) -> u32 {
+        match self {
+            FitStatus::Stable => 0,
+            FitStatus::Unstable => 1,
+            FitStatus::Undefined => 2,
+        }
+    }
+
+    /// The status of a [`FitStatus::code`]; `None` for any other number.
+    pub const fn from_code(code: u32) -> Option<FitStatus> {
+        match code {
+            0 => Some(FitStatus::Stable),
+            1 => Some(FitStatus::Unstable),
+            2 => Some(FitStatus::Undefined),
+            _ => None,
+        }
+    }
 }
 
 /// The GLS descriptor of one (p, t) and its scale derivatives. All values are NaN when

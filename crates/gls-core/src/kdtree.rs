@@ -275,24 +275,10 @@ fn build_node<const D: usize>(
 mod tests {
     use super::*;
 
-    /// splitmix64, fixed seeds, replayable.
-    fn rng(seed: &mut u64) -> f64 {
-        *seed = seed.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = *seed;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
+    /// `n` points uniform in [-1, 1]^D (splitmix64, fixed seeds, replayable).
     fn cloud<const D: usize>(n: usize, seed: u64) -> Vec<Vector<D>> {
-        let mut s = seed;
-        (0..n).map(|_| {
-            let mut p = [0.0; D];
-            for v in p.iter_mut() {
-                *v = rng(&mut s) * 2.0 - 1.0;
-            }
-            p
-        }).collect()
+        let mut s = crate::rng::SplitMix64::new(seed);
+        (0..n).map(|_| std::array::from_fn(|_| s.next_f64() * 2.0 - 1.0)).collect()
     }
 
     fn brute_within<const D: usize>(pts: &[Vector<D>], p: &Vector<D>, r: Real) -> Vec<usize> {

@@ -139,6 +139,15 @@ impl<const D: usize> Pyramid<D> {
         Pyramid { levels, fraction }
     }
 
+    /// The pyramid of `mode`: [`Pyramid::exact_with_leaf_size`] (`exact_leaf_size`) when exact,
+    /// [`Pyramid::build`] with the mode's fraction otherwise.
+    pub fn for_mode(set: &PointSet<D>, mode: crate::evaluator::Mode, exact_leaf_size: usize) -> Self {
+        match mode {
+            crate::evaluator::Mode::Exact => Self::exact_with_leaf_size(set, exact_leaf_size),
+            crate::evaluator::Mode::Lod { fraction } => Self::build(set, fraction),
+        }
+    }
+
     /// The level of scale `t`: the coarsest whose cell is at most `fraction · t` (level 0 if none).
     pub fn level_for(&self, t: Real) -> usize {
         let mut best = 0;

@@ -26,6 +26,7 @@
 
 use crate::kdtree::KdTree;
 use crate::math::{dot, Real, Vector};
+use crate::linalg::symmetric_eigen;
 use crate::point_set::{PointSet, PointSetError};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -170,63 +171,6 @@ pub fn pca_normal<const D: usize>(points: &[Vector<D>]) -> Vector<D> {
     } else {
         up
     }
-}
-
-/// Eigen-decomposition of a symmetric matrix by cyclic Jacobi rotations:
-/// `(eigenvalues, V)` with eigenvector j in column j of V (`A V = V diag(λ)`).
-pub fn symmetric_eigen<const D: usize>(mut a: [[Real; D]; D]) -> ([Real; D], [[Real; D]; D]) {
-    let mut v = [[0.0; D]; D];
-    for k in 0..D {
-        v[k][k] = 1.0;
-    }
-    let scale: Real = a.iter().flatten().map(|x| x * x).sum::<Real>();
-    for _sweep in 0..64 {
-        let mut off = 0.0;
-        for p in 0..D {
-            for q in p + 1..D {
-                off += a[p][q] * a[p][q];
-            }
-        }
-        if off <= scale * 1e-32 || off == 0.0 {
-            break;
-        }
-        for p in 0..D {
-            for q in p + 1..D {
-                if a[p][q] == 0.0 {
-                    continue;
-                }
-                // Rotation J (J_pp = J_qq = c, J_pq = s, J_qp = -s) that zeroes a[p][q] in JᵀAJ.
-                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-                let t = if theta.is_finite() {
-                    theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt())
-                } else {
-                    0.0
-                };
-                let c = 1.0 / (t * t + 1.0).sqrt();
-                let s = t * c;
-                for k in 0..D {
-                    let (akp, akq) = (a[k][p], a[k][q]);
-                    a[k][p] = c * akp - s * akq;
-                    a[k][q] = s * akp + c * akq;
-                }
-                for k in 0..D {
-                    let (apk, aqk) = (a[p][k], a[q][k]);
-                    a[p][k] = c * apk - s * aqk;
-                    a[q][k] = s * apk + c * aqk;
-                }
-                for k in 0..D {
-                    let (vkp, vkq) = (v[k][p], v[k][q]);
-                    v[k][p] = c * vkp - s * vkq;
-                    v[k][q] = s * vkp + c * vkq;
-                }
-            }
-        }
-    }
-    let mut values = [0.0; D];
-    for k in 0..D {
-        values[k] = a[k][k];
-    }
-    (values, v)
 }
 
 /// Orients `normals` consistently by MST propagation over the symmetrised kNN graph given by

@@ -235,36 +235,4 @@ mod tests {
         let p = pertinence(&t, &v);
         assert!((10..=11).contains(&p.scales[0].index), "{p:?}");
     }
-
-    /// The demo object (full density, 20 scales from the 15-neighbour scale to 10 times it): off
-    /// the letters, the strongest pertinent scale is that of the fine texture (bumps 0.0125
-    /// across); on the letters' tops, that of the strokes (0.024 wide at the top, 0.048 at the foot).
-    #[test]
-    fn on_the_demo_the_strongest_pertinent_scale_is_the_feature_size() {
-        use crate::demo::analysis_object::{analysis_object_with_letters, DEFAULT_POINTS};
-        use crate::multiscale::MultiScale;
-        use crate::point_set::PointSet;
-        let (pos, nrm, letter) = analysis_object_with_letters(DEFAULT_POINTS);
-        let set = PointSet::new(pos, nrm).unwrap();
-        let tmin = crate::scales::default_scales(&set).unwrap()[0];
-        let scales = scale_set(tmin, 10.0 * tmin, 20, Spacing::Geometric).unwrap();
-        let ms = MultiScale::new(&set);
-        let points: Vec<usize> = (0..DEFAULT_POINTS).step_by(50).collect();
-        let rows = ms.evaluate_points(&points, &scales);
-        let (mut base, mut base_hit, mut top, mut top_hit) = (0, 0, 0, 0);
-        for (r, &i) in points.iter().enumerate() {
-            let v: Vec<Real> = rows[r * 20..(r + 1) * 20].iter().map(|d| d.v).collect();
-            let best = pertinence(&scales, &v).scales.first().map(|p| p.t);
-            if letter[i] == 0.0 {
-                base += 1;
-                base_hit += usize::from(best.is_some_and(|t| (0.008..=0.014).contains(&t)));
-            } else if letter[i] == 1.0 {
-                top += 1;
-                top_hit += usize::from(best.is_some_and(|t| (0.017..=0.046).contains(&t)));
-            }
-        }
-        let (fb, ft) = (base_hit as Real / base as Real, top_hit as Real / top as Real);
-        println!("texture scale off the letters: {:.1}% of {base}; stroke scale on letter tops: {:.1}% of {top}", 100.0 * fb, 100.0 * ft);
-        assert!(fb > 0.6 && ft > 0.5, "{fb} {ft}");
-    }
 }

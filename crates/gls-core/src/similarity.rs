@@ -229,7 +229,7 @@ impl DescriptorTable {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::demo::SplitMix64;
+    use crate::rng::SplitMix64;
     use crate::fit::FitStatus;
 
     fn descriptor(t: Real, tau: Real, kappa: Real, phi: Real, v: Real) -> Descriptor<3> {
@@ -344,65 +344,5 @@ mod tests {
         assert!((f[0] as Real - want).abs() < 1e-6);
         assert_eq!(Field::from_index(3), Some(Field::V));
         assert_eq!(Field::from_index(4), None);
-    }
-
-    /// The demo object (gls_core::demo::analysis_object, full density): a box prior over the
-    /// coarse scales isolates the raised letters; one over the finest scales isolates the fine
-    /// egg-crate pattern, at the query's phase, letters or not (GLS.md "Dissimilarity": the detail
-    /// layer vs the large-scale layer of one object). Queries against every 20th point.
-    #[test]
-    fn on_the_demo_the_prior_isolates_the_letters_or_the_fine_pattern() {
-        use crate::demo::analysis_object::{analysis_object_with_letters, sample_parameters, AnalysisSurface, DEFAULT_POINTS, TEXTURE_AMPLITUDE};
-        use crate::multiscale::MultiScale;
-        use crate::point_set::PointSet;
-        let (pos, nrm, letter) = analysis_object_with_letters(DEFAULT_POINTS);
-        let uv = sample_parameters(DEFAULT_POINTS);
-        let set = PointSet::new(pos, nrm).unwrap();
-        let tmin = crate::scales::default_scales(&set).unwrap()[0];
-        let scales = crate::scales::scale_set(tmin, 10.0 * tmin, 20, crate::scales::Spacing::Geometric).unwrap();
-        let ms = MultiScale::new(&set);
-        let candidates: Vec<usize> = (0..DEFAULT_POINTS).step_by(20).collect();
-        let surface = AnalysisSurface::new();
-        let phase = |i: usize| surface.texture(uv[i].0, uv[i].1).0 / TEXTURE_AMPLITUDE;
-        // D from `q` to the candidates over the scales [lo, hi]; the `frac` lowest selected.
-        let select = |q: usize, lo: usize, hi: usize, frac: f64| -> Vec<usize> {
-            let sub: Vec<Real> = scales[lo..=hi].to_vec();
-            let h = vec![1.0 / sub.len() as Real; sub.len()];
-            let tri = |rows: &[Descriptor<3>]| rows.iter().map(scale_free).collect::<Vec<_>>();
-            let p = tri(&ms.evaluate_points(&[q], &sub));
-            let rows = ms.evaluate_points(&candidates, &sub);
-            let mut d: Vec<(Real, usize)> = candidates
-                .iter()
-                .enumerate()
-                .map(|(r, &i)| (dissimilarity(&p, &tri(&rows[r * sub.len()..(r + 1) * sub.len()]), &h), i))
-                .filter(|(d, _)| d.is_finite())
-                .collect();
-            d.sort_by(|a, b| a.0.total_cmp(&b.0));
-            d.truncate((frac * candidates.len() as f64) as usize);
-            d.into_iter().map(|(_, i)| i).collect()
-        };
-        let share = |sel: &[usize], f: &dyn Fn(usize) -> bool| sel.iter().filter(|&&i| f(i)).count() as f64 / sel.len() as f64;
-        let on_letter = |i: usize| letter[i] > 0.5;
-        let base_rate = share(&candidates, &on_letter);
-
-        // Coarse prior (t ≥ 0.03, stroke-sized), from a point on the top of a letter.
-        let q = (0..DEFAULT_POINTS).find(|&i| letter[i] == 1.0).unwrap();
-        let lo = scales.iter().position(|&t| t >= 0.03).unwrap();
-        let sel = select(q, lo, 19, base_rate);
-        let precision = share(&sel, &on_letter);
-        println!("coarse prior [{:.4}, {:.4}] from point {q}: {} selected, {:.1}% on letters (base rate {:.1}%)",
-            scales[lo], scales[19], sel.len(), 100.0 * precision, 100.0 * base_rate);
-        assert!(precision > 0.9, "coarse prior: only {precision} of the selection is on letters");
-
-        // Fine prior (the 4 smallest scales), from a texture peak away from the letters.
-        let q = (0..DEFAULT_POINTS).filter(|&i| letter[i] == 0.0).max_by(|&a, &b| phase(a).total_cmp(&phase(b))).unwrap();
-        let sel = select(q, 0, 3, 0.05);
-        let same_phase = share(&sel, &|i| phase(i) > 0.5);
-        let letters = share(&sel, &on_letter);
-        let span = sel.iter().map(|&i| uv[i].0).fold(Real::NEG_INFINITY, Real::max) - sel.iter().map(|&i| uv[i].0).fold(Real::INFINITY, Real::min);
-        println!("fine prior [{:.4}, {:.4}] from point {q}: {} selected, {:.1}% at the query's texture phase, {:.1}% on letters, u span {span:.2}",
-            scales[0], scales[3], sel.len(), 100.0 * same_phase, 100.0 * letters);
-        assert!(same_phase > 0.9, "fine prior: only {same_phase} at the texture peak phase");
-        assert!(letters > 0.02 && span > 2.0, "fine prior: the pattern is not found all over ({letters}, {span})");
     }
 }

@@ -1,53 +1,11 @@
 //! Analytic truth and invariances of the GLS descriptor, exact derivatives against central
 //! finite differences, and the multi-scale driver against its brute-force twin.
-//! Seeds are fixed (splitmix64 below).
+//! Seeds are fixed (splitmix64 of pharos-test-support).
 use gls_core::fit::{Descriptor, FitStatus};
 use gls_core::math::Vector;
 use gls_core::multiscale::{evaluate_brute_force, MultiScale};
 use gls_core::point_set::PointSet;
-
-fn rng(seed: &mut u64) -> f64 {
-    *seed = seed.wrapping_add(0x9E3779B97F4A7C15);
-    let mut z = *seed;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-}
-
-/// Random points on a sphere of radius r (outward normals).
-fn sphere(n: usize, r: f64, seed: u64) -> PointSet<3> {
-    let mut s = seed;
-    let mut pos = Vec::new();
-    let mut nrm = Vec::new();
-    for _ in 0..n {
-        let z = 2.0 * rng(&mut s) - 1.0;
-        let a = 2.0 * std::f64::consts::PI * rng(&mut s);
-        let q = (1.0 - z * z).sqrt();
-        let u = [q * a.cos(), q * a.sin(), z];
-        pos.push([r * u[0], r * u[1], r * u[2]]);
-        nrm.push(u);
-    }
-    PointSet::new(pos, nrm).unwrap()
-}
-
-/// A noisy bumpy height field z = f(x, y) with its exact normals, perturbed by `noise`.
-fn bumpy(n: usize, seed: u64, noise: f64) -> PointSet<3> {
-    let mut s = seed;
-    let mut pos = Vec::new();
-    let mut nrm = Vec::new();
-    for _ in 0..n {
-        let (x, y) = (2.0 * rng(&mut s) - 1.0, 2.0 * rng(&mut s) - 1.0);
-        let z = 0.05 * (20.0 * x).sin() * (20.0 * y).sin() + 0.3 * (2.0 * x).sin();
-        let fx = (20.0 * x).cos() * (20.0 * y).sin() + 0.6 * (2.0 * x).cos();
-        let fy = (20.0 * x).sin() * (20.0 * y).cos();
-        let mut nn = [-fx + noise * (rng(&mut s) - 0.5), -fy + noise * (rng(&mut s) - 0.5), 1.0];
-        let l = (nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]).sqrt();
-        nn.iter_mut().for_each(|v| *v /= l);
-        pos.push([x, y, z]);
-        nrm.push(nn);
-    }
-    PointSet::new(pos, nrm).unwrap()
-}
+use pharos_test_support::{bumpy, random_sphere as sphere, SplitMix64};
 
 fn rotate(r: &[[f64; 3]; 3], v: &Vector<3>) -> Vector<3> {
     std::array::from_fn(|i| r[i][0] * v[0] + r[i][1] * v[1] + r[i][2] * v[2])
@@ -92,8 +50,8 @@ fn sphere_has_curvature_one_over_r_zero_offset_and_unit_fitness() {
 
 #[test]
 fn plane_has_zero_curvature() {
-    let mut s = 5u64;
-    let pos: Vec<Vector<3>> = (0..4000).map(|_| [rng(&mut s), rng(&mut s), 0.3]).collect();
+    let mut s = SplitMix64::new(5);
+    let pos: Vec<Vector<3>> = (0..4000).map(|_| [s.next_f64(), s.next_f64(), 0.3]).collect();
     let set = PointSet::new(pos, vec![[0.0, 0.0, 1.0]; 4000]).unwrap();
     let rows = MultiScale::new(&set).evaluate_points(&[1, 2, 3], &[0.05, 0.2, 0.6]);
     for d in rows {
@@ -184,9 +142,9 @@ fn multiscale_driver_equals_brute_force_twin_at_cloud_points_and_anywhere() {
             check(a, b);
         }
     }
-    let mut s = 77u64;
+    let mut s = SplitMix64::new(77);
     for _ in 0..20 {
-        let p = [2.0 * rng(&mut s) - 1.0, 2.0 * rng(&mut s) - 1.0, 0.2 * rng(&mut s)];
+        let p = [2.0 * s.next_f64() - 1.0, 2.0 * s.next_f64() - 1.0, 0.2 * s.next_f64()];
         for (a, b) in ms.evaluate_at(&p, &scales).iter().zip(&evaluate_brute_force(&set, &p, &scales)) {
             check(a, b);
         }

@@ -8,11 +8,9 @@
 //! (a fixed stride of points, the default 20 scales to 33% of the diagonal). Each run prints the
 //! share of rows within the target, the 95th percentile and the worst of each error, and the
 //! share of rows that LOD actually changed (scales on level ≥ 1).
-mod common;
-
-use common::{oracle_dir, read_cloud, read_list, shared_dir};
+use pharos_test_support::{oracle_dir, read_cloud, read_list, shared_dir};
 use gls_core::fit::{Descriptor, FitStatus};
-use gls_core::formats::parse_ply;
+use pharos_formats::parse_ply;
 use gls_core::lod::{Pyramid, DEFAULT_FRACTION};
 use gls_core::math::to_points;
 use gls_core::multiscale::MultiScale;

@@ -1,26 +1,10 @@
 //! Normal estimation (PCA + MST orientation) on analytic surfaces with known normals, and on
 //! the Armadillo scan against its area-weighted mesh normals. Samples come from a seeded
 //! splitmix64 (seeds in the code), so every run sees the same points.
-mod common;
-
-use common::shared_dir;
-use gls_core::formats::{parse_obj, parse_ply};
+use pharos_test_support::{shared_dir, SplitMix64};
+use pharos_formats::{parse_obj, parse_ply};
 use gls_core::math::{dot, Vector};
 use gls_core::normals::{estimate_normals, with_estimated_normals, DEFAULT_K};
-
-struct SplitMix(u64);
-impl SplitMix {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        z ^ (z >> 31)
-    }
-    fn f64(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 /// (fraction of points whose normal agrees in sign with `truth`, fraction within `deg` degrees
 /// of `truth`, worst angle in degrees).
@@ -53,12 +37,12 @@ fn assert_unit<const D: usize>(normals: &[Vector<D>]) {
 #[test]
 fn sphere_normals_point_outward() {
     // Uniform random points on the unit sphere (seed 1), centred off the origin.
-    let mut s = SplitMix(1);
+    let mut s = SplitMix64::new(1);
     let c = [0.3, -1.0, 2.0];
     let mut pos = Vec::new();
     let mut truth = Vec::new();
     while pos.len() < 20_000 {
-        let v = [2.0 * s.f64() - 1.0, 2.0 * s.f64() - 1.0, 2.0 * s.f64() - 1.0];
+        let v = [2.0 * s.next_f64() - 1.0, 2.0 * s.next_f64() - 1.0, 2.0 * s.next_f64() - 1.0];
         let l = dot(&v, &v).sqrt();
         if !(1e-3..=1.0).contains(&l) {
             continue;
@@ -77,7 +61,7 @@ fn sphere_normals_point_outward() {
 
 #[test]
 fn tilted_plane_normals_point_up() {
-    let mut s = SplitMix(2);
+    let mut s = SplitMix64::new(2);
     let truth_n = {
         let v = [-0.3, -0.2, 1.0];
         let l = dot(&v, &v).sqrt();
@@ -85,7 +69,7 @@ fn tilted_plane_normals_point_up() {
     };
     let pos: Vec<[f64; 3]> = (0..5_000)
         .map(|_| {
-            let (x, y) = (s.f64() * 2.0 - 1.0, s.f64() * 2.0 - 1.0);
+            let (x, y) = (s.next_f64() * 2.0 - 1.0, s.next_f64() * 2.0 - 1.0);
             [x, y, 0.3 * x + 0.2 * y + 5.0]
         })
         .collect();
@@ -101,13 +85,13 @@ fn tilted_plane_normals_point_up() {
 fn torus_normals_consistent() {
     // Torus R = 1, r = 0.35, area-uniform samples (rejection on the area density), seed 3.
     let (big_r, r) = (1.0f64, 0.35f64);
-    let mut s = SplitMix(3);
+    let mut s = SplitMix64::new(3);
     let mut pos = Vec::new();
     let mut truth = Vec::new();
     while pos.len() < 40_000 {
-        let u = s.f64() * std::f64::consts::TAU;
-        let v = s.f64() * std::f64::consts::TAU;
-        if s.f64() * (big_r + r) > big_r + r * v.cos() {
+        let u = s.next_f64() * std::f64::consts::TAU;
+        let v = s.next_f64() * std::f64::consts::TAU;
+        if s.next_f64() * (big_r + r) > big_r + r * v.cos() {
             continue;
         }
         let nrm = [v.cos() * u.cos(), v.cos() * u.sin(), v.sin()];
@@ -161,8 +145,8 @@ fn two_separate_spheres_each_oriented_from_its_top() {
 
 #[test]
 fn deterministic() {
-    let mut s = SplitMix(4);
-    let pos: Vec<[f64; 3]> = (0..3000).map(|_| [s.f64(), s.f64(), 0.1 * s.f64()]).collect();
+    let mut s = SplitMix64::new(4);
+    let pos: Vec<[f64; 3]> = (0..3000).map(|_| [s.next_f64(), s.next_f64(), 0.1 * s.next_f64()]).collect();
     assert_eq!(estimate_normals(&pos, DEFAULT_K).unwrap(), estimate_normals(&pos, DEFAULT_K).unwrap());
 }
 

@@ -3,9 +3,7 @@
 //! brute-force twin. Tolerances: 1e-9 relative on stable rows, 1e-6 on unstable rows; a value
 //! whose magnitude is below its natural unit × 1e-3 (τ: t, κ: 1/t, dη: 1/t, dκ: 1/t², others 1)
 //! is compared in absolute terms against that floor. Status and neighbour count must be equal.
-mod common;
-
-use common::{oracle_dir, read_cloud, read_list};
+use pharos_test_support::{oracle_dir, read_cloud, read_list};
 use gls_core::fit::{Descriptor, FitStatus};
 use gls_core::multiscale::{evaluate_brute_force, MultiScale};
 use gls_core::point_set::PointSet;

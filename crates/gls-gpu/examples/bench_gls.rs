@@ -13,7 +13,7 @@
 //! (|Δ(τ/t)|, |Δ(tκ)| ≤ 0.01·max(1, |exact|), |Δφ| ≤ 0.01) and the worst error.
 
 use gls_core::fit::{Descriptor, FitStatus};
-use gls_core::formats::parse_text;
+use pharos_formats::parse_text;
 use gls_core::lod::{Pyramid, DEFAULT_FRACTION};
 use gls_core::math::to_points;
 use gls_core::multiscale::MultiScale;

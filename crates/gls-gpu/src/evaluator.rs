@@ -522,11 +522,7 @@ impl Evaluator {
 /// produced a non-finite value).
 pub fn to_descriptor<const D: usize>(g: &GpuDescriptor, t: Real) -> Descriptor<D> {
     let count = g.count.max(0.0).round() as usize;
-    let status = match g.status {
-        STATUS_STABLE => FitStatus::Stable,
-        STATUS_UNSTABLE => FitStatus::Unstable,
-        _ => FitStatus::Undefined,
-    };
+    let status = FitStatus::from_code(g.status).unwrap_or(FitStatus::Undefined);
     if status == FitStatus::Undefined {
         return Descriptor::undefined(t, count);
     }

@@ -5,6 +5,7 @@
 //! compile time and against naga's layout of the shaders in `tests/shaders.rs`.
 
 use bytemuck::{Pod, Zeroable};
+use gls_core::fit::FitStatus;
 
 /// Scales per dispatch: the length of the uniform `Params::scales` table.
 pub const MAX_SCALES: usize = 64;
@@ -20,10 +21,11 @@ pub const ITERATION_CAP: u64 = 60000;
 /// deeper than `STACK − 1` is refused by the host.
 pub const STACK: usize = 32;
 
-/// Fit status codes written by gls_fit.wgsl.
-pub const STATUS_UNDEFINED: u32 = 0;
-pub const STATUS_UNSTABLE: u32 = 1;
-pub const STATUS_STABLE: u32 = 2;
+/// Fit status codes written by gls_fit.wgsl (`STATUS_*` in gls_common.wgsl): gls-core's one
+/// encoding, [`FitStatus::code`].
+pub const STATUS_STABLE: u32 = FitStatus::Stable.code();
+pub const STATUS_UNSTABLE: u32 = FitStatus::Unstable.code();
+pub const STATUS_UNDEFINED: u32 = FitStatus::Undefined.code();
 /// A walk feeding the row reached [`ITERATION_CAP`]: the host splits the walks further and reruns.
 pub const STATUS_TRUNCATED: u32 = 3;
 

@@ -28,12 +28,9 @@ use gls_core::point_set::PointSet;
 /// Leaf size of the exact mode's kd-tree (fewer loop iterations per walk than the CPU's 8).
 pub const EXACT_LEAF_SIZE: usize = 32;
 
-/// Exact evaluation, or level of detail with the given fraction (cell ≤ fraction · t).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Mode {
-    Exact,
-    Lod { fraction: Real },
-}
+/// Exact evaluation, or level of detail with the given fraction (cell ≤ fraction · t): the one
+/// mode type of gls-core's evaluators.
+pub use gls_core::evaluator::Mode;
 
 /// A point set ready on the device for one mode: its pyramid (CPU side, for the plan) and its
 /// buffers. Build once, evaluate many scale sets.
@@ -45,20 +42,15 @@ pub struct Prepared<const D: usize> {
 
 impl<const D: usize> Prepared<D> {
     pub fn new(gpu: &Gpu, set: &PointSet<D>, mode: Mode) -> Result<Self, GpuError> {
-        let pyramid = match mode {
-            Mode::Exact => Pyramid::exact_with_leaf_size(set, EXACT_LEAF_SIZE),
-            Mode::Lod { fraction } => Pyramid::build(set, fraction),
-        };
+        let pyramid = Pyramid::for_mode(set, mode, EXACT_LEAF_SIZE);
         let cloud = GpuCloud::upload(gpu, &pyramid)?;
         Ok(Prepared { pyramid, cloud, mode })
     }
 
-    /// The plan of `scales` for this mode.
+    /// The plan of `scales` for this mode (an exact pyramid has level 0 only: its plan is
+    /// [`Pyramid::exact_plan`]).
     pub fn plan(&self, scales: &[Real]) -> Vec<gls_core::lod::ScalePlan> {
-        match self.mode {
-            Mode::Exact => Pyramid::<D>::exact_plan(scales),
-            Mode::Lod { .. } => self.pyramid.plan(scales),
-        }
+        self.pyramid.plan(scales)
     }
 
     /// Descriptors of the cloud points `points` at every scale, point-major.

@@ -175,3 +175,22 @@ fn pod_structs_have_the_wgsl_sizes_and_kernels_fit_small_devices() {
         }
     }
 }
+
+/// The status codes of the kernels are gls-core's one encoding (`FitStatus::code`, the wasm
+/// rows' 0 = stable), plus the host's truncation flag.
+#[test]
+fn wgsl_status_codes_are_the_core_encoding() {
+    use gls_core::fit::FitStatus;
+    use gls_gpu::layout::{STATUS_STABLE, STATUS_TRUNCATED, STATUS_UNDEFINED, STATUS_UNSTABLE};
+    let src = std::fs::read_to_string(shaders_dir().join(COMMON)).unwrap();
+    let value = |name: &str| -> u32 {
+        let line = src.lines().find(|l| l.starts_with(&format!("const {name}: u32 = "))).unwrap_or_else(|| panic!("{COMMON} declares no {name}"));
+        line.rsplit("= ").next().unwrap().trim_end_matches(';').trim_end_matches('u').parse().unwrap()
+    };
+    for (name, status) in [("STATUS_STABLE", FitStatus::Stable), ("STATUS_UNSTABLE", FitStatus::Unstable), ("STATUS_UNDEFINED", FitStatus::Undefined)] {
+        assert_eq!(value(name), status.code(), "{name}");
+    }
+    assert_eq!((STATUS_STABLE, STATUS_UNSTABLE, STATUS_UNDEFINED), (0, 1, 2));
+    assert_eq!(value("STATUS_TRUNCATED"), STATUS_TRUNCATED);
+    assert!(FitStatus::from_code(STATUS_TRUNCATED).is_none());
+}

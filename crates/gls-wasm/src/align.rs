@@ -1,6 +1,6 @@
 //! The reassembly half of the facade: fragments prepared for matching and held by the engine
 //! worker ([`Aligner`]), the alignment of two of them from tapped pairs (the same
-//! gls_core::registration pipeline as `pharos align`: taps → Horn, or the normals for 1–2
+//! pharos_registration pipeline as `pharos align`: taps → Horn, or the normals for 1–2
 //! pairs → weighted ICP, with the defaults derived from the fragments), and the built-in
 //! fractured statue ([`demo_reassembly_fragment`], the points of `pharos demo reassembly`).
 //!
@@ -9,9 +9,9 @@
 //! union of its members' points, each moved by its pose into the group's frame, prepared when
 //! the group is formed. Matching never changes a prepared object, so one prepared group serves
 //! every pairing until it changes.
-use gls_core::demo::reassembly_scene::{reassembly_fragment, FRAGMENTS};
-use gls_core::registration::linalg::{dot, V3};
-use gls_core::registration::{align, Fragment, IcpParams, PairsMethod, Rigid, Tap, DEFAULT_MAX_POINTS};
+use pharos_demo::reassembly_scene::{reassembly_fragment, FRAGMENTS};
+use gls_core::linalg::{dot, V3};
+use pharos_registration::{align, Fragment, IcpParams, PairsMethod, Rigid, Tap, DEFAULT_MAX_POINTS};
 use std::collections::HashMap;
 use wasm_bindgen::prelude::*;
 
@@ -236,7 +236,7 @@ pub fn demo_reassembly_fragments() -> usize {
 }
 
 /// One fragment of the built-in fractured statue
-/// (gls_core::demo::reassembly_scene::reassembly_fragment): the points of `pharos demo
+/// (pharos_demo::reassembly_scene::reassembly_fragment): the points of `pharos demo
 /// reassembly` when `points` is its default (60 000), in the same order.
 #[wasm_bindgen]
 pub fn demo_reassembly_fragment(index: usize, points: usize) -> Result<DemoFragment, JsError> {
@@ -303,7 +303,7 @@ impl DemoFragment {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use gls_core::demo::reassembly_scene::reassembly_scene;
+    use pharos_demo::reassembly_scene::reassembly_scene;
 
     fn rows(m: &[f64]) -> Rigid {
         Rigid::from_row_major(m).unwrap()
@@ -343,14 +343,14 @@ mod tests {
         let truth = |a: usize, b: usize| s.fragments[a].reference_pose.inverse().compose(&s.fragments[b].reference_pose);
         let taps_for = |a: usize, b: usize, into_a: &Rigid| -> Vec<f64> {
             let t = truth(a, b);
-            let tree = gls_core::registration::sphere_tree::SphereTree::new(&s.fragments[a].positions);
+            let tree = pharos_registration::sphere_tree::SphereTree::new(&s.fragments[a].positions);
             let mut out: Vec<f64> = Vec::new();
             let mut chosen: Vec<V3> = Vec::new();
             for (k, pb) in s.fragments[b].positions.iter().enumerate().step_by(13) {
                 let q = t.apply(pb);
                 if let Some((j, _)) = tree.nearest(&q, 0.4) {
                     let pa = s.fragments[a].positions[tree.original[j] as usize];
-                    if chosen.iter().all(|c| gls_core::registration::linalg::dist2(c, &pa) > 64.0) {
+                    if chosen.iter().all(|c| gls_core::linalg::distance_squared(c, &pa) > 64.0) {
                         chosen.push(pa);
                         let pa = into_a.apply(&pa);
                         out.extend_from_slice(&[pa[0] + 0.5, pa[1] - 0.3, pa[2], 0.0, 0.0, 0.0]);

@@ -8,7 +8,6 @@
 //! returns a Promise (WebGPU maps buffers asynchronously).
 use crate::COMPACT_FIELDS;
 use gls_core::fit::FitStatus;
-use gls_core::lod::DEFAULT_FRACTION;
 use gls_core::math::to_points;
 use gls_core::point_set::PointSet;
 use gls_core::scales::{default_scales, validate};
@@ -50,7 +49,7 @@ impl GpuAnalyzer {
         validate(&scales).map_err(|e| JsError::new(&e))?;
         let gpu = Gpu::acquire().await.map_err(|e| JsError::new(&e.to_string()))?;
         let evaluator = Evaluator::new(&gpu);
-        let mode = if lod { Mode::Lod { fraction: DEFAULT_FRACTION } } else { Mode::Exact };
+        let mode = if lod { Mode::LOD } else { Mode::Exact };
         let prepared = Prepared::new(&gpu, &set, mode).map_err(|e| JsError::new(&e.to_string()))?;
         Ok(GpuAnalyzer { state: Rc::new(State { gpu, evaluator, prepared, set, scales }) })
     }

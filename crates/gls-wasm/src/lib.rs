@@ -7,10 +7,9 @@
 //! imports the result, inside a Web Worker.
 //!
 //! gls-core is a dependency with `default-features = false` (no rayon: single-threaded).
-use gls_core::fit::{Descriptor, FitStatus};
-use gls_core::lod::{Pyramid, ScalePlan, DEFAULT_FRACTION};
-use gls_core::math::{to_points, Vector};
-use gls_core::multiscale::MultiScale;
+use gls_core::fit::Descriptor;
+use gls_core::evaluator::{evaluator, Evaluator, Mode};
+use gls_core::math::to_points;
 use gls_core::point_set::PointSet;
 use gls_core::scales::{default_scales, scale_set, validate, Spacing, DEFAULT_NEIGHBORS};
 use gls_core::similarity::{box_prior_indices, DescriptorTable, Field};
@@ -28,8 +27,8 @@ pub fn version() -> String {
 
 /// Values per (point, scale) row of [`Analyzer::evaluate_range`], in this order.
 pub const COMPACT_FIELDS: [&str; 4] = ["tau", "kappa", "phi", "v"];
-/// Values per scale of [`Analyzer::evaluate_full`], in this order (status: 0 stable, 1 unstable,
-/// 2 undefined; undefined rows hold NaN values).
+/// Values per scale of [`Analyzer::evaluate_full`], in this order (status: `FitStatus::code`, 0
+/// stable, 1 unstable, 2 undefined; undefined rows hold NaN values).
 pub const FULL_FIELDS: [&str; 14] =
     ["tau", "eta_x", "eta_y", "eta_z", "kappa", "phi", "dtau", "deta_x", "deta_y", "deta_z", "dkappa", "v", "n_neighbors", "status"];
 
@@ -39,31 +38,15 @@ pub const FULL_FIELDS: [&str; 14] =
 /// Two modes, chosen at construction and used by every evaluation ([`Analyzer::evaluate_range`],
 /// [`Analyzer::store_range`], [`Analyzer::evaluate_full`]): exact (gls_core::multiscale, every
 /// neighbour at every scale; the default) or level of detail (gls_core::lod: the pyramid is built
-/// once, with [`DEFAULT_FRACTION`], and each scale is fitted on the level its plan gives, as
+/// once, with `gls_core::lod::DEFAULT_FRACTION`, and each scale is fitted on the level its plan gives, as
 /// `pharos analyze --mode lod` and `GpuAnalyzer.create(…, lod = true)` do).
 #[wasm_bindgen]
 pub struct Analyzer {
-    engine: Engine,
+    engine: Box<dyn Evaluator<3>>,
     scales: Vec<f64>,
     n: usize,
     /// Compact descriptors stored by [`Analyzer::store_range`] (allocated on first use).
     table: Option<DescriptorTable>,
-}
-
-/// How an [`Analyzer`] evaluates.
-enum Engine {
-    Exact(MultiScale<3>),
-    /// The pyramid, the level of each scale, and the cloud's positions (queries by index).
-    Lod { pyramid: Pyramid<3>, plan: Vec<ScalePlan>, positions: Vec<Vector<3>> },
-}
-
-impl Engine {
-    fn evaluate_points(&self, points: &[usize], scales: &[f64]) -> Vec<Descriptor<3>> {
-        match self {
-            Engine::Exact(ms) => ms.evaluate_points(points, scales),
-            Engine::Lod { pyramid, plan, positions } => pyramid.evaluate_points(positions, points, scales, plan),
-        }
-    }
 }
 
 #[wasm_bindgen]
@@ -77,7 +60,7 @@ impl Analyzer {
     }
 
     /// [`Analyzer::new`] in the mode `lod`: false, exact; true, level of detail for coarse scales
-    /// (gls_core::lod::Pyramid::build with [`DEFAULT_FRACTION`] here, once, and its plan for
+    /// (gls_core::evaluator::LodEvaluator, built here once with `DEFAULT_FRACTION`, and its plan for
     /// `scales`; scales whose plan level is 0 are evaluated on the points themselves).
     pub fn with_mode(positions: &[f64], normals: &[f64], scales: &[f64], lod: bool) -> Result<Analyzer, JsError> {
         if !positions.len().is_multiple_of(3) || normals.len() != positions.len() {
@@ -91,32 +74,20 @@ impl Analyzer {
         let scales = if scales.is_empty() { default_scales(&set).map_err(|e| JsError::new(&e))? } else { scales.to_vec() };
         validate(&scales).map_err(|e| JsError::new(&e))?;
         let n = set.len();
-        let engine = if lod {
-            let pyramid = Pyramid::build(&set, DEFAULT_FRACTION);
-            let plan = pyramid.plan(&scales);
-            Engine::Lod { pyramid, plan, positions: set.positions }
-        } else {
-            Engine::Exact(MultiScale::new(&set))
-        };
+        let engine = evaluator(&set, if lod { Mode::LOD } else { Mode::Exact });
         Ok(Analyzer { n, engine, scales, table: None })
     }
 
     /// "exact" or "lod".
     #[wasm_bindgen(getter)]
     pub fn mode(&self) -> String {
-        match self.engine {
-            Engine::Exact(_) => "exact".into(),
-            Engine::Lod { .. } => "lod".into(),
-        }
+        self.engine.mode().name().into()
     }
 
     /// The pyramid level each scale is evaluated on (0: the points themselves; all 0 in exact mode).
     #[wasm_bindgen(getter)]
     pub fn levels(&self) -> Vec<u32> {
-        match &self.engine {
-            Engine::Exact(_) => vec![0; self.scales.len()],
-            Engine::Lod { plan, .. } => plan.iter().map(|p| p.level as u32).collect(),
-        }
+        self.engine.levels(&self.scales).iter().map(|&l| l as u32).collect()
     }
 
     #[wasm_bindgen(getter)]
@@ -336,9 +307,9 @@ impl PointCloud {
     }
 }
 
-/// The built-in analysis object (gls_core::demo::analysis_object) with `n` points and exact normals.
+/// The built-in analysis object (pharos_demo::analysis_object) with `n` points and exact normals.
 pub fn demo_cloud(n: usize) -> PointCloud {
-    let set = gls_core::demo::analysis_object(n.max(1));
+    let set = pharos_demo::analysis_object(n.max(1));
     PointCloud {
         positions: set.positions.into_iter().flatten().collect(),
         normals: Some(set.normals.into_iter().flatten().collect()),
@@ -366,27 +337,13 @@ pub fn parse_point_cloud(bytes: &[u8], file_name: &str) -> Result<PointCloud, Js
 }
 
 /// The extensions [`parse_point_cloud`] reads as text.
-pub const TEXT_EXTENSIONS: [&str; 7] = ["xyz", "txt", "pts", "asc", "xyzn", "xyzrgb", "csv"];
+pub use pharos_formats::TEXT_EXTENSIONS;
 
-/// [`parse_point_cloud`] with a plain error.
+/// [`parse_point_cloud`] with a plain error: the format chosen by pharos-formats' one rule
+/// (`read_any`: PLY by its magic, OBJ and text by extension, other names as text or refused).
 pub fn parse_cloud(bytes: &[u8], file_name: &str) -> Result<PointCloud, String> {
-    use gls_core::formats::{parse_obj, parse_ply, parse_text};
-    let ext = file_name.rsplit_once('.').map(|(_, e)| e.to_ascii_lowercase()).unwrap_or_default();
-    let (parsed, format) = if bytes.starts_with(b"ply") {
-        (parse_ply(bytes), "ply")
-    } else if ext == "ply" {
-        return Err(format!("{file_name}: not a PLY file (it does not start with 'ply')"));
-    } else if ext == "obj" {
-        (parse_obj(bytes), "obj")
-    } else if TEXT_EXTENSIONS.contains(&ext.as_str()) {
-        (parse_text(bytes, 3), "text")
-    } else {
-        return Err(format!(
-            "{file_name}: unsupported file type{} (Pharos reads PLY, OBJ and XYZ-like text: .xyz .txt .pts .asc)",
-            if ext.is_empty() { String::new() } else { format!(" .{ext}") }
-        ));
-    };
-    let cloud = parsed.map_err(|e| format!("{file_name}: {e}"))?;
+    let (cloud, format) = pharos_formats::read_any(bytes, file_name).map_err(|e| format!("{file_name}: {e}"))?;
+    let format = format.name();
     if cloud.dim != 3 {
         return Err(format!("{file_name}: {}D points; the app analyses 3D point sets", cloud.dim));
     }
@@ -505,11 +462,7 @@ pub fn pertinence_of(scales: &[f64], v: &[f64]) -> Result<ProfilePertinence, JsE
 }
 
 fn full_row(d: &Descriptor<3>) -> [f64; 14] {
-    let status = match d.status {
-        FitStatus::Stable => 0.0,
-        FitStatus::Unstable => 1.0,
-        FitStatus::Undefined => 2.0,
-    };
+    let status = d.status.code() as f64;
     [
         d.tau, d.eta[0], d.eta[1], d.eta[2], d.kappa, d.phi, d.dtau, d.deta[0], d.deta[1], d.deta[2], d.dkappa, d.v,
         d.n_neighbors as f64, status,

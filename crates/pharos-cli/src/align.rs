@@ -1,10 +1,10 @@
 //! `pharos align` (one pair of fragments from tapped pairs) and `pharos align-cases` (every
 //! benchmark case below a directory, writing the estimates file that the benchmark's
-//! `score.py` reads). The matching itself is `gls_core::registration`.
+//! `score.py` reads). The matching itself is `pharos_registration`.
 use crate::error::{CliError, CliResult};
 use crate::input::read_cloud;
-use gls_core::formats::Cloud;
-use gls_core::registration::{align, Fragment, IcpParams, Minimizer, Tap, DEFAULT_MAX_POINTS};
+use pharos_formats::Cloud;
+use pharos_registration::{align, Fragment, IcpParams, Minimizer, Tap, DEFAULT_MAX_POINTS};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::time::Instant;

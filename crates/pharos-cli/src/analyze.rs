@@ -10,7 +10,7 @@
 use crate::error::{CliError, CliResult};
 use crate::input::{read_numbers, read_point_set};
 use gls_core::fit::Descriptor;
-use gls_core::formats::{write_ply, Cloud};
+use pharos_formats::{write_ply, Cloud};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 

@@ -1,13 +1,13 @@
 //! `--backend cpu|gpu --mode exact|lod [--lod-fraction F]`: which engine evaluates the GLS
-//! descriptor. Every combination writes the same rows (same CSV/PLY): exact CPU is
-//! gls_core::multiscale (f64, the oracle-tested driver), LOD CPU gls_core::lod (f64), and the GPU
-//! modes gls-gpu (f32 WGSL kernels through wgpu: Vulkan, Mesa's lavapipe without a GPU). The
+//! descriptor. Every combination writes the same rows (same CSV/PLY): the CPU runs gls-core's
+//! evaluator of the mode (`gls_core::evaluator`: exact multiscale or LOD pyramid, f64), the GPU
+//! gls-gpu (f32 WGSL kernels through wgpu: Vulkan, Mesa's lavapipe without a GPU). The
 //! engine that ran is named on stderr.
 
 use crate::error::CliError;
 use gls_core::fit::Descriptor;
-use gls_core::lod::{Pyramid, DEFAULT_FRACTION};
-use gls_core::multiscale::MultiScale;
+use gls_core::evaluator::evaluator;
+use gls_core::lod::DEFAULT_FRACTION;
 use gls_core::point_set::PointSet;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
@@ -19,6 +19,7 @@ pub enum Backend {
     Gpu,
 }
 
+/// The `--mode` value (clap's spelling of [`gls_core::evaluator::Mode`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum Mode {
     /// Every neighbour of every scale.
@@ -53,21 +54,16 @@ pub fn evaluate<const D: usize>(set: &PointSet<D>, points: &[usize], scales: &[f
     if !(engine.lod_fraction > 0.0 && engine.lod_fraction.is_finite()) {
         return Err(CliError::input(format!("--lod-fraction must be positive (got {})", engine.lod_fraction)));
     }
-    match (engine.backend, engine.mode) {
-        (Backend::Cpu, Mode::Exact) => Ok(MultiScale::new(set).evaluate_points(points, scales)),
-        (Backend::Cpu, Mode::Lod) => {
-            let pyramid = Pyramid::build(set, engine.lod_fraction);
-            let plan = pyramid.plan(scales);
-            Ok(pyramid.evaluate_points(&set.positions, points, scales, &plan))
-        }
-        (Backend::Gpu, mode) => {
+    let mode = match engine.mode {
+        Mode::Exact => gls_core::evaluator::Mode::Exact,
+        Mode::Lod => gls_core::evaluator::Mode::Lod { fraction: engine.lod_fraction },
+    };
+    match engine.backend {
+        Backend::Cpu => Ok(evaluator(set, mode).evaluate_points(points, scales)),
+        Backend::Gpu => {
             let gpu = gls_gpu::Gpu::acquire_blocking().map_err(|e| CliError::internal(format!("--backend gpu: {e}")))?;
             eprintln!("pharos: GPU backend on {}", gpu.describe());
             let evaluator = gls_gpu::Evaluator::new(&gpu);
-            let mode = match mode {
-                Mode::Exact => gls_gpu::Mode::Exact,
-                Mode::Lod => gls_gpu::Mode::Lod { fraction: engine.lod_fraction },
-            };
             let prepared = gls_gpu::Prepared::new(&gpu, set, mode).map_err(|e| CliError::internal(format!("--backend gpu: {e}")))?;
             prepared.evaluate_blocking(&gpu, &evaluator, set, points, scales).map_err(|e| CliError::internal(format!("--backend gpu: {e}")))
         }

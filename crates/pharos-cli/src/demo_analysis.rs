@@ -1,11 +1,11 @@
 //! `pharos demo analysis --out FILE.ply [--points N]`: writes the built-in analysis object
-//! (gls_core::demo::analysis_object, 200 000 points or N, the same points as the browser's
+//! (pharos_demo::analysis_object, 200 000 points or N, the same points as the browser's
 //! `?demo=N`, exact normals) as a binary PLY with
 //! `x y z nx ny nz` and one extra float property `letter`, the ground-truth relief fraction of
 //! the raised letters (0 off the letters, 1 on a stroke's flat top).
 use crate::error::{CliError, CliResult};
-use gls_core::demo::analysis_object::{analysis_object_with_letters, DEFAULT_POINTS};
-use gls_core::formats::{write_ply, Cloud};
+use pharos_demo::analysis_object::{analysis_object_with_letters, DEFAULT_POINTS};
+use pharos_formats::{write_ply, Cloud};
 
 pub fn write(out: &std::path::Path, points: Option<usize>) -> CliResult {
     let n = points.unwrap_or(DEFAULT_POINTS);

@@ -1,12 +1,12 @@
 //! `pharos demo reassembly --out DIR`: writes the built-in fractured statue
-//! (gls_core::demo::reassembly_scene) as one binary PLY per fragment (`x y z nx ny nz`, in the
+//! (pharos_demo::reassembly_scene) as one binary PLY per fragment (`x y z nx ny nz`, in the
 //! fragment's file frame) plus `scene.json`:
 //! `{"fragments": [{"id", "file", "pose", "referencePose"}, ...]}`, poses as 4×4 row-major
 //! matrices mapping the fragment's file coordinates to the world (`pose`: scattered start,
 //! `referencePose`: the assembled statue), in the app's order.
 use crate::error::{CliError, CliResult};
-use gls_core::demo::reassembly_scene::{reassembly_scene, DEFAULT_POINTS_PER_FRAGMENT};
-use gls_core::formats::{write_ply, Cloud};
+use pharos_demo::reassembly_scene::{reassembly_scene, DEFAULT_POINTS_PER_FRAGMENT};
+use pharos_formats::{write_ply, Cloud};
 use serde_json::json;
 
 pub fn write(out: &std::path::Path) -> CliResult {

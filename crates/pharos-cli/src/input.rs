@@ -1,8 +1,8 @@
-//! Reading point sets for the command line: file bytes → gls-core formats → PointSet.
+//! Reading point sets for the command line: file bytes → pharos-formats → PointSet.
 //! Every failure is a one-line [`CliError::input`] naming the file.
 
 use crate::error::CliError;
-use gls_core::formats::{parse_obj, parse_ply, parse_text, Cloud};
+use pharos_formats::{read_any_with_dim, Cloud};
 use gls_core::math::to_points;
 use gls_core::point_set::PointSet;
 use std::path::Path;
@@ -12,24 +12,12 @@ pub fn read_bytes(path: &Path) -> Result<Vec<u8>, CliError> {
     std::fs::read(path).map_err(|e| CliError::input(format!("{}: cannot read: {e}", path.display())))
 }
 
-/// Parses PLY (by its `ply` magic), OBJ (by extension) or whitespace text of dimension `dim`.
+/// Parses the file by pharos-formats' one rule ([`read_any_with_dim`]: PLY by its `ply`
+/// magic, OBJ and text by extension, other names as text), text of dimension `dim`.
 pub fn read_cloud(path: &Path, dim: usize) -> Result<Cloud, CliError> {
     let bytes = read_bytes(path)?;
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    let parsed = if bytes.starts_with(b"ply") {
-        parse_ply(&bytes).map(|c| if dim == 2 { flatten_to_2d(c) } else { c })
-    } else if ext == "obj" {
-        parse_obj(&bytes)
-    } else {
-        parse_text(&bytes, dim)
-    };
-    parsed.map_err(|e| CliError::input(format!("{}: {e}", path.display())))
-}
-
-/// A PLY read as 2D keeps x and y (and nx, ny).
-fn flatten_to_2d(c: Cloud) -> Cloud {
-    let keep = |v: &[f64]| v.chunks_exact(3).flat_map(|p| [p[0], p[1]]).collect::<Vec<f64>>();
-    Cloud { dim: 2, positions: keep(&c.positions), normals: c.normals.as_deref().map(keep), colors: c.colors }
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    read_any_with_dim(&bytes, &name, dim).map(|(c, _)| c).map_err(|e| CliError::input(format!("{}: {e}", path.display())))
 }
 
 /// An oriented point set of dimension `D`; the file must carry normals.

@@ -84,7 +84,7 @@ fn writes_a_ply_with_per_scale_properties() {
     for name in ["kappa_s00", "kappa_s02", "tau_s01", "phi_s02", "v_s00"] {
         assert!(header.contains(&format!("property float {name}")), "{header}");
     }
-    let cloud = gls_core::formats::parse_ply(&bytes).unwrap();
+    let cloud = pharos_formats::parse_ply(&bytes).unwrap();
     assert_eq!(cloud.len(), 20000);
 }
 

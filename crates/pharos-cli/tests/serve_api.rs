@@ -421,7 +421,7 @@ fn server_side_analysis_is_computed_once_and_matches_gls_core() {
     assert_eq!(r.body.len(), 400 * 3 * 4 * 4);
     let values: Vec<f32> = r.body.chunks(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
     // The twin: gls-core on the same parsed points.
-    let cloud = gls_core::formats::parse_ply(&bytes).unwrap();
+    let cloud = pharos_formats::parse_ply(&bytes).unwrap();
     let set = gls_core::point_set::PointSet::new(
         gls_core::math::to_points::<3>(&cloud.positions),
         gls_core::math::to_points::<3>(cloud.normals.as_ref().unwrap()),

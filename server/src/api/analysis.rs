@@ -89,7 +89,7 @@ pub fn get(api: &Api, req: &Request, id: &str) -> Response {
         Ok(b) => b,
         Err(e) => return internal(e),
     };
-    let cloud = match gls_core::formats::parse_ply(&bytes) {
+    let cloud = match pharos_formats::parse_ply(&bytes) {
         Ok(c) => c,
         Err(e) => return internal(StoreError::Internal(format!("stored fragment {id} does not parse: {e}"))),
     };

@@ -61,7 +61,7 @@ pub fn upload(api: &Api, req: &mut Request) -> Response {
             Ok(m) => m,
             Err(e) => return internal(StoreError::Internal(format!("staged upload: {e}"))),
         };
-        gls_core::formats::parse_ply(&map)
+        pharos_formats::parse_ply(&map)
     };
     let cloud = match cloud {
         Ok(c) => c,

@@ -152,8 +152,8 @@ pub fn ply(points: usize, seed: u64) -> Vec<u8> {
         }
         normals.extend_from_slice(&[0.0, 0.0, 1.0]);
     }
-    let cloud = gls_core::formats::Cloud { dim: 3, positions, normals: Some(normals), colors: None };
-    gls_core::formats::write_ply(&cloud, &[])
+    let cloud = pharos_formats::Cloud { dim: 3, positions, normals: Some(normals), colors: None };
+    pharos_formats::write_ply(&cloud, &[])
 }
 
 pub fn sha256_hex(bytes: &[u8]) -> String {

@@ -17,7 +17,7 @@
 
 use super::fragment::{Fragment, Level};
 use super::horn::horn_unchecked;
-use super::linalg::{add, cross, dot, normalized, scale, solve, sub, V3};
+use gls_core::linalg::{add, cross, dot, normalized, scale, solve, sub, V3};
 use super::rigid::Rigid;
 use super::weights::{f_d, f_n, combined};
 

@@ -1,6 +1,6 @@
 //! The built-in analysis object: exact count, determinism, unit outward normals that agree with
 //! central finite differences of the analytic surface, and the documented feature sizes.
-use gls_core::demo::analysis_object::{
+use pharos_demo::analysis_object::{
     analysis_object, analysis_object_with_letters, sample_parameters, AnalysisSurface, BASE_RADIUS, HALF_LENGTH,
     HALF_WIDTH, LETTER_GAP, LETTER_GRID, LETTER_HEIGHT, STROKE_CORE, STROKE_OUTER, TEXTURE_AMPLITUDE,
     TEXTURE_WAVELENGTH,

@@ -3,7 +3,7 @@
 //! parameters are derived from (bounding-box diagonal, spacing).
 
 use super::downsample::voxel_downsample;
-use super::linalg::{dist2, normalized, V3};
+use gls_core::linalg::{distance_squared, normalized, V3};
 use super::sphere_tree::SphereTree;
 
 /// Default cap on the points kept for matching ("a few tens of thousands").
@@ -70,10 +70,7 @@ pub struct Fragment {
 }
 
 fn hash_rank(i: u64) -> u64 {
-    let mut x = i.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    x ^ (x >> 31)
+    gls_core::rng::mix64(i.wrapping_add(0x9E37_79B9_7F4A_7C15))
 }
 
 impl Fragment {
@@ -119,7 +116,7 @@ impl Fragment {
                 hi[k] = hi[k].max(p[k]);
             }
         }
-        let diag = dist2(&lo, &hi).sqrt();
+        let diag = distance_squared(&lo, &hi).sqrt();
         let keep = voxel_downsample(&pts, max_points);
         // order the kept points by rank: every level is a prefix of this order
         let mut order: Vec<(u64, usize)> = keep.iter().map(|&k| (hash_rank(src[k] as u64), k)).collect();

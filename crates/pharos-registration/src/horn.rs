@@ -4,7 +4,7 @@
 //!
 //! Convention everywhere: the pose maps B's coordinates into A's frame, `a ≈ R b + t`.
 
-use super::linalg::{add, dot, norm, normalized, scale, sub, sym_eigen, M3, V3};
+use gls_core::linalg::{add, dot, norm, normalized, scale, sub, sym_eigen, M3, V3};
 use super::rigid::Rigid;
 
 /// Collinear when the second principal spread of the taps is below this fraction of the first:

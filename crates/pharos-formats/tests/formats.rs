@@ -1,10 +1,8 @@
 //! The format parsers against the real scans in `../shared/data`, against PLY files written here
 //! in every encoding and scalar type, write → read round trips, and a deterministic mutation
 //! fuzzer (seeded splitmix64, seeds printed on failure) that must never see a panic.
-mod common;
-
-use common::shared_dir;
-use gls_core::formats::{parse_obj, parse_ply, parse_text, write_ply, Cloud, FormatError};
+use pharos_formats::{parse_obj, parse_ply, parse_text, write_ply, Cloud, FormatError};
+use pharos_test_support::{shared_dir, SplitMix64};
 use std::path::PathBuf;
 
 fn data(rel: &str) -> PathBuf {
@@ -347,12 +345,12 @@ fn big_endian_real_cloud() {
 // ---------------------------------------------------------------- round trips
 
 fn sample_cloud(n: usize, normals: bool, colors: bool) -> Cloud {
-    let mut s = SplitMix(42);
+    let mut s = SplitMix64::new(42);
     Cloud {
         dim: 3,
-        positions: (0..3 * n).map(|_| s.f64() * 10.0 - 5.0).collect(),
-        normals: normals.then(|| (0..3 * n).map(|_| s.f64() - 0.5).collect()),
-        colors: colors.then(|| (0..3 * n).map(|_| (s.next() >> 56) as u8).collect()),
+        positions: (0..3 * n).map(|_| s.next_f64() * 10.0 - 5.0).collect(),
+        normals: normals.then(|| (0..3 * n).map(|_| s.next_f64() - 0.5).collect()),
+        colors: colors.then(|| (0..3 * n).map(|_| (s.next_u64() >> 56) as u8).collect()),
     }
 }
 
@@ -542,48 +540,35 @@ fn obj_forms_and_point_cloud_obj() {
 
 // ---------------------------------------------------------------- fuzz
 
-struct SplitMix(u64);
-impl SplitMix {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-    fn f64(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
+fn below(s: &mut SplitMix64, n: usize) -> usize {
+    (s.next_u64() % n.max(1) as u64) as usize
 }
 
-fn mutate(s: &mut SplitMix, src: &[u8]) -> Vec<u8> {
+fn mutate(s: &mut SplitMix64, src: &[u8]) -> Vec<u8> {
     let mut v = src.to_vec();
     let tokens: [&[u8]; 12] = [
         b"4294967295", b"18446744073709551615", b"-1", b"nan", b"list", b"\n", b" ", b"end_header\n",
         b"element vertex 99999999999\n", b"property list uint uint a\n", b"\xFF\xFF\xFF\xFF", b"1e308",
     ];
-    for _ in 0..1 + s.below(4) {
+    for _ in 0..1 + below(s, 4) {
         if v.is_empty() {
             v.push(b'p');
         }
-        let at = s.below(v.len());
-        match s.below(6) {
-            0 => v[at] ^= 1 << s.below(8),
-            1 => v[at] = (s.next() & 0xFF) as u8,
+        let at = below(s, v.len());
+        match below(s, 6) {
+            0 => v[at] ^= 1 << below(s, 8),
+            1 => v[at] = (s.next_u64() & 0xFF) as u8,
             2 => v.truncate(at),
             3 => {
-                let t = tokens[s.below(tokens.len())];
+                let t = tokens[below(s, tokens.len())];
                 v.splice(at..at, t.iter().copied());
             }
             4 => {
-                let end = (at + 1 + s.below(8)).min(v.len());
+                let end = (at + 1 + below(s, 8)).min(v.len());
                 v.drain(at..end);
             }
             _ => {
-                let t = tokens[s.below(tokens.len())];
+                let t = tokens[below(s, tokens.len())];
                 let end = (at + t.len()).min(v.len());
                 v.splice(at..end, t.iter().copied());
             }
@@ -629,7 +614,7 @@ fn fuzz_mutations_never_panic() {
     seeds.push(("text", b"# c\nx,y,z,nx,ny,nz\n1,2,3,0,0,1\n4 5 6 0 1 0\n".to_vec()));
     seeds.push(("text9", b"3\n1 2 3 0 0 1 0.5 0.2 1.0\n1 2 3 0 0 1 0.5 0.2 1.0\n1 2 3 0 0 1 0.5 0.2 1.0\n".to_vec()));
     seeds.push(("obj", b"v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nvn 0 0 1\nf 1//1 -2//-1 3//1\nf 1/2/1 2/2/1 3/2/1\n".to_vec()));
-    let mut s = SplitMix(0x5EED_F0E5);
+    let mut s = SplitMix64::new(0x5EED_F0E5);
     // PHAROS_FUZZ_ITERS=N runs N mutations per seed file instead of 3000 (for a longer soak).
     let per_seed: usize = std::env::var("PHAROS_FUZZ_ITERS").ok().and_then(|v| v.parse().ok()).unwrap_or(3000);
     for (name, src) in &seeds {
@@ -638,17 +623,17 @@ fn fuzz_mutations_never_panic() {
             check_no_panic(name, cut as u64, &src[..cut]);
         }
         for _ in 0..per_seed {
-            let seed = s.0;
+            let seed = s.state();
             let m = mutate(&mut s, src);
             check_no_panic(name, seed, &m);
         }
     }
     // Pure garbage.
     for _ in 0..2000 {
-        let seed = s.0;
-        let n = s.below(300);
-        let mut g: Vec<u8> = (0..n).map(|_| (s.next() & 0xFF) as u8).collect();
-        if s.below(2) == 0 {
+        let seed = s.state();
+        let n = below(&mut s, 300);
+        let mut g: Vec<u8> = (0..n).map(|_| (s.next_u64() & 0xFF) as u8).collect();
+        if below(&mut s, 2) == 0 {
             g.splice(0..0, b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\nend_header\n".iter().copied());
         }
         check_no_panic("garbage", seed, &g);

@@ -1,7 +1,7 @@
 //! The rigid pose: a rotation and a translation, `x ↦ R x + t`, read from and written to the
 //! 4×4 row-major matrices of the file formats (`[r00 r01 r02 tx, r10 … ty, r20 … tz, 0 0 0 1]`).
 
-use super::linalg::{add, cross, dot, mat_mul, mat_t_vec, mat_vec, norm, normalized, scale, sub, transpose, M3, V3};
+use gls_core::linalg::{add, cross, dot, mat_mul, mat_t_vec, mat_vec, norm, normalized, scale, sub, transpose, M3, V3};
 
 /// `x ↦ rotation · x + translation`.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,52 +1,20 @@
-//! Small dense linear algebra for registration: 3-vectors, 3×3 matrices, the symmetric
-//! eigen-decomposition (cyclic Jacobi) and a pivoted linear solve.
+//! The small dense linear algebra of Pharos: 3-vectors and 3×3 matrices (the vector helpers
+//! are those of [`crate::math`] at `D = 3`), the symmetric eigen-decomposition by cyclic Jacobi
+//! rotations (the one solver, used by normal estimation and by registration) and a pivoted
+//! linear solve.
 //!
 //! Everything is fixed-size and allocation-free so that it runs the same natively and in wasm.
 
-pub type V3 = [f64; 3];
-pub type M3 = [[f64; 3]; 3];
+use crate::math::{Real, Vector};
+pub use crate::math::{add, distance_squared, dot, norm, normalized, scale, sub};
 
-#[inline(always)]
-pub fn dot(a: &V3, b: &V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-#[inline(always)]
-pub fn sub(a: &V3, b: &V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-#[inline(always)]
-pub fn add(a: &V3, b: &V3) -> V3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-#[inline(always)]
-pub fn scale(a: &V3, s: f64) -> V3 {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
+pub type V3 = Vector<3>;
+pub type M3 = [[Real; 3]; 3];
+
+/// `a × b`.
 #[inline(always)]
 pub fn cross(a: &V3, b: &V3) -> V3 {
     [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-#[inline(always)]
-pub fn norm2(a: &V3) -> f64 {
-    dot(a, a)
-}
-#[inline(always)]
-pub fn norm(a: &V3) -> f64 {
-    dot(a, a).sqrt()
-}
-#[inline(always)]
-pub fn dist2(a: &V3, b: &V3) -> f64 {
-    let d = sub(a, b);
-    dot(&d, &d)
-}
-/// `a / |a|`, or `None` for a zero or non-finite vector.
-pub fn normalized(a: &V3) -> Option<V3> {
-    let n = norm(a);
-    if n > 0.0 && n.is_finite() {
-        Some(scale(a, 1.0 / n))
-    } else {
-        None
-    }
 }
 #[inline(always)]
 pub fn mat_vec(m: &M3, v: &V3) -> V3 {
@@ -80,93 +48,91 @@ pub fn transpose(a: &M3) -> M3 {
     r
 }
 
-/// Eigen-decomposition of a symmetric `N×N` matrix by cyclic Jacobi rotations.
-/// Returns the eigenvalues in decreasing order and the matching unit eigenvectors
-/// (`vectors[k]` belongs to `values[k]`). Only the upper triangle is read.
-pub fn sym_eigen<const N: usize>(m: &[[f64; N]; N]) -> ([f64; N], [[f64; N]; N]) {
+/// Eigen-decomposition of a symmetric matrix by cyclic Jacobi rotations:
+/// `(eigenvalues, V)` with eigenvector j in column j of V (`A V = V diag(λ)`).
+pub fn symmetric_eigen<const D: usize>(mut a: [[Real; D]; D]) -> ([Real; D], [[Real; D]; D]) {
+    let mut v = [[0.0; D]; D];
+    for k in 0..D {
+        v[k][k] = 1.0;
+    }
+    let scale: Real = a.iter().flatten().map(|x| x * x).sum::<Real>();
+    for _sweep in 0..64 {
+        let mut off = 0.0;
+        for p in 0..D {
+            for q in p + 1..D {
+                off += a[p][q] * a[p][q];
+            }
+        }
+        if off <= scale * 1e-32 || off == 0.0 {
+            break;
+        }
+        for p in 0..D {
+            for q in p + 1..D {
+                if a[p][q] == 0.0 {
+                    continue;
+                }
+                // Rotation J (J_pp = J_qq = c, J_pq = s, J_qp = -s) that zeroes a[p][q] in JᵀAJ.
+                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+                let t = if theta.is_finite() {
+                    theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt())
+                } else {
+                    0.0
+                };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..D {
+                    let (akp, akq) = (a[k][p], a[k][q]);
+                    a[k][p] = c * akp - s * akq;
+                    a[k][q] = s * akp + c * akq;
+                }
+                for k in 0..D {
+                    let (apk, aqk) = (a[p][k], a[q][k]);
+                    a[p][k] = c * apk - s * aqk;
+                    a[q][k] = s * apk + c * aqk;
+                }
+                for k in 0..D {
+                    let (vkp, vkq) = (v[k][p], v[k][q]);
+                    v[k][p] = c * vkp - s * vkq;
+                    v[k][q] = s * vkp + c * vkq;
+                }
+            }
+        }
+    }
+    let mut values = [0.0; D];
+    for k in 0..D {
+        values[k] = a[k][k];
+    }
+    (values, v)
+}
+
+/// [`symmetric_eigen`] of the symmetric matrix whose upper triangle is that of `m`, sorted:
+/// the eigenvalues in decreasing order and the matching unit eigenvectors (`vectors[k]`
+/// belongs to `values[k]`). A zero matrix gives zeros and the identity; a non-finite one its
+/// diagonal and the identity.
+pub fn sym_eigen<const N: usize>(m: &[[Real; N]; N]) -> ([Real; N], [[Real; N]; N]) {
     let mut a = *m;
     for i in 0..N {
         for j in 0..i {
             a[i][j] = a[j][i];
         }
     }
-    let mut v = [[0.0; N]; N]; // columns are eigenvectors
-    for (i, row) in v.iter_mut().enumerate() {
-        row[i] = 1.0;
-    }
-    let scale_ref: f64 = a.iter().flat_map(|r| r.iter()).map(|x| x * x).sum::<f64>().sqrt();
+    let scale_ref: Real = a.iter().flat_map(|r| r.iter()).map(|x| x * x).sum::<Real>().sqrt();
     if scale_ref == 0.0 || !scale_ref.is_finite() {
-        let mut vals = [0.0; N];
-        for (i, val) in vals.iter_mut().enumerate() {
-            *val = if scale_ref.is_finite() { 0.0 } else { a[i][i] };
-        }
-        let mut vecs = [[0.0; N]; N];
-        for (i, row) in vecs.iter_mut().enumerate() {
-            row[i] = 1.0;
-        }
+        let vals = std::array::from_fn(|i| if scale_ref.is_finite() { 0.0 } else { a[i][i] });
+        let vecs = std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }));
         return (vals, vecs);
     }
-    for _sweep in 0..64 {
-        let mut off = 0.0;
-        for i in 0..N {
-            for j in (i + 1)..N {
-                off += a[i][j] * a[i][j];
-            }
-        }
-        if off.sqrt() <= 1e-15 * scale_ref {
-            break;
-        }
-        for p in 0..N {
-            for q in (p + 1)..N {
-                let apq = a[p][q];
-                if apq.abs() <= 1e-300 {
-                    continue;
-                }
-                let theta = (a[q][q] - a[p][p]) / (2.0 * apq);
-                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-                let t = if theta == 0.0 { 1.0 } else { t };
-                let c = 1.0 / (t * t + 1.0).sqrt();
-                let s = t * c;
-                for k in 0..N {
-                    let akp = a[k][p];
-                    let akq = a[k][q];
-                    a[k][p] = c * akp - s * akq;
-                    a[k][q] = s * akp + c * akq;
-                }
-                for k in 0..N {
-                    let apk = a[p][k];
-                    let aqk = a[q][k];
-                    a[p][k] = c * apk - s * aqk;
-                    a[q][k] = s * apk + c * aqk;
-                }
-                for row in v.iter_mut() {
-                    let vkp = row[p];
-                    let vkq = row[q];
-                    row[p] = c * vkp - s * vkq;
-                    row[q] = s * vkp + c * vkq;
-                }
-            }
-        }
-    }
-    let mut order: [usize; N] = [0; N];
-    for (i, o) in order.iter_mut().enumerate() {
-        *o = i;
-    }
-    order.sort_by(|&i, &j| a[j][j].partial_cmp(&a[i][i]).unwrap_or(std::cmp::Ordering::Equal));
-    let mut vals = [0.0; N];
-    let mut vecs = [[0.0; N]; N];
-    for (k, &i) in order.iter().enumerate() {
-        vals[k] = a[i][i];
-        for r in 0..N {
-            vecs[k][r] = v[r][i];
-        }
-    }
+    let (values, v) = symmetric_eigen(a);
+    let mut order: [usize; N] = std::array::from_fn(|i| i);
+    order.sort_by(|&i, &j| values[j].partial_cmp(&values[i]).unwrap_or(std::cmp::Ordering::Equal));
+    let vals = std::array::from_fn(|k| values[order[k]]);
+    let vecs = std::array::from_fn(|k| std::array::from_fn(|r| v[r][order[k]]));
     (vals, vecs)
 }
 
 /// Solves `m x = b` by Gaussian elimination with partial pivoting; `None` when `m` is
 /// singular to working precision (a pivot below `1e-14` times the largest entry).
-pub fn solve<const N: usize>(m: &[[f64; N]; N], b: &[f64; N]) -> Option<[f64; N]> {
+pub fn solve<const N: usize>(m: &[[Real; N]; N], b: &[Real; N]) -> Option<[Real; N]> {
     let mut a = *m;
     let mut x = *b;
     let big = a.iter().flat_map(|r| r.iter()).fold(0.0f64, |s, v| s.max(v.abs()));

@@ -3,13 +3,13 @@
 //! coherence under perturbed taps, an interpenetrating start.
 
 use super::*;
-use crate::formats::parse_ply;
-use linalg::{norm, sub, V3};
+use pharos_formats::parse_ply;
+use gls_core::linalg::{self, norm, sub, V3};
 use std::path::PathBuf;
 
 pub(crate) struct Case {
-    pub a: crate::formats::Cloud,
-    pub b: crate::formats::Cloud,
+    pub a: pharos_formats::Cloud,
+    pub b: pharos_formats::Cloud,
     pub pairs: Vec<(usize, usize)>,
     pub gt: Rigid,
     pub diag: f64,
@@ -72,10 +72,10 @@ pub(crate) fn load_case_from(dir: &std::path::Path) -> Case {
     Case { a, b, pairs, gt, diag: json_number(&text, "diag"), centroid_b: [c[0], c[1], c[2]] }
 }
 
-fn point(c: &crate::formats::Cloud, i: usize) -> V3 {
+fn point(c: &pharos_formats::Cloud, i: usize) -> V3 {
     [c.positions[3 * i], c.positions[3 * i + 1], c.positions[3 * i + 2]]
 }
-fn normal(c: &crate::formats::Cloud, i: usize) -> Option<V3> {
+fn normal(c: &pharos_formats::Cloud, i: usize) -> Option<V3> {
     c.normals.as_ref().map(|n| [n[3 * i], n[3 * i + 1], n[3 * i + 2]])
 }
 

@@ -3,7 +3,7 @@
 //! spatially even (unlike a random subset), and it keeps the caller's indices so normals and
 //! any per-point data follow.
 
-use super::linalg::{dist2, V3};
+use gls_core::linalg::{distance_squared, V3};
 use std::collections::HashMap;
 
 /// Indices (increasing) of at most about `max_points` points spread evenly over `points`
@@ -21,7 +21,7 @@ pub fn voxel_downsample(points: &[V3], max_points: usize) -> Vec<usize> {
             hi[k] = hi[k].max(p[k]);
         }
     }
-    let diag = dist2(&lo, &hi).sqrt().max(1e-300);
+    let diag = distance_squared(&lo, &hi).sqrt().max(1e-300);
     // surfaces: occupied cells ≈ area / h²; bracket h and bisect on the occupied count.
     let mut h_lo = diag * 1e-6;
     let mut h_hi = diag;
@@ -48,7 +48,7 @@ pub fn voxel_downsample(points: &[V3], max_points: usize) -> Vec<usize> {
     for (i, p) in points.iter().enumerate() {
         let key = cell_of(p, &lo, inv);
         let centre = [lo[0] + (key.0 as f64 + 0.5) * h, lo[1] + (key.1 as f64 + 0.5) * h, lo[2] + (key.2 as f64 + 0.5) * h];
-        let d = dist2(p, &centre);
+        let d = distance_squared(p, &centre);
         let e = cells.entry(key).or_insert((i, d));
         if d < e.1 || (d == e.1 && i < e.0) {
             *e = (i, d);

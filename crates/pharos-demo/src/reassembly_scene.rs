@@ -20,8 +20,8 @@
 //!   surface by Newton steps; normals are `∇F_i / |∇F_i|` (pointing out of the material).
 
 use super::SplitMix64;
-use crate::registration::linalg::{add, dist2, dot, norm, normalized, scale, sub, V3};
-use crate::registration::rigid::Rigid;
+use gls_core::linalg::{add, distance_squared, dot, norm, normalized, scale, sub, V3};
+use pharos_registration::rigid::Rigid;
 
 /// Number of fragments.
 pub const FRAGMENTS: usize = 6;
@@ -214,7 +214,7 @@ impl Model {
         while seeds.len() < FRAGMENTS {
             let far = interior
                 .iter()
-                .map(|p| (p, seeds.iter().map(|s| dist2(p, s)).fold(f64::INFINITY, f64::min)))
+                .map(|p| (p, seeds.iter().map(|s| distance_squared(p, s)).fold(f64::INFINITY, f64::min)))
                 .fold((&interior[0], -1.0), |best, x| if x.1 > best.1 { x } else { best });
             seeds.push(*far.0);
         }
@@ -248,7 +248,7 @@ impl Model {
         let w = self.warped(p);
         let (mut i, mut best) = (0, f64::INFINITY);
         for (k, s) in self.seeds.iter().enumerate() {
-            let d = dist2(&w, s);
+            let d = distance_squared(&w, s);
             if d < best {
                 best = d;
                 i = k;
@@ -268,7 +268,7 @@ impl Model {
             let d = sub(sj, si);
             let len = norm(&d);
             // (|w − si|² − |w − sj|²) / (2 |sj − si|)
-            let v = (dist2(w, si) - dist2(w, sj)) / (2.0 * len);
+            let v = (distance_squared(w, si) - distance_squared(w, sj)) / (2.0 * len);
             g = g.max(v);
         }
         g
@@ -440,7 +440,7 @@ fn place_fragment(i: usize, world_p: &[V3], world_n: &[V3], rng: &mut SplitMix64
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::registration::{align, Fragment, Tap};
+    use pharos_registration::{align, Fragment, Tap};
 
     #[test]
     fn scene_is_deterministic_with_matching_fracture_faces() {
@@ -459,8 +459,8 @@ mod tests {
             .iter()
             .map(|f| f.positions.iter().zip(&f.normals).map(|(p, n)| (f.reference_pose.apply(p), f.reference_pose.rotate(n))).collect())
             .collect();
-        let trees: Vec<crate::registration::sphere_tree::SphereTree> =
-            world.iter().map(|w| crate::registration::sphere_tree::SphereTree::new(&w.iter().map(|x| x.0).collect::<Vec<_>>())).collect();
+        let trees: Vec<pharos_registration::sphere_tree::SphereTree> =
+            world.iter().map(|w| pharos_registration::sphere_tree::SphereTree::new(&w.iter().map(|x| x.0).collect::<Vec<_>>())).collect();
         for (i, wi) in world.iter().enumerate() {
             let mut touching = 0;
             for (j, tj) in trees.iter().enumerate() {
@@ -511,7 +511,7 @@ mod tests {
         let ga = Fragment::new(&fa.positions, &fa.normals, 30_000).unwrap();
         let gb = Fragment::new(&fb.positions, &fb.normals, 30_000).unwrap();
         // taps: B points near A at the truth, with a 1.5-unit error on A's side
-        let tb = crate::registration::sphere_tree::SphereTree::new(&fb.positions);
+        let tb = pharos_registration::sphere_tree::SphereTree::new(&fb.positions);
         let mut taps = Vec::new();
         for (k, pa) in fa.positions.iter().enumerate() {
             if taps.len() >= 4 {

@@ -1,6 +1,6 @@
 //! The neutral result of every parser: positions, optional normals and colours.
 
-/// A point cloud as read from a file, before it becomes a [`crate::point_set::PointSet`].
+/// A point cloud as read from a file, before it becomes a `gls_core::point_set::PointSet`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Cloud {
     /// 2 or 3.

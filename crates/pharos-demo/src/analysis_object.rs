@@ -37,8 +37,8 @@
 //! The sheet is open (one face of a tablet); its boundary is the rectangle's edge.
 
 use super::SplitMix64;
-use crate::math::Vector;
-use crate::point_set::PointSet;
+use gls_core::math::Vector;
+use gls_core::point_set::PointSet;
 
 /// The number of points of the demo the CLI writes.
 pub const DEFAULT_POINTS: usize = 200_000;

@@ -4,7 +4,6 @@
 //! Convention: a pose maps fragment B's coordinates into fragment A's frame, `a ≈ R b + t`.
 //!
 //! One concept per file:
-//! - [`linalg`]: 3-vectors, 3×3 matrices, symmetric eigen-decomposition, small solves.
 //! - [`rigid`]: the rigid pose and its 4×4 row-major form.
 //! - [`horn`]: weighted Horn (unit quaternion) from ≥ 3 pairs, degeneracy detection, and the
 //!   1–2 pair case solved with the normals at the taps.
@@ -42,7 +41,6 @@
 //!   median 16.6 ms native, 17.6 ms in wasm on one thread (node 20), per alignment from the taps.
 //!   The thin-walled amphora is what fails (5 of 6 hard, 1 medium): its coarse-stage optimum is
 //!   biased at large `d_T`, and its fine basin is narrow.
-pub mod linalg;
 pub mod rigid;
 pub mod horn;
 pub mod sphere_tree;

@@ -5,7 +5,7 @@
 //! The points are stored in tree order (each node owns a contiguous range); `original[i]`
 //! gives the caller's index of tree point `i`.
 
-use super::linalg::{dist2, V3};
+use gls_core::linalg::{distance_squared, V3};
 use super::rigid::Rigid;
 
 /// Points per leaf.
@@ -81,13 +81,13 @@ impl SphereTree {
     fn nearest_in(&self, node: usize, q: &V3, best: &mut (usize, f64), skip: usize) {
         let n = &self.nodes[node];
         // sphere test: the closest possible point of the node
-        let dc = dist2(q, &n.center).sqrt() - n.radius;
+        let dc = distance_squared(q, &n.center).sqrt() - n.radius;
         if dc > 0.0 && dc * dc >= best.1 {
             return;
         }
         if n.is_leaf() {
             for i in n.start as usize..n.end as usize {
-                let d = dist2(q, &self.points[i]);
+                let d = distance_squared(q, &self.points[i]);
                 if d < best.1 && i != skip {
                     *best = (i, d);
                 }
@@ -122,7 +122,7 @@ impl SphereTree {
             let nb = &other.nodes[ib as usize];
             let cb = pose.apply(&nb.center);
             let reach = na.radius + nb.radius + d_t;
-            if dist2(&na.center, &cb) > reach * reach {
+            if distance_squared(&na.center, &cb) > reach * reach {
                 continue;
             }
             match (na.is_leaf(), nb.is_leaf()) {
@@ -165,7 +165,7 @@ fn build(points: &[V3], order: &mut [u32], start: usize, end: usize, nodes: &mut
         }
     }
     let center = [(lo[0] + hi[0]) * 0.5, (lo[1] + hi[1]) * 0.5, (lo[2] + hi[2]) * 0.5];
-    let radius = slice.iter().map(|&i| dist2(&points[i as usize], &center)).fold(0.0f64, f64::max).sqrt();
+    let radius = slice.iter().map(|&i| distance_squared(&points[i as usize], &center)).fold(0.0f64, f64::max).sqrt();
     let id = nodes.len();
     nodes.push(Node { center, radius, start: start as u32, end: end as u32, right: 0, axis: 0, split: 0.0 });
     if end - start <= LEAF_SIZE {
@@ -203,7 +203,7 @@ mod tests {
         let p = cloud(3000, 7);
         let t = SphereTree::new(&p);
         for q in cloud(200, 99) {
-            let bf = p.iter().enumerate().map(|(i, x)| (i, dist2(&q, x))).min_by(|a, b| a.1.partial_cmp(&b.1).unwrap()).unwrap();
+            let bf = p.iter().enumerate().map(|(i, x)| (i, distance_squared(&q, x))).min_by(|a, b| a.1.partial_cmp(&b.1).unwrap()).unwrap();
             let (i, d) = t.nearest(&q, 100.0).unwrap();
             assert_eq!(t.original[i] as usize, bf.0);
             assert!((d - bf.1).abs() < 1e-12);
@@ -232,7 +232,7 @@ mod tests {
         let moved: Vec<V3> = tb.points.iter().map(|p| pose.apply(p)).collect();
         let mut needed = 0;
         for (i, p) in ta.points.iter().enumerate() {
-            if moved.iter().any(|q| dist2(p, q) <= d_t * d_t) {
+            if moved.iter().any(|q| distance_squared(p, q) <= d_t * d_t) {
                 needed += 1;
                 assert!(in_contact[i]);
             }
