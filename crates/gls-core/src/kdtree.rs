@@ -97,12 +97,19 @@ impl<const D: usize> KdTree<D> {
 
     /// [`KdTree::build`] with leaves of at most `leaf_size` (≥ 1) points.
     pub fn build_with_leaf_size(points: &[Vector<D>], leaf_size: usize) -> Self {
+        Self::build_with_split(points, leaf_size, &|n| n / 2)
+    }
+
+    /// The tree split on the widest axis of each node's box, `split(n)` of a node's `n` points
+    /// (in `1..n`) going left, until at most `leaf_size` (≥ 1) points remain: the median
+    /// ([`KdTree::build_with_leaf_size`]) or a multiple of a block size (`lod`'s block tree).
+    pub fn build_with_split(points: &[Vector<D>], leaf_size: usize, split: &dyn Fn(usize) -> usize) -> Self {
         let leaf_size = leaf_size.max(1);
         assert!(points.len() < u32::MAX as usize, "too many points for a kd-tree");
         let mut order: Vec<u32> = (0..points.len() as u32).collect();
-        let mut nodes = Vec::with_capacity(2 * points.len() / LEAF_SIZE + 1);
+        let mut nodes = Vec::with_capacity(2 * points.len() / leaf_size + 1);
         if !points.is_empty() {
-            build_node(points, &mut order, 0, points.len(), leaf_size, &mut nodes);
+            build_node(points, &mut order, (0, points.len()), leaf_size, split, &mut nodes);
         }
         let positions = order.iter().map(|&i| points[i as usize]).collect();
         KdTree { positions, order, nodes }
@@ -231,12 +238,13 @@ fn less(a: &Neighbor, b: &Neighbor) -> bool {
     (a.distance_squared, a.index) < (b.distance_squared, b.index)
 }
 
+/// Builds the node of slots `start..end` and its subtree, depth-first; returns its index.
 fn build_node<const D: usize>(
     points: &[Vector<D>],
     order: &mut [u32],
-    start: usize,
-    end: usize,
+    (start, end): (usize, usize),
     leaf_size: usize,
+    split: &dyn Fn(usize) -> usize,
     nodes: &mut Vec<Node<D>>,
 ) -> u32 {
     let mut lo = [Real::INFINITY; D];
@@ -259,13 +267,13 @@ fn build_node<const D: usize>(
             axis = k;
         }
     }
-    let mid = (start + end) / 2;
+    let mid = start + split(end - start);
     order[start..end].select_nth_unstable_by(mid - start, |&a, &b| {
         points[a as usize][axis].total_cmp(&points[b as usize][axis]).then(a.cmp(&b))
     });
     // Depth is bounded by log2(n / LEAF_SIZE) + 1 < 64 for any u32 count.
-    let left = build_node(points, order, start, mid, leaf_size, nodes);
-    let right = build_node(points, order, mid, end, leaf_size, nodes);
+    let left = build_node(points, order, (start, mid), leaf_size, split, nodes);
+    let right = build_node(points, order, (mid, end), leaf_size, split, nodes);
     nodes[id as usize].left = left;
     nodes[id as usize].right = right;
     id

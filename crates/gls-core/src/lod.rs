@@ -282,8 +282,10 @@ impl<const D: usize> Pyramid<D> {
                     let lo = bin_of(dmin2 * (1.0 - 1e-10));
                     let hi = bin_of(dmax2 * (1.0 + 1e-10));
                     // hi == 0: the whole leaf inside the segment's smallest ball.
-                    let lanes = &mut scratch.lanes[g * nb..(g + 1) * nb];
-                    level.blocks.accumulate_leaf(node.start as usize, (node.end - node.start) as usize, p, seg, top2, lo, hi.min(b - a), hi == 0, lanes);
+                    let bins = BinRange { lo, hi: hi.min(b - a), inside: hi == 0 };
+                    let leaf = LeafSlots { start: node.start as usize, len: (node.end - node.start) as usize };
+                    let query = SegmentQuery { p, seg, top2 };
+                    level.blocks.accumulate_leaf(leaf, &query, &bins, &mut scratch.lanes[g * nb..(g + 1) * nb]);
                 }
             }
             for g in 0..ps.len() {
@@ -341,6 +343,31 @@ struct Scratch<const D: usize> {
     /// Per query of the group, per scale.
     sums: Vec<Vec<Sums<D>>>,
     leaves: Vec<u32>,
+}
+
+/// The tree slots of one leaf: `start..start + len`.
+#[derive(Clone, Copy, Debug)]
+struct LeafSlots {
+    start: usize,
+    len: usize,
+}
+
+/// One query point against one segment: the point, the segment's squared scales and its top
+/// `top2 = T²` (the largest of them).
+#[derive(Clone, Copy, Debug)]
+struct SegmentQuery<'a, const D: usize> {
+    p: &'a Vector<D>,
+    seg: &'a [Real],
+    top2: Real,
+}
+
+/// The bins of the segment a leaf can fall in: `lo..=hi`; `inside`: the whole leaf is in the
+/// segment's smallest ball (bin 0, no mask).
+#[derive(Clone, Copy, Debug)]
+struct BinRange {
+    lo: usize,
+    hi: usize,
+    inside: bool,
 }
 
 /// Lanes of the vectorised leaf loop (one AVX-512 register of f64; leaves hold at most this many
@@ -418,8 +445,8 @@ impl<const D: usize> LevelBlocks<D> {
         LevelBlocks { data, block_of }
     }
 
-    /// Adds the moments of the samples of the leaf starting at slot `start` (`len` samples),
-    /// whose bins lie in `lo..=hi` of the segment `seg` (squared scales), with `s = top2 − d²`.
+    /// Adds to `lanes` (one per bin of the segment) the moments of the samples of `leaf`, whose
+    /// bins lie in `bins`, for the query point and segment of `query`, with `s = top2 − d²`.
     ///
     /// A sample of N points q_i = c + δ_i with normals n_i = m + ν_i (Σδ = Σν = 0) stands for
     /// their sums, expanded to second order in δ, ν about its centroid. With x = c − p, d² = |x|²,
@@ -434,17 +461,17 @@ impl<const D: usize> LevelBlocks<D> {
     /// dropped: the error of a merged sample is of order (cell / t)³ (measured in tests/lod.rs).
     /// On level 0 (N = 1, no spread) the expansion is exact.
     #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn accumulate_leaf(&self, start: usize, len: usize, p: &Vector<D>, seg: &[Real], top2: Real, lo: usize, hi: usize, inside: bool, lanes: &mut [LaneMoments<D>]) {
-        let first = self.block_of[start] as usize;
-        for block in first..first + len.div_ceil(LANES) {
-            self.accumulate_block(block, p, seg, top2, lo, hi, inside, lanes);
+    fn accumulate_leaf(&self, leaf: LeafSlots, query: &SegmentQuery<D>, bins: &BinRange, lanes: &mut [LaneMoments<D>]) {
+        let first = self.block_of[leaf.start] as usize;
+        for block in first..first + leaf.len.div_ceil(LANES) {
+            self.accumulate_block(block, query, bins, lanes);
         }
     }
 
     #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn accumulate_block(&self, block: usize, p: &Vector<D>, seg: &[Real], top2: Real, lo: usize, hi: usize, inside: bool, lanes: &mut [LaneMoments<D>]) {
+    fn accumulate_block(&self, block: usize, query: &SegmentQuery<D>, bins: &BinRange, lanes: &mut [LaneMoments<D>]) {
+        let SegmentQuery { p, seg, top2 } = *query;
+        let BinRange { lo, hi, inside } = *bins;
         let base = block * Fields::<D>::COUNT * LANES;
         let data = &self.data[base..base + Fields::<D>::COUNT * LANES];
         let ld = |field: usize| -> [Real; LANES] { data[field * LANES..(field + 1) * LANES].try_into().expect("LANES slice") };
@@ -648,43 +675,7 @@ impl<const D: usize> Moments<D> {
 /// whose splits put a multiple of `LANES` points on the left, so that leaves hold whole blocks:
 /// the vectorised leaf loop then runs with full lanes (a median split leaves them ~70% full).
 pub fn build_block_tree<const D: usize>(points: &[Vector<D>]) -> KdTree<D> {
-    use crate::kdtree::Node;
-    fn node<const D: usize>(points: &[Vector<D>], order: &mut [u32], start: usize, end: usize, nodes: &mut Vec<Node<D>>) -> u32 {
-        let mut lo = [Real::INFINITY; D];
-        let mut hi = [Real::NEG_INFINITY; D];
-        for &i in &order[start..end] {
-            for k in 0..D {
-                lo[k] = lo[k].min(points[i as usize][k]);
-                hi[k] = hi[k].max(points[i as usize][k]);
-            }
-        }
-        let id = nodes.len() as u32;
-        nodes.push(Node { lo, hi, start: start as u32, end: end as u32, left: 0, right: 0 });
-        let n = end - start;
-        if n <= LOD_LEAF_SIZE {
-            return id;
-        }
-        let mut axis = 0;
-        for k in 1..D {
-            if hi[k] - lo[k] > hi[axis] - lo[axis] {
-                axis = k;
-            }
-        }
-        let split = ((n / 2 + LANES / 2) / LANES * LANES).clamp(LANES, n - 1);
-        order[start..end].select_nth_unstable_by(split, |&a, &b| points[a as usize][axis].total_cmp(&points[b as usize][axis]).then(a.cmp(&b)));
-        let left = node(points, order, start, start + split, nodes);
-        let right = node(points, order, start + split, end, nodes);
-        nodes[id as usize].left = left;
-        nodes[id as usize].right = right;
-        id
-    }
-    let mut order: Vec<u32> = (0..points.len() as u32).collect();
-    let mut nodes = Vec::with_capacity(2 * points.len() / LANES + 1);
-    if !points.is_empty() {
-        node(points, &mut order, 0, points.len(), &mut nodes);
-    }
-    let positions = order.iter().map(|&i| points[i as usize]).collect();
-    KdTree { positions, order, nodes }
+    KdTree::build_with_split(points, LOD_LEAF_SIZE, &|n| ((n / 2 + LANES / 2) / LANES * LANES).clamp(LANES, n - 1))
 }
 
 fn point_sample<const D: usize>(set: &PointSet<D>, i: usize) -> Sample<D> {

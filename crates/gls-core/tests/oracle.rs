@@ -71,17 +71,18 @@ fn check<const D: usize>(cloud: &str, csv: &str, scales_file: &str) -> (usize, f
     let ms = MultiScale::new(&set);
     let points: Vec<usize> = idx.clone();
     let fast = ms.evaluate_points(&points, &scales);
+    // Every 7th point also through the plain twin (brute force over the whole cloud), at
+    // every scale.
+    let plain_rows: Vec<Option<Vec<Descriptor<D>>>> =
+        (0..points.len()).map(|pi| (pi % 7 == 0).then(|| evaluate_brute_force(&set, &set.positions[points[pi]], &scales))).collect();
     let mut worst = 0.0f64;
+    let mut twin_rows = 0;
     for (r, (row, d)) in rows.iter().zip(&fast).enumerate() {
         let (pi, k) = (r / scales.len(), r % scales.len());
         assert_eq!(row.idx, points[pi], "{csv} row {r}: idx");
         assert_eq!(row.t, scales[k], "{csv} row {r}: t");
-        // Every 7th point also through the plain twin (brute force over the whole cloud).
-        let mut twins = vec![*d];
-        if pi % 7 == 0 && k == 0 {
-            twins.extend(evaluate_brute_force(&set, &set.positions[points[pi]], &scales));
-        }
-        let plain = if twins.len() > 1 { Some(twins[1 + k]) } else { None };
+        let plain = plain_rows[pi].as_ref().map(|p| p[k]);
+        twin_rows += usize::from(plain.is_some());
         for (label, d) in std::iter::once(("multiscale", d)).chain(plain.as_ref().map(|p| ("brute force", p))) {
             assert_eq!(d.n_neighbors, row.n, "{csv} row {r} ({label}): n_neighbors");
             assert_eq!(d.status.as_str(), row.status, "{csv} row {r} ({label}): status");
@@ -103,6 +104,7 @@ fn check<const D: usize>(cloud: &str, csv: &str, scales_file: &str) -> (usize, f
             assert!(close(d.phi, 1.0 - row.vals[phi_col], 1.0, tol), "{csv} row {r}: phi vs 1 - ponca fitness");
         }
     }
+    assert_eq!(twin_rows, points.len().div_ceil(7) * scales.len(), "{csv}: the twin is compared at every scale");
     (rows.len(), worst)
 }
 

@@ -18,7 +18,7 @@ fn tmp(name: &str) -> PathBuf {
 
 type Table = (String, Vec<Vec<String>>);
 
-/// Runs `pharos analyze` on the bumpy oracle cloud with `engine`; `None` if the GPU is missing.
+/// Runs `pharos analyze` on the bumpy oracle cloud with `engine`; `None` if the GPU is missing and PHAROS_REQUIRE_GPU=0.
 fn analyze(engine: &[&str]) -> Option<Table> {
     let c = shared().join("oracle/clouds");
     let out = tmp(&format!("engine_{}.csv", engine.join("_").replace("-", "")));
@@ -30,8 +30,7 @@ fn analyze(engine: &[&str]) -> Option<Table> {
     let o = Command::new(env!("CARGO_BIN_EXE_pharos")).args(&args).output().expect("run pharos");
     let stderr = String::from_utf8_lossy(&o.stderr);
     if !o.status.success() && stderr.contains("no GPU adapter") {
-        eprintln!("!!! {engine:?}: NO GPU ADAPTER, GPU part skipped: {stderr}");
-        assert!(std::env::var_os("PHAROS_REQUIRE_GPU").is_none(), "PHAROS_REQUIRE_GPU is set");
+        pharos_test_support::no_gpu_adapter(&format!("pharos analyze {engine:?}"), &stderr);
         return None;
     }
     assert!(o.status.success(), "{engine:?}: {stderr}");

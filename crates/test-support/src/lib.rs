@@ -91,3 +91,16 @@ pub fn bumpy(n: usize, seed: u64, noise: f64) -> PointSet<3> {
     }
     PointSet::new(pos, nrm).unwrap()
 }
+
+/// What a GPU test does when no adapter appears: it fails, telling how to get one (Mesa's
+/// lavapipe, a Vulkan driver on the CPU: Debian's `mesa-vulkan-drivers`), unless the
+/// environment says `PHAROS_REQUIRE_GPU=0`; then it says loudly that the GPU part is skipped
+/// and the caller returns early.
+pub fn no_gpu_adapter(what: &str, reason: &str) {
+    let msg = format!("{what}: no GPU adapter ({reason}). Install Mesa's lavapipe (Debian/Ubuntu: apt-get install mesa-vulkan-drivers) or set PHAROS_REQUIRE_GPU=0 to skip the GPU tests");
+    if std::env::var("PHAROS_REQUIRE_GPU").is_ok_and(|v| v == "0") {
+        eprintln!("!!! SKIPPED (PHAROS_REQUIRE_GPU=0): {msg}");
+    } else {
+        panic!("{msg}");
+    }
+}

@@ -4,39 +4,22 @@
 use gls_core::fit::{Descriptor, FitStatus};
 use gls_core::point_set::PointSet;
 use gls_gpu::{Evaluator, Gpu};
-use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-pub fn oracle_dir() -> PathBuf {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/oracle");
-    assert!(p.is_dir(), "tests need ../shared beside the repository (looked for {})", p.display());
-    p
-}
-
-/// `x y [z] nx ny [nz]` per line.
+/// The oracle cloud `name` as a point set.
 pub fn read_cloud<const D: usize>(name: &str) -> PointSet<D> {
-    let path = oracle_dir().join("clouds").join(format!("{name}.txt"));
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut pos = Vec::new();
-    let mut nrm = Vec::new();
-    for line in text.lines().filter(|l| !l.trim().is_empty()) {
-        let v: Vec<f64> = line.split_whitespace().map(|s| s.parse().unwrap()).collect();
-        pos.push(std::array::from_fn(|k| v[k]));
-        nrm.push(std::array::from_fn(|k| v[D + k]));
-    }
-    PointSet::new(pos, nrm).unwrap()
+    pharos_test_support::oracle_cloud(name)
 }
 
 pub fn read_list<T: std::str::FromStr>(file: &str) -> Vec<T>
 where
     T::Err: std::fmt::Debug,
 {
-    let path = oracle_dir().join("clouds").join(file);
-    std::fs::read_to_string(&path).unwrap().lines().filter(|l| !l.trim().is_empty()).map(|l| l.trim().parse().unwrap()).collect()
+    pharos_test_support::read_list(&pharos_test_support::oracle_dir().join("clouds").join(file))
 }
 
-/// One device and evaluator for the whole test binary, or `None` (said loudly) when the machine
-/// has no adapter. `PHAROS_REQUIRE_GPU=1` turns a missing adapter into a failure.
+/// One device and evaluator for the whole test binary. No adapter is a failure (install
+/// lavapipe), or `None`, said loudly, with `PHAROS_REQUIRE_GPU=0`.
 pub fn gpu() -> Option<&'static (Gpu, Evaluator)> {
     static GPU: OnceLock<Option<(Gpu, Evaluator)>> = OnceLock::new();
     GPU.get_or_init(|| {
@@ -49,8 +32,7 @@ pub fn gpu() -> Option<&'static (Gpu, Evaluator)> {
                 Some((gpu, ev))
             }
             Err(e) => {
-                eprintln!("!!! NO GPU ADAPTER ({e}): the GPU-vs-CPU comparisons are SKIPPED (shader validation still ran). Install mesa-vulkan-drivers for lavapipe.");
-                assert!(std::env::var_os("PHAROS_REQUIRE_GPU").is_none(), "PHAROS_REQUIRE_GPU is set but no adapter was found: {e}");
+                pharos_test_support::no_gpu_adapter("the GPU-vs-CPU comparisons", &e.to_string());
                 None
             }
         }
