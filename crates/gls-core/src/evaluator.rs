@@ -53,6 +53,22 @@ impl Mode {
 }
 
 /// A multi-scale GLS evaluator of one point set.
+///
+/// ```
+/// use gls_core::evaluator::{Evaluator, Mode};
+/// use gls_core::multiscale::MultiScale;
+/// use gls_core::point_set::PointSet;
+/// fn curvatures(ev: &dyn Evaluator<2>, scales: &[f64]) -> Vec<f64> {
+///     ev.evaluate_at(&[1.0, 0.0], scales).iter().map(|d| d.kappa).collect()
+/// }
+/// let (pos, nrm): (Vec<[f64; 2]>, Vec<[f64; 2]>) = (0..360).map(|i| {
+///     let a = (i as f64).to_radians();
+///     ([a.cos(), a.sin()], [a.cos(), a.sin()])
+/// }).unzip();
+/// let exact = MultiScale::new(&PointSet::new(pos, nrm).unwrap());
+/// assert_eq!(exact.mode(), Mode::Exact);
+/// assert!(curvatures(&exact, &[0.2, 0.5]).iter().all(|k| (k - 1.0).abs() < 1e-9));
+/// ```
 pub trait Evaluator<const D: usize>: Send + Sync {
     /// The mode it evaluates in.
     fn mode(&self) -> Mode;

@@ -157,6 +157,19 @@ pub fn fit_sphere<const D: usize>(s: &Sums<D>) -> Option<AlgebraicSphere<D>> {
 }
 
 /// The descriptor at scale `t` from the neighbourhood sums.
+///
+/// ```
+/// use gls_core::fit::{descriptor, FitStatus};
+/// use gls_core::sums::Sums;
+/// // A circle of radius 1 in 2D, 720 points, outward normals; fitted at (1, 0), scale 0.5.
+/// let (pos, nrm): (Vec<[f64; 2]>, Vec<[f64; 2]>) = (0..720).map(|i| {
+///     let a = i as f64 * std::f64::consts::TAU / 720.0;
+///     ([a.cos(), a.sin()], [a.cos(), a.sin()])
+/// }).unzip();
+/// let d = descriptor(&Sums::brute_force(&pos, &nrm, &[1.0, 0.0], 0.5), 0.5);
+/// assert_eq!(d.status, FitStatus::Stable);
+/// assert!((d.kappa - 1.0).abs() < 1e-9 && d.tau.abs() < 1e-9 && (d.phi - 1.0).abs() < 1e-9);
+/// ```
 pub fn descriptor<const D: usize>(s: &Sums<D>, t: Real) -> Descriptor<D> {
     let status = FitStatus::from_count(s.count, D);
     if !status.is_defined() {

@@ -78,6 +78,18 @@ pub struct Neighbor {
     pub distance_squared: Real,
 }
 
+/// The kd-tree: positions in tree order, the map back to the caller's indices, the nodes.
+///
+/// ```
+/// use gls_core::kdtree::KdTree;
+/// let points: Vec<[f64; 2]> = (0..100).map(|i| [(i % 10) as f64, (i / 10) as f64]).collect();
+/// let tree = KdTree::build(&points);
+/// let mut near = Vec::new();
+/// tree.within(&[0.0, 0.0], 1.5, |i, _d2| near.push(i)); // strict rule: d < r
+/// near.sort();
+/// assert_eq!(near, vec![0, 1, 10, 11]);
+/// assert_eq!(tree.nearest_one(&[9.2, 9.1]).unwrap().index, 99);
+/// ```
 #[derive(Clone, Debug)]
 pub struct KdTree<const D: usize> {
     /// Positions in tree order.

@@ -88,7 +88,22 @@ pub struct ScalePlan {
     pub segment_start: usize,
 }
 
-/// The level-of-detail pyramid of a point set.
+/// The level-of-detail pyramid of a point set. [`crate::evaluator::LodEvaluator`] holds one
+/// with the cloud's positions and is the usual way to evaluate on it.
+///
+/// ```
+/// use gls_core::lod::{Pyramid, DEFAULT_FRACTION};
+/// use gls_core::point_set::PointSet;
+/// let pos: Vec<[f64; 3]> = (0..10_000).map(|i| [(i % 100) as f64 * 0.01, (i / 100) as f64 * 0.01, 0.0]).collect();
+/// let set = PointSet::new(pos.clone(), vec![[0.0, 0.0, 1.0]; pos.len()]).unwrap();
+/// let pyramid = Pyramid::build(&set, DEFAULT_FRACTION);
+/// let scales = [0.03, 0.3];
+/// let plan = pyramid.plan(&scales);
+/// assert_eq!(plan[0].level, 0);
+/// assert!(plan[1].level > 0, "the coarse scale runs on merged samples");
+/// let rows = pyramid.evaluate_points(&pos, &[5050], &scales, &plan);
+/// assert!(rows.iter().all(|d| d.kappa.abs() < 1e-9 && d.n_neighbors > 0));
+/// ```
 #[derive(Clone, Debug)]
 pub struct Pyramid<const D: usize> {
     pub levels: Vec<Level<D>>,

@@ -180,6 +180,23 @@ struct Soa<const D: usize> {
 }
 
 /// The multi-scale GLS evaluator of one point set: a kd-tree and the point data in tree order.
+///
+/// ```
+/// use gls_core::multiscale::MultiScale;
+/// use gls_core::point_set::PointSet;
+/// // 3000 points of a sphere of radius 2 (Fibonacci lattice), outward normals.
+/// let n = 3000;
+/// let (pos, nrm): (Vec<[f64; 3]>, Vec<[f64; 3]>) = (0..n).map(|i| {
+///     let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+///     let (r, a) = ((1.0 - z * z).sqrt(), i as f64 * 2.399963229728653);
+///     let u = [r * a.cos(), r * a.sin(), z];
+///     ([2.0 * u[0], 2.0 * u[1], 2.0 * u[2]], u)
+/// }).unzip();
+/// let ms = MultiScale::new(&PointSet::new(pos, nrm).unwrap());
+/// let rows = ms.evaluate_points(&[0, 1500], &[0.3, 0.6, 1.2]); // point-major
+/// assert_eq!(rows.len(), 6);
+/// assert!(rows.iter().all(|d| (d.kappa - 0.5).abs() < 1e-3));
+/// ```
 #[derive(Clone, Debug)]
 pub struct MultiScale<const D: usize> {
     tree: KdTree<D>,

@@ -7,6 +7,13 @@ use crate::math::{norm, Real, Vector};
 /// Invariants (checked by [`PointSet::new`]): equal lengths, finite values, non-zero normals.
 /// Normals are used as given (Ponca does not renormalise either); callers that read
 /// non-unit normals from a file may renormalise them first with [`PointSet::normalize_normals`].
+///
+/// ```
+/// use gls_core::point_set::PointSet;
+/// let set = PointSet::new(vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], vec![[0.0, 0.0, 1.0]; 2]).unwrap();
+/// assert_eq!((set.len(), set.diagonal()), (2, 1.0));
+/// assert!(PointSet::new(vec![[0.0; 3]], vec![]).is_err(), "one normal per position");
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct PointSet<const D: usize> {
     pub positions: Vec<Vector<D>>,
