@@ -16,10 +16,10 @@
 //!
 //! The sample then stands for the sums of its points expanded to second order in δ, ν about the
 //! centroid (the kernel is a polynomial in d², so the expansion is finite; its truncation after
-//! the second order leaves an error of order `(c_L / t)³`; the formulas are in the doc of the private `LevelBlocks::accumulate_leaf`).
-//! Measured on the Armadillo at fraction 1/4, share of rows within the target on t·κ: 84% with
-//! count, centroid, mean normal and spread alone; 92% with the normal classes; 100% with the
-//! second-order terms. The neighbour count of a fit is the summed weight.
+//! the second order leaves an error of order `(c_L / t)³`; the formulas are in the doc of the
+//! private `LevelBlocks::accumulate_leaf`). Without the normal classes or the second-order terms
+//! the error on t·κ leaves the target on real scans (BENCHMARKS.md "Level of detail"). The
+//! neighbour count of a fit is the summed weight.
 //!
 //! # Evaluation
 //! [`Pyramid::plan`] assigns each scale its level; consecutive scales on one level form a
@@ -46,7 +46,7 @@ use crate::sums::Sums;
 /// coarsest level whose cell is at most `t / 4` (see the LOD error table in the tests).
 pub const DEFAULT_FRACTION: Real = 0.25;
 
-/// Leaf size of each level's kd-tree: one block of the vectorised leaf loop (measured best of 8, 16, 32).
+/// Leaf size of each level's kd-tree: one block of the vectorised leaf loop.
 pub const LOD_LEAF_SIZE: usize = LANES;
 
 /// Neighbours (the point itself included) whose median distance sets the first merged cell.

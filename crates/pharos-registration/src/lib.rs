@@ -15,31 +15,20 @@
 //! - [`icp`]: the weighted ICP with its coarse-to-fine schedule and minimisers.
 //! - [`pipeline`]: taps → Horn → ICP.
 //!
-//! ## Choices, as measured on the benchmark ladder
-//! (`make_fixtures.py ladder --per-shape 6 --points 30000`, 72 cases; `pharos align-cases DIR
-//! --out est.json` then `score.py DIR est.json`; the ladder is a benchmark, not a test.)
+//! ## Choices (the figures behind them: BENCHMARKS.md "Registration")
 //! - Minimiser: the symmetric point-to-plane step (plane normal `n_a − R n_b`) is the default.
 //!   Point-to-point by quaternion (the thesis) creeps along sliding directions: its steps shrink
-//!   before it arrives, so the step test stops it early (1.1° off on the synthetic slab test,
-//!   where both plane variants reach < 0.01° in 4–5 iterations); on the ladder, with the
-//!   same schedule and hypotheses, point-to-point scores easy 100 | 100, medium 75 | 92, hard
-//!   21 | 33 at 50 ms, point-to-plane 100 | 100, 96 | 96, 62.5 | 75 and symmetric
-//!   100 | 100, 96 | 96, 62.5 | 83 at 16.5 ms (strict | loose %). A point-to-point term in the
-//!   plane step only slowed convergence (default weight 0).
+//!   before it arrives, so the step test stops it early; a point-to-point term in the plane
+//!   step only slowed convergence (default weight 0).
 //! - Schedule: `d_T` from 8 % of the diagonal, halving to max(1.2 % of the diagonal, 2 point
 //!   spacings); the thesis's single stage at the final threshold fails from an interpenetrating
-//!   start (no pairs within `d_T`: the pose does not move), the schedule recovers it. On the
-//!   ladder alone the schedule matters little (one hypothesis: schedule 100 | 100, 92 | 92,
-//!   62.5 | 79; final threshold only 100 | 100, 96 | 96, 58 | 79), hence the two hypotheses.
+//!   start (no pairs within `d_T`: the pose does not move), the schedule recovers it.
 //! - Resolution: coarse stages run on a ~2 000-point level of each fragment, the last one on a
-//!   ~8 000-point level (30 000-point fragments): 10× faster than full resolution, same scores.
+//!   ~8 000-point level.
 //! - Two hypotheses (schedules starting at 8 % and at the final `d_T`), the larger contact
-//!   support `Σ B(d, c, α)` wins: medium 92 → 96 % strict for 2.3× the time.
-//! - `o_T` = 0.7, `α` = 0.8: α 0.8 and 10-iteration coarse stages were slightly better on
-//!   hard (1 case) and twice as fast as α 0.5 with 30-iteration stages.
-//! - Result (strict 2°/1 % | loose 5°/2 %): easy 100 | 100, medium 96 | 96, hard 62.5 | 83;
-//!   median 16.6 ms native, 17.6 ms in wasm on one thread (node 20), per alignment from the taps.
-//!   The thin-walled amphora is what fails (5 of 6 hard, 1 medium): its coarse-stage optimum is
+//!   support `Σ B(d, c, α)` wins.
+//! - `o_T` = 0.7, `α` = 0.8.
+//! - Known failure: a thin-walled part (the amphora of the ladder): its coarse-stage optimum is
 //!   biased at large `d_T`, and its fine basin is narrow.
 pub mod rigid;
 pub mod horn;
