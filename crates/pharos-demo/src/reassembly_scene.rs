@@ -27,7 +27,7 @@ use pharos_registration::rigid::Rigid;
 pub const FRAGMENTS: usize = 6;
 /// Default points per fragment.
 pub const DEFAULT_POINTS_PER_FRAGMENT: usize = 60_000;
-const SEED: u64 = 0x5EED_0F_57A7_0E;
+const SEED: u64 = 0x5EED_0F57_A70E;
 
 /// One fragment: points and normals in its file frame, and two poses mapping file
 /// coordinates to the world.

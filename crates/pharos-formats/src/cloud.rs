@@ -15,7 +15,7 @@ pub struct Cloud {
 
 impl Cloud {
     pub fn len(&self) -> usize {
-        if self.dim == 0 { 0 } else { self.positions.len() / self.dim }
+        self.positions.len().checked_div(self.dim).unwrap_or(0)
     }
     pub fn is_empty(&self) -> bool {
         self.len() == 0

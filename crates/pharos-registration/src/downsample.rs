@@ -30,7 +30,7 @@ pub fn voxel_downsample(points: &[V3], max_points: usize) -> Vec<usize> {
     for _ in 0..24 {
         let c = count_cells(points, &lo, h);
         if c <= max_points {
-            if best.map_or(true, |(_, bc)| c > bc) {
+            if best.is_none_or(|(_, bc)| c > bc) {
                 best = Some((h, c));
             }
             if c as f64 >= 0.97 * max_points as f64 {

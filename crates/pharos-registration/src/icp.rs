@@ -120,7 +120,6 @@ fn schedule_from(start: f64, d_t: f64) -> Vec<f64> {
     {
         let mut v = Vec::new();
         let mut d = start.max(d_t);
-        let d_t = d_t;
         while d > d_t * 1.5 {
             v.push(d);
             d *= 0.5;
@@ -332,7 +331,7 @@ pub fn icp_traced(a: &Fragment, b: &Fragment, init: &Rigid, p: &IcpParams, mut t
         let mut r = run_schedule(a, b, init, p, stages, h, trace.as_deref_mut(), &mut s);
         total += r.iterations;
         r.iterations = total;
-        if best.map_or(true, |b| r.support > b.support) {
+        if best.is_none_or(|b| r.support > b.support) {
             best = Some(r);
         }
     }

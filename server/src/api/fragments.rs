@@ -57,6 +57,7 @@ pub fn upload(api: &Api, req: &mut Request) -> Response {
         };
         // SAFETY: the staged file is ours (a private temporary name under DATA/tmp) and
         // nothing writes to it any more.
+        #[allow(unsafe_code)] // the one unsafe block of the workspace: mapping the staged upload
         let map = match unsafe { memmap2::Mmap::map(&file) } {
             Ok(m) => m,
             Err(e) => return internal(StoreError::Internal(format!("staged upload: {e}"))),
