@@ -22,7 +22,12 @@ fn main() {
     let p = positions[n / 3];
     let sums = Sums::brute_force(&positions, &normals, &p, t);
     let d = descriptor(&sums, t);
-    println!("sphere of radius {r}, {n} points; point {} at scale t = {t}: {} neighbours, {}", n / 3, d.n_neighbors, d.status.as_str());
+    println!(
+        "sphere of radius {r}, {n} points; point {} at scale t = {t}: {} neighbours, {}",
+        n / 3,
+        d.n_neighbors,
+        d.status.as_str()
+    );
     println!("tau   = {:+.3e} (offset to the fitted sphere; 0 on the surface)", d.tau);
     println!("kappa = {:.6} (1/r = {:.6})", d.kappa, 1.0 / r);
     println!("phi   = {:.6} (fitness; 1 for a perfect sphere)", d.phi);

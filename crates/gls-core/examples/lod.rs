@@ -31,7 +31,12 @@ fn main() {
     let exact = evaluator(&set, Mode::Exact);
     let lod = evaluator(&set, Mode::LOD);
     let levels = lod.levels(&scales);
-    println!("{} points, {} queries x {} scales; LOD levels per scale: {levels:?}", set.len(), points.len(), scales.len());
+    println!(
+        "{} points, {} queries x {} scales; LOD levels per scale: {levels:?}",
+        set.len(),
+        points.len(),
+        scales.len()
+    );
     let a = exact.evaluate_points(&points, &scales);
     let b = lod.evaluate_points(&points, &scales);
     let (mut stable, mut within, mut worst) = (0usize, 0usize, 0.0f64);
@@ -41,7 +46,9 @@ fn main() {
         }
         stable += 1;
         let t = e.t;
-        let err = ((l.tau - e.tau) / t).abs().max((t * (l.kappa - e.kappa)).abs() / (t * e.kappa).abs().max(1.0));
+        let err = ((l.tau - e.tau) / t)
+            .abs()
+            .max((t * (l.kappa - e.kappa)).abs() / (t * e.kappa).abs().max(1.0));
         worst = worst.max(err);
         within += usize::from(l.status == FitStatus::Stable && err <= 0.01);
     }

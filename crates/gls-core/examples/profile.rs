@@ -17,9 +17,13 @@ fn main() {
     let mut normals = Vec::new();
     for i in 0..side {
         for j in 0..side {
-            let (x, y) = (-2.0 + 4.0 * i as f64 / (side - 1) as f64, -2.0 + 4.0 * j as f64 / (side - 1) as f64);
+            let (x, y) = (
+                -2.0 + 4.0 * i as f64 / (side - 1) as f64,
+                -2.0 + 4.0 * j as f64 / (side - 1) as f64,
+            );
             let e = 1e-5;
-            let (hx, hy) = ((h(x + e, y) - h(x - e, y)) / (2.0 * e), (h(x, y + e) - h(x, y - e)) / (2.0 * e));
+            let (hx, hy) =
+                ((h(x + e, y) - h(x - e, y)) / (2.0 * e), (h(x, y + e) - h(x, y - e)) / (2.0 * e));
             let l = (hx * hx + hy * hy + 1.0).sqrt();
             positions.push([x, y, h(x, y)]);
             normals.push([-hx / l, -hy / l, 1.0 / l]);
@@ -35,12 +39,24 @@ fn main() {
     let rows = MultiScale::new(&set).evaluate_points(&[top], &scales);
     println!("{:>8} {:>10} {:>10} {:>8} {:>10} {:>6}", "t", "tau/t", "t*kappa", "phi", "v", "n");
     for d in &rows {
-        println!("{:>8.4} {:>10.5} {:>10.5} {:>8.5} {:>10.5} {:>6}", d.t, d.tau / d.t, d.t * d.kappa, d.phi, d.v, d.n_neighbors);
+        println!(
+            "{:>8.4} {:>10.5} {:>10.5} {:>8.5} {:>10.5} {:>6}",
+            d.t,
+            d.tau / d.t,
+            d.t * d.kappa,
+            d.phi,
+            d.v,
+            d.n_neighbors
+        );
     }
     let v: Vec<f64> = rows.iter().map(|d| d.v).collect();
     let p = pertinence(&scales, &v);
-    let list: Vec<String> = p.scales.iter().map(|s| format!("t = {:.4} (mu {:.3})", s.t, s.mu)).collect();
-    println!("pertinent scales: {}", if list.is_empty() { "none".to_string() } else { list.join(", ") });
+    let list: Vec<String> =
+        p.scales.iter().map(|s| format!("t = {:.4} (mu {:.3})", s.t, s.mu)).collect();
+    println!(
+        "pertinent scales: {}",
+        if list.is_empty() { "none".to_string() } else { list.join(", ") }
+    );
     // At the bump's top the surface is a cap seen from its normal side: t·κ grows to the
     // bump's scale, then fades as the ball takes in more and more of the flat plane.
     let near = rows.iter().find(|d| d.t >= 0.1).map(|d| d.t * d.kappa).unwrap_or(0.0);

@@ -5,8 +5,8 @@
 //!
 //! Everything is fixed-size and allocation-free so that it runs the same natively and in wasm.
 
-use crate::math::{Real, Vector};
 pub use crate::math::{add, distance_squared, dot, norm, normalized, scale, sub};
+use crate::math::{Real, Vector};
 
 pub type V3 = Vector<3>;
 pub type M3 = [[Real; 3]; 3];
@@ -181,7 +181,12 @@ mod tests {
 
     #[test]
     fn jacobi_reconstructs_a_symmetric_matrix() {
-        let m = [[4.0, 1.0, -2.0, 0.5], [1.0, 3.0, 0.0, 1.0], [-2.0, 0.0, 1.0, 0.3], [0.5, 1.0, 0.3, -2.0]];
+        let m = [
+            [4.0, 1.0, -2.0, 0.5],
+            [1.0, 3.0, 0.0, 1.0],
+            [-2.0, 0.0, 1.0, 0.3],
+            [0.5, 1.0, 0.3, -2.0],
+        ];
         let (vals, vecs) = sym_eigen(&m);
         for k in 0..3 {
             assert!(vals[k] >= vals[k + 1]);

@@ -13,14 +13,19 @@ use gls_core::similarity::{dissimilarity, scale_free};
 /// layer vs the large-scale layer of one object). Queries against every 20th point.
 #[test]
 fn on_the_demo_the_prior_isolates_the_letters_or_the_fine_pattern() {
-    use pharos_demo::analysis_object::{analysis_object_with_letters, sample_parameters, AnalysisSurface, DEFAULT_POINTS, TEXTURE_AMPLITUDE};
     use gls_core::multiscale::MultiScale;
     use gls_core::point_set::PointSet;
+    use pharos_demo::analysis_object::{
+        analysis_object_with_letters, sample_parameters, AnalysisSurface, DEFAULT_POINTS,
+        TEXTURE_AMPLITUDE,
+    };
     let (pos, nrm, letter) = analysis_object_with_letters(DEFAULT_POINTS);
     let uv = sample_parameters(DEFAULT_POINTS);
     let set = PointSet::new(pos, nrm).unwrap();
     let tmin = gls_core::scales::default_scales(&set).unwrap()[0];
-    let scales = gls_core::scales::scale_set(tmin, 10.0 * tmin, 20, gls_core::scales::Spacing::Geometric).unwrap();
+    let scales =
+        gls_core::scales::scale_set(tmin, 10.0 * tmin, 20, gls_core::scales::Spacing::Geometric)
+            .unwrap();
     let ms = MultiScale::new(&set);
     let candidates: Vec<usize> = (0..DEFAULT_POINTS).step_by(20).collect();
     let surface = AnalysisSurface::new();
@@ -35,14 +40,18 @@ fn on_the_demo_the_prior_isolates_the_letters_or_the_fine_pattern() {
         let mut d: Vec<(Real, usize)> = candidates
             .iter()
             .enumerate()
-            .map(|(r, &i)| (dissimilarity(&p, &tri(&rows[r * sub.len()..(r + 1) * sub.len()]), &h), i))
+            .map(|(r, &i)| {
+                (dissimilarity(&p, &tri(&rows[r * sub.len()..(r + 1) * sub.len()]), &h), i)
+            })
             .filter(|(d, _)| d.is_finite())
             .collect();
         d.sort_by(|a, b| a.0.total_cmp(&b.0));
         d.truncate((frac * candidates.len() as f64) as usize);
         d.into_iter().map(|(_, i)| i).collect()
     };
-    let share = |sel: &[usize], f: &dyn Fn(usize) -> bool| sel.iter().filter(|&&i| f(i)).count() as f64 / sel.len() as f64;
+    let share = |sel: &[usize], f: &dyn Fn(usize) -> bool| {
+        sel.iter().filter(|&&i| f(i)).count() as f64 / sel.len() as f64
+    };
     let on_letter = |i: usize| letter[i] > 0.5;
     let base_rate = share(&candidates, &on_letter);
 
@@ -56,15 +65,22 @@ fn on_the_demo_the_prior_isolates_the_letters_or_the_fine_pattern() {
     assert!(precision > 0.9, "coarse prior: only {precision} of the selection is on letters");
 
     // Fine prior (the 4 smallest scales), from a texture peak away from the letters.
-    let q = (0..DEFAULT_POINTS).filter(|&i| letter[i] == 0.0).max_by(|&a, &b| phase(a).total_cmp(&phase(b))).unwrap();
+    let q = (0..DEFAULT_POINTS)
+        .filter(|&i| letter[i] == 0.0)
+        .max_by(|&a, &b| phase(a).total_cmp(&phase(b)))
+        .unwrap();
     let sel = select(q, 0, 3, 0.05);
     let same_phase = share(&sel, &|i| phase(i) > 0.5);
     let letters = share(&sel, &on_letter);
-    let span = sel.iter().map(|&i| uv[i].0).fold(Real::NEG_INFINITY, Real::max) - sel.iter().map(|&i| uv[i].0).fold(Real::INFINITY, Real::min);
+    let span = sel.iter().map(|&i| uv[i].0).fold(Real::NEG_INFINITY, Real::max)
+        - sel.iter().map(|&i| uv[i].0).fold(Real::INFINITY, Real::min);
     println!("fine prior [{:.4}, {:.4}] from point {q}: {} selected, {:.1}% at the query's texture phase, {:.1}% on letters, u span {span:.2}",
         scales[0], scales[3], sel.len(), 100.0 * same_phase, 100.0 * letters);
     assert!(same_phase > 0.9, "fine prior: only {same_phase} at the texture peak phase");
-    assert!(letters > 0.02 && span > 2.0, "fine prior: the pattern is not found all over ({letters}, {span})");
+    assert!(
+        letters > 0.02 && span > 2.0,
+        "fine prior: the pattern is not found all over ({letters}, {span})"
+    );
 }
 
 /// The demo object (full density, 20 scales from the 15-neighbour scale to 10 times it): off
@@ -72,9 +88,9 @@ fn on_the_demo_the_prior_isolates_the_letters_or_the_fine_pattern() {
 /// across); on the letters' tops, that of the strokes (0.024 wide at the top, 0.048 at the foot).
 #[test]
 fn on_the_demo_the_strongest_pertinent_scale_is_the_feature_size() {
-    use pharos_demo::analysis_object::{analysis_object_with_letters, DEFAULT_POINTS};
     use gls_core::multiscale::MultiScale;
     use gls_core::point_set::PointSet;
+    use pharos_demo::analysis_object::{analysis_object_with_letters, DEFAULT_POINTS};
     let (pos, nrm, letter) = analysis_object_with_letters(DEFAULT_POINTS);
     let set = PointSet::new(pos, nrm).unwrap();
     let tmin = gls_core::scales::default_scales(&set).unwrap()[0];

@@ -58,7 +58,8 @@ impl std::fmt::Display for ReadError {
             ReadError::Parse(_, e) => write!(f, "{e}"),
             ReadError::NotPly => f.write_str("not a PLY file (it does not start with 'ply')"),
             ReadError::Unsupported { extension, as_text } => {
-                let ext = if extension.is_empty() { String::new() } else { format!(" .{extension}") };
+                let ext =
+                    if extension.is_empty() { String::new() } else { format!(" .{extension}") };
                 write!(f, "unsupported file type{ext} (Pharos reads PLY, OBJ and XYZ-like text: .xyz .txt .pts .asc); as text: {as_text}")
             }
         }
@@ -85,17 +86,29 @@ pub fn read_any(bytes: &[u8], file_name: &str) -> Result<(Cloud, Format), ReadEr
 }
 
 /// [`read_any`] with the dimension of text files (2 or 3); PLY and OBJ read as 2D keep x, y.
-pub fn read_any_with_dim(bytes: &[u8], file_name: &str, dim: usize) -> Result<(Cloud, Format), ReadError> {
+pub fn read_any_with_dim(
+    bytes: &[u8],
+    file_name: &str,
+    dim: usize,
+) -> Result<(Cloud, Format), ReadError> {
     let ext = extension(file_name);
     let flat = |c: Cloud| if dim == 2 { flatten_to_2d(c) } else { c };
     if bytes.starts_with(b"ply") {
-        return parse_ply(bytes).map(|c| (flat(c), Format::Ply)).map_err(|e| ReadError::Parse(Format::Ply, e));
+        return parse_ply(bytes)
+            .map(|c| (flat(c), Format::Ply))
+            .map_err(|e| ReadError::Parse(Format::Ply, e));
     }
     match ext.as_str() {
         "ply" => Err(ReadError::NotPly),
-        "obj" => parse_obj(bytes).map(|c| (flat(c), Format::Obj)).map_err(|e| ReadError::Parse(Format::Obj, e)),
-        e if TEXT_EXTENSIONS.contains(&e) => parse_text(bytes, dim).map(|c| (c, Format::Text)).map_err(|e| ReadError::Parse(Format::Text, e)),
-        _ => parse_text(bytes, dim).map(|c| (c, Format::Text)).map_err(|as_text| ReadError::Unsupported { extension: ext, as_text }),
+        "obj" => parse_obj(bytes)
+            .map(|c| (flat(c), Format::Obj))
+            .map_err(|e| ReadError::Parse(Format::Obj, e)),
+        e if TEXT_EXTENSIONS.contains(&e) => parse_text(bytes, dim)
+            .map(|c| (c, Format::Text))
+            .map_err(|e| ReadError::Parse(Format::Text, e)),
+        _ => parse_text(bytes, dim)
+            .map(|c| (c, Format::Text))
+            .map_err(|as_text| ReadError::Unsupported { extension: ext, as_text }),
     }
 }
 
@@ -105,7 +118,12 @@ pub fn flatten_to_2d(c: Cloud) -> Cloud {
         return c;
     }
     let keep = |v: &[f64]| v.chunks_exact(3).flat_map(|p| [p[0], p[1]]).collect::<Vec<f64>>();
-    Cloud { dim: 2, positions: keep(&c.positions), normals: c.normals.as_deref().map(keep), colors: c.colors }
+    Cloud {
+        dim: 2,
+        positions: keep(&c.positions),
+        normals: c.normals.as_deref().map(keep),
+        colors: c.colors,
+    }
 }
 
 #[cfg(test)]
