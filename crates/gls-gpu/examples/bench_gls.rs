@@ -19,7 +19,7 @@ use gls_core::math::to_points;
 use gls_core::multiscale::MultiScale;
 use gls_core::point_set::PointSet;
 use gls_core::scales::{scale_set, Spacing};
-use gls_gpu::{Evaluator, Gpu, GpuCloud};
+use gls_gpu::{Evaluator, Gpu, Mode, Prepared};
 use std::time::Instant;
 
 const PONCA_CPU_S: f64 = 692.3;
@@ -153,17 +153,14 @@ fn main() {
             println!("GPU adapter: {}", gpu.describe());
             let ev = Evaluator::new(&gpu);
             println!("workgroup {} invocations, chunk {} points", ev.moments.workgroup, ev.chunk_size(&gpu, scales.len()));
-            for (name, lod_mode) in [("exact GPU (f32)", false), ("LOD GPU (f32)", true)] {
-                let key = if lod_mode { "lod-gpu" } else { "exact-gpu" };
+            for (name, mode, key) in [("exact GPU (f32)", Mode::Exact, "exact-gpu"), ("LOD GPU (f32)", Mode::Lod { fraction: a.fraction }, "lod-gpu")] {
                 if a.skip.iter().any(|s| s == key) {
                     println!("{name}: skipped (--skip {key})");
                     continue;
                 }
                 let (got, w, c) = time(&mut || {
-                    let pyr = if lod_mode { Pyramid::build(&set, a.fraction) } else { Pyramid::exact_with_leaf_size(&set, gls_gpu::EXACT_LEAF_SIZE) };
-                    let plan = if lod_mode { pyr.plan(&scales) } else { Pyramid::<3>::exact_plan(&scales) };
-                    let cloud = GpuCloud::upload(&gpu, &pyr).expect("upload");
-                    ev.evaluate_points_blocking(&gpu, &cloud, &set.positions, &points, &scales, &plan).expect("GPU evaluation")
+                    let prepared = Prepared::new(&gpu, &set, mode).expect("upload");
+                    prepared.evaluate_blocking(&gpu, &ev, &set, &points, &scales).expect("GPU evaluation")
                 });
                 rows.push((name.into(), w, c, Some(errors(&got, &exact))));
                 per_scale(name, &got, &exact, scales.len());

@@ -70,7 +70,7 @@ pub struct Fragment {
 }
 
 fn hash_rank(i: u64) -> u64 {
-    gls_core::rng::mix64(i.wrapping_add(0x9E37_79B9_7F4A_7C15))
+    gls_core::rng::SplitMix64::new(i).next_u64()
 }
 
 impl Fragment {
