@@ -78,6 +78,18 @@ pub struct Neighbor {
     pub distance_squared: Real,
 }
 
+/// The kd-tree: positions in tree order, the map back to the caller's indices, the nodes.
+///
+/// ```
+/// use gls_core::kdtree::KdTree;
+/// let points: Vec<[f64; 2]> = (0..100).map(|i| [(i % 10) as f64, (i / 10) as f64]).collect();
+/// let tree = KdTree::build(&points);
+/// let mut near = Vec::new();
+/// tree.within(&[0.0, 0.0], 1.5, |i, _d2| near.push(i)); // strict rule: d < r
+/// near.sort();
+/// assert_eq!(near, vec![0, 1, 10, 11]);
+/// assert_eq!(tree.nearest_one(&[9.2, 9.1]).unwrap().index, 99);
+/// ```
 #[derive(Clone, Debug)]
 pub struct KdTree<const D: usize> {
     /// Positions in tree order.
@@ -97,12 +109,19 @@ impl<const D: usize> KdTree<D> {
 
     /// [`KdTree::build`] with leaves of at most `leaf_size` (≥ 1) points.
     pub fn build_with_leaf_size(points: &[Vector<D>], leaf_size: usize) -> Self {
+        Self::build_with_split(points, leaf_size, &|n| n / 2)
+    }
+
+    /// The tree split on the widest axis of each node's box, `split(n)` of a node's `n` points
+    /// (in `1..n`) going left, until at most `leaf_size` (≥ 1) points remain: the median
+    /// ([`KdTree::build_with_leaf_size`]) or a multiple of a block size (`lod`'s block tree).
+    pub fn build_with_split(points: &[Vector<D>], leaf_size: usize, split: &dyn Fn(usize) -> usize) -> Self {
         let leaf_size = leaf_size.max(1);
         assert!(points.len() < u32::MAX as usize, "too many points for a kd-tree");
         let mut order: Vec<u32> = (0..points.len() as u32).collect();
-        let mut nodes = Vec::with_capacity(2 * points.len() / LEAF_SIZE + 1);
+        let mut nodes = Vec::with_capacity(2 * points.len() / leaf_size + 1);
         if !points.is_empty() {
-            build_node(points, &mut order, 0, points.len(), leaf_size, &mut nodes);
+            build_node(points, &mut order, (0, points.len()), leaf_size, split, &mut nodes);
         }
         let positions = order.iter().map(|&i| points[i as usize]).collect();
         KdTree { positions, order, nodes }
@@ -231,12 +250,13 @@ fn less(a: &Neighbor, b: &Neighbor) -> bool {
     (a.distance_squared, a.index) < (b.distance_squared, b.index)
 }
 
+/// Builds the node of slots `start..end` and its subtree, depth-first; returns its index.
 fn build_node<const D: usize>(
     points: &[Vector<D>],
     order: &mut [u32],
-    start: usize,
-    end: usize,
+    (start, end): (usize, usize),
     leaf_size: usize,
+    split: &dyn Fn(usize) -> usize,
     nodes: &mut Vec<Node<D>>,
 ) -> u32 {
     let mut lo = [Real::INFINITY; D];
@@ -259,122 +279,14 @@ fn build_node<const D: usize>(
             axis = k;
         }
     }
-    let mid = (start + end) / 2;
+    let mid = start + split(end - start);
     order[start..end].select_nth_unstable_by(mid - start, |&a, &b| {
         points[a as usize][axis].total_cmp(&points[b as usize][axis]).then(a.cmp(&b))
     });
     // Depth is bounded by log2(n / LEAF_SIZE) + 1 < 64 for any u32 count.
-    let left = build_node(points, order, start, mid, leaf_size, nodes);
-    let right = build_node(points, order, mid, end, leaf_size, nodes);
+    let left = build_node(points, order, (start, mid), leaf_size, split, nodes);
+    let right = build_node(points, order, (mid, end), leaf_size, split, nodes);
     nodes[id as usize].left = left;
     nodes[id as usize].right = right;
     id
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// splitmix64, fixed seeds, replayable.
-    fn rng(seed: &mut u64) -> f64 {
-        *seed = seed.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = *seed;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn cloud<const D: usize>(n: usize, seed: u64) -> Vec<Vector<D>> {
-        let mut s = seed;
-        (0..n).map(|_| {
-            let mut p = [0.0; D];
-            for v in p.iter_mut() {
-                *v = rng(&mut s) * 2.0 - 1.0;
-            }
-            p
-        }).collect()
-    }
-
-    fn brute_within<const D: usize>(pts: &[Vector<D>], p: &Vector<D>, r: Real) -> Vec<usize> {
-        (0..pts.len()).filter(|&i| distance_squared(&pts[i], p) < r * r).collect()
-    }
-
-    #[test]
-    fn within_equals_brute_force_3d_and_2d() {
-        for seed in [1u64, 2, 3] {
-            let pts = cloud::<3>(3000, seed);
-            let tree = KdTree::build(&pts);
-            let qs = cloud::<3>(50, seed + 100);
-            for (qi, q) in qs.iter().enumerate() {
-                let r = 0.05 + 0.02 * qi as f64;
-                let mut got: Vec<usize> = Vec::new();
-                tree.within(q, r, |i, d2| {
-                    assert!((d2 - distance_squared(&pts[i], q)).abs() < 1e-15);
-                    got.push(i)
-                });
-                got.sort();
-                assert_eq!(got, brute_within(&pts, q, r), "seed {seed} query {qi}");
-            }
-            let pts2 = cloud::<2>(2000, seed);
-            let tree2 = KdTree::build(&pts2);
-            for q in cloud::<2>(30, seed + 7) {
-                let mut got = Vec::new();
-                tree2.within(&q, 0.2, |i, _| got.push(i));
-                got.sort();
-                assert_eq!(got, brute_within(&pts2, &q, 0.2));
-            }
-        }
-    }
-
-    #[test]
-    fn strict_radius_rule_excludes_points_at_exactly_r() {
-        let pts = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.5, 0.0, 0.0]];
-        let tree = KdTree::build(&pts);
-        let mut got = Vec::new();
-        tree.within(&[0.0, 0.0, 0.0], 1.0, |i, _| got.push(i));
-        got.sort();
-        assert_eq!(got, vec![0, 2]);
-    }
-
-    #[test]
-    fn nearest_k_equals_brute_force() {
-        let pts = cloud::<3>(2000, 9);
-        let tree = KdTree::build(&pts);
-        for q in cloud::<3>(40, 10) {
-            for k in [1, 5, 16] {
-                let got: Vec<usize> = tree.nearest_k(&q, k).iter().map(|n| n.index).collect();
-                let mut all: Vec<(Real, usize)> = pts.iter().enumerate().map(|(i, p)| (distance_squared(p, &q), i)).collect();
-                all.sort_by(|a, b| a.partial_cmp(b).unwrap());
-                let want: Vec<usize> = all[..k].iter().map(|x| x.1).collect();
-                assert_eq!(got, want);
-            }
-        }
-        assert_eq!(tree.nearest_one(&pts[17]).unwrap().index, 17);
-    }
-
-    #[test]
-    fn leaves_are_contiguous_and_cover_all_points_once() {
-        let pts = cloud::<3>(1000, 4);
-        let tree = KdTree::build(&pts);
-        let mut seen = vec![0u32; pts.len()];
-        tree.leaves_within(&[0.0; 3], 10.0, |s, e, dmin, dmax| {
-            assert!(e - s <= LEAF_SIZE && dmin <= dmax);
-            for slot in s..e {
-                seen[tree.order[slot] as usize] += 1;
-                assert_eq!(tree.positions[slot], pts[tree.order[slot] as usize]);
-            }
-        });
-        assert!(seen.iter().all(|&c| c == 1));
-    }
-
-    #[test]
-    fn empty_and_duplicate_points() {
-        let tree = KdTree::<3>::build(&[]);
-        assert!(tree.nearest_k(&[0.0; 3], 3).is_empty());
-        let pts = vec![[0.5, 0.5, 0.5]; 100];
-        let tree = KdTree::build(&pts);
-        let mut n = 0;
-        tree.within(&[0.5; 3], 1e-9, |_, _| n += 1);
-        assert_eq!(n, 100);
-    }
 }

@@ -16,10 +16,10 @@
 //!
 //! The sample then stands for the sums of its points expanded to second order in δ, ν about the
 //! centroid (the kernel is a polynomial in d², so the expansion is finite; its truncation after
-//! the second order leaves an error of order `(c_L / t)³`; the formulas are in the doc of the private `LevelBlocks::accumulate_leaf`).
-//! Measured on the Armadillo at fraction 1/4, share of rows within the target on t·κ: 84% with
-//! count, centroid, mean normal and spread alone; 92% with the normal classes; 100% with the
-//! second-order terms. The neighbour count of a fit is the summed weight.
+//! the second order leaves an error of order `(c_L / t)³`; the formulas are in the doc of the
+//! private `LevelBlocks::accumulate_leaf`). Without the normal classes or the second-order terms
+//! the error on t·κ leaves the target on real scans (BENCHMARKS.md "Level of detail"). The
+//! neighbour count of a fit is the summed weight.
 //!
 //! # Evaluation
 //! [`Pyramid::plan`] assigns each scale its level; consecutive scales on one level form a
@@ -46,7 +46,7 @@ use crate::sums::Sums;
 /// coarsest level whose cell is at most `t / 4` (see the LOD error table in the tests).
 pub const DEFAULT_FRACTION: Real = 0.25;
 
-/// Leaf size of each level's kd-tree: one block of the vectorised leaf loop (measured best of 8, 16, 32).
+/// Leaf size of each level's kd-tree: one block of the vectorised leaf loop.
 pub const LOD_LEAF_SIZE: usize = LANES;
 
 /// Neighbours (the point itself included) whose median distance sets the first merged cell.
@@ -88,7 +88,22 @@ pub struct ScalePlan {
     pub segment_start: usize,
 }
 
-/// The level-of-detail pyramid of a point set.
+/// The level-of-detail pyramid of a point set. [`crate::evaluator::LodEvaluator`] holds one
+/// with the cloud's positions and is the usual way to evaluate on it.
+///
+/// ```
+/// use gls_core::lod::{Pyramid, DEFAULT_FRACTION};
+/// use gls_core::point_set::PointSet;
+/// let pos: Vec<[f64; 3]> = (0..10_000).map(|i| [(i % 100) as f64 * 0.01, (i / 100) as f64 * 0.01, 0.0]).collect();
+/// let set = PointSet::new(pos.clone(), vec![[0.0, 0.0, 1.0]; pos.len()]).unwrap();
+/// let pyramid = Pyramid::build(&set, DEFAULT_FRACTION);
+/// let scales = [0.03, 0.3];
+/// let plan = pyramid.plan(&scales);
+/// assert_eq!(plan[0].level, 0);
+/// assert!(plan[1].level > 0, "the coarse scale runs on merged samples");
+/// let rows = pyramid.evaluate_points(&pos, &[5050], &scales, &plan);
+/// assert!(rows.iter().all(|d| d.kappa.abs() < 1e-9 && d.n_neighbors > 0));
+/// ```
 #[derive(Clone, Debug)]
 pub struct Pyramid<const D: usize> {
     pub levels: Vec<Level<D>>,
@@ -137,6 +152,15 @@ impl<const D: usize> Pyramid<D> {
             }
         }
         Pyramid { levels, fraction }
+    }
+
+    /// The pyramid of `mode`: [`Pyramid::exact_with_leaf_size`] (`exact_leaf_size`) when exact,
+    /// [`Pyramid::build`] with the mode's fraction otherwise.
+    pub fn for_mode(set: &PointSet<D>, mode: crate::evaluator::Mode, exact_leaf_size: usize) -> Self {
+        match mode {
+            crate::evaluator::Mode::Exact => Self::exact_with_leaf_size(set, exact_leaf_size),
+            crate::evaluator::Mode::Lod { fraction } => Self::build(set, fraction),
+        }
     }
 
     /// The level of scale `t`: the coarsest whose cell is at most `fraction · t` (level 0 if none).
@@ -273,8 +297,10 @@ impl<const D: usize> Pyramid<D> {
                     let lo = bin_of(dmin2 * (1.0 - 1e-10));
                     let hi = bin_of(dmax2 * (1.0 + 1e-10));
                     // hi == 0: the whole leaf inside the segment's smallest ball.
-                    let lanes = &mut scratch.lanes[g * nb..(g + 1) * nb];
-                    level.blocks.accumulate_leaf(node.start as usize, (node.end - node.start) as usize, p, seg, top2, lo, hi.min(b - a), hi == 0, lanes);
+                    let bins = BinRange { lo, hi: hi.min(b - a), inside: hi == 0 };
+                    let leaf = LeafSlots { start: node.start as usize, len: (node.end - node.start) as usize };
+                    let query = SegmentQuery { p, seg, top2 };
+                    level.blocks.accumulate_leaf(leaf, &query, &bins, &mut scratch.lanes[g * nb..(g + 1) * nb]);
                 }
             }
             for g in 0..ps.len() {
@@ -332,6 +358,31 @@ struct Scratch<const D: usize> {
     /// Per query of the group, per scale.
     sums: Vec<Vec<Sums<D>>>,
     leaves: Vec<u32>,
+}
+
+/// The tree slots of one leaf: `start..start + len`.
+#[derive(Clone, Copy, Debug)]
+struct LeafSlots {
+    start: usize,
+    len: usize,
+}
+
+/// One query point against one segment: the point, the segment's squared scales and its top
+/// `top2 = T²` (the largest of them).
+#[derive(Clone, Copy, Debug)]
+struct SegmentQuery<'a, const D: usize> {
+    p: &'a Vector<D>,
+    seg: &'a [Real],
+    top2: Real,
+}
+
+/// The bins of the segment a leaf can fall in: `lo..=hi`; `inside`: the whole leaf is in the
+/// segment's smallest ball (bin 0, no mask).
+#[derive(Clone, Copy, Debug)]
+struct BinRange {
+    lo: usize,
+    hi: usize,
+    inside: bool,
 }
 
 /// Lanes of the vectorised leaf loop (one AVX-512 register of f64; leaves hold at most this many
@@ -409,8 +460,8 @@ impl<const D: usize> LevelBlocks<D> {
         LevelBlocks { data, block_of }
     }
 
-    /// Adds the moments of the samples of the leaf starting at slot `start` (`len` samples),
-    /// whose bins lie in `lo..=hi` of the segment `seg` (squared scales), with `s = top2 − d²`.
+    /// Adds to `lanes` (one per bin of the segment) the moments of the samples of `leaf`, whose
+    /// bins lie in `bins`, for the query point and segment of `query`, with `s = top2 − d²`.
     ///
     /// A sample of N points q_i = c + δ_i with normals n_i = m + ν_i (Σδ = Σν = 0) stands for
     /// their sums, expanded to second order in δ, ν about its centroid. With x = c − p, d² = |x|²,
@@ -425,17 +476,17 @@ impl<const D: usize> LevelBlocks<D> {
     /// dropped: the error of a merged sample is of order (cell / t)³ (measured in tests/lod.rs).
     /// On level 0 (N = 1, no spread) the expansion is exact.
     #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn accumulate_leaf(&self, start: usize, len: usize, p: &Vector<D>, seg: &[Real], top2: Real, lo: usize, hi: usize, inside: bool, lanes: &mut [LaneMoments<D>]) {
-        let first = self.block_of[start] as usize;
-        for block in first..first + len.div_ceil(LANES) {
-            self.accumulate_block(block, p, seg, top2, lo, hi, inside, lanes);
+    fn accumulate_leaf(&self, leaf: LeafSlots, query: &SegmentQuery<D>, bins: &BinRange, lanes: &mut [LaneMoments<D>]) {
+        let first = self.block_of[leaf.start] as usize;
+        for block in first..first + leaf.len.div_ceil(LANES) {
+            self.accumulate_block(block, query, bins, lanes);
         }
     }
 
     #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn accumulate_block(&self, block: usize, p: &Vector<D>, seg: &[Real], top2: Real, lo: usize, hi: usize, inside: bool, lanes: &mut [LaneMoments<D>]) {
+    fn accumulate_block(&self, block: usize, query: &SegmentQuery<D>, bins: &BinRange, lanes: &mut [LaneMoments<D>]) {
+        let SegmentQuery { p, seg, top2 } = *query;
+        let BinRange { lo, hi, inside } = *bins;
         let base = block * Fields::<D>::COUNT * LANES;
         let data = &self.data[base..base + Fields::<D>::COUNT * LANES];
         let ld = |field: usize| -> [Real; LANES] { data[field * LANES..(field + 1) * LANES].try_into().expect("LANES slice") };
@@ -639,43 +690,7 @@ impl<const D: usize> Moments<D> {
 /// whose splits put a multiple of `LANES` points on the left, so that leaves hold whole blocks:
 /// the vectorised leaf loop then runs with full lanes (a median split leaves them ~70% full).
 pub fn build_block_tree<const D: usize>(points: &[Vector<D>]) -> KdTree<D> {
-    use crate::kdtree::Node;
-    fn node<const D: usize>(points: &[Vector<D>], order: &mut [u32], start: usize, end: usize, nodes: &mut Vec<Node<D>>) -> u32 {
-        let mut lo = [Real::INFINITY; D];
-        let mut hi = [Real::NEG_INFINITY; D];
-        for &i in &order[start..end] {
-            for k in 0..D {
-                lo[k] = lo[k].min(points[i as usize][k]);
-                hi[k] = hi[k].max(points[i as usize][k]);
-            }
-        }
-        let id = nodes.len() as u32;
-        nodes.push(Node { lo, hi, start: start as u32, end: end as u32, left: 0, right: 0 });
-        let n = end - start;
-        if n <= LOD_LEAF_SIZE {
-            return id;
-        }
-        let mut axis = 0;
-        for k in 1..D {
-            if hi[k] - lo[k] > hi[axis] - lo[axis] {
-                axis = k;
-            }
-        }
-        let split = ((n / 2 + LANES / 2) / LANES * LANES).clamp(LANES, n - 1);
-        order[start..end].select_nth_unstable_by(split, |&a, &b| points[a as usize][axis].total_cmp(&points[b as usize][axis]).then(a.cmp(&b)));
-        let left = node(points, order, start, start + split, nodes);
-        let right = node(points, order, start + split, end, nodes);
-        nodes[id as usize].left = left;
-        nodes[id as usize].right = right;
-        id
-    }
-    let mut order: Vec<u32> = (0..points.len() as u32).collect();
-    let mut nodes = Vec::with_capacity(2 * points.len() / LANES + 1);
-    if !points.is_empty() {
-        node(points, &mut order, 0, points.len(), &mut nodes);
-    }
-    let positions = order.iter().map(|&i| points[i as usize]).collect();
-    KdTree { positions, order, nodes }
+    KdTree::build_with_split(points, LOD_LEAF_SIZE, &|n| ((n / 2 + LANES / 2) / LANES * LANES).clamp(LANES, n - 1))
 }
 
 fn point_sample<const D: usize>(set: &PointSet<D>, i: usize) -> Sample<D> {
@@ -768,114 +783,4 @@ fn base_cell<const D: usize>(set: &PointSet<D>) -> Real {
         .collect();
     d.sort_by(|a, b| a.total_cmp(b));
     d[d.len() / 2]
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::multiscale::MultiScale;
-
-    fn sphere(n: usize) -> PointSet<3> {
-        // Fibonacci sphere of radius 2, outward normals.
-        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-        let mut pos = Vec::new();
-        let mut nrm = Vec::new();
-        for i in 0..n {
-            let y = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-            let r = (1.0 - y * y).sqrt();
-            let a = golden * i as f64;
-            let u = [r * a.cos(), y, r * a.sin()];
-            pos.push([2.0 * u[0], 2.0 * u[1], 2.0 * u[2]]);
-            nrm.push(u);
-        }
-        PointSet::new(pos, nrm).unwrap()
-    }
-
-    #[test]
-    fn exact_plan_reproduces_the_multiscale_driver() {
-        let set = sphere(4000);
-        let scales = crate::scales::scale_set(0.08, 1.5, 9, crate::scales::Spacing::Geometric).unwrap();
-        let pyr = Pyramid::exact(&set);
-        let plan = Pyramid::<3>::exact_plan(&scales);
-        let points: Vec<usize> = (0..set.len()).step_by(97).collect();
-        let ours = pyr.evaluate_points(&set.positions, &points, &scales, &plan);
-        let want = MultiScale::new(&set).evaluate_points(&points, &scales);
-        for (a, b) in ours.iter().zip(&want) {
-            assert_eq!(a.n_neighbors, b.n_neighbors);
-            assert_eq!(a.status, b.status);
-            if !a.status.is_defined() {
-                continue;
-            }
-            // One segment from t_min to t_max (T/t up to 19): s = T² − d² costs about (T/t)⁴ ulps
-            // at the smallest scales (the LOD plan's level-0 segment spans T/t ≈ 3).
-            let t = a.t;
-            for (x, y) in [(a.tau / t, b.tau / t), (t * a.kappa, t * b.kappa), (a.phi, b.phi), (t * t * a.dkappa, t * t * b.dkappa), (a.v, b.v)] {
-                assert!((x - y).abs() <= 1e-6 * (1.0 + y.abs()), "{x} vs {y}");
-            }
-        }
-    }
-
-    #[test]
-    fn merged_levels_keep_count_mass_and_moments() {
-        let set = sphere(3000);
-        let pyr = Pyramid::build(&set, DEFAULT_FRACTION);
-        assert!(pyr.levels.len() >= 3, "levels: {}", pyr.levels.len());
-        for level in &pyr.levels[1..] {
-            let total: Real = level.samples.iter().map(|s| s.weight).sum();
-            assert_eq!(total, set.len() as Real);
-            let mut cx = [0.0; 3];
-            for s in &level.samples {
-                for k in 0..3 {
-                    cx[k] += s.weight * s.position[k];
-                }
-            }
-            let mut want = [0.0; 3];
-            for q in &set.positions {
-                for k in 0..3 {
-                    want[k] += q[k];
-                }
-            }
-            for k in 0..3 {
-                assert!((cx[k] - want[k]).abs() < 1e-9);
-            }
-            assert!(level.samples.iter().all(|s| s.spread >= 0.0 && s.spread <= 3.0 * level.cell * level.cell));
-            for (slot, s) in level.samples.iter().enumerate() {
-                assert_eq!(level.tree.positions[slot], s.position);
-            }
-        }
-        assert!(pyr.levels.windows(2).all(|w| w[1].samples.len() <= w[0].samples.len()));
-    }
-
-    #[test]
-    fn plan_uses_coarser_levels_for_larger_scales_in_segments() {
-        let set = sphere(3000);
-        let pyr = Pyramid::build(&set, DEFAULT_FRACTION);
-        let scales = crate::scales::scale_set(0.05, 2.0, 20, crate::scales::Spacing::Geometric).unwrap();
-        let plan = pyr.plan(&scales);
-        assert_eq!(plan[0].level, 0);
-        assert!(plan.last().unwrap().level >= 2);
-        for k in 1..plan.len() {
-            assert!(plan[k].level >= plan[k - 1].level);
-            let same = plan[k].level == plan[k - 1].level;
-            assert_eq!(plan[k].segment_start, if same { plan[k - 1].segment_start } else { k });
-        }
-        for (k, p) in plan.iter().enumerate() {
-            assert!(pyr.levels[p.level].cell <= pyr.fraction * scales[k]);
-        }
-    }
-
-    #[test]
-    fn lod_on_a_sphere_keeps_the_curvature() {
-        let set = sphere(20000);
-        let pyr = Pyramid::build(&set, DEFAULT_FRACTION);
-        let scales = [0.3, 0.6, 1.0, 1.5];
-        let plan = pyr.plan(&scales);
-        assert!(plan[3].level > 0);
-        for i in (0..set.len()).step_by(1999) {
-            for d in pyr.evaluate_at(&set.positions[i], &scales, &plan) {
-                assert!((d.kappa - 0.5).abs() < 0.005, "t {} kappa {}", d.t, d.kappa);
-                assert!(d.tau.abs() / d.t < 0.005, "t {} tau {}", d.t, d.tau);
-            }
-        }
-    }
 }

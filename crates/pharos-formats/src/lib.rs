@@ -1,4 +1,6 @@
-//! Point-set file formats, parsed from bytes and written to bytes (no I/O here).
+//! pharos-formats: point-set file formats, parsed from bytes and written to bytes (no I/O
+//! here), and [`read_any`], the one rule that picks a file's format (module [`dispatch`]).
+//! A new format: one module here, one arm in `dispatch.rs`.
 //!
 //! CONTRACT (implemented in the submodules):
 //! - `parse_ply(bytes) -> Result<Cloud, FormatError>`: ascii, binary_little_endian, binary_big_endian;
@@ -9,6 +11,8 @@
 //! - `parse_obj(bytes) -> Result<Cloud, FormatError>`: `v`, `vn`, `f` (normals per vertex from `f v//vn`).
 //! - `parse_stl(bytes) -> Result<Cloud, FormatError>`: binary and ascii STL; welded vertices as points,
 //!   area-weighted face normals as their normals.
+//! - `read_any(bytes, file_name) -> Result<(Cloud, Format), ReadError>`: the format chosen by
+//!   content and name (see [`dispatch`]).
 //! - `write_ply(cloud, extra) -> Vec<u8>`: binary little-endian PLY with extra float scalar properties.
 //!
 //! Errors say where (line, element, byte offset) and what is wrong, on one line.
@@ -17,6 +21,7 @@
 //! bytes available; each module documents its exact rules (column layouts, colour scales).
 //! Every parser refuses a file without points, and NaN or infinite positions or normals.
 mod cloud;
+pub mod dispatch;
 mod lines;
 mod obj;
 mod ply_read;
@@ -24,6 +29,7 @@ mod ply_write;
 mod stl;
 mod text;
 pub use cloud::{Cloud, FormatError};
+pub use dispatch::{read_any, read_any_with_dim, Format, ReadError, TEXT_EXTENSIONS};
 pub use obj::parse_obj;
 pub use ply_read::parse_ply;
 pub use ply_write::write_ply;

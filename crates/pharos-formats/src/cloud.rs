@@ -1,6 +1,6 @@
 //! The neutral result of every parser: positions, optional normals and colours.
 
-/// A point cloud as read from a file, before it becomes a [`crate::point_set::PointSet`].
+/// A point cloud as read from a file, before it becomes a `gls_core::point_set::PointSet`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Cloud {
     /// 2 or 3.
@@ -15,7 +15,7 @@ pub struct Cloud {
 
 impl Cloud {
     pub fn len(&self) -> usize {
-        if self.dim == 0 { 0 } else { self.positions.len() / self.dim }
+        self.positions.len().checked_div(self.dim).unwrap_or(0)
     }
     pub fn is_empty(&self) -> bool {
         self.len() == 0
