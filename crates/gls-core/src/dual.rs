@@ -87,7 +87,8 @@ mod tests {
         let t = Dual::new(2.0, 1.0);
         let f = t.sqrt() * t / (Dual::constant(1.0) + t * t);
         let tv: f64 = 2.0;
-        let want = (1.5 * tv.sqrt() * (1.0 + tv * tv) - tv.powf(1.5) * 2.0 * tv) / (1.0 + tv * tv).powi(2);
+        let want =
+            (1.5 * tv.sqrt() * (1.0 + tv * tv) - tv.powf(1.5) * 2.0 * tv) / (1.0 + tv * tv).powi(2);
         assert!((f.v - tv.powf(1.5) / 5.0).abs() < 1e-15);
         assert!((f.d - want).abs() < 1e-15);
     }

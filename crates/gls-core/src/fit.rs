@@ -140,11 +140,7 @@ pub fn fit_sphere<const D: usize>(s: &Sums<D>) -> Option<AlgebraicSphere<D>> {
     let num = s.sxn - sx_sn * inv_w;
     let den1 = sx_sx * inv_w;
     let den = s.sxx - den1;
-    let uq = if den.v.abs() < 1e-12 * s.sxx.v.max(den1.v) {
-        Dual::ZERO
-    } else {
-        num / den * 0.5
-    };
+    let uq = if den.v.abs() < 1e-12 * s.sxx.v.max(den1.v) { Dual::ZERO } else { num / den * 0.5 };
     let mut ul = [Dual::ZERO; D];
     for k in 0..D {
         ul[k] = (s.sn[k] - s.sx[k] * uq * 2.0) * inv_w;
@@ -210,8 +206,16 @@ pub fn descriptor<const D: usize>(s: &Sums<D>, t: Real) -> Descriptor<D> {
         n_neighbors: s.count,
         status,
     };
-    let finite = [d.tau, d.kappa, d.phi, d.dtau, d.dkappa, d.v].iter().chain(d.eta.iter()).chain(d.deta.iter()).all(|x| x.is_finite());
-    if finite { d } else { Descriptor::undefined(t, s.count) }
+    let finite = [d.tau, d.kappa, d.phi, d.dtau, d.dkappa, d.v]
+        .iter()
+        .chain(d.eta.iter())
+        .chain(d.deta.iter())
+        .all(|x| x.is_finite());
+    if finite {
+        d
+    } else {
+        Descriptor::undefined(t, s.count)
+    }
 }
 
 #[inline]

@@ -115,7 +115,11 @@ impl<const D: usize> KdTree<D> {
     /// The tree split on the widest axis of each node's box, `split(n)` of a node's `n` points
     /// (in `1..n`) going left, until at most `leaf_size` (≥ 1) points remain: the median
     /// ([`KdTree::build_with_leaf_size`]) or a multiple of a block size (`lod`'s block tree).
-    pub fn build_with_split(points: &[Vector<D>], leaf_size: usize, split: &dyn Fn(usize) -> usize) -> Self {
+    pub fn build_with_split(
+        points: &[Vector<D>],
+        leaf_size: usize,
+        split: &dyn Fn(usize) -> usize,
+    ) -> Self {
         let leaf_size = leaf_size.max(1);
         assert!(points.len() < u32::MAX as usize, "too many points for a kd-tree");
         let mut order: Vec<u32> = (0..points.len() as u32).collect();
@@ -151,15 +155,24 @@ impl<const D: usize> KdTree<D> {
     /// All points with `|q - p| < radius`, sorted by distance.
     pub fn within_sorted(&self, p: &Vector<D>, radius: Real) -> Vec<Neighbor> {
         let mut out = Vec::new();
-        self.within(p, radius, |index, distance_squared| out.push(Neighbor { index, distance_squared }));
-        out.sort_by(|a, b| a.distance_squared.total_cmp(&b.distance_squared).then(a.index.cmp(&b.index)));
+        self.within(p, radius, |index, distance_squared| {
+            out.push(Neighbor { index, distance_squared })
+        });
+        out.sort_by(|a, b| {
+            a.distance_squared.total_cmp(&b.distance_squared).then(a.index.cmp(&b.index))
+        });
         out
     }
 
     /// Calls `f(start, end, min_d², max_d²)` for every leaf whose box comes closer than `radius`
     /// to `p`, with the box's smallest and largest squared distance to `p`. Slots `start..end`
     /// index [`KdTree::positions`] and [`KdTree::order`].
-    pub fn leaves_within(&self, p: &Vector<D>, radius: Real, mut f: impl FnMut(usize, usize, Real, Real)) {
+    pub fn leaves_within(
+        &self,
+        p: &Vector<D>,
+        radius: Real,
+        mut f: impl FnMut(usize, usize, Real, Real),
+    ) {
         self.walk(p, radius, |node, dmin, dmax| {
             if node.is_leaf() {
                 f(node.start as usize, node.end as usize, dmin, dmax);
@@ -171,7 +184,12 @@ impl<const D: usize> KdTree<D> {
     /// Depth-first walk over the nodes that come closer than `radius` to `p`: `visit(node,
     /// min_d², max_d²)` says whether to take the node whole ([`Visit::Take`]) or to descend into
     /// its children ([`Visit::Descend`], which takes a leaf whole).
-    pub fn walk(&self, p: &Vector<D>, radius: Real, mut visit: impl FnMut(&Node<D>, Real, Real) -> Visit) {
+    pub fn walk(
+        &self,
+        p: &Vector<D>,
+        radius: Real,
+        mut visit: impl FnMut(&Node<D>, Real, Real) -> Visit,
+    ) {
         if self.nodes.is_empty() {
             return;
         }

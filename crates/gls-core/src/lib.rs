@@ -23,19 +23,19 @@
 //! - [`pertinence`]: the feature function f_v and the pertinent scales of a v profile.
 //! - [`similarity`]: per-scale and multi-scale dissimilarity, compact descriptor tables for
 //!   queries.
-pub mod math;
-pub mod linalg;
-pub mod rng;
-pub mod point_set;
-pub mod kdtree;
-pub mod weight;
-pub mod sums;
-pub mod fit;
-pub mod multiscale;
-pub mod lod;
-pub mod evaluator;
-pub mod scales;
-pub mod normals;
 pub mod dual;
+pub mod evaluator;
+pub mod fit;
+pub mod kdtree;
+pub mod linalg;
+pub mod lod;
+pub mod math;
+pub mod multiscale;
+pub mod normals;
 pub mod pertinence;
+pub mod point_set;
+pub mod rng;
+pub mod scales;
 pub mod similarity;
+pub mod sums;
+pub mod weight;

@@ -121,7 +121,8 @@ impl<const D: usize> Pyramid<D> {
     /// walks prefer larger leaves than the CPU's blocks).
     pub fn exact_with_leaf_size(set: &PointSet<D>, leaf_size: usize) -> Self {
         let tree = KdTree::build_with_leaf_size(&set.positions, leaf_size);
-        let samples: Vec<Sample<D>> = tree.order.iter().map(|&i| point_sample(set, i as usize)).collect();
+        let samples: Vec<Sample<D>> =
+            tree.order.iter().map(|&i| point_sample(set, i as usize)).collect();
         let level = Level { cell: 0.0, blocks: LevelBlocks::new(&samples, &tree), samples, tree };
         Pyramid { levels: vec![level], fraction: DEFAULT_FRACTION }
     }
@@ -135,7 +136,12 @@ impl<const D: usize> Pyramid<D> {
     }
 
     /// The pyramid with first merged cell `base_cell` (> 0) and at most `max_levels` merged levels.
-    pub fn with_cells(set: &PointSet<D>, base_cell: Real, fraction: Real, max_levels: usize) -> Self {
+    pub fn with_cells(
+        set: &PointSet<D>,
+        base_cell: Real,
+        fraction: Real,
+        max_levels: usize,
+    ) -> Self {
         assert!(fraction > 0.0 && fraction.is_finite(), "the LOD fraction must be positive");
         let mut levels = vec![level_zero(set)];
         if base_cell > 0.0 && base_cell.is_finite() {
@@ -156,7 +162,11 @@ impl<const D: usize> Pyramid<D> {
 
     /// The pyramid of `mode`: [`Pyramid::exact_with_leaf_size`] (`exact_leaf_size`) when exact,
     /// [`Pyramid::build`] with the mode's fraction otherwise.
-    pub fn for_mode(set: &PointSet<D>, mode: crate::evaluator::Mode, exact_leaf_size: usize) -> Self {
+    pub fn for_mode(
+        set: &PointSet<D>,
+        mode: crate::evaluator::Mode,
+        exact_leaf_size: usize,
+    ) -> Self {
         match mode {
             crate::evaluator::Mode::Exact => Self::exact_with_leaf_size(set, exact_leaf_size),
             crate::evaluator::Mode::Lod { fraction } => Self::build(set, fraction),
@@ -194,7 +204,12 @@ impl<const D: usize> Pyramid<D> {
     }
 
     /// Descriptors at any position `p` for every scale, following `plan`.
-    pub fn evaluate_at(&self, p: &Vector<D>, scales: &[Real], plan: &[ScalePlan]) -> Vec<Descriptor<D>> {
+    pub fn evaluate_at(
+        &self,
+        p: &Vector<D>,
+        scales: &[Real],
+        plan: &[ScalePlan],
+    ) -> Vec<Descriptor<D>> {
         let mut scratch = Scratch::default();
         self.fill_sums(std::slice::from_ref(p), scales, plan, &mut scratch);
         scratch.sums[0].iter().zip(scales).map(|(s, &t)| descriptor(s, t)).collect()
@@ -203,7 +218,13 @@ impl<const D: usize> Pyramid<D> {
     /// Descriptors of the cloud points `points` (positions `positions[i]`) at every scale,
     /// point-major like [`crate::multiscale::MultiScale::evaluate_points`]. Multi-threaded with
     /// the `parallel` feature.
-    pub fn evaluate_points(&self, positions: &[Vector<D>], points: &[usize], scales: &[Real], plan: &[ScalePlan]) -> Vec<Descriptor<D>> {
+    pub fn evaluate_points(
+        &self,
+        positions: &[Vector<D>],
+        points: &[usize],
+        scales: &[Real],
+        plan: &[ScalePlan],
+    ) -> Vec<Descriptor<D>> {
         assert_eq!(plan.len(), scales.len(), "one plan entry per scale");
         // Queries in level-0 tree order, so that consecutive queries touch the same leaves and
         // a group of GROUP of them shares one walk per level.
@@ -222,10 +243,18 @@ impl<const D: usize> Pyramid<D> {
             let mut scratch = Scratch::default();
             let mut out = Vec::with_capacity(chunk.len());
             for group in chunk.chunks(GROUP) {
-                let ps: Vec<Vector<D>> = group.iter().map(|&(_, row)| positions[points[row as usize]]).collect();
+                let ps: Vec<Vector<D>> =
+                    group.iter().map(|&(_, row)| positions[points[row as usize]]).collect();
                 self.fill_sums(&ps, scales, plan, &mut scratch);
                 for (g, &(_, row)) in group.iter().enumerate() {
-                    out.push((row, scratch.sums[g].iter().zip(scales).map(|(s, &t)| descriptor(s, t)).collect()));
+                    out.push((
+                        row,
+                        scratch.sums[g]
+                            .iter()
+                            .zip(scales)
+                            .map(|(s, &t)| descriptor(s, t))
+                            .collect(),
+                    ));
                 }
             }
             out
@@ -249,7 +278,13 @@ impl<const D: usize> Pyramid<D> {
     /// `Δ = T² − t_k²`: `w = (s − Δ)²/t⁴`, `∂w/∂t = 4 (T² − s)(s − Δ)/t⁵` (in f64 the
     /// cancellation near the ball's edge is harmless at the 1% accuracy of LOD; the exact driver
     /// and the GPU kernel use per-bin s instead).
-    fn fill_sums(&self, ps: &[Vector<D>], scales: &[Real], plan: &[ScalePlan], scratch: &mut Scratch<D>) {
+    fn fill_sums(
+        &self,
+        ps: &[Vector<D>],
+        scales: &[Real],
+        plan: &[ScalePlan],
+        scratch: &mut Scratch<D>,
+    ) {
         let n = scales.len();
         scratch.sums.resize(ps.len(), Vec::new());
         for sums in scratch.sums.iter_mut().take(ps.len()) {
@@ -298,9 +333,17 @@ impl<const D: usize> Pyramid<D> {
                     let hi = bin_of(dmax2 * (1.0 + 1e-10));
                     // hi == 0: the whole leaf inside the segment's smallest ball.
                     let bins = BinRange { lo, hi: hi.min(b - a), inside: hi == 0 };
-                    let leaf = LeafSlots { start: node.start as usize, len: (node.end - node.start) as usize };
+                    let leaf = LeafSlots {
+                        start: node.start as usize,
+                        len: (node.end - node.start) as usize,
+                    };
                     let query = SegmentQuery { p, seg, top2 };
-                    level.blocks.accumulate_leaf(leaf, &query, &bins, &mut scratch.lanes[g * nb..(g + 1) * nb]);
+                    level.blocks.accumulate_leaf(
+                        leaf,
+                        &query,
+                        &bins,
+                        &mut scratch.lanes[g * nb..(g + 1) * nb],
+                    );
                 }
             }
             for g in 0..ps.len() {
@@ -476,7 +519,13 @@ impl<const D: usize> LevelBlocks<D> {
     /// dropped: the error of a merged sample is of order (cell / t)³ (measured in tests/lod.rs).
     /// On level 0 (N = 1, no spread) the expansion is exact.
     #[inline]
-    fn accumulate_leaf(&self, leaf: LeafSlots, query: &SegmentQuery<D>, bins: &BinRange, lanes: &mut [LaneMoments<D>]) {
+    fn accumulate_leaf(
+        &self,
+        leaf: LeafSlots,
+        query: &SegmentQuery<D>,
+        bins: &BinRange,
+        lanes: &mut [LaneMoments<D>],
+    ) {
         let first = self.block_of[leaf.start] as usize;
         for block in first..first + leaf.len.div_ceil(LANES) {
             self.accumulate_block(block, query, bins, lanes);
@@ -484,12 +533,20 @@ impl<const D: usize> LevelBlocks<D> {
     }
 
     #[inline]
-    fn accumulate_block(&self, block: usize, query: &SegmentQuery<D>, bins: &BinRange, lanes: &mut [LaneMoments<D>]) {
+    fn accumulate_block(
+        &self,
+        block: usize,
+        query: &SegmentQuery<D>,
+        bins: &BinRange,
+        lanes: &mut [LaneMoments<D>],
+    ) {
         let SegmentQuery { p, seg, top2 } = *query;
         let BinRange { lo, hi, inside } = *bins;
         let base = block * Fields::<D>::COUNT * LANES;
         let data = &self.data[base..base + Fields::<D>::COUNT * LANES];
-        let ld = |field: usize| -> [Real; LANES] { data[field * LANES..(field + 1) * LANES].try_into().expect("LANES slice") };
+        let ld = |field: usize| -> [Real; LANES] {
+            data[field * LANES..(field + 1) * LANES].try_into().expect("LANES slice")
+        };
         let mut x = [[0.0; LANES]; D];
         let mut m = [[0.0; LANES]; D];
         for k in 0..D {
@@ -590,7 +647,11 @@ struct LaneMoments<const D: usize> {
 }
 
 impl<const D: usize> LaneMoments<D> {
-    const ZERO: Self = LaneMoments { scalar: [[[0.0; LANES]; 3]; 3], x: [[[0.0; LANES]; D]; 3], n: [[[0.0; LANES]; D]; 3] };
+    const ZERO: Self = LaneMoments {
+        scalar: [[[0.0; LANES]; 3]; 3],
+        x: [[[0.0; LANES]; D]; 3],
+        n: [[[0.0; LANES]; D]; 3],
+    };
 
     #[inline(always)]
     fn add(&mut self, c: &Self) {
@@ -614,7 +675,8 @@ impl<const D: usize> LaneMoments<D> {
         for j in 0..3 {
             for f in 0..3 {
                 for l in 0..LANES {
-                    self.scalar[j][f][l] = mul_add(mask[l], c.scalar[j][f][l], self.scalar[j][f][l]);
+                    self.scalar[j][f][l] =
+                        mul_add(mask[l], c.scalar[j][f][l], self.scalar[j][f][l]);
                 }
             }
             for k in 0..D {
@@ -673,7 +735,9 @@ impl<const D: usize> Moments<D> {
         let c = 4.0 * inv_t4 / t;
         let (cw0, cw1, cw2) = (delta * delta * inv_t4, -2.0 * delta * inv_t4, inv_t4);
         let (cd0, cd1, cd2) = (-c * top2 * delta, c * (top2 + delta), -c);
-        let comb = |m0: Real, m1: Real, m2: Real| Dual::new(cw0 * m0 + cw1 * m1 + cw2 * m2, cd0 * m0 + cd1 * m1 + cd2 * m2);
+        let comb = |m0: Real, m1: Real, m2: Real| {
+            Dual::new(cw0 * m0 + cw1 * m1 + cw2 * m2, cd0 * m0 + cd1 * m1 + cd2 * m2)
+        };
         let m = &self.scalar;
         Sums {
             w: comb(m[0][0], m[1][0], m[2][0]),
@@ -690,11 +754,21 @@ impl<const D: usize> Moments<D> {
 /// whose splits put a multiple of `LANES` points on the left, so that leaves hold whole blocks:
 /// the vectorised leaf loop then runs with full lanes (a median split leaves them ~70% full).
 pub fn build_block_tree<const D: usize>(points: &[Vector<D>]) -> KdTree<D> {
-    KdTree::build_with_split(points, LOD_LEAF_SIZE, &|n| ((n / 2 + LANES / 2) / LANES * LANES).clamp(LANES, n - 1))
+    KdTree::build_with_split(points, LOD_LEAF_SIZE, &|n| {
+        ((n / 2 + LANES / 2) / LANES * LANES).clamp(LANES, n - 1)
+    })
 }
 
 fn point_sample<const D: usize>(set: &PointSet<D>, i: usize) -> Sample<D> {
-    Sample { position: set.positions[i], normal: set.normals[i], weight: 1.0, spread: 0.0, qn: 0.0, cov: [[0.0; D]; D], cross: [[0.0; D]; D] }
+    Sample {
+        position: set.positions[i],
+        normal: set.normals[i],
+        weight: 1.0,
+        spread: 0.0,
+        qn: 0.0,
+        cov: [[0.0; D]; D],
+        cross: [[0.0; D]; D],
+    }
 }
 
 fn level_zero<const D: usize>(set: &PointSet<D>) -> Level<D> {
@@ -702,7 +776,15 @@ fn level_zero<const D: usize>(set: &PointSet<D>) -> Level<D> {
     let samples = tree
         .order
         .iter()
-        .map(|&i| Sample { position: set.positions[i as usize], normal: set.normals[i as usize], weight: 1.0, spread: 0.0, qn: 0.0, cov: [[0.0; D]; D], cross: [[0.0; D]; D] })
+        .map(|&i| Sample {
+            position: set.positions[i as usize],
+            normal: set.normals[i as usize],
+            weight: 1.0,
+            spread: 0.0,
+            qn: 0.0,
+            cov: [[0.0; D]; D],
+            cross: [[0.0; D]; D],
+        })
         .collect();
     let samples: Vec<Sample<D>> = samples;
     Level { cell: 0.0, blocks: LevelBlocks::new(&samples, &tree), samples, tree }
@@ -712,7 +794,9 @@ fn level_zero<const D: usize>(set: &PointSet<D>) -> Level<D> {
 /// class (the signed axis closest to the normal), so that the two sides of a thin part never
 /// merge into one sample with a cancelled normal.
 fn merged_level<const D: usize>(set: &PointSet<D>, origin: &Vector<D>, cell: Real) -> Level<D> {
-    let key = |q: &Vector<D>| -> [i64; D] { std::array::from_fn(|k| ((q[k] - origin[k]) / cell).floor() as i64) };
+    let key = |q: &Vector<D>| -> [i64; D] {
+        std::array::from_fn(|k| ((q[k] - origin[k]) / cell).floor() as i64)
+    };
     let face = |n: &Vector<D>| -> u8 {
         let mut best = 0;
         for k in 1..D {
@@ -722,7 +806,12 @@ fn merged_level<const D: usize>(set: &PointSet<D>, origin: &Vector<D>, cell: Rea
         }
         (2 * best + (n[best] < 0.0) as usize) as u8
     };
-    let mut idx: Vec<(([i64; D], u8), u32)> = set.positions.iter().enumerate().map(|(i, q)| ((key(q), face(&set.normals[i])), i as u32)).collect();
+    let mut idx: Vec<(([i64; D], u8), u32)> = set
+        .positions
+        .iter()
+        .enumerate()
+        .map(|(i, q)| ((key(q), face(&set.normals[i])), i as u32))
+        .collect();
     idx.sort_unstable();
     let mut samples: Vec<Sample<D>> = Vec::new();
     let mut a = 0;
@@ -760,7 +849,15 @@ fn merged_level<const D: usize>(set: &PointSet<D>, origin: &Vector<D>, cell: Rea
                 }
             }
         }
-        samples.push(Sample { position: c, normal: m, weight: nw, spread: spread / nw, qn: qn / nw, cov, cross });
+        samples.push(Sample {
+            position: c,
+            normal: m,
+            weight: nw,
+            spread: spread / nw,
+            qn: qn / nw,
+            cov,
+            cross,
+        });
         a = b;
     }
     let positions: Vec<Vector<D>> = samples.iter().map(|s| s.position).collect();
@@ -779,7 +876,11 @@ fn base_cell<const D: usize>(set: &PointSet<D>) -> Real {
     let stride = set.len().div_ceil(2000);
     let mut d: Vec<Real> = (0..set.len())
         .step_by(stride)
-        .map(|i| tree.nearest_k(&set.positions[i], BASE_CELL_NEIGHBORS).last().map_or(0.0, |n| n.distance_squared.sqrt()))
+        .map(|i| {
+            tree.nearest_k(&set.positions[i], BASE_CELL_NEIGHBORS)
+                .last()
+                .map_or(0.0, |n| n.distance_squared.sqrt())
+        })
         .collect();
     d.sort_by(|a, b| a.total_cmp(b));
     d[d.len() / 2]

@@ -14,12 +14,12 @@
 //! Cost: one visit per (point, neighbour within t_max), instead of one per (point, scale,
 //! neighbour within t) for independent per-scale queries.
 
+use crate::dual::Dual;
 use crate::fit::{descriptor, Descriptor};
 use crate::kdtree::{KdTree, Visit};
 use crate::math::{mul_add, Real, Vector};
 use crate::point_set::PointSet;
 use crate::sums::Sums;
-use crate::dual::Dual;
 
 /// Leaf size of the multi-scale tree. Nodes wholly inside one bin are taken whole whatever
 /// their size, so small leaves only matter where a node straddles bins (masked passes).
@@ -46,7 +46,8 @@ struct Moments<const D: usize> {
 }
 
 impl<const D: usize> Moments<D> {
-    const ZERO: Self = Moments { scalar: [[0.0; 3]; 3], x: [[0.0; D]; 3], n: [[0.0; D]; 3], count: 0 };
+    const ZERO: Self =
+        Moments { scalar: [[0.0; 3]; 3], x: [[0.0; D]; 3], n: [[0.0; D]; 3], count: 0 };
 
     /// Adds to `sums` this bin's contribution at scale `t` (`t ≥ t_b`; `tb2 = t_b²`).
     fn add_to(&self, sums: &mut Sums<D>, tb2: Real, t: Real) {
@@ -59,7 +60,9 @@ impl<const D: usize> Moments<D> {
         let c = 4.0 / (t2 * t2 * t);
         let (cw0, cw1, cw2) = (delta * delta * inv_t4, 2.0 * delta * inv_t4, inv_t4);
         let (cd0, cd1, cd2) = (c * tb2 * delta, c * (tb2 - delta), -c);
-        let comb = |m0: Real, m1: Real, m2: Real| Dual::new(cw0 * m0 + cw1 * m1 + cw2 * m2, cd0 * m0 + cd1 * m1 + cd2 * m2);
+        let comb = |m0: Real, m1: Real, m2: Real| {
+            Dual::new(cw0 * m0 + cw1 * m1 + cw2 * m2, cd0 * m0 + cd1 * m1 + cd2 * m2)
+        };
         let m = &self.scalar;
         sums.w = sums.w + comb(m[0][0], m[1][0], m[2][0]);
         sums.sxx = sums.sxx + comb(m[0][1], m[1][1], m[2][1]);
@@ -84,11 +87,14 @@ struct RawMoments<const D: usize> {
 }
 
 impl<const D: usize> RawMoments<D> {
-    const ZERO: Self = RawMoments { p: [0.0; 4], xn: [0.0; 3], x: [[0.0; D]; 3], n: [[0.0; D]; 3], count: 0 };
+    const ZERO: Self =
+        RawMoments { p: [0.0; 4], xn: [0.0; 3], x: [[0.0; D]; 3], n: [[0.0; D]; 3], count: 0 };
 
     /// Adds bin b's moments (`tb2 = t_b²`), rewritten in powers of `d² = t_b² − s`.
     fn add_bin(&mut self, m: &Moments<D>, tb2: Real) {
-        let raw = |s0: Real, s1: Real, s2: Real| [s0, tb2 * s0 - s1, tb2 * tb2 * s0 - 2.0 * tb2 * s1 + s2];
+        let raw = |s0: Real, s1: Real, s2: Real| {
+            [s0, tb2 * s0 - s1, tb2 * tb2 * s0 - 2.0 * tb2 * s1 + s2]
+        };
         let sc = &m.scalar;
         let r = raw(sc[0][0], sc[1][0], sc[2][0]);
         let r_d2 = raw(sc[0][1], sc[1][1], sc[2][1]);
@@ -117,7 +123,9 @@ impl<const D: usize> RawMoments<D> {
     fn add_to(&self, sums: &mut Sums<D>, t: Real) {
         let a = 1.0 / (t * t);
         let c = 4.0 / (t * t * t);
-        let comb = |m0: Real, m1: Real, m2: Real| Dual::new(m0 - 2.0 * a * m1 + a * a * m2, c * (m1 - a * m2));
+        let comb = |m0: Real, m1: Real, m2: Real| {
+            Dual::new(m0 - 2.0 * a * m1 + a * a * m2, c * (m1 - a * m2))
+        };
         sums.w = sums.w + comb(self.p[0], self.p[1], self.p[2]);
         sums.sxx = sums.sxx + comb(self.p[1], self.p[2], self.p[3]);
         sums.sxn = sums.sxn + comb(self.xn[0], self.xn[1], self.xn[2]);
@@ -131,7 +139,10 @@ impl<const D: usize> RawMoments<D> {
 
 /// The sums at every scale from the per-bin moments, in O(S): bin k itself in its own
 /// `s = t_k² − d²` form (exact near the ball's edge), plus the raw-moment prefix of bins < k.
-fn sums_from_bins<'a, const D: usize>(bins: &'a [Moments<D>], scales: &'a [Real]) -> impl Iterator<Item = Sums<D>> + 'a {
+fn sums_from_bins<'a, const D: usize>(
+    bins: &'a [Moments<D>],
+    scales: &'a [Real],
+) -> impl Iterator<Item = Sums<D>> + 'a {
     let mut below = RawMoments::<D>::ZERO;
     (0..scales.len()).map(move |k| {
         let mut sums = Sums::default();
@@ -146,7 +157,11 @@ fn sums_from_bins<'a, const D: usize>(bins: &'a [Moments<D>], scales: &'a [Real]
 /// Runs `work` over `queue` (`(sort key, row)` pairs, already in visiting order) in chunks of
 /// 64 queries — on rayon's threads with the `parallel` feature — and returns the descriptors
 /// row-major in row order (`rows` rows). Shared by the exact and the LOD evaluators.
-pub(crate) fn answer_in_row_order<const D: usize, F>(queue: &[(u32, u32)], rows: usize, work: F) -> Vec<Descriptor<D>>
+pub(crate) fn answer_in_row_order<const D: usize, F>(
+    queue: &[(u32, u32)],
+    rows: usize,
+    work: F,
+) -> Vec<Descriptor<D>>
 where
     F: Fn(&[(u32, u32)]) -> Vec<(u32, Vec<Descriptor<D>>)> + Sync + Send,
 {
@@ -247,7 +262,8 @@ impl<const D: usize> MultiScale<D> {
     pub fn evaluate_points(&self, points: &[usize], scales: &[Real]) -> Vec<Descriptor<D>> {
         let s = scales.len();
         // Visit the queries in tree order, so that consecutive queries touch the same leaves.
-        let mut queue: Vec<(u32, u32)> = points.iter().enumerate().map(|(row, &i)| (self.slot_of[i], row as u32)).collect();
+        let mut queue: Vec<(u32, u32)> =
+            points.iter().enumerate().map(|(row, &i)| (self.slot_of[i], row as u32)).collect();
         queue.sort_unstable();
         let work = |chunk: &[(u32, u32)]| -> Vec<(u32, Vec<Descriptor<D>>)> {
             let mut scratch = Scratch::default();
@@ -273,9 +289,17 @@ impl<const D: usize> MultiScale<D> {
         out
     }
 
-    fn evaluate_into(&self, p: &Vector<D>, scales: &[Real], scratch: &mut Scratch<D>, out: &mut Vec<Descriptor<D>>) {
+    fn evaluate_into(
+        &self,
+        p: &Vector<D>,
+        scales: &[Real],
+        scratch: &mut Scratch<D>,
+        out: &mut Vec<Descriptor<D>>,
+    ) {
         self.traverse(p, scales, scratch);
-        out.extend(sums_from_bins(&scratch.bins, scales).zip(scales).map(|(s, &t)| descriptor(&s, t)));
+        out.extend(
+            sums_from_bins(&scratch.bins, scales).zip(scales).map(|(s, &t)| descriptor(&s, t)),
+        );
     }
 
     /// Fills `scratch.bins[k]` with the moments of the points whose smallest enclosing scale is
@@ -321,7 +345,13 @@ impl<const D: usize> MultiScale<D> {
     /// ranges (the scalar and position moments, then the normal moments) keep every partial
     /// sum in a register. Masked ranges keep only the points of the bin by a 0/1 mask; the
     /// last block of a range is padded with masked lanes.
-    fn accumulate_bin(&self, ranges: &[Range], p: &Vector<D>, lower: Real, upper: Real) -> LaneSums<D> {
+    fn accumulate_bin(
+        &self,
+        ranges: &[Range],
+        p: &Vector<D>,
+        lower: Real,
+        upper: Real,
+    ) -> LaneSums<D> {
         let mut acc = LaneSums::<D>::ZERO;
         let (scalar, x) = self.pass::<false>(ranges, p, lower, upper);
         let (_, n) = self.pass::<true>(ranges, p, lower, upper);
@@ -335,7 +365,13 @@ impl<const D: usize> MultiScale<D> {
     /// `s^j·(1, d², x·n)` and `s^j·x`; `NORMALS = true` sums `s^j·n` (in the second result).
     #[inline(never)]
     #[allow(clippy::type_complexity)]
-    fn pass<const NORMALS: bool>(&self, ranges: &[Range], p: &Vector<D>, lower: Real, upper: Real) -> ([[[Real; LANES]; 3]; 3], [[[Real; LANES]; D]; 3]) {
+    fn pass<const NORMALS: bool>(
+        &self,
+        ranges: &[Range],
+        p: &Vector<D>,
+        lower: Real,
+        upper: Real,
+    ) -> ([[[Real; LANES]; 3]; 3], [[[Real; LANES]; D]; 3]) {
         let mut sc = [[[0.0; LANES]; 3]; 3];
         let mut vec = [[[0.0; LANES]; D]; 3];
         for r in ranges {
@@ -347,8 +383,10 @@ impl<const D: usize> MultiScale<D> {
                 let mut n = [[0.0; LANES]; D];
                 for k in 0..D {
                     if valid == LANES {
-                        let ps: &[Real; LANES] = self.soa.pos[k][i..i + LANES].try_into().expect("LANES slice");
-                        let ns: &[Real; LANES] = self.soa.nrm[k][i..i + LANES].try_into().expect("LANES slice");
+                        let ps: &[Real; LANES] =
+                            self.soa.pos[k][i..i + LANES].try_into().expect("LANES slice");
+                        let ns: &[Real; LANES] =
+                            self.soa.nrm[k][i..i + LANES].try_into().expect("LANES slice");
                         for l in 0..LANES {
                             x[k][l] = ps[l] - p[k];
                             n[k][l] = ns[l];
@@ -369,7 +407,8 @@ impl<const D: usize> MultiScale<D> {
                 let mut mask = [1.0; LANES];
                 if r.masked || valid < LANES {
                     for l in 0..LANES {
-                        mask[l] = (l < valid && (!r.masked || (d2[l] >= lower && d2[l] < upper))) as u8 as Real;
+                        mask[l] = (l < valid && (!r.masked || (d2[l] >= lower && d2[l] < upper)))
+                            as u8 as Real;
                     }
                 }
                 let mut pw = [[0.0; LANES]; 3];
@@ -431,7 +470,11 @@ struct LaneSums<const D: usize> {
 }
 
 impl<const D: usize> LaneSums<D> {
-    const ZERO: Self = LaneSums { scalar: [[[0.0; LANES]; 3]; 3], x: [[[0.0; LANES]; D]; 3], n: [[[0.0; LANES]; D]; 3] };
+    const ZERO: Self = LaneSums {
+        scalar: [[[0.0; LANES]; 3]; 3],
+        x: [[[0.0; LANES]; D]; 3],
+        n: [[[0.0; LANES]; D]; 3],
+    };
 
     /// The horizontal sum: the bin's moments.
     fn reduce(&self) -> Moments<D> {
@@ -451,6 +494,13 @@ impl<const D: usize> LaneSums<D> {
 }
 
 /// The plain twin: an independent brute-force neighbourhood and fit per (point, scale).
-pub fn evaluate_brute_force<const D: usize>(set: &PointSet<D>, p: &Vector<D>, scales: &[Real]) -> Vec<Descriptor<D>> {
-    scales.iter().map(|&t| descriptor(&Sums::brute_force(&set.positions, &set.normals, p, t), t)).collect()
+pub fn evaluate_brute_force<const D: usize>(
+    set: &PointSet<D>,
+    p: &Vector<D>,
+    scales: &[Real],
+) -> Vec<Descriptor<D>> {
+    scales
+        .iter()
+        .map(|&t| descriptor(&Sums::brute_force(&set.positions, &set.normals, p, t), t))
+        .collect()
 }

@@ -25,8 +25,8 @@
 //! Results are deterministic (ties broken by index), with or without the `parallel` feature.
 
 use crate::kdtree::KdTree;
-use crate::math::{dot, Real, Vector};
 use crate::linalg::symmetric_eigen;
+use crate::math::{dot, Real, Vector};
 use crate::point_set::{PointSet, PointSetError};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -38,16 +38,23 @@ pub const DEFAULT_K: usize = 16;
 #[derive(Clone, Debug, PartialEq)]
 pub enum NormalError {
     Empty,
-    NonFinite { index: usize },
+    NonFinite {
+        index: usize,
+    },
     /// `k` must be at least the dimension (D points span a hyperplane).
-    KTooSmall { k: usize, dim: usize },
+    KTooSmall {
+        k: usize,
+        dim: usize,
+    },
 }
 
 impl std::fmt::Display for NormalError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             NormalError::Empty => write!(f, "no points to estimate normals for"),
-            NormalError::NonFinite { index } => write!(f, "point {index} has a NaN or infinite coordinate"),
+            NormalError::NonFinite { index } => {
+                write!(f, "point {index} has a NaN or infinite coordinate")
+            }
             NormalError::KTooSmall { k, dim } => {
                 write!(f, "k = {k} neighbours cannot define a normal in {dim}D (need k >= {dim})")
             }
@@ -58,7 +65,10 @@ impl std::fmt::Display for NormalError {
 impl std::error::Error for NormalError {}
 
 /// Unit normals for `positions`: PCA over the `k` nearest points, then MST orientation.
-pub fn estimate_normals<const D: usize>(positions: &[Vector<D>], k: usize) -> Result<Vec<Vector<D>>, NormalError> {
+pub fn estimate_normals<const D: usize>(
+    positions: &[Vector<D>],
+    k: usize,
+) -> Result<Vec<Vector<D>>, NormalError> {
     check_input(positions, k)?;
     let tree = KdTree::build(positions);
     let (mut normals, neighbours, k_eff) = pca_normals(&tree, positions, k);
@@ -67,7 +77,10 @@ pub fn estimate_normals<const D: usize>(positions: &[Vector<D>], k: usize) -> Re
 }
 
 /// A [`PointSet`] from positions alone, with normals from [`estimate_normals`].
-pub fn with_estimated_normals<const D: usize>(positions: Vec<Vector<D>>, k: usize) -> Result<PointSet<D>, NormalError> {
+pub fn with_estimated_normals<const D: usize>(
+    positions: Vec<Vector<D>>,
+    k: usize,
+) -> Result<PointSet<D>, NormalError> {
     let normals = estimate_normals(&positions, k)?;
     PointSet::new(positions, normals).map_err(|e| match e {
         PointSetError::NonFinite { index } => NormalError::NonFinite { index },
@@ -175,7 +188,12 @@ pub fn pca_normal<const D: usize>(points: &[Vector<D>]) -> Vector<D> {
 
 /// Orients `normals` consistently by MST propagation over the symmetrised kNN graph given by
 /// `neighbours` (`k` entries per point, as returned by [`pca_normals`]). See the module docs.
-pub fn orient_by_mst<const D: usize>(positions: &[Vector<D>], normals: &mut [Vector<D>], neighbours: &[u32], k: usize) {
+pub fn orient_by_mst<const D: usize>(
+    positions: &[Vector<D>],
+    normals: &mut [Vector<D>],
+    neighbours: &[u32],
+    k: usize,
+) {
     let n = positions.len();
     assert_eq!(normals.len(), n, "orient_by_mst: one normal per point");
     assert_eq!(neighbours.len(), n * k, "orient_by_mst: k neighbours per point");
@@ -213,7 +231,9 @@ pub fn orient_by_mst<const D: usize>(positions: &[Vector<D>], normals: &mut [Vec
 
     // Seeds: points by decreasing last coordinate (ties by index).
     let mut by_height: Vec<u32> = (0..n as u32).collect();
-    by_height.sort_by(|&a, &b| positions[b as usize][D - 1].total_cmp(&positions[a as usize][D - 1]).then(a.cmp(&b)));
+    by_height.sort_by(|&a, &b| {
+        positions[b as usize][D - 1].total_cmp(&positions[a as usize][D - 1]).then(a.cmp(&b))
+    });
     let mut in_tree = vec![false; n];
     let mut best = vec![Real::INFINITY; n];
     // Weights are in [0, 1]: their bit patterns order like the values.
@@ -230,7 +250,10 @@ pub fn orient_by_mst<const D: usize>(positions: &[Vector<D>], normals: &mut [Vec
             }
         }
         in_tree[seed] = true;
-        let mut push_edges = |i: usize, heap: &mut BinaryHeap<Reverse<(u64, u32, u32)>>, in_tree: &[bool], normals: &[Vector<D>]| {
+        let mut push_edges = |i: usize,
+                              heap: &mut BinaryHeap<Reverse<(u64, u32, u32)>>,
+                              in_tree: &[bool],
+                              normals: &[Vector<D>]| {
             for &j in &adj[start[i]..start[i + 1]] {
                 let ju = j as usize;
                 if in_tree[ju] {
@@ -287,14 +310,19 @@ mod tests {
     fn pca_of_a_tilted_plane_patch() {
         let nrm = [0.3, -0.4, (1.0f64 - 0.25).sqrt()];
         let u = [nrm[2], 0.0, -nrm[0]];
-        let w = [nrm[1] * u[2] - nrm[2] * u[1], nrm[2] * u[0] - nrm[0] * u[2], nrm[0] * u[1] - nrm[1] * u[0]];
+        let w = [
+            nrm[1] * u[2] - nrm[2] * u[1],
+            nrm[2] * u[0] - nrm[0] * u[2],
+            nrm[0] * u[1] - nrm[1] * u[0],
+        ];
         let pts: Vec<[f64; 3]> = (0..20)
             .map(|i| {
                 let (a, b) = ((i % 5) as f64 * 0.1, (i / 5) as f64 * 0.13);
                 [1.0 + a * u[0] + b * w[0], 2.0 + a * u[1] + b * w[1], a * u[2] + b * w[2]]
             })
             .collect();
-        let l = (u.iter().map(|x| x * x).sum::<f64>() * w.iter().map(|x| x * x).sum::<f64>()).sqrt();
+        let l =
+            (u.iter().map(|x| x * x).sum::<f64>() * w.iter().map(|x| x * x).sum::<f64>()).sqrt();
         assert!(l > 0.1);
         let e = pca_normal(&pts);
         assert!((dot(&e, &nrm).abs() - 1.0).abs() < 1e-10, "{e:?}");
@@ -303,8 +331,14 @@ mod tests {
     #[test]
     fn errors() {
         assert_eq!(estimate_normals::<3>(&[], 16), Err(NormalError::Empty));
-        assert_eq!(estimate_normals(&[[0.0, 0.0, 0.0]], 2), Err(NormalError::KTooSmall { k: 2, dim: 3 }));
-        assert_eq!(estimate_normals(&[[0.0, 0.0, 0.0], [f64::NAN, 0.0, 0.0]], 16), Err(NormalError::NonFinite { index: 1 }));
+        assert_eq!(
+            estimate_normals(&[[0.0, 0.0, 0.0]], 2),
+            Err(NormalError::KTooSmall { k: 2, dim: 3 })
+        );
+        assert_eq!(
+            estimate_normals(&[[0.0, 0.0, 0.0], [f64::NAN, 0.0, 0.0]], 16),
+            Err(NormalError::NonFinite { index: 1 })
+        );
         // One point: +z.
         assert_eq!(estimate_normals(&[[1.0, 2.0, 3.0]], 16).unwrap(), vec![[0.0, 0.0, 1.0]]);
     }

@@ -96,7 +96,11 @@ fn smooth_at(xs: &[Real], ys: &[Real], x: Real, sigma: Real) -> Real {
             den += g;
         }
     }
-    if den > 0.0 { num / den } else { 0.0 }
+    if den > 0.0 {
+        num / den
+    } else {
+        0.0
+    }
 }
 
 /// The whole pertinence analysis of one profile, with the documented σ, Δ and [`MIN_MU`].
@@ -120,10 +124,16 @@ pub fn pertinence_with(scales: &[Real], v: &[Real], sigma: Real, delta: Real) ->
         return none;
     }
     let xs = log_axis(scales);
-    let vbar: Vec<Real> = v.iter().map(|&x| if x.is_finite() { (x - lo) / (hi - lo) } else { Real::NAN }).collect();
+    let vbar: Vec<Real> =
+        v.iter().map(|&x| if x.is_finite() { (x - lo) / (hi - lo) } else { Real::NAN }).collect();
     let smoothed: Vec<Real> = xs.iter().map(|&x| smooth_at(&xs, &vbar, x, sigma)).collect();
-    let mu: Vec<Real> =
-        xs.iter().map(|&x| (1.0 - smooth_at(&xs, &vbar, x - delta, sigma)) * smooth_at(&xs, &vbar, x + delta, sigma)).collect();
+    let mu: Vec<Real> = xs
+        .iter()
+        .map(|&x| {
+            (1.0 - smooth_at(&xs, &vbar, x - delta, sigma))
+                * smooth_at(&xs, &vbar, x + delta, sigma)
+        })
+        .collect();
     let mut found: Vec<PertinentScale> = (1..s.saturating_sub(1))
         .filter(|&k| mu[k] > mu[k - 1] && mu[k] >= mu[k + 1] && mu[k] >= MIN_MU)
         .map(|k| PertinentScale { index: k, t: scales[k], mu: mu[k] })
@@ -159,7 +169,8 @@ mod tests {
     #[test]
     fn everything_is_scale_invariant() {
         let t = geometric(20);
-        let v: Vec<Real> = (0..20).map(|k| if k < 12 { 0.01 } else { 0.8 + 0.01 * k as Real }).collect();
+        let v: Vec<Real> =
+            (0..20).map(|k| if k < 12 { 0.01 } else { 0.8 + 0.01 * k as Real }).collect();
         let a = pertinence(&t, &v);
         for s in [1e-3, 7.0, 1e4] {
             let ts: Vec<Real> = t.iter().map(|x| x * s).collect();
@@ -168,7 +179,10 @@ mod tests {
             for (x, y) in a.mu.iter().zip(&b.mu) {
                 assert!((x - y).abs() < 1e-12);
             }
-            assert_eq!(a.scales.iter().map(|p| p.index).collect::<Vec<_>>(), b.scales.iter().map(|p| p.index).collect::<Vec<_>>());
+            assert_eq!(
+                a.scales.iter().map(|p| p.index).collect::<Vec<_>>(),
+                b.scales.iter().map(|p| p.index).collect::<Vec<_>>()
+            );
         }
     }
 
@@ -222,7 +236,11 @@ mod tests {
         assert!(p.scales.is_empty() && p.mu.iter().all(|&m| m == 0.0));
         // A monotone decrease (variation dies out) has no "stable then change" point.
         let dec: Vec<Real> = (0..10).map(|k| 1.0 / (1.0 + k as Real)).collect();
-        assert!(pertinence(&t, &dec).scales.iter().all(|s| s.mu < 0.2), "{:?}", pertinence(&t, &dec));
+        assert!(
+            pertinence(&t, &dec).scales.iter().all(|s| s.mu < 0.2),
+            "{:?}",
+            pertinence(&t, &dec)
+        );
     }
 
     #[test]

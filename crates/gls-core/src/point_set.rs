@@ -35,7 +35,9 @@ impl std::fmt::Display for PointSetError {
             PointSetError::LengthMismatch { positions, normals } => {
                 write!(f, "{positions} positions but {normals} normals")
             }
-            PointSetError::NonFinite { index } => write!(f, "point {index} has a NaN or infinite coordinate"),
+            PointSetError::NonFinite { index } => {
+                write!(f, "point {index} has a NaN or infinite coordinate")
+            }
             PointSetError::ZeroNormal { index } => write!(f, "point {index} has a zero normal"),
             PointSetError::Empty => write!(f, "the point set is empty"),
         }
@@ -47,7 +49,10 @@ impl std::error::Error for PointSetError {}
 impl<const D: usize> PointSet<D> {
     pub fn new(positions: Vec<Vector<D>>, normals: Vec<Vector<D>>) -> Result<Self, PointSetError> {
         if positions.len() != normals.len() {
-            return Err(PointSetError::LengthMismatch { positions: positions.len(), normals: normals.len() });
+            return Err(PointSetError::LengthMismatch {
+                positions: positions.len(),
+                normals: normals.len(),
+            });
         }
         if positions.is_empty() {
             return Err(PointSetError::Empty);

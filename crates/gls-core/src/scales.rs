@@ -28,7 +28,12 @@ impl std::str::FromStr for Spacing {
 }
 
 /// `count` scales from `tmin` to `tmax` inclusive.
-pub fn scale_set(tmin: Real, tmax: Real, count: usize, spacing: Spacing) -> Result<Vec<Real>, String> {
+pub fn scale_set(
+    tmin: Real,
+    tmax: Real,
+    count: usize,
+    spacing: Spacing,
+) -> Result<Vec<Real>, String> {
     if !(tmin > 0.0 && tmin.is_finite() && tmax.is_finite()) {
         return Err(format!("scales must be positive and finite (tmin {tmin}, tmax {tmax})"));
     }
@@ -69,7 +74,11 @@ pub fn validate(scales: &[Real]) -> Result<(), String> {
             return Err(format!("scale {} is {t}: scales must be positive and finite", k + 1));
         }
         if k > 0 && !(t > scales[k - 1]) {
-            return Err(format!("scale {} ({t}) is not larger than the previous one ({})", k + 1, scales[k - 1]));
+            return Err(format!(
+                "scale {} ({t}) is not larger than the previous one ({})",
+                k + 1,
+                scales[k - 1]
+            ));
         }
     }
     Ok(())
@@ -85,13 +94,20 @@ pub const DEFAULT_NEIGHBORS: usize = 15;
 /// median over at most 2000 points taken at a fixed stride) to 33% of the bounding-box diagonal.
 pub fn default_scales<const D: usize>(set: &PointSet<D>) -> Result<Vec<Real>, String> {
     if set.len() < DEFAULT_NEIGHBORS {
-        return Err(format!("{} points are too few for the default scales (at least {DEFAULT_NEIGHBORS})", set.len()));
+        return Err(format!(
+            "{} points are too few for the default scales (at least {DEFAULT_NEIGHBORS})",
+            set.len()
+        ));
     }
     let tree = KdTree::build(&set.positions);
     let stride = set.len().div_ceil(2000);
     let mut d: Vec<Real> = (0..set.len())
         .step_by(stride)
-        .map(|i| tree.nearest_k(&set.positions[i], DEFAULT_NEIGHBORS).last().map_or(0.0, |n| n.distance_squared.sqrt()))
+        .map(|i| {
+            tree.nearest_k(&set.positions[i], DEFAULT_NEIGHBORS)
+                .last()
+                .map_or(0.0, |n| n.distance_squared.sqrt())
+        })
         .collect();
     d.sort_by(|a, b| a.total_cmp(b));
     let tmin = 1.02 * d[d.len() / 2];

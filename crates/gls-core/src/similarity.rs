@@ -37,7 +37,9 @@ pub fn scale_dissimilarity(p: &[Real; 3], q: &[Real; 3]) -> Real {
 /// Fails when the interval holds no analysed scale.
 pub fn box_prior(scales: &[Real], tlo: Real, thi: Real) -> Result<Vec<Real>, String> {
     if tlo.is_nan() || thi.is_nan() || tlo > thi {
-        return Err(format!("the scale interval [{tlo}, {thi}] is empty (tlo must be at most thi)"));
+        return Err(format!(
+            "the scale interval [{tlo}, {thi}] is empty (tlo must be at most thi)"
+        ));
     }
     let inside = |t: Real| t >= tlo * (1.0 - 1e-9) && t <= thi * (1.0 + 1e-9);
     let m = scales.iter().filter(|&&t| inside(t)).count();
@@ -46,7 +48,9 @@ pub fn box_prior(scales: &[Real], tlo: Real, thi: Real) -> Result<Vec<Real>, Str
             (Some(a), Some(b)) => format!("{a} to {b}"),
             _ => "none".into(),
         };
-        return Err(format!("no analysed scale lies in [{tlo}, {thi}] (the scales run from {range})"));
+        return Err(format!(
+            "no analysed scale lies in [{tlo}, {thi}] (the scales run from {range})"
+        ));
     }
     Ok(scales.iter().map(|&t| if inside(t) { 1.0 / m as Real } else { 0.0 }).collect())
 }
@@ -64,7 +68,10 @@ pub fn box_prior_indices(s: usize, lo: usize, hi: usize) -> Vec<Real> {
 /// The reference `D_pq = Σ_i d_pq(t_i) h_i` from the triples of p and q at every scale, with
 /// undefined scales left out and h renormalised over the rest (NaN when nothing remains).
 pub fn dissimilarity(p: &[[Real; 3]], q: &[[Real; 3]], h: &[Real]) -> Real {
-    assert!(p.len() == h.len() && q.len() == h.len(), "dissimilarity: one triple and one weight per scale");
+    assert!(
+        p.len() == h.len() && q.len() == h.len(),
+        "dissimilarity: one triple and one weight per scale"
+    );
     let (mut sum, mut weight) = (0.0, 0.0);
     for k in 0..h.len() {
         if h[k] > 0.0 {
@@ -75,7 +82,11 @@ pub fn dissimilarity(p: &[[Real; 3]], q: &[[Real; 3]], h: &[Real]) -> Real {
             }
         }
     }
-    if weight > 0.0 { sum / weight } else { Real::NAN }
+    if weight > 0.0 {
+        sum / weight
+    } else {
+        Real::NAN
+    }
 }
 
 /// The stored fields of a [`DescriptorTable`], in storage order.
@@ -115,7 +126,11 @@ pub struct DescriptorTable {
 impl DescriptorTable {
     /// An empty table (every value NaN) for `n` points at `scales`.
     pub fn new(n: usize, scales: &[Real]) -> Self {
-        DescriptorTable { n, scales: scales.to_vec(), data: vec![f32::NAN; n * scales.len() * FIELDS] }
+        DescriptorTable {
+            n,
+            scales: scales.to_vec(),
+            data: vec![f32::NAN; n * scales.len() * FIELDS],
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -146,7 +161,15 @@ impl DescriptorTable {
     }
 
     /// Stores point `i`'s dimension-less values at scale index `k` directly.
-    pub fn set_values(&mut self, i: usize, k: usize, tau_over_t: f32, kappa_t: f32, phi: f32, v: f32) {
+    pub fn set_values(
+        &mut self,
+        i: usize,
+        k: usize,
+        tau_over_t: f32,
+        kappa_t: f32,
+        phi: f32,
+        v: f32,
+    ) {
         let o = self.offset(k, Field::TauOverT);
         let n = self.n;
         self.data[o + i] = tau_over_t;
@@ -178,7 +201,9 @@ impl DescriptorTable {
     /// Point `i`'s `(τ/t, tκ, φ)` at every scale.
     pub fn triples(&self, i: usize) -> Vec<[Real; 3]> {
         (0..self.scales.len())
-            .map(|k| [Field::TauOverT, Field::KappaT, Field::Phi].map(|f| self.field(f, k)[i] as Real))
+            .map(|k| {
+                [Field::TauOverT, Field::KappaT, Field::Phi].map(|f| self.field(f, k)[i] as Real)
+            })
             .collect()
     }
 
@@ -207,7 +232,11 @@ impl DescriptorTable {
             if hk.is_nan() || hk <= 0.0 {
                 continue;
             }
-            let (a, b, c) = (self.field(Field::TauOverT, k), self.field(Field::KappaT, k), self.field(Field::Phi, k));
+            let (a, b, c) = (
+                self.field(Field::TauOverT, k),
+                self.field(Field::KappaT, k),
+                self.field(Field::Phi, k),
+            );
             let (ap, bp, cp) = (a[p], b[p], c[p]);
             if !(ap.is_finite() && bp.is_finite() && cp.is_finite()) {
                 continue;

@@ -22,7 +22,14 @@ pub struct Sums<const D: usize> {
 
 impl<const D: usize> Default for Sums<D> {
     fn default() -> Self {
-        Sums { w: Dual::ZERO, sx: [Dual::ZERO; D], sn: [Dual::ZERO; D], sxn: Dual::ZERO, sxx: Dual::ZERO, count: 0 }
+        Sums {
+            w: Dual::ZERO,
+            sx: [Dual::ZERO; D],
+            sn: [Dual::ZERO; D],
+            sxn: Dual::ZERO,
+            sxx: Dual::ZERO,
+            count: 0,
+        }
     }
 }
 
@@ -48,7 +55,12 @@ impl<const D: usize> Sums<D> {
     }
 
     /// The plain twin of the multi-scale driver: every point of the cloud, one by one.
-    pub fn brute_force(positions: &[Vector<D>], normals: &[Vector<D>], p: &Vector<D>, t: Real) -> Self {
+    pub fn brute_force(
+        positions: &[Vector<D>],
+        normals: &[Vector<D>],
+        p: &Vector<D>,
+        t: Real,
+    ) -> Self {
         let mut s = Sums::default();
         for (q, n) in positions.iter().zip(normals) {
             s.add_local(&sub(q, p), n, t);

@@ -44,7 +44,11 @@ fn sphere_has_curvature_one_over_r_zero_offset_and_unit_fitness() {
         let p = [0.0, 0.0, 1.1 * r];
         let d = ms.evaluate_at(&p, &[0.5 * r])[0];
         let dist = 0.1 * r;
-        assert!((d.tau - dist * (1.0 + dist / (2.0 * r))).abs() < 1e-9 * r, "off-surface τ {}", d.tau);
+        assert!(
+            (d.tau - dist * (1.0 + dist / (2.0 * r))).abs() < 1e-9 * r,
+            "off-surface τ {}",
+            d.tau
+        );
     }
 }
 
@@ -70,18 +74,35 @@ fn invariant_under_translation_rotation_and_uniform_scaling() {
     let rot = rotation(0.3, -1.1, 2.0);
     let shift = [100.0, -50.0, 7.0];
     let moved = PointSet::new(
-        set.positions.iter().map(|p| { let q = rotate(&rot, p); [q[0] + shift[0], q[1] + shift[1], q[2] + shift[2]] }).collect(),
+        set.positions
+            .iter()
+            .map(|p| {
+                let q = rotate(&rot, p);
+                [q[0] + shift[0], q[1] + shift[1], q[2] + shift[2]]
+            })
+            .collect(),
         set.normals.iter().map(|n| rotate(&rot, n)).collect(),
-    ).unwrap();
+    )
+    .unwrap();
     let m = MultiScale::new(&moved).evaluate_points(&pts, &scales);
     let sc = 3.5;
-    let scaled = PointSet::new(set.positions.iter().map(|p| p.map(|v| v * sc)).collect(), set.normals.clone()).unwrap();
+    let scaled = PointSet::new(
+        set.positions.iter().map(|p| p.map(|v| v * sc)).collect(),
+        set.normals.clone(),
+    )
+    .unwrap();
     let scaled_scales = scales.map(|t| t * sc);
     let z = MultiScale::new(&scaled).evaluate_points(&pts, &scaled_scales);
     for ((a, b), c) in base.iter().zip(&m).zip(&z) {
         assert_eq!((a.n_neighbors, a.status), (b.n_neighbors, b.status));
         // Translation by 100 costs about 1e-14·100/t of absolute accuracy in the local frame.
-        for (x, y, f) in [(a.tau, b.tau, a.t), (a.kappa, b.kappa, 1.0 / a.t), (a.phi, b.phi, 1.0), (a.v, b.v, 1.0), (a.dkappa, b.dkappa, 1.0 / (a.t * a.t))] {
+        for (x, y, f) in [
+            (a.tau, b.tau, a.t),
+            (a.kappa, b.kappa, 1.0 / a.t),
+            (a.phi, b.phi, 1.0),
+            (a.v, b.v, 1.0),
+            (a.dkappa, b.dkappa, 1.0 / (a.t * a.t)),
+        ] {
             assert!(rel(x, y, f * 1e-3) < 1e-7, "rigid motion: {x} vs {y}");
         }
         let eta_rot = rotate(&rot, &a.eta);
@@ -89,7 +110,10 @@ fn invariant_under_translation_rotation_and_uniform_scaling() {
             assert!((eta_rot[k] - b.eta[k]).abs() < 1e-9);
         }
         assert_eq!(a.n_neighbors, c.n_neighbors);
-        assert!(rel(c.tau, sc * a.tau, a.t * 1e-3) < 1e-9 && rel(c.kappa, a.kappa / sc, 1e-3 / a.t) < 1e-9);
+        assert!(
+            rel(c.tau, sc * a.tau, a.t * 1e-3) < 1e-9
+                && rel(c.kappa, a.kappa / sc, 1e-3 / a.t) < 1e-9
+        );
         assert!(rel(c.phi, a.phi, 1e-3) < 1e-9 && rel(c.v, a.v, 1e-3) < 1e-8);
         assert!(rel(c.dtau, a.dtau, 1e-3) < 1e-8, "dτ/dt is dimension-less");
     }
@@ -111,7 +135,9 @@ fn exact_scale_derivatives_match_central_finite_differences() {
             let fd = |a: f64, b: f64| (b - a) / (2.0 * h);
             let e_tau = (fd(lo.tau, hi.tau) - d.dtau).abs();
             let e_kappa = t * t * (fd(lo.kappa, hi.kappa) - d.dkappa).abs();
-            let e_eta = (0..3).map(|k| t * (fd(lo.eta[k], hi.eta[k]) - d.deta[k]).abs()).fold(0.0, f64::max);
+            let e_eta = (0..3)
+                .map(|k| t * (fd(lo.eta[k], hi.eta[k]) - d.deta[k]).abs())
+                .fold(0.0, f64::max);
             for (w, e) in worst.iter_mut().zip([e_tau, e_eta, e_kappa]) {
                 *w = w.max(e);
             }
@@ -129,7 +155,14 @@ fn multiscale_driver_equals_brute_force_twin_at_cloud_points_and_anywhere() {
     let check = |a: &Descriptor<3>, b: &Descriptor<3>| {
         assert_eq!((a.n_neighbors, a.status), (b.n_neighbors, b.status), "t {}", a.t);
         if a.status != FitStatus::Undefined {
-            for (x, y, f) in [(a.tau, b.tau, a.t), (a.kappa, b.kappa, 1.0 / a.t), (a.phi, b.phi, 1.0), (a.dtau, b.dtau, 1.0), (a.dkappa, b.dkappa, 1.0 / (a.t * a.t)), (a.v, b.v, 1.0)] {
+            for (x, y, f) in [
+                (a.tau, b.tau, a.t),
+                (a.kappa, b.kappa, 1.0 / a.t),
+                (a.phi, b.phi, 1.0),
+                (a.dtau, b.dtau, 1.0),
+                (a.dkappa, b.dkappa, 1.0 / (a.t * a.t)),
+                (a.v, b.v, 1.0),
+            ] {
                 assert!(rel(x, y, f * 1e-3) < 1e-9, "t {}: {x} vs {y}", a.t);
             }
         }
@@ -145,7 +178,9 @@ fn multiscale_driver_equals_brute_force_twin_at_cloud_points_and_anywhere() {
     let mut s = SplitMix64::new(77);
     for _ in 0..20 {
         let p = [2.0 * s.next_f64() - 1.0, 2.0 * s.next_f64() - 1.0, 0.2 * s.next_f64()];
-        for (a, b) in ms.evaluate_at(&p, &scales).iter().zip(&evaluate_brute_force(&set, &p, &scales)) {
+        for (a, b) in
+            ms.evaluate_at(&p, &scales).iter().zip(&evaluate_brute_force(&set, &p, &scales))
+        {
             check(a, b);
         }
     }
@@ -155,11 +190,18 @@ fn multiscale_driver_equals_brute_force_twin_at_cloud_points_and_anywhere() {
 fn circle_in_2d_has_curvature_one_over_r() {
     let n = 3000;
     let r = 4.0;
-    let pos: Vec<Vector<2>> = (0..n).map(|k| { let a = k as f64 * 2.0 * std::f64::consts::PI / n as f64; [r * a.cos(), r * a.sin()] }).collect();
+    let pos: Vec<Vector<2>> = (0..n)
+        .map(|k| {
+            let a = k as f64 * 2.0 * std::f64::consts::PI / n as f64;
+            [r * a.cos(), r * a.sin()]
+        })
+        .collect();
     let nrm: Vec<Vector<2>> = pos.iter().map(|p| [p[0] / r, p[1] / r]).collect();
     let set = PointSet::new(pos, nrm).unwrap();
     for d in MultiScale::new(&set).evaluate_points(&[0, 1500], &[0.1, 1.0, 5.0]) {
-        assert!((d.kappa * r - 1.0).abs() < 1e-9 && d.tau.abs() < 1e-9 && (d.phi - 1.0).abs() < 1e-9);
+        assert!(
+            (d.kappa * r - 1.0).abs() < 1e-9 && d.tau.abs() < 1e-9 && (d.phi - 1.0).abs() < 1e-9
+        );
     }
 }
 

@@ -52,7 +52,8 @@ fn nearest_k_equals_brute_force() {
     for q in cloud::<3>(40, 10) {
         for k in [1, 5, 16] {
             let got: Vec<usize> = tree.nearest_k(&q, k).iter().map(|n| n.index).collect();
-            let mut all: Vec<(Real, usize)> = pts.iter().enumerate().map(|(i, p)| (distance_squared(p, &q), i)).collect();
+            let mut all: Vec<(Real, usize)> =
+                pts.iter().enumerate().map(|(i, p)| (distance_squared(p, &q), i)).collect();
             all.sort_by(|a, b| a.partial_cmp(b).unwrap());
             let want: Vec<usize> = all[..k].iter().map(|x| x.1).collect();
             assert_eq!(got, want);

@@ -8,20 +8,23 @@
 //! (a fixed stride of points, the default 20 scales to 33% of the diagonal). Each run prints the
 //! share of rows within the target, the 95th percentile and the worst of each error, and the
 //! share of rows that LOD actually changed (scales on level ≥ 1).
-use pharos_test_support::{oracle_dir, read_cloud, read_list, shared_dir};
 use gls_core::fit::{Descriptor, FitStatus};
-use pharos_formats::parse_ply;
 use gls_core::lod::{Pyramid, DEFAULT_FRACTION};
 use gls_core::math::to_points;
 use gls_core::multiscale::MultiScale;
 use gls_core::point_set::PointSet;
 use gls_core::scales::default_scales;
+use pharos_formats::parse_ply;
+use pharos_test_support::{oracle_dir, read_cloud, read_list, shared_dir};
 
 const TARGET_SHARE: f64 = 0.95;
 
 /// The fraction under test: `DEFAULT_FRACTION`, or `PHAROS_LOD_FRACTION` to explore others.
 fn fraction() -> f64 {
-    std::env::var("PHAROS_LOD_FRACTION").ok().and_then(|v| v.parse().ok()).unwrap_or(DEFAULT_FRACTION)
+    std::env::var("PHAROS_LOD_FRACTION")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(DEFAULT_FRACTION)
 }
 
 struct Report {
@@ -38,10 +41,20 @@ fn errors<const D: usize>(lod: &Descriptor<D>, exact: &Descriptor<D>) -> [f64; 3
     }
     let t = exact.t;
     let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1.0);
-    [rel(lod.tau / t, exact.tau / t), rel(t * lod.kappa, t * exact.kappa), (lod.phi - exact.phi).abs()]
+    [
+        rel(lod.tau / t, exact.tau / t),
+        rel(t * lod.kappa, t * exact.kappa),
+        (lod.phi - exact.phi).abs(),
+    ]
 }
 
-fn measure<const D: usize>(label: &str, set: &PointSet<D>, points: &[usize], scales: &[f64], fraction: f64) -> Report {
+fn measure<const D: usize>(
+    label: &str,
+    set: &PointSet<D>,
+    points: &[usize],
+    scales: &[f64],
+    fraction: f64,
+) -> Report {
     let exact = MultiScale::new(set).evaluate_points(points, scales);
     let pyr = Pyramid::build(set, fraction);
     let plan = pyr.plan(scales);
@@ -92,15 +105,21 @@ fn measure<const D: usize>(label: &str, set: &PointSet<D>, points: &[usize], sca
 fn assert_target(label: &str, r: &Report) {
     for (k, name) in ["τ/t", "tκ", "φ"].iter().enumerate() {
         let share = r.within[k] as f64 / r.rows as f64;
-        assert!(share >= TARGET_SHARE, "{label}: only {:.2}% of rows within the target on {name}", 100.0 * share);
+        assert!(
+            share >= TARGET_SHARE,
+            "{label}: only {:.2}% of rows within the target on {name}",
+            100.0 * share
+        );
     }
 }
 
 fn oracle<const D: usize>(cloud: &str) {
     let (pos, nrm) = read_cloud::<D>(&oracle_dir().join("clouds").join(format!("{cloud}.txt")));
     let set = PointSet::new(pos, nrm).unwrap();
-    let points: Vec<usize> = read_list(&oracle_dir().join("clouds").join(format!("{cloud}.eval_idx.txt")));
-    let scales: Vec<f64> = read_list(&oracle_dir().join("clouds").join(format!("{cloud}.scales.txt")));
+    let points: Vec<usize> =
+        read_list(&oracle_dir().join("clouds").join(format!("{cloud}.eval_idx.txt")));
+    let scales: Vec<f64> =
+        read_list(&oracle_dir().join("clouds").join(format!("{cloud}.scales.txt")));
     let r = measure(cloud, &set, &points, &scales, fraction());
     assert!(r.lod_rows > r.rows / 3, "{cloud}: LOD must serve the coarse scales");
     assert_target(cloud, &r);
@@ -109,7 +128,11 @@ fn oracle<const D: usize>(cloud: &str) {
 fn scan(rel: &str, stride: usize) {
     let bytes = std::fs::read(shared_dir().join("data").join(rel)).unwrap();
     let cloud = parse_ply(&bytes).unwrap();
-    let mut set = PointSet::new(to_points::<3>(&cloud.positions), to_points::<3>(cloud.normals.as_ref().expect("normals"))).unwrap();
+    let mut set = PointSet::new(
+        to_points::<3>(&cloud.positions),
+        to_points::<3>(cloud.normals.as_ref().expect("normals")),
+    )
+    .unwrap();
     set.normalize_normals();
     let scales = default_scales(&set).unwrap();
     let points: Vec<usize> = (0..set.len()).step_by(stride).collect();

@@ -3,8 +3,8 @@
 //! curvature. (The error of LOD against exact on the oracle clouds and scans: tests/lod.rs.)
 use gls_core::lod::{Pyramid, DEFAULT_FRACTION};
 use gls_core::math::Real;
-use gls_core::point_set::PointSet;
 use gls_core::multiscale::MultiScale;
+use gls_core::point_set::PointSet;
 
 fn sphere(n: usize) -> PointSet<3> {
     // Fibonacci sphere of radius 2, outward normals.
@@ -25,7 +25,8 @@ fn sphere(n: usize) -> PointSet<3> {
 #[test]
 fn exact_plan_reproduces_the_multiscale_driver() {
     let set = sphere(4000);
-    let scales = gls_core::scales::scale_set(0.08, 1.5, 9, gls_core::scales::Spacing::Geometric).unwrap();
+    let scales =
+        gls_core::scales::scale_set(0.08, 1.5, 9, gls_core::scales::Spacing::Geometric).unwrap();
     let pyr = Pyramid::exact(&set);
     let plan = Pyramid::<3>::exact_plan(&scales);
     let points: Vec<usize> = (0..set.len()).step_by(97).collect();
@@ -40,7 +41,13 @@ fn exact_plan_reproduces_the_multiscale_driver() {
         // One segment from t_min to t_max (T/t up to 19): s = T² − d² costs about (T/t)⁴ ulps
         // at the smallest scales (the LOD plan's level-0 segment spans T/t ≈ 3).
         let t = a.t;
-        for (x, y) in [(a.tau / t, b.tau / t), (t * a.kappa, t * b.kappa), (a.phi, b.phi), (t * t * a.dkappa, t * t * b.dkappa), (a.v, b.v)] {
+        for (x, y) in [
+            (a.tau / t, b.tau / t),
+            (t * a.kappa, t * b.kappa),
+            (a.phi, b.phi),
+            (t * t * a.dkappa, t * t * b.dkappa),
+            (a.v, b.v),
+        ] {
             assert!((x - y).abs() <= 1e-6 * (1.0 + y.abs()), "{x} vs {y}");
         }
     }
@@ -69,7 +76,10 @@ fn merged_levels_keep_count_mass_and_moments() {
         for k in 0..3 {
             assert!((cx[k] - want[k]).abs() < 1e-9);
         }
-        assert!(level.samples.iter().all(|s| s.spread >= 0.0 && s.spread <= 3.0 * level.cell * level.cell));
+        assert!(level
+            .samples
+            .iter()
+            .all(|s| s.spread >= 0.0 && s.spread <= 3.0 * level.cell * level.cell));
         for (slot, s) in level.samples.iter().enumerate() {
             assert_eq!(level.tree.positions[slot], s.position);
         }
@@ -81,7 +91,8 @@ fn merged_levels_keep_count_mass_and_moments() {
 fn plan_uses_coarser_levels_for_larger_scales_in_segments() {
     let set = sphere(3000);
     let pyr = Pyramid::build(&set, DEFAULT_FRACTION);
-    let scales = gls_core::scales::scale_set(0.05, 2.0, 20, gls_core::scales::Spacing::Geometric).unwrap();
+    let scales =
+        gls_core::scales::scale_set(0.05, 2.0, 20, gls_core::scales::Spacing::Geometric).unwrap();
     let plan = pyr.plan(&scales);
     assert_eq!(plan[0].level, 0);
     assert!(plan.last().unwrap().level >= 2);

@@ -1,10 +1,10 @@
 //! Normal estimation (PCA + MST orientation) on analytic surfaces with known normals, and on
 //! the Armadillo scan against its area-weighted mesh normals. Samples come from a seeded
 //! splitmix64 (seeds in the code), so every run sees the same points.
-use pharos_test_support::{shared_dir, SplitMix64};
-use pharos_formats::{parse_obj, parse_ply};
 use gls_core::math::{dot, Vector};
 use gls_core::normals::{estimate_normals, with_estimated_normals, DEFAULT_K};
+use pharos_formats::{parse_obj, parse_ply};
+use pharos_test_support::{shared_dir, SplitMix64};
 
 /// (fraction of points whose normal agrees in sign with `truth`, fraction within `deg` degrees
 /// of `truth`, worst angle in degrees).
@@ -146,8 +146,12 @@ fn two_separate_spheres_each_oriented_from_its_top() {
 #[test]
 fn deterministic() {
     let mut s = SplitMix64::new(4);
-    let pos: Vec<[f64; 3]> = (0..3000).map(|_| [s.next_f64(), s.next_f64(), 0.1 * s.next_f64()]).collect();
-    assert_eq!(estimate_normals(&pos, DEFAULT_K).unwrap(), estimate_normals(&pos, DEFAULT_K).unwrap());
+    let pos: Vec<[f64; 3]> =
+        (0..3000).map(|_| [s.next_f64(), s.next_f64(), 0.1 * s.next_f64()]).collect();
+    assert_eq!(
+        estimate_normals(&pos, DEFAULT_K).unwrap(),
+        estimate_normals(&pos, DEFAULT_K).unwrap()
+    );
 }
 
 #[test]
@@ -156,12 +160,14 @@ fn armadillo_scan_against_mesh_normals() {
     let obj = parse_obj(&std::fs::read(data.join("armadillo.obj")).unwrap()).unwrap();
     let reference = parse_ply(&std::fs::read(data.join("armadillo_normals.ply")).unwrap()).unwrap();
     let pos: Vec<[f64; 3]> = obj.positions.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
-    let truth: Vec<[f64; 3]> = reference.normals.unwrap().chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+    let truth: Vec<[f64; 3]> =
+        reference.normals.unwrap().chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
     let est = estimate_normals(&pos, DEFAULT_K).unwrap();
     let (sign, close20, worst) = compare(&est, &truth, 20.0);
     // Up to a global sign.
     let (sign, flip) = if sign >= 0.5 { (sign, false) } else { (1.0 - sign, true) };
-    let est_g: Vec<[f64; 3]> = if flip { est.iter().map(|v| [-v[0], -v[1], -v[2]]).collect() } else { est.clone() };
+    let est_g: Vec<[f64; 3]> =
+        if flip { est.iter().map(|v| [-v[0], -v[1], -v[2]]).collect() } else { est.clone() };
     let (_, close10, _) = compare(&est_g, &truth, 10.0);
     let (_, close20g, _) = compare(&est_g, &truth, 20.0);
     let mut angles: Vec<f64> = est_g
@@ -174,7 +180,10 @@ fn armadillo_scan_against_mesh_normals() {
     println!(
         "armadillo: agreeing orientation {sign:.4} (global flip {flip}), median angle {median:.2}°, within 10° {close10:.4}, within 20° {close20g:.4} (unflipped {close20:.4}), worst {worst:.1}°"
     );
-    assert!(!flip, "the mesh normals point outward and the top point is oriented +z (the top is convex)");
+    assert!(
+        !flip,
+        "the mesh normals point outward and the top point is oriented +z (the top is convex)"
+    );
     // Measured (k = 16): orientation 0.9998, within 10° 0.789, within 20° 0.972. PCA over 16
     // neighbours of a decimated (irregular) mesh differs from area-weighted face normals by a few
     // degrees almost everywhere and by more at creases; the sign is what MST must get right.

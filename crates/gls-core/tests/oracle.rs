@@ -3,10 +3,10 @@
 //! brute-force twin. Tolerances: 1e-9 relative on stable rows, 1e-6 on unstable rows; a value
 //! whose magnitude is below its natural unit × 1e-3 (τ: t, κ: 1/t, dη: 1/t, dκ: 1/t², others 1)
 //! is compared in absolute terms against that floor. Status and neighbour count must be equal.
-use pharos_test_support::{oracle_dir, read_cloud, read_list};
 use gls_core::fit::{Descriptor, FitStatus};
 use gls_core::multiscale::{evaluate_brute_force, MultiScale};
 use gls_core::point_set::PointSet;
+use pharos_test_support::{oracle_dir, read_cloud, read_list};
 
 struct Row {
     idx: usize,
@@ -64,7 +64,8 @@ fn close(a: f64, b: f64, unit: f64, tol: f64) -> bool {
 fn check<const D: usize>(cloud: &str, csv: &str, scales_file: &str) -> (usize, f64) {
     let (pos, nrm) = read_cloud::<D>(&oracle_dir().join("clouds").join(format!("{cloud}.txt")));
     let set = PointSet::new(pos, nrm).unwrap();
-    let idx: Vec<usize> = read_list(&oracle_dir().join("clouds").join(format!("{cloud}.eval_idx.txt")));
+    let idx: Vec<usize> =
+        read_list(&oracle_dir().join("clouds").join(format!("{cloud}.eval_idx.txt")));
     let scales: Vec<f64> = read_list(&oracle_dir().join("clouds").join(scales_file));
     let rows = read_csv(csv, D);
     assert_eq!(rows.len(), idx.len() * scales.len(), "{csv}: row count");
@@ -73,8 +74,11 @@ fn check<const D: usize>(cloud: &str, csv: &str, scales_file: &str) -> (usize, f
     let fast = ms.evaluate_points(&points, &scales);
     // Every 7th point also through the plain twin (brute force over the whole cloud), at
     // every scale.
-    let plain_rows: Vec<Option<Vec<Descriptor<D>>>> =
-        (0..points.len()).map(|pi| (pi % 7 == 0).then(|| evaluate_brute_force(&set, &set.positions[points[pi]], &scales))).collect();
+    let plain_rows: Vec<Option<Vec<Descriptor<D>>>> = (0..points.len())
+        .map(|pi| {
+            (pi % 7 == 0).then(|| evaluate_brute_force(&set, &set.positions[points[pi]], &scales))
+        })
+        .collect();
     let mut worst = 0.0f64;
     let mut twin_rows = 0;
     for (r, (row, d)) in rows.iter().zip(&fast).enumerate() {
@@ -83,7 +87,9 @@ fn check<const D: usize>(cloud: &str, csv: &str, scales_file: &str) -> (usize, f
         assert_eq!(row.t, scales[k], "{csv} row {r}: t");
         let plain = plain_rows[pi].as_ref().map(|p| p[k]);
         twin_rows += usize::from(plain.is_some());
-        for (label, d) in std::iter::once(("multiscale", d)).chain(plain.as_ref().map(|p| ("brute force", p))) {
+        for (label, d) in
+            std::iter::once(("multiscale", d)).chain(plain.as_ref().map(|p| ("brute force", p)))
+        {
             assert_eq!(d.n_neighbors, row.n, "{csv} row {r} ({label}): n_neighbors");
             assert_eq!(d.status.as_str(), row.status, "{csv} row {r} ({label}): status");
             if d.status == FitStatus::Undefined {
@@ -99,12 +105,24 @@ fn check<const D: usize>(cloud: &str, csv: &str, scales_file: &str) -> (usize, f
                 if d.status == FitStatus::Stable {
                     worst = worst.max(err);
                 }
-                assert!(close(*a, b, *unit, tol), "{csv} row {r} ({label}) idx {} t {}: column {c}: ours {a:e}, Ponca {b:e}", row.idx, row.t);
+                assert!(
+                    close(*a, b, *unit, tol),
+                    "{csv} row {r} ({label}) idx {} t {}: column {c}: ours {a:e}, Ponca {b:e}",
+                    row.idx,
+                    row.t
+                );
             }
-            assert!(close(d.phi, 1.0 - row.vals[phi_col], 1.0, tol), "{csv} row {r}: phi vs 1 - ponca fitness");
+            assert!(
+                close(d.phi, 1.0 - row.vals[phi_col], 1.0, tol),
+                "{csv} row {r}: phi vs 1 - ponca fitness"
+            );
         }
     }
-    assert_eq!(twin_rows, points.len().div_ceil(7) * scales.len(), "{csv}: the twin is compared at every scale");
+    assert_eq!(
+        twin_rows,
+        points.len().div_ceil(7) * scales.len(),
+        "{csv}: the twin is compared at every scale"
+    );
     (rows.len(), worst)
 }
 
@@ -124,5 +142,17 @@ oracle_test!(cylinder, 3, "cylinder", "cylinder.csv", "cylinder.scales.txt");
 oracle_test!(torus, 3, "torus", "torus.csv", "torus.scales.txt");
 oracle_test!(bumpy, 3, "bumpy", "bumpy.csv", "bumpy.scales.txt");
 oracle_test!(curve2d, 2, "curve2d", "curve2d.csv", "curve2d.scales.txt");
-oracle_test!(sphere_small_scales, 3, "sphere", "sphere_small_scales.csv", "sphere.small_scales.txt");
-oracle_test!(curve2d_small_scales, 2, "curve2d", "curve2d_small_scales.csv", "curve2d.small_scales.txt");
+oracle_test!(
+    sphere_small_scales,
+    3,
+    "sphere",
+    "sphere_small_scales.csv",
+    "sphere.small_scales.txt"
+);
+oracle_test!(
+    curve2d_small_scales,
+    2,
+    "curve2d",
+    "curve2d_small_scales.csv",
+    "curve2d.small_scales.txt"
+);

@@ -1,10 +1,10 @@
 //! Per-scale and multi-scale dissimilarity, box priors and the compact descriptor tables
 //! against their reference definitions.
 use gls_core::fit::Descriptor;
-use gls_core::math::Real;
-use gls_core::similarity::*;
-use gls_core::rng::SplitMix64;
 use gls_core::fit::FitStatus;
+use gls_core::math::Real;
+use gls_core::rng::SplitMix64;
+use gls_core::similarity::*;
 
 fn descriptor(t: Real, tau: Real, kappa: Real, phi: Real, v: Real) -> Descriptor<3> {
     let mut d = Descriptor::undefined(t, 20);
@@ -26,7 +26,10 @@ fn per_scale_dissimilarity_is_the_formula() {
     assert!((scale_dissimilarity(&scale_free(&p), &scale_free(&q)) - want).abs() < 1e-15);
     // Scale invariance: the object and the scale scaled by s (τ → sτ, κ → κ/s).
     let s = 13.0;
-    let (ps, qs) = (descriptor(t * s, 0.01 * s, 2.0 / s, 0.9, 0.0), descriptor(t * s, -0.02 * s, 1.0 / s, 0.8, 0.0));
+    let (ps, qs) = (
+        descriptor(t * s, 0.01 * s, 2.0 / s, 0.9, 0.0),
+        descriptor(t * s, -0.02 * s, 1.0 / s, 0.8, 0.0),
+    );
     assert!((scale_dissimilarity(&scale_free(&ps), &scale_free(&qs)) - want).abs() < 1e-14);
 }
 
@@ -36,7 +39,10 @@ fn box_prior_is_normalised_over_the_interval() {
     assert_eq!(box_prior(&t, 0.15, 0.5).unwrap(), vec![0.0, 0.5, 0.5, 0.0]);
     assert_eq!(box_prior(&t, 0.1, 0.8).unwrap(), vec![0.25; 4]);
     // Bounds typed from printed scales stay inside.
-    assert_eq!(box_prior(&t, 0.2 * (1.0 + 1e-12), 0.2 * (1.0 + 1e-12)).unwrap(), vec![0.0, 1.0, 0.0, 0.0]);
+    assert_eq!(
+        box_prior(&t, 0.2 * (1.0 + 1e-12), 0.2 * (1.0 + 1e-12)).unwrap(),
+        vec![0.0, 1.0, 0.0, 0.0]
+    );
     assert!(box_prior(&t, 0.25, 0.3).is_err());
     assert!(box_prior(&t, 0.5, 0.2).is_err());
     assert_eq!(box_prior_indices(4, 1, 2), vec![0.0, 0.5, 0.5, 0.0]);
@@ -55,7 +61,11 @@ fn undefined_scales_are_left_out_and_the_prior_renormalised() {
 }
 
 /// A table of random descriptors (5% undefined), with its rows for the reference.
-fn random_table(n: usize, scales: &[Real], seed: u64) -> (DescriptorTable, Vec<Vec<Descriptor<3>>>) {
+fn random_table(
+    n: usize,
+    scales: &[Real],
+    seed: u64,
+) -> (DescriptorTable, Vec<Vec<Descriptor<3>>>) {
     let mut rng = SplitMix64::new(seed);
     let mut table = DescriptorTable::new(n, scales);
     let mut rows = Vec::new();
@@ -67,7 +77,13 @@ fn random_table(n: usize, scales: &[Real], seed: u64) -> (DescriptorTable, Vec<V
                 if rng.next_f64() < 0.05 {
                     descriptor(t, Real::NAN, 0.0, 0.0, 0.0)
                 } else {
-                    descriptor(t, 0.1 * t * r(&mut rng), r(&mut rng) / t, 0.8 + 0.2 * rng.next_f64(), rng.next_f64())
+                    descriptor(
+                        t,
+                        0.1 * t * r(&mut rng),
+                        r(&mut rng) / t,
+                        0.8 + 0.2 * rng.next_f64(),
+                        rng.next_f64(),
+                    )
                 }
             })
             .collect();
@@ -100,7 +116,14 @@ fn the_table_query_matches_the_reference() {
             }
         }
         assert!(worst < 1e-5, "query {p} [{lo}, {hi}]: worst relative error {worst}");
-        assert_eq!(fast[p], if h.iter().zip(&rows[p]).any(|(&w, d)| w > 0.0 && d.status.is_defined()) { 0.0 } else { f32::NAN });
+        assert_eq!(
+            fast[p],
+            if h.iter().zip(&rows[p]).any(|(&w, d)| w > 0.0 && d.status.is_defined()) {
+                0.0
+            } else {
+                f32::NAN
+            }
+        );
     }
 }
 
@@ -108,7 +131,8 @@ fn the_table_query_matches_the_reference() {
 fn the_table_keeps_fields_per_scale_and_feature_values() {
     let scales = [0.1, 0.2, 0.4];
     let mut table = DescriptorTable::new(2, &scales);
-    let rows: Vec<Descriptor<3>> = (0..6).map(|r| descriptor(scales[r % 3], 0.01, 3.0, 0.9, r as Real)).collect();
+    let rows: Vec<Descriptor<3>> =
+        (0..6).map(|r| descriptor(scales[r % 3], 0.01, 3.0, 0.9, r as Real)).collect();
     table.set_rows(0, &rows);
     assert_eq!(table.field(Field::V, 1), &[1.0, 4.0]);
     assert_eq!(table.field(Field::KappaT, 2), &[1.2f32, 1.2f32]);

@@ -13,13 +13,13 @@
 //! (|Δ(τ/t)|, |Δ(tκ)| ≤ 0.01·max(1, |exact|), |Δφ| ≤ 0.01) and the worst error.
 
 use gls_core::fit::{Descriptor, FitStatus};
-use pharos_formats::parse_text;
 use gls_core::lod::{Pyramid, DEFAULT_FRACTION};
 use gls_core::math::to_points;
 use gls_core::multiscale::MultiScale;
 use gls_core::point_set::PointSet;
 use gls_core::scales::{scale_set, Spacing};
 use gls_gpu::{Evaluator, Gpu, Mode, Prepared};
+use pharos_formats::parse_text;
 use std::time::Instant;
 
 const PONCA_CPU_S: f64 = 692.3;
@@ -45,7 +45,13 @@ struct Args {
 }
 
 fn args() -> Args {
-    let mut a = Args { cloud: "../shared/oracle/clouds/perf_bumpy_noisy_170k.txt".into(), subset: None, fraction: DEFAULT_FRACTION, tmax_diag: 0.33, skip: Vec::new() };
+    let mut a = Args {
+        cloud: "../shared/oracle/clouds/perf_bumpy_noisy_170k.txt".into(),
+        subset: None,
+        fraction: DEFAULT_FRACTION,
+        tmax_diag: 0.33,
+        skip: Vec::new(),
+    };
     let v: Vec<String> = std::env::args().skip(1).collect();
     let mut i = 0;
     while i < v.len() {
@@ -105,11 +111,16 @@ fn main() {
     let t0 = Instant::now();
     let bytes = std::fs::read(&a.cloud).unwrap_or_else(|e| panic!("{}: {e}", a.cloud));
     let cloud = parse_text(&bytes, 3).expect("x y z nx ny nz text");
-    let set = PointSet::new(to_points::<3>(&cloud.positions), to_points::<3>(cloud.normals.as_ref().expect("normals"))).unwrap();
+    let set = PointSet::new(
+        to_points::<3>(&cloud.positions),
+        to_points::<3>(cloud.normals.as_ref().expect("normals")),
+    )
+    .unwrap();
     let tmax = a.tmax_diag * set.diagonal();
     let scales = scale_set(0.0101, tmax, 20, Spacing::Geometric).unwrap();
     let stride = a.subset.map_or(1, |k| (set.len() / k.max(1)).max(1));
-    let points: Vec<usize> = (0..set.len()).step_by(stride).take(a.subset.unwrap_or(usize::MAX)).collect();
+    let points: Vec<usize> =
+        (0..set.len()).step_by(stride).take(a.subset.unwrap_or(usize::MAX)).collect();
     let share = points.len() as f64 / set.len() as f64;
     println!("cloud {}: {} points (read in {:.2} s); {} evaluated; 20 scales {:.4}..{:.4} ({}% of the diagonal); LOD fraction {}", a.cloud, set.len(), t0.elapsed().as_secs_f64(), points.len(), scales[0], tmax, a.tmax_diag * 100.0, a.fraction);
     println!("threads: {}", std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -128,19 +139,39 @@ fn main() {
 
     // Exact CPU (the reference of every error column).
     let skip_exact = a.skip.iter().any(|s| s == "exact-cpu");
-    let (exact, w, c) = if skip_exact { (Vec::new(), 0.0, 0.0) } else { time(&mut || MultiScale::new(&set).evaluate_points(&points, &scales)) };
+    let (exact, w, c) = if skip_exact {
+        (Vec::new(), 0.0, 0.0)
+    } else {
+        time(&mut || MultiScale::new(&set).evaluate_points(&points, &scales))
+    };
     if !skip_exact {
         rows.push(("exact CPU (multiscale, f64)".into(), w, c, None));
     }
-    let errors = |got: &[Descriptor<3>], exact: &[Descriptor<3>]| if exact.is_empty() { ([f64::NAN; 3], [f64::NAN; 3]) } else { errors(got, exact) };
-    let per_scale = |name: &str, got: &[Descriptor<3>], exact: &[Descriptor<3>], s: usize| if !exact.is_empty() { per_scale(name, got, exact, s) };
+    let errors = |got: &[Descriptor<3>], exact: &[Descriptor<3>]| {
+        if exact.is_empty() {
+            ([f64::NAN; 3], [f64::NAN; 3])
+        } else {
+            errors(got, exact)
+        }
+    };
+    let per_scale = |name: &str, got: &[Descriptor<3>], exact: &[Descriptor<3>], s: usize| {
+        if !exact.is_empty() {
+            per_scale(name, got, exact, s)
+        }
+    };
 
     // LOD CPU, pyramid build included.
     let (lod, w, c) = time(&mut || {
         let b0 = Instant::now();
         let pyr = Pyramid::build(&set, a.fraction);
         let plan = pyr.plan(&scales);
-        println!("LOD pyramid: {} levels, samples {:?}, built in {:.3} s; levels per scale {:?}", pyr.levels.len(), pyr.levels.iter().map(|l| l.samples.len()).collect::<Vec<_>>(), b0.elapsed().as_secs_f64(), plan.iter().map(|p| p.level).collect::<Vec<_>>());
+        println!(
+            "LOD pyramid: {} levels, samples {:?}, built in {:.3} s; levels per scale {:?}",
+            pyr.levels.len(),
+            pyr.levels.iter().map(|l| l.samples.len()).collect::<Vec<_>>(),
+            b0.elapsed().as_secs_f64(),
+            plan.iter().map(|p| p.level).collect::<Vec<_>>()
+        );
         pyr.evaluate_points(&set.positions, &points, &scales, &plan)
     });
     rows.push(("LOD CPU (f64)".into(), w, c, Some(errors(&lod, &exact))));
@@ -152,15 +183,24 @@ fn main() {
         Ok(gpu) => {
             println!("GPU adapter: {}", gpu.describe());
             let ev = Evaluator::new(&gpu);
-            println!("workgroup {} invocations, chunk {} points", ev.moments.workgroup, ev.chunk_size(&gpu, scales.len()));
-            for (name, mode, key) in [("exact GPU (f32)", Mode::Exact, "exact-gpu"), ("LOD GPU (f32)", Mode::Lod { fraction: a.fraction }, "lod-gpu")] {
+            println!(
+                "workgroup {} invocations, chunk {} points",
+                ev.moments.workgroup,
+                ev.chunk_size(&gpu, scales.len())
+            );
+            for (name, mode, key) in [
+                ("exact GPU (f32)", Mode::Exact, "exact-gpu"),
+                ("LOD GPU (f32)", Mode::Lod { fraction: a.fraction }, "lod-gpu"),
+            ] {
                 if a.skip.iter().any(|s| s == key) {
                     println!("{name}: skipped (--skip {key})");
                     continue;
                 }
                 let (got, w, c) = time(&mut || {
                     let prepared = Prepared::new(&gpu, &set, mode).expect("upload");
-                    prepared.evaluate_blocking(&gpu, &ev, &set, &points, &scales).expect("GPU evaluation")
+                    prepared
+                        .evaluate_blocking(&gpu, &ev, &set, &points, &scales)
+                        .expect("GPU evaluation")
                 });
                 rows.push((name.into(), w, c, Some(errors(&got, &exact))));
                 per_scale(name, &got, &exact, scales.len());
@@ -173,10 +213,17 @@ fn main() {
     println!("|---|---|---|---|---|---|---|");
     for (name, w, c, e) in &rows {
         let (within, worst) = match e {
-            Some((wi, wo)) => (format!("{:.2}, {:.2}, {:.2}", wi[0], wi[1], wi[2]), format!("{:.1e}, {:.1e}, {:.1e}", wo[0], wo[1], wo[2])),
+            Some((wi, wo)) => (
+                format!("{:.2}, {:.2}, {:.2}", wi[0], wi[1], wi[2]),
+                format!("{:.1e}, {:.1e}, {:.1e}", wo[0], wo[1], wo[2]),
+            ),
             None => ("(reference)".into(), "-".into()),
         };
-        println!("| {name} | {w:.2} | {c:.2} | {:.0}× | {:.0}× | {within} | {worst} |", PONCA_CPU_S * share / c, PONCA_WALL_S * share / w);
+        println!(
+            "| {name} | {w:.2} | {c:.2} | {:.0}× | {:.0}× | {within} | {worst} |",
+            PONCA_CPU_S * share / c,
+            PONCA_WALL_S * share / w
+        );
     }
     println!();
     println!("Thesis (GTX 580, 2011): 173k points × 20 scales in {THESIS_GTX580_S} s; Ponca (PERF.md, 2 vCPU): {PONCA_CPU_S} s CPU, {PONCA_WALL_S} s wall.");

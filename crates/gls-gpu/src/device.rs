@@ -48,7 +48,10 @@ fn backends() -> wgpu::Backends {
 }
 
 fn instance() -> wgpu::Instance {
-    wgpu::Instance::new(wgpu::InstanceDescriptor { backends: backends(), ..wgpu::InstanceDescriptor::new_without_display_handle() })
+    wgpu::Instance::new(wgpu::InstanceDescriptor {
+        backends: backends(),
+        ..wgpu::InstanceDescriptor::new_without_display_handle()
+    })
 }
 
 impl Gpu {
@@ -57,7 +60,10 @@ impl Gpu {
     pub async fn acquire() -> Result<Gpu, GpuError> {
         let instance = instance();
         let adapter = instance
-            .request_adapter(&wgpu::RequestAdapterOptions { power_preference: wgpu::PowerPreference::HighPerformance, ..Default::default() })
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                ..Default::default()
+            })
             .await
             .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
         Self::from_adapter(adapter).await
@@ -112,7 +118,12 @@ impl Gpu {
         let adapter = adapters
             .into_iter()
             .find(|a| a.get_info().name.to_ascii_lowercase().contains(&want))
-            .ok_or_else(|| GpuError::NoAdapter(format!("no adapter named like '{name}' (found: {})", adapter_names().join(", "))))?;
+            .ok_or_else(|| {
+                GpuError::NoAdapter(format!(
+                    "no adapter named like '{name}' (found: {})",
+                    adapter_names().join(", ")
+                ))
+            })?;
         pollster::block_on(Self::from_adapter(adapter))
     }
 }
@@ -120,5 +131,8 @@ impl Gpu {
 /// Every adapter the instance can see (native), one line each; no `vulkaninfo` needed.
 #[cfg(not(target_arch = "wasm32"))]
 pub fn adapter_names() -> Vec<String> {
-    pollster::block_on(instance().enumerate_adapters(backends())).iter().map(|a| describe(&a.get_info())).collect()
+    pollster::block_on(instance().enumerate_adapters(backends()))
+        .iter()
+        .map(|a| describe(&a.get_info()))
+        .collect()
 }

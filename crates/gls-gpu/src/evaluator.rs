@@ -74,13 +74,21 @@ fn embed<const D: usize>(p: &Vector<D>) -> [f64; 3] {
 /// f32 at or below `v`.
 fn round_down(v: f64) -> f32 {
     let f = v as f32;
-    if f as f64 > v { f.next_down() } else { f }
+    if f as f64 > v {
+        f.next_down()
+    } else {
+        f
+    }
 }
 
 /// f32 at or above `v`.
 fn round_up(v: f64) -> f32 {
     let f = v as f32;
-    if (f as f64) < v { f.next_up() } else { f }
+    if (f as f64) < v {
+        f.next_up()
+    } else {
+        f
+    }
 }
 
 fn tree_depth<const D: usize>(tree: &gls_core::kdtree::KdTree<D>) -> usize {
@@ -101,7 +109,12 @@ fn tree_depth<const D: usize>(tree: &gls_core::kdtree::KdTree<D>) -> usize {
 }
 
 fn create_buffer(gpu: &Gpu, label: &str, bytes: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {
-    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size: bytes.len().max(64) as u64, usage: usage | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: bytes.len().max(64) as u64,
+        usage: usage | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
     gpu.queue.write_buffer(&buffer, 0, bytes);
     buffer
 }
@@ -123,7 +136,8 @@ impl GpuCloud {
                 hi[k] = hi[k].max(q[k]);
             }
         }
-        let centre: [f64; 3] = std::array::from_fn(|k| if lo[k].is_finite() { 0.5 * (lo[k] + hi[k]) } else { 0.0 });
+        let centre: [f64; 3] =
+            std::array::from_fn(|k| if lo[k].is_finite() { 0.5 * (lo[k] + hi[k]) } else { 0.0 });
         let mut nodes: Vec<GpuNode> = Vec::new();
         let mut samples: Vec<GpuSample> = Vec::new();
         let mut second: Vec<GpuSecond> = Vec::new();
@@ -132,7 +146,9 @@ impl GpuCloud {
         for level in &pyramid.levels {
             let depth = tree_depth(&level.tree);
             if depth >= STACK {
-                return Err(GpuError::Work(format!("kd-tree depth {depth} exceeds the kernels' stack ({STACK})")));
+                return Err(GpuError::Work(format!(
+                    "kd-tree depth {depth} exceeds the kernels' stack ({STACK})"
+                )));
             }
             let node_base = nodes.len() as u32;
             let slot_base = samples.len() as u32;
@@ -182,7 +198,11 @@ impl GpuCloud {
             }
         }
         let limit = binding_limit(gpu);
-        for (what, bytes) in [("samples", std::mem::size_of_val(samples.as_slice())), ("nodes", std::mem::size_of_val(nodes.as_slice())), ("second", std::mem::size_of_val(second.as_slice()))] {
+        for (what, bytes) in [
+            ("samples", std::mem::size_of_val(samples.as_slice())),
+            ("nodes", std::mem::size_of_val(nodes.as_slice())),
+            ("second", std::mem::size_of_val(second.as_slice())),
+        ] {
             if bytes as u64 > limit {
                 return Err(GpuError::Work(format!("{what}: {bytes} bytes exceed the device's storage binding limit ({limit} bytes)")));
             }
@@ -193,9 +213,24 @@ impl GpuCloud {
             slot_of[i as usize] = slot as u32;
         }
         Ok(GpuCloud {
-            nodes: create_buffer(gpu, "gls nodes", bytemuck::cast_slice(&nodes), wgpu::BufferUsages::STORAGE),
-            samples: create_buffer(gpu, "gls samples", bytemuck::cast_slice(&samples), wgpu::BufferUsages::STORAGE),
-            second: create_buffer(gpu, "gls second", bytemuck::cast_slice(&second), wgpu::BufferUsages::STORAGE),
+            nodes: create_buffer(
+                gpu,
+                "gls nodes",
+                bytemuck::cast_slice(&nodes),
+                wgpu::BufferUsages::STORAGE,
+            ),
+            samples: create_buffer(
+                gpu,
+                "gls samples",
+                bytemuck::cast_slice(&samples),
+                wgpu::BufferUsages::STORAGE,
+            ),
+            second: create_buffer(
+                gpu,
+                "gls second",
+                bytemuck::cast_slice(&second),
+                wgpu::BufferUsages::STORAGE,
+            ),
             merged_base,
             roots,
             cells: pyramid.levels.iter().map(|l| l.cell).collect(),
@@ -251,7 +286,11 @@ impl GpuCloud {
                 .iter()
                 .flat_map(|&id| {
                     let n = &self.host_nodes[id as usize];
-                    if n.left == 0 { vec![id] } else { vec![n.left, n.right] }
+                    if n.left == 0 {
+                        vec![id]
+                    } else {
+                        vec![n.left, n.right]
+                    }
                 })
                 .collect();
         }
@@ -264,7 +303,11 @@ fn subtree_costs(nodes: &[GpuNode], _roots: &[u32]) -> Vec<u64> {
     let mut cost = vec![0u64; nodes.len()];
     for id in (0..nodes.len()).rev() {
         let n = &nodes[id];
-        cost[id] = 1 + if n.left == 0 { (n.end - n.start) as u64 + 1 } else { cost[n.left as usize] + cost[n.right as usize] };
+        cost[id] = 1 + if n.left == 0 {
+            (n.end - n.start) as u64 + 1
+        } else {
+            cost[n.left as usize] + cost[n.right as usize]
+        };
     }
     cost
 }
@@ -299,7 +342,11 @@ impl std::future::Future for MapFuture {
     }
 }
 
-async fn read_back<T: bytemuck::Pod>(gpu: &Gpu, buffer: &wgpu::Buffer, count: usize) -> Result<Vec<T>, GpuError> {
+async fn read_back<T: bytemuck::Pod>(
+    gpu: &Gpu,
+    buffer: &wgpu::Buffer,
+    count: usize,
+) -> Result<Vec<T>, GpuError> {
     let bytes = (count * std::mem::size_of::<T>()) as u64;
     let slice = buffer.slice(..bytes);
     let state = Arc::new(Mutex::new((None, None::<Waker>)));
@@ -312,11 +359,14 @@ async fn read_back<T: bytemuck::Pod>(gpu: &Gpu, buffer: &wgpu::Buffer, count: us
         }
     });
     #[cfg(not(target_arch = "wasm32"))]
-    gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| GpuError::Work(e.to_string()))?;
+    gpu.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| GpuError::Work(e.to_string()))?;
     #[cfg(target_arch = "wasm32")]
     let _ = gpu;
     MapFuture(state).await.map_err(|e| GpuError::Work(format!("map_async: {e}")))?;
-    let view = slice.get_mapped_range().map_err(|e| GpuError::Work(format!("mapped range: {e:?}")))?;
+    let view =
+        slice.get_mapped_range().map_err(|e| GpuError::Work(format!("mapped range: {e:?}")))?;
     let out = bytemuck::cast_slice::<u8, T>(&view).to_vec();
     drop(view);
     buffer.unmap();
@@ -326,7 +376,11 @@ async fn read_back<T: bytemuck::Pod>(gpu: &Gpu, buffer: &wgpu::Buffer, count: us
 impl Evaluator {
     pub fn new(gpu: &Gpu) -> Evaluator {
         let wg = workgroup_size(&gpu.limits);
-        Evaluator { moments: MomentsKernel::new(&gpu.device, wg), fit: FitKernel::new(&gpu.device, wg), max_chunk: DEFAULT_MAX_CHUNK }
+        Evaluator {
+            moments: MomentsKernel::new(&gpu.device, wg),
+            fit: FitKernel::new(&gpu.device, wg),
+            max_chunk: DEFAULT_MAX_CHUNK,
+        }
     }
 
     /// The points of one chunk with `n_slots` work slots (bins) per point on this device.
@@ -350,13 +404,19 @@ impl Evaluator {
     ) -> Result<Vec<Descriptor<D>>, GpuError> {
         let s = scales.len();
         if s == 0 || s > MAX_SCALES {
-            return Err(GpuError::Work(format!("{s} scales: the GPU path takes 1 to {MAX_SCALES}")));
+            return Err(GpuError::Work(format!(
+                "{s} scales: the GPU path takes 1 to {MAX_SCALES}"
+            )));
         }
         if plan.len() != s {
             return Err(GpuError::Work("one plan entry per scale".into()));
         }
         if let Some(bad) = plan.iter().find(|p| p.level >= cloud.roots.len()) {
-            return Err(GpuError::Work(format!("the plan uses level {} but the cloud has {} levels", bad.level, cloud.roots.len())));
+            return Err(GpuError::Work(format!(
+                "the plan uses level {} but the cloud has {} levels",
+                bad.level,
+                cloud.roots.len()
+            )));
         }
         let mut budget = WALK_BUDGET;
         loop {
@@ -364,7 +424,11 @@ impl Evaluator {
             match self.run(gpu, cloud, positions, points, scales, &table, &slots).await? {
                 Some(rows) => return Ok(rows),
                 None if budget > 1000 => budget /= 2,
-                None => return Err(GpuError::Work("a walk still reaches the iteration cap with the smallest budget".into())),
+                None => {
+                    return Err(GpuError::Work(
+                        "a walk still reaches the iteration cap with the smallest budget".into(),
+                    ))
+                }
             }
         }
     }
@@ -400,7 +464,11 @@ impl Evaluator {
                 if cloud.subtree_cost[part as usize] <= budget {
                     return 0;
                 }
-                let est = probes.iter().map(|p| cloud.walk_cost(part, p, t2 as f64, r_in2 as f64)).max().unwrap_or(0);
+                let est = probes
+                    .iter()
+                    .map(|p| cloud.walk_cost(part, p, t2 as f64, r_in2 as f64))
+                    .max()
+                    .unwrap_or(0);
                 est + est / 2
             };
             let mut parts = vec![root];
@@ -451,11 +519,31 @@ impl Evaluator {
         let max_dim = gpu.limits.max_compute_workgroups_per_dimension;
         let n_max = chunk.min(points.len()).max(1);
         let usage_rw = wgpu::BufferUsages::STORAGE;
-        let queries_buf = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("gls queries"), size: (n_max * std::mem::size_of::<GpuQuery>()) as u64, usage: usage_rw | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
-        let bins_buf = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("gls bins"), size: (n_max * n_slots * std::mem::size_of::<GpuBin>()) as u64, usage: usage_rw, mapped_at_creation: false });
+        let queries_buf = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("gls queries"),
+            size: (n_max * std::mem::size_of::<GpuQuery>()) as u64,
+            usage: usage_rw | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bins_buf = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("gls bins"),
+            size: (n_max * n_slots * std::mem::size_of::<GpuBin>()) as u64,
+            usage: usage_rw,
+            mapped_at_creation: false,
+        });
         let out_bytes = (n_max * s * std::mem::size_of::<GpuDescriptor>()) as u64;
-        let out_buf = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("gls out"), size: out_bytes, usage: usage_rw | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
-        let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("gls staging"), size: out_bytes, usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+        let out_buf = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("gls out"),
+            size: out_bytes,
+            usage: usage_rw | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("gls staging"),
+            size: out_bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
         // This call's uniform: a buffer shared between calls would let one thread's write land
         // between another's write and submit.
         let params_buf = gpu.device.create_buffer(&wgpu::BufferDescriptor {
@@ -464,7 +552,15 @@ impl Evaluator {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let moments_bg = self.moments.bind(&gpu.device, &params_buf, &cloud.nodes, &cloud.samples, &queries_buf, &bins_buf, &cloud.second);
+        let moments_bg = self.moments.bind(
+            &gpu.device,
+            &params_buf,
+            &cloud.nodes,
+            &cloud.samples,
+            &queries_buf,
+            &bins_buf,
+            &cloud.second,
+        );
         let fit_bg = self.fit.bind(&gpu.device, &params_buf, &bins_buf, &out_buf);
 
         let mut rows: Vec<Option<Descriptor<D>>> = vec![None; points.len() * s];
@@ -474,16 +570,37 @@ impl Evaluator {
                 .iter()
                 .map(|&r| {
                     let p = embed(&positions[points[r as usize]]);
-                    let parts: [(f32, f32); 3] = std::array::from_fn(|k| split(p[k] - cloud.centre[k]));
-                    GpuQuery { hi: std::array::from_fn(|k| parts[k].0), lo: std::array::from_fn(|k| parts[k].1), ..Default::default() }
+                    let parts: [(f32, f32); 3] =
+                        std::array::from_fn(|k| split(p[k] - cloud.centre[k]));
+                    GpuQuery {
+                        hi: std::array::from_fn(|k| parts[k].0),
+                        lo: std::array::from_fn(|k| parts[k].1),
+                        ..Default::default()
+                    }
                 })
                 .collect();
-            let params = GpuParams { n_queries: n as u32, n_scales: s as u32, dim: D as u32, n_slots: n_slots as u32, merged_base: cloud.merged_base, _pad0: 0, _pad1: 0, _pad2: 0, scales: *table, slots };
+            let params = GpuParams {
+                n_queries: n as u32,
+                n_scales: s as u32,
+                dim: D as u32,
+                n_slots: n_slots as u32,
+                merged_base: cloud.merged_base,
+                _pad0: 0,
+                _pad1: 0,
+                _pad2: 0,
+                scales: *table,
+                slots,
+            };
             gpu.queue.write_buffer(&params_buf, 0, bytemuck::bytes_of(&params));
             gpu.queue.write_buffer(&queries_buf, 0, bytemuck::cast_slice(&queries));
-            let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("gls chunk") });
+            let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("gls chunk"),
+            });
             {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("gls"), timestamp_writes: None });
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("gls"),
+                    timestamp_writes: None,
+                });
                 self.moments.dispatch(&mut pass, &moments_bg, (n * n_slots) as u64, max_dim);
                 self.fit.dispatch(&mut pass, &fit_bg, (n * s) as u64, max_dim);
             }
@@ -539,6 +656,14 @@ pub fn to_descriptor<const D: usize>(g: &GpuDescriptor, t: Real) -> Descriptor<D
         n_neighbors: count,
         status,
     };
-    let finite = [d.tau, d.kappa, d.phi, d.dtau, d.dkappa, d.v].iter().chain(d.eta.iter()).chain(d.deta.iter()).all(|x| x.is_finite());
-    if finite { d } else { Descriptor::undefined(t, count) }
+    let finite = [d.tau, d.kappa, d.phi, d.dtau, d.dkappa, d.v]
+        .iter()
+        .chain(d.eta.iter())
+        .chain(d.deta.iter())
+        .all(|x| x.is_finite());
+    if finite {
+        d
+    } else {
+        Descriptor::undefined(t, count)
+    }
 }

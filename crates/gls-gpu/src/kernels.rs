@@ -7,19 +7,29 @@ use crate::layout::{GpuBin, GpuDescriptor, GpuNode, GpuParams, GpuQuery, GpuSamp
 /// before each kernel's own file.
 pub const COMMON_WGSL: &str = include_str!("../../../shaders/gls_common.wgsl");
 /// The WGSL source of the moments kernel: `gls_common.wgsl` then `shaders/gls_moments.wgsl`.
-pub const MOMENTS_WGSL: &str = concat!(include_str!("../../../shaders/gls_common.wgsl"), include_str!("../../../shaders/gls_moments.wgsl"));
+pub const MOMENTS_WGSL: &str = concat!(
+    include_str!("../../../shaders/gls_common.wgsl"),
+    include_str!("../../../shaders/gls_moments.wgsl")
+);
 /// The WGSL source of the fit kernel: `gls_common.wgsl` then `shaders/gls_fit.wgsl`.
-pub const FIT_WGSL: &str = concat!(include_str!("../../../shaders/gls_common.wgsl"), include_str!("../../../shaders/gls_fit.wgsl"));
+pub const FIT_WGSL: &str = concat!(
+    include_str!("../../../shaders/gls_common.wgsl"),
+    include_str!("../../../shaders/gls_fit.wgsl")
+);
 
 /// Every kernel: (its file in shaders/, the whole source given to the device, entry point).
-pub const KERNELS: [(&str, &str, &str); 2] = [("gls_moments.wgsl", MOMENTS_WGSL, "moments"), ("gls_fit.wgsl", FIT_WGSL, "fit")];
+pub const KERNELS: [(&str, &str, &str); 2] =
+    [("gls_moments.wgsl", MOMENTS_WGSL, "moments"), ("gls_fit.wgsl", FIT_WGSL, "fit")];
 
 /// Preferred workgroup size (the shaders' default of the `WG` override).
 pub const PREFERRED_WORKGROUP: u32 = 64;
 
 /// The workgroup size for these limits: 64, or less where the device allows less.
 pub fn workgroup_size(limits: &wgpu::Limits) -> u32 {
-    PREFERRED_WORKGROUP.min(limits.max_compute_invocations_per_workgroup).min(limits.max_compute_workgroup_size_x).max(1)
+    PREFERRED_WORKGROUP
+        .min(limits.max_compute_invocations_per_workgroup)
+        .min(limits.max_compute_workgroup_size_x)
+        .max(1)
 }
 
 /// The workgroup grid covering `invocations` at `wg` per group: along x, then y when x would
@@ -38,7 +48,11 @@ fn uniform_entry(binding: u32, size: usize) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: wgpu::BufferSize::new(size as u64) },
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: wgpu::BufferSize::new(size as u64),
+        },
         count: None,
     }
 }
@@ -47,21 +61,42 @@ fn storage_entry(binding: u32, read_only: bool, element: usize) -> wgpu::BindGro
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only }, has_dynamic_offset: false, min_binding_size: wgpu::BufferSize::new(element as u64) },
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: wgpu::BufferSize::new(element as u64),
+        },
         count: None,
     }
 }
 
-fn pipeline(device: &wgpu::Device, label: &str, source: &str, entry: &str, layout: &wgpu::BindGroupLayout, wg: u32) -> wgpu::ComputePipeline {
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some(label), source: wgpu::ShaderSource::Wgsl(source.into()) });
-    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some(label), bind_group_layouts: &[Some(layout)], immediate_size: 0 });
+fn pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    source: &str,
+    entry: &str,
+    layout: &wgpu::BindGroupLayout,
+    wg: u32,
+) -> wgpu::ComputePipeline {
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(label),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(layout)],
+        immediate_size: 0,
+    });
     let constants = [("WG", wg as f64)];
     device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
         label: Some(label),
         layout: Some(&pipeline_layout),
         module: &module,
         entry_point: Some(entry),
-        compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, zero_initialize_workgroup_memory: false },
+        compilation_options: wgpu::PipelineCompilationOptions {
+            constants: &constants,
+            zero_initialize_workgroup_memory: false,
+        },
         cache: None,
     })
 }
@@ -70,7 +105,14 @@ fn entire(buffer: &wgpu::Buffer) -> wgpu::BindingResource<'_> {
     buffer.as_entire_binding()
 }
 
-fn dispatch(pass: &mut wgpu::ComputePass<'_>, pipeline: &wgpu::ComputePipeline, bind_group: &wgpu::BindGroup, invocations: u64, wg: u32, max_per_dim: u32) {
+fn dispatch(
+    pass: &mut wgpu::ComputePass<'_>,
+    pipeline: &wgpu::ComputePipeline,
+    bind_group: &wgpu::BindGroup,
+    invocations: u64,
+    wg: u32,
+    max_per_dim: u32,
+) {
     let (x, y) = grid(invocations, wg, max_per_dim);
     pass.set_pipeline(pipeline);
     pass.set_bind_group(0, bind_group, &[]);
@@ -104,7 +146,16 @@ impl MomentsKernel {
     }
 
     #[allow(clippy::too_many_arguments)]
-    pub fn bind(&self, device: &wgpu::Device, params: &wgpu::Buffer, nodes: &wgpu::Buffer, samples: &wgpu::Buffer, queries: &wgpu::Buffer, bins: &wgpu::Buffer, second: &wgpu::Buffer) -> wgpu::BindGroup {
+    pub fn bind(
+        &self,
+        device: &wgpu::Device,
+        params: &wgpu::Buffer,
+        nodes: &wgpu::Buffer,
+        samples: &wgpu::Buffer,
+        queries: &wgpu::Buffer,
+        bins: &wgpu::Buffer,
+        second: &wgpu::Buffer,
+    ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("gls_moments"),
             layout: &self.layout,
@@ -120,7 +171,13 @@ impl MomentsKernel {
     }
 
     /// Records the dispatch of `n_queries × n_scales` invocations.
-    pub fn dispatch(&self, pass: &mut wgpu::ComputePass<'_>, bind_group: &wgpu::BindGroup, invocations: u64, max_per_dim: u32) {
+    pub fn dispatch(
+        &self,
+        pass: &mut wgpu::ComputePass<'_>,
+        bind_group: &wgpu::BindGroup,
+        invocations: u64,
+        max_per_dim: u32,
+    ) {
         dispatch(pass, &self.pipeline, bind_group, invocations, self.workgroup, max_per_dim);
     }
 }
@@ -147,7 +204,13 @@ impl FitKernel {
         FitKernel { layout, pipeline, workgroup }
     }
 
-    pub fn bind(&self, device: &wgpu::Device, params: &wgpu::Buffer, bins: &wgpu::Buffer, out: &wgpu::Buffer) -> wgpu::BindGroup {
+    pub fn bind(
+        &self,
+        device: &wgpu::Device,
+        params: &wgpu::Buffer,
+        bins: &wgpu::Buffer,
+        out: &wgpu::Buffer,
+    ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("gls_fit"),
             layout: &self.layout,
@@ -159,7 +222,13 @@ impl FitKernel {
         })
     }
 
-    pub fn dispatch(&self, pass: &mut wgpu::ComputePass<'_>, bind_group: &wgpu::BindGroup, invocations: u64, max_per_dim: u32) {
+    pub fn dispatch(
+        &self,
+        pass: &mut wgpu::ComputePass<'_>,
+        bind_group: &wgpu::BindGroup,
+        invocations: u64,
+        max_per_dim: u32,
+    ) {
         dispatch(pass, &self.pipeline, bind_group, invocations, self.workgroup, max_per_dim);
     }
 }

@@ -54,14 +54,28 @@ impl<const D: usize> Prepared<D> {
     }
 
     /// Descriptors of the cloud points `points` at every scale, point-major.
-    pub async fn evaluate(&self, gpu: &Gpu, evaluator: &Evaluator, set: &PointSet<D>, points: &[usize], scales: &[Real]) -> Result<Vec<Descriptor<D>>, GpuError> {
+    pub async fn evaluate(
+        &self,
+        gpu: &Gpu,
+        evaluator: &Evaluator,
+        set: &PointSet<D>,
+        points: &[usize],
+        scales: &[Real],
+    ) -> Result<Vec<Descriptor<D>>, GpuError> {
         let plan = self.plan(scales);
         evaluator.evaluate_points(gpu, &self.cloud, &set.positions, points, scales, &plan).await
     }
 
     /// [`Prepared::evaluate`], blocking (native only).
     #[cfg(not(target_arch = "wasm32"))]
-    pub fn evaluate_blocking(&self, gpu: &Gpu, evaluator: &Evaluator, set: &PointSet<D>, points: &[usize], scales: &[Real]) -> Result<Vec<Descriptor<D>>, GpuError> {
+    pub fn evaluate_blocking(
+        &self,
+        gpu: &Gpu,
+        evaluator: &Evaluator,
+        set: &PointSet<D>,
+        points: &[usize],
+        scales: &[Real],
+    ) -> Result<Vec<Descriptor<D>>, GpuError> {
         pollster::block_on(self.evaluate(gpu, evaluator, set, points, scales))
     }
 }

@@ -36,10 +36,26 @@ const MAX_COUNT_DIFFER: f64 = 0.005;
 
 fn check_stats(label: &str, s: &Stats, unstable: bool) {
     print(label, s);
-    assert!((s.count_differs as f64) <= MAX_COUNT_DIFFER * s.rows.max(1) as f64 + 1.0, "{label}: {} of {} rows differ in neighbour count", s.count_differs, s.rows);
-    assert!(s.status_differs <= s.count_differs, "{label}: status differs where the count does not");
+    assert!(
+        (s.count_differs as f64) <= MAX_COUNT_DIFFER * s.rows.max(1) as f64 + 1.0,
+        "{label}: {} of {} rows differ in neighbour count",
+        s.count_differs,
+        s.rows
+    );
+    assert!(
+        s.status_differs <= s.count_differs,
+        "{label}: status differs where the count does not"
+    );
     for (k, (name, w)) in s.names.iter().zip(&s.worst).enumerate() {
-        let tol = if unstable { TOL_UNSTABLE } else if k < 3 { TOL_VALUE } else if k < 6 { TOL_DERIVATIVE } else { TOL_V };
+        let tol = if unstable {
+            TOL_UNSTABLE
+        } else if k < 3 {
+            TOL_VALUE
+        } else if k < 6 {
+            TOL_DERIVATIVE
+        } else {
+            TOL_V
+        };
         assert!(*w <= tol, "{label}: {name} worst error {w:e} > {tol:e}");
     }
     let tol_eta = if unstable { TOL_UNSTABLE } else { TOL_VALUE };
@@ -48,7 +64,12 @@ fn check_stats(label: &str, s: &Stats, unstable: bool) {
 
 fn counts_within_one<const D: usize>(label: &str, got: &[Descriptor<D>], want: &[Descriptor<D>]) {
     for (r, (g, w)) in got.iter().zip(want).enumerate() {
-        assert!(g.n_neighbors.abs_diff(w.n_neighbors) <= 1, "{label} row {r}: count {} vs {}", g.n_neighbors, w.n_neighbors);
+        assert!(
+            g.n_neighbors.abs_diff(w.n_neighbors) <= 1,
+            "{label} row {r}: count {} vs {}",
+            g.n_neighbors,
+            w.n_neighbors
+        );
     }
 }
 
@@ -62,11 +83,21 @@ fn run<const D: usize>(cloud: &str, scales_file: &str) {
     let exact_pyr = Pyramid::exact_with_leaf_size(&set, gls_gpu::EXACT_LEAF_SIZE);
     let cloud_gpu = GpuCloud::upload(gpu, &exact_pyr).unwrap();
     let plan = Pyramid::<D>::exact_plan(&scales);
-    let got = ev.evaluate_points_blocking(gpu, &cloud_gpu, &set.positions, &points, &scales, &plan).unwrap();
+    let got = ev
+        .evaluate_points_blocking(gpu, &cloud_gpu, &set.positions, &points, &scales, &plan)
+        .unwrap();
     let want = MultiScale::new(&set).evaluate_points(&points, &scales);
     counts_within_one(cloud, &got, &want);
-    check_stats(&format!("{cloud} {scales_file} exact stable"), &compare(&got, &want, FitStatus::Stable), false);
-    check_stats(&format!("{cloud} {scales_file} exact unstable"), &compare(&got, &want, FitStatus::Unstable), true);
+    check_stats(
+        &format!("{cloud} {scales_file} exact stable"),
+        &compare(&got, &want, FitStatus::Stable),
+        false,
+    );
+    check_stats(
+        &format!("{cloud} {scales_file} exact unstable"),
+        &compare(&got, &want, FitStatus::Unstable),
+        true,
+    );
     let und = compare(&got, &want, FitStatus::Undefined);
     assert_eq!(und.status_differs, 0, "{cloud}: undefined rows must stay undefined");
 
@@ -74,11 +105,17 @@ fn run<const D: usize>(cloud: &str, scales_file: &str) {
     let pyr = Pyramid::build(&set, DEFAULT_FRACTION);
     let lod_plan = pyr.plan(&scales);
     let lod_gpu = GpuCloud::upload(gpu, &pyr).unwrap();
-    let got = ev.evaluate_points_blocking(gpu, &lod_gpu, &set.positions, &points, &scales, &lod_plan).unwrap();
+    let got = ev
+        .evaluate_points_blocking(gpu, &lod_gpu, &set.positions, &points, &scales, &lod_plan)
+        .unwrap();
     let want = pyr.evaluate_points(&set.positions, &points, &scales, &lod_plan);
     let levels: Vec<usize> = lod_plan.iter().map(|p| p.level).collect();
     eprintln!("{cloud}: LOD levels per scale {levels:?}");
-    check_stats(&format!("{cloud} {scales_file} lod stable"), &compare(&got, &want, FitStatus::Stable), false);
+    check_stats(
+        &format!("{cloud} {scales_file} lod stable"),
+        &compare(&got, &want, FitStatus::Stable),
+        false,
+    );
 }
 
 #[test]
@@ -127,11 +164,17 @@ fn limits_are_read_from_the_adapter() {
     let wg = gls_gpu::kernels::workgroup_size(&gpu.limits);
     assert!(wg <= gpu.limits.max_compute_invocations_per_workgroup && wg <= 64);
     assert_eq!(ev.moments.workgroup, wg);
-    assert!(ev.chunk_size(gpu, 20) * 20 * std::mem::size_of::<gls_gpu::layout::GpuBin>() <= gpu.limits.max_storage_buffer_binding_size as usize);
+    assert!(
+        ev.chunk_size(gpu, 20) * 20 * std::mem::size_of::<gls_gpu::layout::GpuBin>()
+            <= gpu.limits.max_storage_buffer_binding_size as usize
+    );
     // A device allowing fewer invocations per workgroup gets smaller workgroups.
     let small = wgpu::Limits { max_compute_invocations_per_workgroup: 32, ..gpu.limits.clone() };
     assert_eq!(gls_gpu::kernels::workgroup_size(&small), 32);
-    assert_eq!(gls_gpu::kernels::grid(10_000_000, 64, 65535), (65535u32.min(156250u32.div_ceil(3)), 3));
+    assert_eq!(
+        gls_gpu::kernels::grid(10_000_000, 64, 65535),
+        (65535u32.min(156250u32.div_ceil(3)), 3)
+    );
 }
 
 /// Regression: lavapipe stops an invocation after 65535 loop iterations; a ball holding
@@ -155,7 +198,8 @@ fn walks_longer_than_lavapipes_loop_cap_are_split() {
     let pyr = Pyramid::exact(&set);
     let cloud = GpuCloud::upload(gpu, &pyr).unwrap();
     let plan = Pyramid::<3>::exact_plan(&scales);
-    let got = ev.evaluate_points_blocking(gpu, &cloud, &set.positions, &points, &scales, &plan).unwrap();
+    let got =
+        ev.evaluate_points_blocking(gpu, &cloud, &set.positions, &points, &scales, &plan).unwrap();
     let want = MultiScale::new(&set).evaluate_points(&points, &scales);
     for (r, (g, w)) in got.iter().zip(&want).enumerate() {
         assert_eq!(g.n_neighbors, w.n_neighbors, "row {r}");
@@ -178,8 +222,20 @@ fn concurrent_calls_on_one_evaluator_match_sequential_ones() {
     let pyr = Pyramid::exact_with_leaf_size(&set, gls_gpu::EXACT_LEAF_SIZE);
     let cloud = GpuCloud::upload(gpu, &pyr).unwrap();
     let points: Vec<usize> = (0..set.len()).step_by(37).collect();
-    let scale_sets: Vec<Vec<f64>> = (0..4).map(|j| vec![0.05 + 0.02 * j as f64, 0.3 + 0.1 * j as f64, 1.0 + 0.2 * j as f64]).collect();
-    let run = |scales: &Vec<f64>| ev.evaluate_points_blocking(gpu, &cloud, &set.positions, &points, scales, &Pyramid::<3>::exact_plan(scales)).unwrap();
+    let scale_sets: Vec<Vec<f64>> = (0..4)
+        .map(|j| vec![0.05 + 0.02 * j as f64, 0.3 + 0.1 * j as f64, 1.0 + 0.2 * j as f64])
+        .collect();
+    let run = |scales: &Vec<f64>| {
+        ev.evaluate_points_blocking(
+            gpu,
+            &cloud,
+            &set.positions,
+            &points,
+            scales,
+            &Pyramid::<3>::exact_plan(scales),
+        )
+        .unwrap()
+    };
     let sequential: Vec<_> = scale_sets.iter().map(run).collect();
     let concurrent: Vec<_> = std::thread::scope(|s| {
         let handles: Vec<_> = scale_sets.iter().map(|sc| s.spawn(move || run(sc))).collect();

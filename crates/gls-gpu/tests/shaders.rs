@@ -30,12 +30,17 @@ const COMMON: &str = "gls_common.wgsl";
 /// The source the device gets for a file: a kernel after the shared declarations.
 fn device_source(path: &Path) -> String {
     let own = std::fs::read_to_string(path).unwrap();
-    if path.file_name().is_some_and(|n| n == COMMON) { own } else { format!("{COMMON_WGSL}{own}") }
+    if path.file_name().is_some_and(|n| n == COMMON) {
+        own
+    } else {
+        format!("{COMMON_WGSL}{own}")
+    }
 }
 
 fn parse_and_validate(path: &Path) -> Module {
     let src = device_source(path);
-    let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}: {}", path.display(), e.emit_to_string(&src)));
+    let module = naga::front::wgsl::parse_str(&src)
+        .unwrap_or_else(|e| panic!("{}: {}", path.display(), e.emit_to_string(&src)));
     // Capabilities::empty(): only what every WebGPU device has.
     Validator::new(ValidationFlags::all(), Capabilities::empty())
         .validate(&module)
@@ -77,28 +82,68 @@ fn interface(name: &str, module: &Module) -> String {
     layouter.update(module.to_ctx()).unwrap();
     let mut out = format!("# binding interface of shaders/{name} (rewrite: UPDATE_SNAPSHOTS=1 cargo test -p gls-gpu --test shaders)\n");
     for ep in &module.entry_points {
-        let overridden = ep.workgroup_size_overrides.as_ref().is_some_and(|o| o.iter().any(|x| x.is_some()));
-        out += &format!("entry {} {:?} workgroup_size {:?}{}\n", ep.name, ep.stage, ep.workgroup_size, if overridden { " (x from an override)" } else { "" });
+        let overridden =
+            ep.workgroup_size_overrides.as_ref().is_some_and(|o| o.iter().any(|x| x.is_some()));
+        out += &format!(
+            "entry {} {:?} workgroup_size {:?}{}\n",
+            ep.name,
+            ep.stage,
+            ep.workgroup_size,
+            if overridden { " (x from an override)" } else { "" }
+        );
     }
     for (_, o) in module.overrides.iter() {
-        out += &format!("override {}: {}\n", o.name.as_deref().unwrap_or("?"), type_name(module, o.ty));
+        out += &format!(
+            "override {}: {}\n",
+            o.name.as_deref().unwrap_or("?"),
+            type_name(module, o.ty)
+        );
     }
-    let mut globals: Vec<_> = module.global_variables.iter().filter_map(|(_, g)| g.binding.as_ref().map(|b| (b.group, b.binding, g))).collect();
+    let mut globals: Vec<_> = module
+        .global_variables
+        .iter()
+        .filter_map(|(_, g)| g.binding.as_ref().map(|b| (b.group, b.binding, g)))
+        .collect();
     globals.sort_by_key(|g| (g.0, g.1));
     for (group, binding, g) in globals {
         let space = match g.space {
             AddressSpace::Uniform => "uniform".to_string(),
             AddressSpace::Storage { access } => {
-                if access.contains(StorageAccess::STORE) { "storage, read_write".into() } else { "storage, read".into() }
+                if access.contains(StorageAccess::STORE) {
+                    "storage, read_write".into()
+                } else {
+                    "storage, read".into()
+                }
             }
             other => format!("{other:?}"),
         };
-        out += &format!("@group({group}) @binding({binding}) {space} {}: {} ({} bytes)\n", g.name.as_deref().unwrap_or("?"), type_name(module, g.ty), layouter[g.ty].size);
+        out += &format!(
+            "@group({group}) @binding({binding}) {space} {}: {} ({} bytes)\n",
+            g.name.as_deref().unwrap_or("?"),
+            type_name(module, g.ty),
+            layouter[g.ty].size
+        );
     }
     for (h, t) in module.types.iter() {
         if let TypeInner::Struct { members, span } = &t.inner {
-            let fields: Vec<String> = members.iter().map(|m| format!("{}@{}: {}", m.name.as_deref().unwrap_or("?"), m.offset, type_name(module, m.ty))).collect();
-            out += &format!("struct {} ({} bytes, align {}): {}\n", t.name.as_deref().unwrap_or("?"), span, layouter[h].alignment.round_up(1), fields.join(", "));
+            let fields: Vec<String> = members
+                .iter()
+                .map(|m| {
+                    format!(
+                        "{}@{}: {}",
+                        m.name.as_deref().unwrap_or("?"),
+                        m.offset,
+                        type_name(module, m.ty)
+                    )
+                })
+                .collect();
+            out += &format!(
+                "struct {} ({} bytes, align {}): {}\n",
+                t.name.as_deref().unwrap_or("?"),
+                span,
+                layouter[h].alignment.round_up(1),
+                fields.join(", ")
+            );
         }
     }
     out
@@ -111,9 +156,14 @@ fn every_wgsl_file_parses_validates_and_opens_with_its_header() {
     for path in &files {
         let src = std::fs::read_to_string(path).unwrap();
         parse_and_validate(path);
-        let header: String = src.lines().take_while(|l| l.starts_with("//")).collect::<Vec<_>>().join("\n");
+        let header: String =
+            src.lines().take_while(|l| l.starts_with("//")).collect::<Vec<_>>().join("\n");
         for word in ["Purpose", "Bindings", "Workgroup size"] {
-            assert!(header.contains(word), "{}: the opening comment must state its {word}", path.display());
+            assert!(
+                header.contains(word),
+                "{}: the opening comment must state its {word}",
+                path.display()
+            );
         }
     }
 }
@@ -126,7 +176,10 @@ fn the_host_embeds_every_kernel_file() {
             assert_eq!(COMMON_WGSL, std::fs::read_to_string(&path).unwrap(), "{name}");
             continue;
         }
-        let (_, src, _) = KERNELS.iter().find(|k| k.0 == name).unwrap_or_else(|| panic!("{name} has no host struct in kernels.rs"));
+        let (_, src, _) = KERNELS
+            .iter()
+            .find(|k| k.0 == name)
+            .unwrap_or_else(|| panic!("{name} has no host struct in kernels.rs"));
         assert_eq!(*src, device_source(&path), "{name}");
     }
 }
@@ -145,7 +198,12 @@ fn binding_interfaces_match_their_snapshots() {
             eprintln!("rewrote {}", snap.display());
             continue;
         }
-        let want = std::fs::read_to_string(&snap).unwrap_or_else(|_| panic!("{} missing: run UPDATE_SNAPSHOTS=1 cargo test -p gls-gpu --test shaders", snap.display()));
+        let want = std::fs::read_to_string(&snap).unwrap_or_else(|_| {
+            panic!(
+                "{} missing: run UPDATE_SNAPSHOTS=1 cargo test -p gls-gpu --test shaders",
+                snap.display()
+            )
+        });
         assert_eq!(got, want, "{name}: binding interface changed; if deliberate, rewrite the snapshot (UPDATE_SNAPSHOTS=1) and review the diff");
     }
 }
@@ -165,7 +223,12 @@ fn pod_structs_have_the_wgsl_sizes_and_kernels_fit_small_devices() {
         // SwiftShader's WebGPU: 10 storage buffers per stage, 256 invocations per workgroup.
         assert!(storage <= 10, "{}: {storage} storage buffers", path.display());
         for ep in &module.entry_points {
-            assert!(ep.workgroup_size.iter().product::<u32>() <= 256, "{}: workgroup {:?}", path.display(), ep.workgroup_size);
+            assert!(
+                ep.workgroup_size.iter().product::<u32>() <= 256,
+                "{}: workgroup {:?}",
+                path.display(),
+                ep.workgroup_size
+            );
         }
         for (h, t) in module.types.iter() {
             let Some(name) = &t.name else { continue };
@@ -184,10 +247,23 @@ fn wgsl_status_codes_are_the_core_encoding() {
     use gls_gpu::layout::{STATUS_STABLE, STATUS_TRUNCATED, STATUS_UNDEFINED, STATUS_UNSTABLE};
     let src = std::fs::read_to_string(shaders_dir().join(COMMON)).unwrap();
     let value = |name: &str| -> u32 {
-        let line = src.lines().find(|l| l.starts_with(&format!("const {name}: u32 = "))).unwrap_or_else(|| panic!("{COMMON} declares no {name}"));
-        line.rsplit("= ").next().unwrap().trim_end_matches(';').trim_end_matches('u').parse().unwrap()
+        let line = src
+            .lines()
+            .find(|l| l.starts_with(&format!("const {name}: u32 = ")))
+            .unwrap_or_else(|| panic!("{COMMON} declares no {name}"));
+        line.rsplit("= ")
+            .next()
+            .unwrap()
+            .trim_end_matches(';')
+            .trim_end_matches('u')
+            .parse()
+            .unwrap()
     };
-    for (name, status) in [("STATUS_STABLE", FitStatus::Stable), ("STATUS_UNSTABLE", FitStatus::Unstable), ("STATUS_UNDEFINED", FitStatus::Undefined)] {
+    for (name, status) in [
+        ("STATUS_STABLE", FitStatus::Stable),
+        ("STATUS_UNSTABLE", FitStatus::Unstable),
+        ("STATUS_UNDEFINED", FitStatus::Undefined),
+    ] {
         assert_eq!(value(name), status.code(), "{name}");
     }
     assert_eq!((STATUS_STABLE, STATUS_UNSTABLE, STATUS_UNDEFINED), (0, 1, 2));

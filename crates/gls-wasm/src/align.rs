@@ -9,9 +9,11 @@
 //! union of its members' points, each moved by its pose into the group's frame, prepared when
 //! the group is formed. Matching never changes a prepared object, so one prepared group serves
 //! every pairing until it changes.
-use pharos_demo::reassembly_scene::{reassembly_fragment, FRAGMENTS};
 use gls_core::linalg::{dot, V3};
-use pharos_registration::{align, Fragment, IcpParams, PairsMethod, Rigid, Tap, DEFAULT_MAX_POINTS};
+use pharos_demo::reassembly_scene::{reassembly_fragment, FRAGMENTS};
+use pharos_registration::{
+    align, Fragment, IcpParams, PairsMethod, Rigid, Tap, DEFAULT_MAX_POINTS,
+};
 use std::collections::HashMap;
 use wasm_bindgen::prelude::*;
 
@@ -52,17 +54,30 @@ impl Aligner {
     /// downsampling; 0 for the default of `pharos align`, 30 000).
     #[wasm_bindgen(constructor)]
     pub fn new(max_points: usize) -> Aligner {
-        Aligner { max_points: if max_points == 0 { DEFAULT_MAX_POINTS } else { max_points.max(16) }, ..Default::default() }
+        Aligner {
+            max_points: if max_points == 0 { DEFAULT_MAX_POINTS } else { max_points.max(16) },
+            ..Default::default()
+        }
     }
 
     /// Adds (or replaces) fragment `id` from flat `x y z` and unit `nx ny nz` in its own frame
     /// and prepares it under the key `id`. Returns the number of matching points kept.
-    pub fn add_fragment(&mut self, id: &str, positions: &[f64], normals: &[f64]) -> Result<usize, JsError> {
+    pub fn add_fragment(
+        &mut self,
+        id: &str,
+        positions: &[f64],
+        normals: &[f64],
+    ) -> Result<usize, JsError> {
         if !positions.len().is_multiple_of(3) || normals.len() != positions.len() {
-            return Err(JsError::new(&format!("{id}: positions ({}) and normals ({}) must be the same multiple of 3", positions.len(), normals.len())));
+            return Err(JsError::new(&format!(
+                "{id}: positions ({}) and normals ({}) must be the same multiple of 3",
+                positions.len(),
+                normals.len()
+            )));
         }
         let src = Source { positions: to_v3(positions), normals: to_v3(normals) };
-        let fragment = Fragment::new(&src.positions, &src.normals, self.max_points).map_err(|e| JsError::new(&format!("{id}: {e}")))?;
+        let fragment = Fragment::new(&src.positions, &src.normals, self.max_points)
+            .map_err(|e| JsError::new(&format!("{id}: {e}")))?;
         let kept = fragment.len();
         self.sources.insert(id.to_string(), src);
         self.objects.insert(id.to_string(), Object { fragment });
@@ -75,17 +90,26 @@ impl Aligner {
     pub fn add_group(&mut self, key: &str, members: &str, poses: &[f64]) -> Result<usize, JsError> {
         let ids: Vec<&str> = members.split('\n').filter(|s| !s.is_empty()).collect();
         if ids.is_empty() || poses.len() != 16 * ids.len() {
-            return Err(JsError::new(&format!("group {key}: {} members but {} pose values (16 each)", ids.len(), poses.len())));
+            return Err(JsError::new(&format!(
+                "group {key}: {} members but {} pose values (16 each)",
+                ids.len(),
+                poses.len()
+            )));
         }
         let mut positions = Vec::new();
         let mut normals = Vec::new();
         for (k, id) in ids.iter().enumerate() {
-            let src = self.sources.get(*id).ok_or_else(|| JsError::new(&format!("group {key}: no fragment {id}")))?;
-            let pose = Rigid::from_row_major(&poses[16 * k..16 * k + 16]).map_err(|e| JsError::new(&format!("group {key}, {id}: {e}")))?;
+            let src = self
+                .sources
+                .get(*id)
+                .ok_or_else(|| JsError::new(&format!("group {key}: no fragment {id}")))?;
+            let pose = Rigid::from_row_major(&poses[16 * k..16 * k + 16])
+                .map_err(|e| JsError::new(&format!("group {key}, {id}: {e}")))?;
             positions.extend(src.positions.iter().map(|p| pose.apply(p)));
             normals.extend(src.normals.iter().map(|n| pose.rotate(n)));
         }
-        let fragment = Fragment::new(&positions, &normals, self.max_points).map_err(|e| JsError::new(&format!("group {key}: {e}")))?;
+        let fragment = Fragment::new(&positions, &normals, self.max_points)
+            .map_err(|e| JsError::new(&format!("group {key}: {e}")))?;
         let kept = fragment.len();
         self.objects.insert(key.to_string(), Object { fragment });
         Ok(kept)
@@ -106,10 +130,15 @@ impl Aligner {
     /// pair (`a` point, `a` normal, `b` point, `b` normal, each in its object's frame; a zero
     /// normal means none). The pose maps `b`'s coordinates into `a`'s frame.
     pub fn align(&self, a: &str, b: &str, taps: &[f64]) -> Result<AlignResult, JsError> {
-        let oa = self.objects.get(a).ok_or_else(|| JsError::new(&format!("no prepared object {a}")))?;
-        let ob = self.objects.get(b).ok_or_else(|| JsError::new(&format!("no prepared object {b}")))?;
+        let oa =
+            self.objects.get(a).ok_or_else(|| JsError::new(&format!("no prepared object {a}")))?;
+        let ob =
+            self.objects.get(b).ok_or_else(|| JsError::new(&format!("no prepared object {b}")))?;
         if taps.is_empty() || !taps.len().is_multiple_of(TAP_STRIDE) {
-            return Err(JsError::new(&format!("taps: {} numbers are not whole pairs of {TAP_STRIDE}", taps.len())));
+            return Err(JsError::new(&format!(
+                "taps: {} numbers are not whole pairs of {TAP_STRIDE}",
+                taps.len()
+            )));
         }
         let normal = |c: &[f64]| -> Option<V3> {
             let n = [c[0], c[1], c[2]];
@@ -117,7 +146,12 @@ impl Aligner {
         };
         let taps: Vec<Tap> = taps
             .chunks_exact(TAP_STRIDE)
-            .map(|c| Tap { a: [c[0], c[1], c[2]], normal_a: normal(&c[3..6]), b: [c[6], c[7], c[8]], normal_b: normal(&c[9..12]) })
+            .map(|c| Tap {
+                a: [c[0], c[1], c[2]],
+                normal_a: normal(&c[3..6]),
+                b: [c[6], c[7], c[8]],
+                normal_b: normal(&c[9..12]),
+            })
             .collect();
         let params = IcpParams::defaults_for(&oa.fragment, &ob.fragment);
         let r = align(&oa.fragment, &ob.fragment, &taps, Some(&params)).map_err(js)?;
@@ -240,7 +274,9 @@ pub fn demo_reassembly_fragments() -> usize {
 /// reassembly` when `points` is its default (60 000), in the same order.
 #[wasm_bindgen]
 pub fn demo_reassembly_fragment(index: usize, points: usize) -> Result<DemoFragment, JsError> {
-    let f = reassembly_fragment(index, points.max(1)).ok_or_else(|| JsError::new(&format!("demo fragment {index} does not exist ({FRAGMENTS} fragments)")))?;
+    let f = reassembly_fragment(index, points.max(1)).ok_or_else(|| {
+        JsError::new(&format!("demo fragment {index} does not exist ({FRAGMENTS} fragments)"))
+    })?;
     Ok(DemoFragment {
         id: f.id,
         positions: f.positions.into_iter().flatten().collect(),
@@ -254,7 +290,9 @@ pub fn demo_reassembly_fragment(index: usize, points: usize) -> Result<DemoFragm
 /// normals), for the analysis view ("open this fragment in the analysis").
 #[wasm_bindgen]
 pub fn demo_reassembly_cloud(index: usize, points: usize) -> Result<crate::PointCloud, JsError> {
-    let f = reassembly_fragment(index, points.max(1)).ok_or_else(|| JsError::new(&format!("demo fragment {index} does not exist ({FRAGMENTS} fragments)")))?;
+    let f = reassembly_fragment(index, points.max(1)).ok_or_else(|| {
+        JsError::new(&format!("demo fragment {index} does not exist ({FRAGMENTS} fragments)"))
+    })?;
     Ok(crate::PointCloud {
         positions: f.positions.into_iter().flatten().collect(),
         normals: Some(f.normals.into_iter().flatten().collect()),
@@ -340,7 +378,9 @@ mod tests {
             assert!(al.add_fragment(&f.id, &p, &n).unwrap_or_else(|_| panic!("add")) > 1000);
         }
         // truth: b's frame into a's frame
-        let truth = |a: usize, b: usize| s.fragments[a].reference_pose.inverse().compose(&s.fragments[b].reference_pose);
+        let truth = |a: usize, b: usize| {
+            s.fragments[a].reference_pose.inverse().compose(&s.fragments[b].reference_pose)
+        };
         let taps_for = |a: usize, b: usize, into_a: &Rigid| -> Vec<f64> {
             let t = truth(a, b);
             let tree = pharos_registration::sphere_tree::SphereTree::new(&s.fragments[a].positions);
@@ -369,7 +409,9 @@ mod tests {
         let r = al.align("fragment-01", "fragment-02", &taps).unwrap_or_else(|_| panic!("align"));
         let got = rows(&r.transform);
         assert!(got.rotation_angle_to(&truth(0, 1)).to_degrees() < 2.0);
-        assert!(r.rms >= 0.0 && r.iterations > 0 && !r.contact_a.is_empty() && !r.contact_b.is_empty());
+        assert!(
+            r.rms >= 0.0 && r.iterations > 0 && !r.contact_a.is_empty() && !r.contact_b.is_empty()
+        );
         assert_eq!(r.method, "horn");
 
         // the group {1, 2} in fragment 1's frame, matched against fragment 3 (which touches 1 or 2)

@@ -40,12 +40,26 @@ impl GpuAnalyzer {
     /// `positions`, `normals`: flat xyz; `scales`: strictly increasing, or empty for the cloud's
     /// default set; `lod`: level of detail for coarse scales (fraction 1/4), else exact.
     /// Rejects with the reason when there is no WebGPU adapter or the input is invalid.
-    pub async fn create(positions: Vec<f64>, normals: Vec<f64>, scales: Vec<f64>, lod: bool) -> Result<GpuAnalyzer, JsError> {
+    pub async fn create(
+        positions: Vec<f64>,
+        normals: Vec<f64>,
+        scales: Vec<f64>,
+        lod: bool,
+    ) -> Result<GpuAnalyzer, JsError> {
         if !positions.len().is_multiple_of(3) || normals.len() != positions.len() {
-            return Err(JsError::new(&format!("positions ({}) and normals ({}) must be the same multiple of 3", positions.len(), normals.len())));
+            return Err(JsError::new(&format!(
+                "positions ({}) and normals ({}) must be the same multiple of 3",
+                positions.len(),
+                normals.len()
+            )));
         }
-        let set = PointSet::new(to_points::<3>(&positions), to_points::<3>(&normals)).map_err(|e| JsError::new(&e.to_string()))?;
-        let scales = if scales.is_empty() { default_scales(&set).map_err(|e| JsError::new(&e))? } else { scales };
+        let set = PointSet::new(to_points::<3>(&positions), to_points::<3>(&normals))
+            .map_err(|e| JsError::new(&e.to_string()))?;
+        let scales = if scales.is_empty() {
+            default_scales(&set).map_err(|e| JsError::new(&e))?
+        } else {
+            scales
+        };
         validate(&scales).map_err(|e| JsError::new(&e))?;
         let gpu = Gpu::acquire().await.map_err(|e| JsError::new(&e.to_string()))?;
         let evaluator = Evaluator::new(&gpu);

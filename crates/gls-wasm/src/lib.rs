@@ -7,8 +7,8 @@
 //! imports the result, inside a Web Worker.
 //!
 //! gls-core is a dependency with `default-features = false` (no rayon: single-threaded).
-use gls_core::fit::Descriptor;
 use gls_core::evaluator::{evaluator, Evaluator, Mode};
+use gls_core::fit::Descriptor;
 use gls_core::math::to_points;
 use gls_core::point_set::PointSet;
 use gls_core::scales::{default_scales, scale_set, validate, Spacing, DEFAULT_NEIGHBORS};
@@ -29,8 +29,22 @@ pub fn version() -> String {
 pub const COMPACT_FIELDS: [&str; 4] = ["tau", "kappa", "phi", "v"];
 /// Values per scale of [`Analyzer::evaluate_full`], in this order (status: `FitStatus::code`, 0
 /// stable, 1 unstable, 2 undefined; undefined rows hold NaN values).
-pub const FULL_FIELDS: [&str; 14] =
-    ["tau", "eta_x", "eta_y", "eta_z", "kappa", "phi", "dtau", "deta_x", "deta_y", "deta_z", "dkappa", "v", "n_neighbors", "status"];
+pub const FULL_FIELDS: [&str; 14] = [
+    "tau",
+    "eta_x",
+    "eta_y",
+    "eta_z",
+    "kappa",
+    "phi",
+    "dtau",
+    "deta_x",
+    "deta_y",
+    "deta_z",
+    "dkappa",
+    "v",
+    "n_neighbors",
+    "status",
+];
 
 /// The multi-scale GLS analysis of one 3D point set, held by the engine worker so that it
 /// can evaluate points in chunks (progress, cancellation) and answer single-point profiles.
@@ -62,7 +76,12 @@ impl Analyzer {
     /// [`Analyzer::new`] in the mode `lod`: false, exact; true, level of detail for coarse scales
     /// (gls_core::evaluator::LodEvaluator, built here once with `DEFAULT_FRACTION`, and its plan for
     /// `scales`; scales whose plan level is 0 are evaluated on the points themselves).
-    pub fn with_mode(positions: &[f64], normals: &[f64], scales: &[f64], lod: bool) -> Result<Analyzer, JsError> {
+    pub fn with_mode(
+        positions: &[f64],
+        normals: &[f64],
+        scales: &[f64],
+        lod: bool,
+    ) -> Result<Analyzer, JsError> {
         if !positions.len().is_multiple_of(3) || normals.len() != positions.len() {
             return Err(JsError::new(&format!(
                 "positions ({}) and normals ({}) must be the same multiple of 3",
@@ -70,8 +89,13 @@ impl Analyzer {
                 normals.len()
             )));
         }
-        let set = PointSet::new(to_points::<3>(positions), to_points::<3>(normals)).map_err(|e| JsError::new(&e.to_string()))?;
-        let scales = if scales.is_empty() { default_scales(&set).map_err(|e| JsError::new(&e))? } else { scales.to_vec() };
+        let set = PointSet::new(to_points::<3>(positions), to_points::<3>(normals))
+            .map_err(|e| JsError::new(&e.to_string()))?;
+        let scales = if scales.is_empty() {
+            default_scales(&set).map_err(|e| JsError::new(&e))?
+        } else {
+            scales.to_vec()
+        };
         validate(&scales).map_err(|e| JsError::new(&e))?;
         let n = set.len();
         let engine = evaluator(&set, if lod { Mode::LOD } else { Mode::Exact });
@@ -119,7 +143,10 @@ impl Analyzer {
     /// analyzer's mode (so a profile in LOD mode is the LOD fit the stored rows hold, in f64).
     pub fn evaluate_full(&self, index: usize) -> Result<Vec<f64>, JsError> {
         if index >= self.n {
-            return Err(JsError::new(&format!("point {index} is out of range ({} points)", self.n)));
+            return Err(JsError::new(&format!(
+                "point {index} is out of range ({} points)",
+                self.n
+            )));
         }
         let rows = self.engine.evaluate_points(&[index], &self.scales);
         Ok(rows.iter().flat_map(full_row).collect())
@@ -140,7 +167,11 @@ impl Analyzer {
     }
 
     /// [`Analyzer::from_cloud`] in the mode `lod` (see [`Analyzer::with_mode`]).
-    pub fn from_cloud_with_mode(cloud: &PointCloud, scales: &[f64], lod: bool) -> Result<Analyzer, JsError> {
+    pub fn from_cloud_with_mode(
+        cloud: &PointCloud,
+        scales: &[f64],
+        lod: bool,
+    ) -> Result<Analyzer, JsError> {
         let Some(normals) = &cloud.normals else {
             return Err(JsError::new("the point cloud has no normals (estimate them first)"));
         };
@@ -165,18 +196,32 @@ impl Analyzer {
     pub fn store_compact(&mut self, start: usize, rows: &[f32]) -> Result<usize, JsError> {
         let s = self.scales.len();
         if !rows.len().is_multiple_of(4 * s) {
-            return Err(JsError::new(&format!("{} values are not whole rows of {s} scales x 4 fields", rows.len())));
+            return Err(JsError::new(&format!(
+                "{} values are not whole rows of {s} scales x 4 fields",
+                rows.len()
+            )));
         }
         let count = rows.len() / (4 * s);
         if start + count > self.n {
-            return Err(JsError::new(&format!("points {start}..{} are out of range ({} points)", start + count, self.n)));
+            return Err(JsError::new(&format!(
+                "points {start}..{} are out of range ({} points)",
+                start + count,
+                self.n
+            )));
         }
         let (n, scales) = (self.n, &self.scales);
         let table = self.table.get_or_insert_with(|| DescriptorTable::new(n, scales));
         for (r, row) in rows.chunks_exact(4).enumerate() {
             let (i, k) = (start + r / s, r % s);
             let t = scales[k];
-            table.set_values(i, k, (row[0] as f64 / t) as f32, (row[1] as f64 * t) as f32, row[2], row[3]);
+            table.set_values(
+                i,
+                k,
+                (row[0] as f64 / t) as f32,
+                (row[1] as f64 * t) as f32,
+                row[2],
+                row[3],
+            );
         }
         Ok(count)
     }
@@ -184,9 +229,14 @@ impl Analyzer {
     /// One stored field at scale index `scale`, for every point (NaN where undefined or not yet
     /// stored). `field`: 0 τ/t, 1 tκ, 2 φ, 3 v.
     pub fn field(&self, field: u32, scale: usize) -> Result<Vec<f32>, JsError> {
-        let f = Field::from_index(field).ok_or_else(|| JsError::new(&format!("unknown field {field} (0 tau/t, 1 kappa*t, 2 phi, 3 v)")))?;
+        let f = Field::from_index(field).ok_or_else(|| {
+            JsError::new(&format!("unknown field {field} (0 tau/t, 1 kappa*t, 2 phi, 3 v)"))
+        })?;
         if scale >= self.scales.len() {
-            return Err(JsError::new(&format!("scale index {scale} is out of range ({} scales)", self.scales.len())));
+            return Err(JsError::new(&format!(
+                "scale index {scale} is out of range ({} scales)",
+                self.scales.len()
+            )));
         }
         Ok(match &self.table {
             Some(t) => t.field(f, scale).to_vec(),
@@ -228,7 +278,10 @@ impl Analyzer {
     /// over the scale indices `lo..=hi` (gls_core::similarity), from the stored descriptors.
     pub fn similarity(&self, point: usize, lo: usize, hi: usize) -> Result<Vec<f32>, JsError> {
         if point >= self.n {
-            return Err(JsError::new(&format!("point {point} is out of range ({} points)", self.n)));
+            return Err(JsError::new(&format!(
+                "point {point} is out of range ({} points)",
+                self.n
+            )));
         }
         let Some(t) = &self.table else {
             return Err(JsError::new("no descriptors are stored yet (run store_range first)"));
@@ -300,7 +353,8 @@ impl PointCloud {
     /// Estimates the normals (gls_core::normals: PCA over the `k` nearest points, then
     /// minimum-spanning-tree orientation), replacing any the cloud had.
     pub fn estimate_normals(&mut self, k: usize) -> Result<(), JsError> {
-        let normals = gls_core::normals::estimate_normals(&to_points::<3>(&self.positions), k).map_err(|e| JsError::new(&e.to_string()))?;
+        let normals = gls_core::normals::estimate_normals(&to_points::<3>(&self.positions), k)
+            .map_err(|e| JsError::new(&e.to_string()))?;
         self.normals = Some(normals.into_iter().flatten().collect());
         self.normals_source = "estimated".into();
         Ok(())
@@ -342,7 +396,8 @@ pub use pharos_formats::TEXT_EXTENSIONS;
 /// [`parse_point_cloud`] with a plain error: the format chosen by pharos-formats' one rule
 /// (`read_any`: PLY by its magic, OBJ, STL and text by extension, other names as text or refused).
 pub fn parse_cloud(bytes: &[u8], file_name: &str) -> Result<PointCloud, String> {
-    let (cloud, format) = pharos_formats::read_any(bytes, file_name).map_err(|e| format!("{file_name}: {e}"))?;
+    let (cloud, format) =
+        pharos_formats::read_any(bytes, file_name).map_err(|e| format!("{file_name}: {e}"))?;
     let format = format.name();
     if cloud.dim != 3 {
         return Err(format!("{file_name}: {}D points; the app analyses 3D point sets", cloud.dim));
@@ -384,7 +439,10 @@ pub fn parse_cloud(bytes: &[u8], file_name: &str) -> Result<PointCloud, String> 
 /// grows as t², so the largest scale holds about `neighbour_budget` neighbours, which bounds the
 /// cost of a single-threaded analysis to about n × budget neighbour visits.
 #[wasm_bindgen]
-pub fn browser_default_scales(positions: &[f64], neighbour_budget: f64) -> Result<Vec<f64>, JsError> {
+pub fn browser_default_scales(
+    positions: &[f64],
+    neighbour_budget: f64,
+) -> Result<Vec<f64>, JsError> {
     budget_scales(positions, neighbour_budget).map_err(|e| JsError::new(&e))
 }
 
@@ -398,7 +456,8 @@ pub fn budget_scales(positions: &[f64], neighbour_budget: f64) -> Result<Vec<f64
     let set = PointSet::new(pts, normals).map_err(|e| e.to_string())?;
     let full = default_scales(&set)?;
     let (tmin, tmax) = (full[0], full[full.len() - 1]);
-    let capped = tmin * (neighbour_budget.max(DEFAULT_NEIGHBORS as f64) / DEFAULT_NEIGHBORS as f64).sqrt();
+    let capped =
+        tmin * (neighbour_budget.max(DEFAULT_NEIGHBORS as f64) / DEFAULT_NEIGHBORS as f64).sqrt();
     if capped >= tmax {
         return Ok(full);
     }
@@ -464,8 +523,20 @@ pub fn pertinence_of(scales: &[f64], v: &[f64]) -> Result<ProfilePertinence, JsE
 fn full_row(d: &Descriptor<3>) -> [f64; 14] {
     let status = d.status.code() as f64;
     [
-        d.tau, d.eta[0], d.eta[1], d.eta[2], d.kappa, d.phi, d.dtau, d.deta[0], d.deta[1], d.deta[2], d.dkappa, d.v,
-        d.n_neighbors as f64, status,
+        d.tau,
+        d.eta[0],
+        d.eta[1],
+        d.eta[2],
+        d.kappa,
+        d.phi,
+        d.dtau,
+        d.deta[0],
+        d.deta[1],
+        d.deta[2],
+        d.dkappa,
+        d.v,
+        d.n_neighbors as f64,
+        status,
     ]
 }
 
@@ -487,11 +558,15 @@ mod tests {
             let a = i as f64 * std::f64::consts::PI * (3.0 - 5f64.sqrt());
             pos.extend([r * a.cos(), r * a.sin(), z]);
         }
-        let an = super::Analyzer::new(&pos, &pos, &[0.2, 0.4]).unwrap_or_else(|_| panic!("analyzer"));
+        let an =
+            super::Analyzer::new(&pos, &pos, &[0.2, 0.4]).unwrap_or_else(|_| panic!("analyzer"));
         let v = an.evaluate_range(0, 10);
         assert_eq!(v.len(), 10 * 2 * 4);
         for row in v.chunks(4) {
-            assert!((row[1] - 1.0).abs() < 1e-4 && row[0].abs() < 1e-4 && (row[2] - 1.0).abs() < 1e-4, "{row:?}");
+            assert!(
+                (row[1] - 1.0).abs() < 1e-4 && row[0].abs() < 1e-4 && (row[2] - 1.0).abs() < 1e-4,
+                "{row:?}"
+            );
         }
         let full = an.evaluate_full(3).unwrap_or_else(|_| panic!("full"));
         assert_eq!(full.len(), 2 * 14);
@@ -501,21 +576,29 @@ mod tests {
     #[test]
     fn stored_descriptors_answer_fields_and_similarity() {
         let cloud = super::demo_cloud(3000);
-        let scales = super::budget_scales(&cloud.positions, 200.0).unwrap_or_else(|e| panic!("{e}"));
+        let scales =
+            super::budget_scales(&cloud.positions, 200.0).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(scales.len(), 20);
-        let mut an = super::Analyzer::from_cloud(&cloud, &scales).unwrap_or_else(|_| panic!("analyzer"));
+        let mut an =
+            super::Analyzer::from_cloud(&cloud, &scales).unwrap_or_else(|_| panic!("analyzer"));
         assert_eq!(an.store_range(0, 1000) + an.store_range(1000, 5000), 3000);
         let kt = an.field(1, 5).unwrap_or_else(|_| panic!("field"));
         let compact = an.evaluate_range(7, 8);
-        assert!((kt[7] - compact[5 * 4 + 1] * scales[5] as f32).abs() < 1e-5 * kt[7].abs().max(1.0));
+        assert!(
+            (kt[7] - compact[5 * 4 + 1] * scales[5] as f32).abs() < 1e-5 * kt[7].abs().max(1.0)
+        );
         let d = an.similarity(7, 0, 19).unwrap_or_else(|_| panic!("similarity"));
         assert_eq!(d.len(), 3000);
         assert_eq!(d[7], 0.0);
         assert!(d.iter().filter(|x| x.is_finite()).count() > 2900);
         assert_eq!(an.feature_values().len(), 3000);
         // Rows from another analyzer stored as compact values give the same fields.
-        let mut other = super::Analyzer::from_cloud(&cloud, &scales).unwrap_or_else(|_| panic!("analyzer"));
-        assert_eq!(other.store_compact(7, &an.evaluate_range(7, 9)).unwrap_or_else(|_| panic!("store")), 2);
+        let mut other =
+            super::Analyzer::from_cloud(&cloud, &scales).unwrap_or_else(|_| panic!("analyzer"));
+        assert_eq!(
+            other.store_compact(7, &an.evaluate_range(7, 9)).unwrap_or_else(|_| panic!("store")),
+            2
+        );
         let kt2 = other.field(1, 5).unwrap_or_else(|_| panic!("field"));
         assert!((kt2[8] - kt[8]).abs() <= 1e-6 * kt[8].abs().max(1.0) && kt2[9].is_nan());
         let full = an.evaluate_full(7).unwrap_or_else(|_| panic!("full"));
@@ -542,9 +625,11 @@ mod tests {
         use gls_core::point_set::PointSet;
         let cloud = super::demo_cloud(6000);
         let n = cloud.len();
-        let scales = super::budget_scales(&cloud.positions, 1500.0).unwrap_or_else(|e| panic!("{e}"));
+        let scales =
+            super::budget_scales(&cloud.positions, 1500.0).unwrap_or_else(|e| panic!("{e}"));
         let normals = cloud.normals().clone();
-        let set = PointSet::new(to_points::<3>(&cloud.positions), to_points::<3>(&normals)).unwrap_or_else(|e| panic!("{e}"));
+        let set = PointSet::new(to_points::<3>(&cloud.positions), to_points::<3>(&normals))
+            .unwrap_or_else(|e| panic!("{e}"));
         let pyramid = Pyramid::build(&set, DEFAULT_FRACTION);
         let plan = pyramid.plan(&scales);
         // The coarse scales do sit on merged levels: the mode changes something.
@@ -557,16 +642,25 @@ mod tests {
 
         // LOD: stored rows (store_range in uneven chunks), compact rows and the full profile are
         // gls_core::lod's, bit for bit.
-        let mut lod = super::Analyzer::from_cloud_with_mode(&cloud, &scales, true).unwrap_or_else(|_| panic!("analyzer"));
+        let mut lod = super::Analyzer::from_cloud_with_mode(&cloud, &scales, true)
+            .unwrap_or_else(|_| panic!("analyzer"));
         assert_eq!(lod.mode(), "lod");
         assert_eq!(lod.levels(), plan.iter().map(|p| p.level as u32).collect::<Vec<_>>());
-        assert_eq!(lod.store_range(0, 2500) + lod.store_range(2500, 4100) + lod.store_range(4100, n), n);
+        assert_eq!(
+            lod.store_range(0, 2500) + lod.store_range(2500, 4100) + lod.store_range(4100, n),
+            n
+        );
         let stored = lod.stored_rows(&indices).unwrap_or_else(|_| panic!("rows"));
         assert_eq!(stored.len(), points.len() * 20 * 4);
         for (r, d) in lod_want.iter().enumerate() {
             let want = stored_form(d);
             for f in 0..4 {
-                assert!(same_bits(stored[4 * r + f], want[f]), "row {r} field {f}: {} vs {}", stored[4 * r + f], want[f]);
+                assert!(
+                    same_bits(stored[4 * r + f], want[f]),
+                    "row {r} field {f}: {} vs {}",
+                    stored[4 * r + f],
+                    want[f]
+                );
             }
         }
         let p = points[5];
@@ -574,7 +668,10 @@ mod tests {
         let full = lod.evaluate_full(p).unwrap_or_else(|_| panic!("full"));
         for k in 0..20 {
             let d = &lod_want[5 * 20 + k];
-            assert_eq!(&compact[4 * k..4 * k + 4], &[d.tau as f32, d.kappa as f32, d.phi as f32, d.v as f32]);
+            assert_eq!(
+                &compact[4 * k..4 * k + 4],
+                &[d.tau as f32, d.kappa as f32, d.phi as f32, d.v as f32]
+            );
             assert_eq!(full[14 * k + 4].to_bits(), d.kappa.to_bits());
             assert_eq!(full[14 * k + 11].to_bits(), d.v.to_bits());
             assert_eq!(full[14 * k + 12], d.n_neighbors as f64);
@@ -583,7 +680,8 @@ mod tests {
         // Exact: new and with_mode(false) store gls_core::multiscale's rows, as before.
         for mut exact in [
             super::Analyzer::from_cloud(&cloud, &scales).unwrap_or_else(|_| panic!("analyzer")),
-            super::Analyzer::with_mode(&cloud.positions, &normals, &scales, false).unwrap_or_else(|_| panic!("analyzer")),
+            super::Analyzer::with_mode(&cloud.positions, &normals, &scales, false)
+                .unwrap_or_else(|_| panic!("analyzer")),
         ] {
             assert_eq!(exact.mode(), "exact");
             assert_eq!(exact.levels(), vec![0; 20]);
@@ -605,16 +703,21 @@ mod tests {
             }
             stable += 1;
             let (x, y) = (stored_form(a), stored_form(b));
-            let ok = (0..2).all(|f| (x[f] - y[f]).abs() <= 0.01 * y[f].abs().max(1.0)) && (x[2] - y[2]).abs() <= 0.01;
+            let ok = (0..2).all(|f| (x[f] - y[f]).abs() <= 0.01 * y[f].abs().max(1.0))
+                && (x[2] - y[2]).abs() <= 0.01;
             within += ok as usize;
         }
-        assert!(stable > 1000 && within as f64 >= 0.95 * stable as f64, "{within} of {stable} stable rows within the LOD target");
+        assert!(
+            stable > 1000 && within as f64 >= 0.95 * stable as f64,
+            "{within} of {stable} stable rows within the LOD target"
+        );
     }
 
     #[test]
     fn budget_scales_cap_the_largest_scale() {
         let cloud = super::demo_cloud(20000);
-        let capped = super::budget_scales(&cloud.positions, 1500.0).unwrap_or_else(|e| panic!("{e}"));
+        let capped =
+            super::budget_scales(&cloud.positions, 1500.0).unwrap_or_else(|e| panic!("{e}"));
         let ratio = capped[19] / capped[0];
         assert!((ratio - 10.0).abs() < 1e-9, "{ratio}");
         let huge = super::budget_scales(&cloud.positions, 1e12).unwrap_or_else(|e| panic!("{e}"));
@@ -625,15 +728,21 @@ mod tests {
     fn parsing_detects_formats_and_reports_missing_normals() {
         let text = b"0 0 0\n1 0 0\n0 1 0\n1 1 0.1\n";
         let c = super::parse_cloud(text, "a.xyz").unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!((c.len(), c.format().as_str(), c.normals_source().as_str()), (4, "text", "none"));
-        let c = super::parse_cloud(b"0 0 0 0 0 2.0\n1 0 0 0 0 3.0\n", "b.txt").unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            (c.len(), c.format().as_str(), c.normals_source().as_str()),
+            (4, "text", "none")
+        );
+        let c = super::parse_cloud(b"0 0 0 0 0 2.0\n1 0 0 0 0 3.0\n", "b.txt")
+            .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(c.normals_source(), "file");
         assert_eq!(c.normals()[2], 1.0);
-        let c = super::parse_cloud(b"0 0 0 0 0 0.0\n1 0 0 0 0 3.0\n", "z.txt").unwrap_or_else(|e| panic!("{e}"));
+        let c = super::parse_cloud(b"0 0 0 0 0 0.0\n1 0 0 0 0 3.0\n", "z.txt")
+            .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(c.normals_source(), "none");
         assert!(c.note().contains("point 0"), "{}", c.note());
         // Colours are kept (x y z nx ny nz r g b).
-        let c = super::parse_cloud(b"0 0 0 0 0 1.0 255 0 10\n1 0 0 0 0 1.0 0 128 20\n", "c.xyz").unwrap_or_else(|e| panic!("{e}"));
+        let c = super::parse_cloud(b"0 0 0 0 0 1.0 255 0 10\n1 0 0 0 0 1.0 0 128 20\n", "c.xyz")
+            .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(c.colors(), vec![255, 0, 10, 0, 128, 20]);
         let e = super::parse_cloud(b"solid x\n", "part.dxf").err().unwrap_or_default();
         assert!(e.contains("unsupported file type .dxf"), "{e}");
@@ -643,7 +752,12 @@ mod tests {
         assert_eq!(c.normals()[2], 1.0);
         let e = super::parse_cloud(b"solid x\n", "part.stl").err().unwrap_or_default();
         assert!(e.starts_with("part.stl: ") && e.contains("no triangles"), "{e}");
-        let e = super::parse_cloud(b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n", "t.ply").err().unwrap_or_default();
+        let e = super::parse_cloud(
+            b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n",
+            "t.ply",
+        )
+        .err()
+        .unwrap_or_default();
         assert!(e.starts_with("t.ply: "), "{e}");
         let e = super::parse_cloud(b"hello", "x.ply").err().unwrap_or_default();
         assert!(e.contains("not a PLY file"), "{e}");

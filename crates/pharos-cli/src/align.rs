@@ -88,7 +88,9 @@ pub struct CasesArgs {
 impl Tuning {
     fn validate(&self) -> Result<(), CliError> {
         let pos = |v: Option<f64>, name: &str| match v {
-            Some(x) if !(x.is_finite() && x > 0.0) => Err(CliError::input(format!("--{name} must be a positive number, got {x}"))),
+            Some(x) if !(x.is_finite() && x > 0.0) => {
+                Err(CliError::input(format!("--{name} must be a positive number, got {x}")))
+            }
             _ => Ok(()),
         };
         pos(self.d_t, "dT")?;
@@ -111,7 +113,9 @@ impl Tuning {
         }
         if let Some(m) = &self.minimizer {
             if Minimizer::parse(m).is_none() {
-                return Err(CliError::input(format!("--minimizer must be symmetric, plane or point, got '{m}'")));
+                return Err(CliError::input(format!(
+                    "--minimizer must be symmetric, plane or point, got '{m}'"
+                )));
             }
         }
         if self.max_points < 16 {
@@ -167,22 +171,33 @@ impl Tuning {
 /// The pairs of a PAIRS.json: a bare `[[ia, ib], ...]` or an object with `pairs` (a case.json;
 /// its `gt` and `params` are never read).
 pub fn parse_pairs(text: &str, origin: &str) -> Result<Vec<(usize, usize)>, CliError> {
-    let v: Value = serde_json::from_str(text).map_err(|e| CliError::input(format!("{origin}: not JSON: {e}")))?;
+    let v: Value = serde_json::from_str(text)
+        .map_err(|e| CliError::input(format!("{origin}: not JSON: {e}")))?;
     let list = match &v {
         Value::Array(_) => &v,
-        Value::Object(m) => m.get("pairs").ok_or_else(|| CliError::input(format!("{origin}: no \"pairs\" key")))?,
-        _ => return Err(CliError::input(format!("{origin}: expected [[ia, ib], ...] or an object with \"pairs\""))),
+        Value::Object(m) => {
+            m.get("pairs").ok_or_else(|| CliError::input(format!("{origin}: no \"pairs\" key")))?
+        }
+        _ => {
+            return Err(CliError::input(format!(
+                "{origin}: expected [[ia, ib], ...] or an object with \"pairs\""
+            )))
+        }
     };
     let Value::Array(items) = list else {
         return Err(CliError::input(format!("{origin}: \"pairs\" must be an array of [ia, ib]")));
     };
     if items.is_empty() {
-        return Err(CliError::input(format!("{origin}: no pairs (at least one [ia, ib] is needed)")));
+        return Err(CliError::input(format!(
+            "{origin}: no pairs (at least one [ia, ib] is needed)"
+        )));
     }
     let index = |x: &Value, k: usize| -> Result<usize, CliError> {
         match x.as_u64() {
             Some(i) if i <= u32::MAX as u64 => Ok(i as usize),
-            _ => Err(CliError::input(format!("{origin}: pair {k}: indices must be non-negative integers, got {x}"))),
+            _ => Err(CliError::input(format!(
+                "{origin}: pair {k}: indices must be non-negative integers, got {x}"
+            ))),
         }
     };
     items
@@ -223,38 +238,73 @@ struct Outcome {
     prepare_ms: f64,
 }
 
-fn align_files(a: &Path, b: &Path, pairs: &[(usize, usize)], tuning: &Tuning) -> Result<Outcome, CliError> {
+fn align_files(
+    a: &Path,
+    b: &Path,
+    pairs: &[(usize, usize)],
+    tuning: &Tuning,
+) -> Result<Outcome, CliError> {
     let t0 = Instant::now();
     let (ca, fa) = read_fragment(a, tuning.max_points)?;
     let (cb, fb) = read_fragment(b, tuning.max_points)?;
     let prepare_ms = t0.elapsed().as_secs_f64() * 1e3;
     for (k, &(ia, ib)) in pairs.iter().enumerate() {
         if ia >= ca.len() {
-            return Err(CliError::input(format!("pair {k}: index {ia} is out of range for {} ({} points)", a.display(), ca.len())));
+            return Err(CliError::input(format!(
+                "pair {k}: index {ia} is out of range for {} ({} points)",
+                a.display(),
+                ca.len()
+            )));
         }
         if ib >= cb.len() {
-            return Err(CliError::input(format!("pair {k}: index {ib} is out of range for {} ({} points)", b.display(), cb.len())));
+            return Err(CliError::input(format!(
+                "pair {k}: index {ib} is out of range for {} ({} points)",
+                b.display(),
+                cb.len()
+            )));
         }
     }
-    let taps: Vec<Tap> = pairs.iter().map(|&(ia, ib)| Tap { a: point(&ca, ia), b: point(&cb, ib), normal_a: normal(&ca, ia), normal_b: normal(&cb, ib) }).collect();
+    let taps: Vec<Tap> = pairs
+        .iter()
+        .map(|&(ia, ib)| Tap {
+            a: point(&ca, ia),
+            b: point(&cb, ib),
+            normal_a: normal(&ca, ia),
+            normal_b: normal(&cb, ib),
+        })
+        .collect();
     let params = tuning.params(&fa, &fb);
     let t1 = Instant::now();
-    let r = align(&fa, &fb, &taps, Some(&params)).map_err(|e| CliError::input(format!("pairs: {e}")))?;
+    let r = align(&fa, &fb, &taps, Some(&params))
+        .map_err(|e| CliError::input(format!("pairs: {e}")))?;
     let ms = t1.elapsed().as_secs_f64() * 1e3;
-    Ok(Outcome { transform: r.pose.to_rows(), rms: if r.rms.is_finite() { r.rms } else { -1.0 }, iterations: r.iterations, pairs_used: r.pairs_used, ms, prepare_ms })
+    Ok(Outcome {
+        transform: r.pose.to_rows(),
+        rms: if r.rms.is_finite() { r.rms } else { -1.0 },
+        iterations: r.iterations,
+        pairs_used: r.pairs_used,
+        ms,
+        prepare_ms,
+    })
 }
 
 fn write_json(path: &Path, v: &Value) -> CliResult {
-    let text = serde_json::to_string_pretty(v).map_err(|e| CliError::internal(format!("JSON: {e}")))?;
-    std::fs::write(path, text + "\n").map_err(|e| CliError::input(format!("{}: cannot write: {e}", path.display())))
+    let text =
+        serde_json::to_string_pretty(v).map_err(|e| CliError::internal(format!("JSON: {e}")))?;
+    std::fs::write(path, text + "\n")
+        .map_err(|e| CliError::input(format!("{}: cannot write: {e}", path.display())))
 }
 
 pub fn run(a: Args) -> CliResult {
     a.tuning.validate()?;
-    let text = std::fs::read_to_string(&a.pairs).map_err(|e| CliError::input(format!("{}: cannot read: {e}", a.pairs.display())))?;
+    let text = std::fs::read_to_string(&a.pairs)
+        .map_err(|e| CliError::input(format!("{}: cannot read: {e}", a.pairs.display())))?;
     let pairs = parse_pairs(&text, &a.pairs.display().to_string())?;
     let o = align_files(&a.a, &a.b, &pairs, &a.tuning)?;
-    write_json(&a.out, &json!({"transform": o.transform, "rms": o.rms, "iterations": o.iterations, "pairs_used": o.pairs_used, "ms": o.ms}))
+    write_json(
+        &a.out,
+        &json!({"transform": o.transform, "rms": o.rms, "iterations": o.iterations, "pairs_used": o.pairs_used, "ms": o.ms}),
+    )
 }
 
 /// Case directories at or below `dir` (those holding a case.json), sorted.
@@ -292,7 +342,10 @@ pub fn run_cases(a: CasesArgs) -> CliResult {
     a.tuning.validate()?;
     let cases = find_cases(&a.dir)?;
     if cases.is_empty() {
-        return Err(CliError::input(format!("{}: no case directories (with case.json) below it", a.dir.display())));
+        return Err(CliError::input(format!(
+            "{}: no case directories (with case.json) below it",
+            a.dir.display()
+        )));
     }
     let mut est = serde_json::Map::new();
     let mut times = Vec::new();
@@ -300,11 +353,20 @@ pub fn run_cases(a: CasesArgs) -> CliResult {
     let mut failed = 0;
     for dir in &cases {
         let case_json = dir.join("case.json");
-        let text = std::fs::read_to_string(&case_json).map_err(|e| CliError::input(format!("{}: cannot read: {e}", case_json.display())))?;
-        let v: Value = serde_json::from_str(&text).map_err(|e| CliError::input(format!("{}: not JSON: {e}", case_json.display())))?;
-        let id = v.get("case_id").and_then(Value::as_str).map(str::to_owned).unwrap_or_else(|| dir.file_name().unwrap_or_default().to_string_lossy().into_owned());
-        let file = |key: &str, default: &str| dir.join(v.get(key).and_then(Value::as_str).unwrap_or(default));
-        let result = parse_pairs(&text, &case_json.display().to_string()).and_then(|pairs| align_files(&file("fragA", "fragA.ply"), &file("fragB", "fragB.ply"), &pairs, &a.tuning));
+        let text = std::fs::read_to_string(&case_json)
+            .map_err(|e| CliError::input(format!("{}: cannot read: {e}", case_json.display())))?;
+        let v: Value = serde_json::from_str(&text)
+            .map_err(|e| CliError::input(format!("{}: not JSON: {e}", case_json.display())))?;
+        let id =
+            v.get("case_id").and_then(Value::as_str).map(str::to_owned).unwrap_or_else(|| {
+                dir.file_name().unwrap_or_default().to_string_lossy().into_owned()
+            });
+        let file = |key: &str, default: &str| {
+            dir.join(v.get(key).and_then(Value::as_str).unwrap_or(default))
+        };
+        let result = parse_pairs(&text, &case_json.display().to_string()).and_then(|pairs| {
+            align_files(&file("fragA", "fragA.ply"), &file("fragB", "fragB.ply"), &pairs, &a.tuning)
+        });
         match result {
             Ok(o) => {
                 times.push(o.ms);

@@ -36,7 +36,11 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> CliResult {
-    if a.dim == 2 { run_dim::<2>(&a) } else { run_dim::<3>(&a) }
+    if a.dim == 2 {
+        run_dim::<2>(&a)
+    } else {
+        run_dim::<3>(&a)
+    }
 }
 
 fn run_dim<const D: usize>(a: &Args) -> CliResult {
@@ -48,7 +52,9 @@ fn run_dim<const D: usize>(a: &Args) -> CliResult {
             if let Some((line, &bad)) = v.iter().enumerate().find(|(_, &i)| i >= set.len()) {
                 return Err(CliError::input(format!(
                     "{}: entry {}: index {bad} is out of range (the input has {} points)",
-                    f.display(), line + 1, set.len()
+                    f.display(),
+                    line + 1,
+                    set.len()
                 )));
             }
             v
@@ -60,13 +66,19 @@ fn run_dim<const D: usize>(a: &Args) -> CliResult {
     let bytes = match ext.as_str() {
         "csv" => csv(&points, &rows).into_bytes(),
         "ply" => ply(&cloud, &points, &rows, scales.len()),
-        _ => return Err(CliError::input(format!("{}: the output must end in .csv or .ply", a.out.display()))),
+        _ => {
+            return Err(CliError::input(format!(
+                "{}: the output must end in .csv or .ply",
+                a.out.display()
+            )))
+        }
     };
     write_file(&a.out, &bytes)
 }
 
 pub fn write_file(path: &Path, bytes: &[u8]) -> CliResult {
-    std::fs::write(path, bytes).map_err(|e| CliError::internal(format!("{}: cannot write: {e}", path.display())))
+    std::fs::write(path, bytes)
+        .map_err(|e| CliError::internal(format!("{}: cannot write: {e}", path.display())))
 }
 
 /// `f64` as the CSV writes it: shortest round-trip digits, `nan` for NaN.
@@ -107,7 +119,12 @@ fn csv<const D: usize>(points: &[usize], rows: &[Descriptor<D>]) -> String {
     out
 }
 
-fn ply<const D: usize>(cloud: &Cloud, points: &[usize], rows: &[Descriptor<D>], s: usize) -> Vec<u8> {
+fn ply<const D: usize>(
+    cloud: &Cloud,
+    points: &[usize],
+    rows: &[Descriptor<D>],
+    s: usize,
+) -> Vec<u8> {
     let n = cloud.len();
     let mut cols: Vec<(String, Vec<f32>)> = Vec::new();
     for k in 0..s {

@@ -5,8 +5,8 @@
 //! engine that ran is named on stderr.
 
 use crate::error::CliError;
-use gls_core::fit::Descriptor;
 use gls_core::evaluator::evaluator;
+use gls_core::fit::Descriptor;
 use gls_core::lod::DEFAULT_FRACTION;
 use gls_core::point_set::PointSet;
 
@@ -50,9 +50,17 @@ impl Default for EngineArgs {
 }
 
 /// The descriptors of `points` at every scale, point-major, with the chosen engine.
-pub fn evaluate<const D: usize>(set: &PointSet<D>, points: &[usize], scales: &[f64], engine: &EngineArgs) -> Result<Vec<Descriptor<D>>, CliError> {
+pub fn evaluate<const D: usize>(
+    set: &PointSet<D>,
+    points: &[usize],
+    scales: &[f64],
+    engine: &EngineArgs,
+) -> Result<Vec<Descriptor<D>>, CliError> {
     if !(engine.lod_fraction > 0.0 && engine.lod_fraction.is_finite()) {
-        return Err(CliError::input(format!("--lod-fraction must be positive (got {})", engine.lod_fraction)));
+        return Err(CliError::input(format!(
+            "--lod-fraction must be positive (got {})",
+            engine.lod_fraction
+        )));
     }
     let mode = match engine.mode {
         Mode::Exact => gls_core::evaluator::Mode::Exact,
@@ -61,11 +69,15 @@ pub fn evaluate<const D: usize>(set: &PointSet<D>, points: &[usize], scales: &[f
     match engine.backend {
         Backend::Cpu => Ok(evaluator(set, mode).evaluate_points(points, scales)),
         Backend::Gpu => {
-            let gpu = gls_gpu::Gpu::acquire_blocking().map_err(|e| CliError::internal(format!("--backend gpu: {e}")))?;
+            let gpu = gls_gpu::Gpu::acquire_blocking()
+                .map_err(|e| CliError::internal(format!("--backend gpu: {e}")))?;
             eprintln!("pharos: GPU backend on {}", gpu.describe());
             let evaluator = gls_gpu::Evaluator::new(&gpu);
-            let prepared = gls_gpu::Prepared::new(&gpu, set, mode).map_err(|e| CliError::internal(format!("--backend gpu: {e}")))?;
-            prepared.evaluate_blocking(&gpu, &evaluator, set, points, scales).map_err(|e| CliError::internal(format!("--backend gpu: {e}")))
+            let prepared = gls_gpu::Prepared::new(&gpu, set, mode)
+                .map_err(|e| CliError::internal(format!("--backend gpu: {e}")))?;
+            prepared
+                .evaluate_blocking(&gpu, &evaluator, set, points, scales)
+                .map_err(|e| CliError::internal(format!("--backend gpu: {e}")))
         }
     }
 }

@@ -41,7 +41,8 @@ pub enum Which {
 }
 
 /// Ponca's recorded process CPU seconds (PERF.md) for runs A and B.
-const PONCA_CPU_S: [(&str, f64, f64, f64); 2] = [("A (33% diag)", 0.965142677, 692.3, 3.703e10), ("B (10% diag)", 0.292467478, 92.0, 5.327e9)];
+const PONCA_CPU_S: [(&str, f64, f64, f64); 2] =
+    [("A (33% diag)", 0.965142677, 692.3, 3.703e10), ("B (10% diag)", 0.292467478, 92.0, 5.327e9)];
 
 /// User + system CPU seconds of this process, from /proc/self/stat (clock ticks of 1/100 s).
 fn cpu_seconds() -> f64 {
@@ -59,14 +60,23 @@ pub fn run(a: Args) -> CliResult {
     };
     let t0 = Instant::now();
     let (set, _) = read_point_set::<3>(&cloud)?;
-    println!("cloud {}: {} points, read in {:.2} s", cloud.display(), set.len(), t0.elapsed().as_secs_f64());
+    println!(
+        "cloud {}: {} points, read in {:.2} s",
+        cloud.display(),
+        set.len(),
+        t0.elapsed().as_secs_f64()
+    );
     let t1 = Instant::now();
     let ms = MultiScale::new(&set);
     println!("kd-tree + layout: {:.3} s; threads: {}", t1.elapsed().as_secs_f64(), threads());
     let stride = subset.map_or(1, |k| (set.len() / k.max(1)).max(1));
-    let points: Vec<usize> = (0..set.len()).step_by(stride).take(subset.unwrap_or(usize::MAX)).collect();
+    let points: Vec<usize> =
+        (0..set.len()).step_by(stride).take(subset.unwrap_or(usize::MAX)).collect();
     if subset.is_some() {
-        println!("subset: {} points (stride {stride}); Ponca ratios scaled by the subset's share", points.len());
+        println!(
+            "subset: {} points (stride {stride}); Ponca ratios scaled by the subset's share",
+            points.len()
+        );
     }
     let share = points.len() as f64 / set.len() as f64;
     println!("| run | wall s | CPU s | neighbour visits (ours) | Ponca's visits | CPU ratio Ponca/ours | max |Δ| vs brute force (τ/t, tκ, φ, v) |");
@@ -92,14 +102,23 @@ pub fn run(a: Args) -> CliResult {
                 if d.n_neighbors != p.n_neighbors || d.status != p.status {
                     return Err(CliError::internal(format!("point {i} t {}: neighbour count or status differs from the brute-force twin", d.t)));
                 }
-                for (a, b) in [(d.tau / d.t, p.tau / p.t), (d.t * d.kappa, p.t * p.kappa), (d.phi, p.phi), (d.v, p.v)] {
+                for (a, b) in [
+                    (d.tau / d.t, p.tau / p.t),
+                    (d.t * d.kappa, p.t * p.kappa),
+                    (d.phi, p.phi),
+                    (d.v, p.v),
+                ] {
                     if a.is_finite() || b.is_finite() {
                         worst = worst.max((a - b).abs());
                     }
                 }
             }
         }
-        println!("| {name} | {wall:.1} | {cpu:.1} | {visits:.3e} | {:.3e} | {:.1}× | {worst:.1e} |", ponca_visits * share, ponca_cpu * share / cpu);
+        println!(
+            "| {name} | {wall:.1} | {cpu:.1} | {visits:.3e} | {:.3e} | {:.1}× | {worst:.1e} |",
+            ponca_visits * share,
+            ponca_cpu * share / cpu
+        );
     }
     Ok(())
 }

@@ -25,7 +25,8 @@ pub fn write(out: &std::path::Path, points: Option<usize>) -> CliResult {
         std::fs::create_dir_all(dir)
             .map_err(|e| CliError::input(format!("cannot create {}: {e}", dir.display())))?;
     }
-    std::fs::write(out, &bytes).map_err(|e| CliError::input(format!("cannot write {}: {e}", out.display())))?;
+    std::fs::write(out, &bytes)
+        .map_err(|e| CliError::input(format!("cannot write {}: {e}", out.display())))?;
     println!("wrote {} ({} points with normals, {} bytes)", out.display(), n, bytes.len());
     Ok(())
 }

@@ -10,7 +10,8 @@ use pharos_formats::{write_ply, Cloud};
 use serde_json::json;
 
 pub fn write(out: &std::path::Path) -> CliResult {
-    std::fs::create_dir_all(out).map_err(|e| CliError::input(format!("cannot create {}: {e}", out.display())))?;
+    std::fs::create_dir_all(out)
+        .map_err(|e| CliError::input(format!("cannot create {}: {e}", out.display())))?;
     let scene = reassembly_scene(DEFAULT_POINTS_PER_FRAGMENT);
     let mut entries = Vec::new();
     let mut total = 0;
@@ -23,13 +24,21 @@ pub fn write(out: &std::path::Path) -> CliResult {
             colors: None,
         };
         let path = out.join(&file);
-        std::fs::write(&path, write_ply(&cloud, &[])).map_err(|e| CliError::input(format!("cannot write {}: {e}", path.display())))?;
+        std::fs::write(&path, write_ply(&cloud, &[]))
+            .map_err(|e| CliError::input(format!("cannot write {}: {e}", path.display())))?;
         total += f.positions.len();
         entries.push(json!({"id": f.id, "file": file, "pose": f.pose.to_rows(), "referencePose": f.reference_pose.to_rows()}));
     }
-    let scene_json = serde_json::to_string_pretty(&json!({ "fragments": entries })).map_err(|e| CliError::internal(format!("JSON: {e}")))?;
+    let scene_json = serde_json::to_string_pretty(&json!({ "fragments": entries }))
+        .map_err(|e| CliError::internal(format!("JSON: {e}")))?;
     let path = out.join("scene.json");
-    std::fs::write(&path, scene_json + "\n").map_err(|e| CliError::input(format!("cannot write {}: {e}", path.display())))?;
-    println!("wrote {} fragments ({} points with normals) and scene.json to {}", scene.fragments.len(), total, out.display());
+    std::fs::write(&path, scene_json + "\n")
+        .map_err(|e| CliError::input(format!("cannot write {}: {e}", path.display())))?;
+    println!(
+        "wrote {} fragments ({} points with normals) and scene.json to {}",
+        scene.fragments.len(),
+        total,
+        out.display()
+    );
     Ok(())
 }

@@ -2,9 +2,9 @@
 //! this file only dispatches. Errors print one line on stderr and exit with code 2.
 use clap::{Parser, Subcommand};
 
+mod align;
 mod analyze;
 mod backend;
-mod align;
 mod bench;
 mod bench_serve;
 mod demo;
@@ -18,7 +18,11 @@ mod serve;
 mod similar;
 
 #[derive(Parser)]
-#[command(name = "pharos", version, about = "Multi-scale point-set analysis (GLS) and fragment reassembly")]
+#[command(
+    name = "pharos",
+    version,
+    about = "Multi-scale point-set analysis (GLS) and fragment reassembly"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -35,7 +35,11 @@ pub const CSV_HEADER: &str = "idx,f_v,t_1,mu_1,t_2,mu_2,t_3,mu_3";
 pub const BATCH: usize = 4096;
 
 pub fn run(a: Args) -> CliResult {
-    if a.dim == 2 { run_dim::<2>(&a) } else { run_dim::<3>(&a) }
+    if a.dim == 2 {
+        run_dim::<2>(&a)
+    } else {
+        run_dim::<3>(&a)
+    }
 }
 
 fn run_dim<const D: usize>(a: &Args) -> CliResult {

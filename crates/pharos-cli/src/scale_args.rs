@@ -32,7 +32,9 @@ impl ScaleArgs {
                 validate(&v).map_err(|e| CliError::input(format!("{}: {e}", f.display())))?;
                 Ok(v)
             }
-            (None, Some(lo), Some(hi), Some(n)) => scale_set(lo, hi, n, self.spacing).map_err(CliError::input),
+            (None, Some(lo), Some(hi), Some(n)) => {
+                scale_set(lo, hi, n, self.spacing).map_err(CliError::input)
+            }
             _ => default_scales(set).map_err(CliError::input),
         }
     }

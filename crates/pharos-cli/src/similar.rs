@@ -41,18 +41,27 @@ pub struct Args {
 pub const CSV_HEADER: &str = "idx,D";
 
 pub fn run(a: Args) -> CliResult {
-    if a.dim == 2 { run_dim::<2>(&a) } else { run_dim::<3>(&a) }
+    if a.dim == 2 {
+        run_dim::<2>(&a)
+    } else {
+        run_dim::<3>(&a)
+    }
 }
 
 fn run_dim<const D: usize>(a: &Args) -> CliResult {
     let (set, _) = read_point_set::<D>(&a.input)?;
     if a.point >= set.len() {
-        return Err(CliError::input(format!("--point {} is out of range (the input has {} points)", a.point, set.len())));
+        return Err(CliError::input(format!(
+            "--point {} is out of range (the input has {} points)",
+            a.point,
+            set.len()
+        )));
     }
     let scales = a.scale.resolve(&set)?;
     let h = box_prior(&scales, a.tlo, a.thi).map_err(CliError::input)?;
     // D only needs the scales of the box: evaluate those, with their weights.
-    let (inside, weights): (Vec<f64>, Vec<f64>) = scales.iter().zip(&h).filter(|(_, &w)| w > 0.0).map(|(&t, &w)| (t, w)).unzip();
+    let (inside, weights): (Vec<f64>, Vec<f64>) =
+        scales.iter().zip(&h).filter(|(_, &w)| w > 0.0).map(|(&t, &w)| (t, w)).unzip();
     let m = inside.len();
     let ms = MultiScale::new(&set);
     let mut triples: Vec<[f64; 3]> = Vec::with_capacity(set.len() * m);

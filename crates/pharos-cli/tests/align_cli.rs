@@ -46,7 +46,15 @@ fn errors(case: &Value, t: &[Vec<f64>]) -> (f64, f64) {
 fn align_writes_the_contract_and_recovers_the_easy_sample() {
     let case_dir = sample().join("easy_bunny_01");
     let out = tmp("easy").join("out.json");
-    let o = pharos(&["align", s(&case_dir.join("fragA.ply")), s(&case_dir.join("fragB.ply")), "--pairs", s(&case_dir.join("case.json")), "--out", s(&out)]);
+    let o = pharos(&[
+        "align",
+        s(&case_dir.join("fragA.ply")),
+        s(&case_dir.join("fragB.ply")),
+        "--pairs",
+        s(&case_dir.join("case.json")),
+        "--out",
+        s(&out),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     let keys: Vec<&String> = v.as_object().unwrap().keys().collect();
@@ -55,16 +63,36 @@ fn align_writes_the_contract_and_recovers_the_easy_sample() {
     }
     let t: Vec<Vec<f64>> = serde_json::from_value(v["transform"].clone()).unwrap();
     assert_eq!((t.len(), t[3].clone()), (4, vec![0.0, 0.0, 0.0, 1.0]));
-    let case: Value = serde_json::from_str(&std::fs::read_to_string(case_dir.join("case.json")).unwrap()).unwrap();
+    let case: Value =
+        serde_json::from_str(&std::fs::read_to_string(case_dir.join("case.json")).unwrap())
+            .unwrap();
     let (rot, tr) = errors(&case, &t);
     assert!(rot < 2.0 && tr < 1.0, "{rot} deg {tr} %");
-    assert!(v["rms"].as_f64().unwrap() > 0.0 && v["iterations"].as_u64().unwrap() > 0 && v["pairs_used"].as_u64().unwrap() > 100);
+    assert!(
+        v["rms"].as_f64().unwrap() > 0.0
+            && v["iterations"].as_u64().unwrap() > 0
+            && v["pairs_used"].as_u64().unwrap() > 100
+    );
 
     // a bare pairs list gives the same pose; overrides are accepted
     let pairs = tmp("easy").join("pairs.json");
     std::fs::write(&pairs, serde_json::to_string(&case["pairs"]).unwrap()).unwrap();
     let out2 = tmp("easy").join("out2.json");
-    let o = pharos(&["align", s(&case_dir.join("fragA.ply")), s(&case_dir.join("fragB.ply")), "--pairs", s(&pairs), "--dT", "1.5", "--oT", "0.6", "--alpha", "0.5", "--out", s(&out2)]);
+    let o = pharos(&[
+        "align",
+        s(&case_dir.join("fragA.ply")),
+        s(&case_dir.join("fragB.ply")),
+        "--pairs",
+        s(&pairs),
+        "--dT",
+        "1.5",
+        "--oT",
+        "0.6",
+        "--alpha",
+        "0.5",
+        "--out",
+        s(&out2),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v2: Value = serde_json::from_str(&std::fs::read_to_string(&out2).unwrap()).unwrap();
     let t2: Vec<Vec<f64>> = serde_json::from_value(v2["transform"].clone()).unwrap();
@@ -81,9 +109,13 @@ fn align_cases_writes_what_score_py_reads() {
     let m = v.as_object().unwrap();
     assert_eq!(m.len(), 6);
     for (id, e) in m {
-        let t: Vec<Vec<f64>> = serde_json::from_value(e["T"].clone()).unwrap_or_else(|_| panic!("{id}: no T"));
+        let t: Vec<Vec<f64>> =
+            serde_json::from_value(e["T"].clone()).unwrap_or_else(|_| panic!("{id}: no T"));
         assert_eq!(t.len(), 4);
-        let case: Value = serde_json::from_str(&std::fs::read_to_string(sample().join(id).join("case.json")).unwrap()).unwrap();
+        let case: Value = serde_json::from_str(
+            &std::fs::read_to_string(sample().join(id).join("case.json")).unwrap(),
+        )
+        .unwrap();
         let (rot, tr) = errors(&case, &t);
         if id.starts_with("easy") || id.starts_with("medium") {
             assert!(rot < 2.0 && tr < 1.0, "{id}: {rot} deg {tr} %");
@@ -111,27 +143,54 @@ fn bad_input_is_a_one_line_error_with_exit_2() {
         p
     };
     let unknown = write("unknown.json", b"[[0, 1], [5, 6], [99999999, 2]]");
-    assert_input_error(&pharos(&["align", s(&a), s(&b), "--pairs", s(&unknown), "--out", s(&out)]), "unknown index");
+    assert_input_error(
+        &pharos(&["align", s(&a), s(&b), "--pairs", s(&unknown), "--out", s(&out)]),
+        "unknown index",
+    );
     let empty = write("empty.json", b"[]");
-    assert_input_error(&pharos(&["align", s(&a), s(&b), "--pairs", s(&empty), "--out", s(&out)]), "no pairs");
+    assert_input_error(
+        &pharos(&["align", s(&a), s(&b), "--pairs", s(&empty), "--out", s(&out)]),
+        "no pairs",
+    );
     let nopairs = write("nopairs.json", b"{\"case_id\": \"x\"}");
-    assert_input_error(&pharos(&["align", s(&a), s(&b), "--pairs", s(&nopairs), "--out", s(&out)]), "object without pairs");
+    assert_input_error(
+        &pharos(&["align", s(&a), s(&b), "--pairs", s(&nopairs), "--out", s(&out)]),
+        "object without pairs",
+    );
     let notjson = write("notjson.json", b"[[0, 1],");
-    assert_input_error(&pharos(&["align", s(&a), s(&b), "--pairs", s(&notjson), "--out", s(&out)]), "malformed JSON");
+    assert_input_error(
+        &pharos(&["align", s(&a), s(&b), "--pairs", s(&notjson), "--out", s(&out)]),
+        "malformed JSON",
+    );
     let neg = write("neg.json", b"[[0, -1]]");
-    assert_input_error(&pharos(&["align", s(&a), s(&b), "--pairs", s(&neg), "--out", s(&out)]), "negative index");
+    assert_input_error(
+        &pharos(&["align", s(&a), s(&b), "--pairs", s(&neg), "--out", s(&out)]),
+        "negative index",
+    );
     let good = write("good.json", b"[[0, 1], [5, 6], [7, 8]]");
     let bad_ply = write("bad.ply", b"ply\nformat binary_little_endian 1.0\nelement vertex 10\nproperty float x\nend_header\n\x00\x00");
-    assert_input_error(&pharos(&["align", s(&bad_ply), s(&b), "--pairs", s(&good), "--out", s(&out)]), "truncated PLY");
+    assert_input_error(
+        &pharos(&["align", s(&bad_ply), s(&b), "--pairs", s(&good), "--out", s(&out)]),
+        "truncated PLY",
+    );
     let empty_ply = write("empty.ply", b"");
-    assert_input_error(&pharos(&["align", s(&a), s(&empty_ply), "--pairs", s(&good), "--out", s(&out)]), "empty file");
+    assert_input_error(
+        &pharos(&["align", s(&a), s(&empty_ply), "--pairs", s(&good), "--out", s(&out)]),
+        "empty file",
+    );
     let no_normals = write("nonormals.ply", b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n");
-    assert_input_error(&pharos(&["align", s(&no_normals), s(&b), "--pairs", s(&good), "--out", s(&out)]), "no normals");
+    assert_input_error(
+        &pharos(&["align", s(&no_normals), s(&b), "--pairs", s(&good), "--out", s(&out)]),
+        "no normals",
+    );
     // one pair (or the same pair repeated) is not an error: the normals fix the rotation
     // up to the twist about them
     let same = write("same.json", b"[[0, 1], [0, 1], [0, 1]]");
     let o = pharos(&["align", s(&a), s(&b), "--pairs", s(&same), "--out", s(&out)]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_input_error(&pharos(&["align", s(&a), s(&b), "--pairs", s(&good), "--alpha", "2", "--out", s(&out)]), "alpha out of range");
+    assert_input_error(
+        &pharos(&["align", s(&a), s(&b), "--pairs", s(&good), "--alpha", "2", "--out", s(&out)]),
+        "alpha out of range",
+    );
     assert_input_error(&pharos(&["align-cases", s(&d), "--out", s(&out)]), "no cases");
 }

@@ -28,19 +28,28 @@ fn reproduce(cloud: &str, scales: &str, oracle: &str, dim: &str) {
     let c = shared().join("oracle/clouds");
     let out = tmp(&format!("{oracle}.csv"));
     let o = pharos(&[
-        "analyze", c.join(format!("{cloud}.txt")).to_str().unwrap(), "--dim", dim,
-        "--scales", c.join(scales).to_str().unwrap(),
-        "--points", c.join(format!("{cloud}.eval_idx.txt")).to_str().unwrap(),
-        "--out", out.to_str().unwrap(),
+        "analyze",
+        c.join(format!("{cloud}.txt")).to_str().unwrap(),
+        "--dim",
+        dim,
+        "--scales",
+        c.join(scales).to_str().unwrap(),
+        "--points",
+        c.join(format!("{cloud}.eval_idx.txt")).to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (h, ours) = csv(&out);
     let (ph, ponca) = csv(&shared().join("oracle/ponca").join(format!("{oracle}.csv")));
-    assert_eq!(h.join(","), if dim == "2" {
-        "idx,t,tau,eta_x,eta_y,kappa,phi,dtau,deta_x,deta_y,dkappa,v,n_neighbors,status"
-    } else {
-        "idx,t,tau,eta_x,eta_y,eta_z,kappa,phi,dtau,deta_x,deta_y,deta_z,dkappa,v,n_neighbors,status"
-    });
+    assert_eq!(
+        h.join(","),
+        if dim == "2" {
+            "idx,t,tau,eta_x,eta_y,kappa,phi,dtau,deta_x,deta_y,dkappa,v,n_neighbors,status"
+        } else {
+            "idx,t,tau,eta_x,eta_y,eta_z,kappa,phi,dtau,deta_x,deta_y,deta_z,dkappa,v,n_neighbors,status"
+        }
+    );
     assert_eq!(ours.len(), ponca.len());
     let col = |hs: &[String], name: &str| hs.iter().position(|x| x == name).unwrap();
     for (a, b) in ours.iter().zip(&ponca) {
@@ -50,13 +59,28 @@ fn reproduce(cloud: &str, scales: &str, oracle: &str, dim: &str) {
         assert_eq!(a[col(&h, "n_neighbors")], b[col(&ph, "n_neighbors")]);
         let t: f64 = a[col(&h, "t")].parse().unwrap();
         let tol = if status == "stable" { 1e-9 } else { 1e-6 };
-        for (name, unit) in [("tau", t), ("kappa", 1.0 / t), ("dtau", 1.0), ("dkappa", 1.0 / (t * t)), ("v", 1.0), ("eta_x", 1.0), ("phi", 1.0)] {
+        for (name, unit) in [
+            ("tau", t),
+            ("kappa", 1.0 / t),
+            ("dtau", 1.0),
+            ("dkappa", 1.0 / (t * t)),
+            ("v", 1.0),
+            ("eta_x", 1.0),
+            ("phi", 1.0),
+        ] {
             let x: f64 = a[col(&h, name)].parse().unwrap();
-            let y: f64 = if name == "phi" { b[col(&ph, "pratt2_raw")].parse().unwrap() } else { b[col(&ph, name)].parse().unwrap() };
+            let y: f64 = if name == "phi" {
+                b[col(&ph, "pratt2_raw")].parse().unwrap()
+            } else {
+                b[col(&ph, name)].parse().unwrap()
+            };
             if status == "undefined" {
                 assert!(x.is_nan() && a[col(&h, name)] == "nan");
             } else {
-                assert!((x - y).abs() <= tol * y.abs().max(unit * 1e-3), "{oracle} {name}: {x} vs {y}");
+                assert!(
+                    (x - y).abs() <= tol * y.abs().max(unit * 1e-3),
+                    "{oracle} {name}: {x} vs {y}"
+                );
             }
         }
     }
@@ -76,10 +100,24 @@ fn reproduces_the_2d_small_scale_oracle_with_unstable_and_undefined_rows() {
 fn writes_a_ply_with_per_scale_properties() {
     let c = shared().join("oracle/clouds");
     let out = tmp("sphere.ply");
-    let o = pharos(&["analyze", c.join("sphere.txt").to_str().unwrap(), "--tmin", "0.2", "--tmax", "1.0", "--count", "3", "--out", out.to_str().unwrap()]);
+    let o = pharos(&[
+        "analyze",
+        c.join("sphere.txt").to_str().unwrap(),
+        "--tmin",
+        "0.2",
+        "--tmax",
+        "1.0",
+        "--count",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let bytes = std::fs::read(&out).unwrap();
-    let header = String::from_utf8_lossy(&bytes[..bytes.windows(10).position(|w| w == b"end_header").unwrap()]).to_string();
+    let header = String::from_utf8_lossy(
+        &bytes[..bytes.windows(10).position(|w| w == b"end_header").unwrap()],
+    )
+    .to_string();
     assert!(header.contains("element vertex 20000"));
     for name in ["kappa_s00", "kappa_s02", "tau_s01", "phi_s02", "v_s00"] {
         assert!(header.contains(&format!("property float {name}")), "{header}");
@@ -121,9 +159,42 @@ fn bad_input_gets_one_line_and_exit_code_2() {
     let c = shared().join("oracle/clouds");
     let sphere = c.join("sphere.txt");
     let bad_idx = write("idx.txt", b"0\n20000\n");
-    expect_input_error(&["analyze", sphere.to_str().unwrap(), "--points", &bad_idx, "--tmin", "0.1", "--tmax", "0.2", "--count", "2", "--out", out], "out of range");
+    expect_input_error(
+        &[
+            "analyze",
+            sphere.to_str().unwrap(),
+            "--points",
+            &bad_idx,
+            "--tmin",
+            "0.1",
+            "--tmax",
+            "0.2",
+            "--count",
+            "2",
+            "--out",
+            out,
+        ],
+        "out of range",
+    );
     let bad_scales = write("scales.txt", b"0.2\n0.1\n");
-    expect_input_error(&["analyze", sphere.to_str().unwrap(), "--scales", &bad_scales, "--out", out], "not larger");
+    expect_input_error(
+        &["analyze", sphere.to_str().unwrap(), "--scales", &bad_scales, "--out", out],
+        "not larger",
+    );
     expect_input_error(&["analyze", "/nonexistent/file.ply", "--out", out], "cannot read");
-    expect_input_error(&["analyze", sphere.to_str().unwrap(), "--tmin", "0.1", "--tmax", "0.2", "--count", "2", "--out", "x.txt"], ".csv or .ply");
+    expect_input_error(
+        &[
+            "analyze",
+            sphere.to_str().unwrap(),
+            "--tmin",
+            "0.1",
+            "--tmax",
+            "0.2",
+            "--count",
+            "2",
+            "--out",
+            "x.txt",
+        ],
+        ".csv or .ply",
+    );
 }

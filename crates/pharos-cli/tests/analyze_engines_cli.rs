@@ -22,8 +22,16 @@ type Table = (String, Vec<Vec<String>>);
 fn analyze(engine: &[&str]) -> Option<Table> {
     let c = shared().join("oracle/clouds");
     let out = tmp(&format!("engine_{}.csv", engine.join("_").replace("-", "")));
-    let mut args: Vec<String> = vec!["analyze".into(), c.join("bumpy.txt").to_str().unwrap().into()];
-    for a in ["--scales", c.join("bumpy.scales.txt").to_str().unwrap(), "--points", c.join("bumpy.eval_idx.txt").to_str().unwrap(), "--out", out.to_str().unwrap()] {
+    let mut args: Vec<String> =
+        vec!["analyze".into(), c.join("bumpy.txt").to_str().unwrap().into()];
+    for a in [
+        "--scales",
+        c.join("bumpy.scales.txt").to_str().unwrap(),
+        "--points",
+        c.join("bumpy.eval_idx.txt").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ] {
         args.push(a.into());
     }
     args.extend(engine.iter().map(|s| s.to_string()));
@@ -96,10 +104,28 @@ fn every_engine_writes_the_same_csv_within_its_tolerance() {
 fn a_bad_lod_fraction_is_bad_input() {
     let c = shared().join("oracle/clouds");
     let o = Command::new(env!("CARGO_BIN_EXE_pharos"))
-        .args(["analyze", c.join("plane.txt").to_str().unwrap(), "--tmin", "0.1", "--tmax", "0.3", "--count", "3", "--mode", "lod", "--lod-fraction", "-1", "--out", tmp("bad.csv").to_str().unwrap()])
+        .args([
+            "analyze",
+            c.join("plane.txt").to_str().unwrap(),
+            "--tmin",
+            "0.1",
+            "--tmax",
+            "0.3",
+            "--count",
+            "3",
+            "--mode",
+            "lod",
+            "--lod-fraction",
+            "-1",
+            "--out",
+            tmp("bad.csv").to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = Command::new(env!("CARGO_BIN_EXE_pharos")).args(["analyze", "x.txt", "--backend", "tpu", "--out", "x.csv"]).output().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_pharos"))
+        .args(["analyze", "x.txt", "--backend", "tpu", "--out", "x.csv"])
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
 }

@@ -30,12 +30,27 @@ fn num(s: &str) -> f64 {
 }
 
 /// `pharos analyze` rows of the given points: idx → [(t, tau, kappa, phi, v)] per scale.
-fn analyze(cloud: &Path, scales: &Path, points: &[usize], dim: &str) -> Vec<(usize, Vec<[f64; 5]>)> {
+fn analyze(
+    cloud: &Path,
+    scales: &Path,
+    points: &[usize],
+    dim: &str,
+) -> Vec<(usize, Vec<[f64; 5]>)> {
     let pts = tmp(&format!("points-{dim}.txt"));
     std::fs::write(&pts, points.iter().map(|i| format!("{i}\n")).collect::<String>()).unwrap();
     let out = tmp(&format!("analyze-{dim}.csv"));
-    let o = pharos(&["analyze", cloud.to_str().unwrap(), "--dim", dim, "--scales", scales.to_str().unwrap(),
-        "--points", pts.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let o = pharos(&[
+        "analyze",
+        cloud.to_str().unwrap(),
+        "--dim",
+        dim,
+        "--scales",
+        scales.to_str().unwrap(),
+        "--points",
+        pts.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (h, rows) = csv(&out);
     let names: Vec<&str> = h.split(',').collect();
@@ -43,7 +58,13 @@ fn analyze(cloud: &Path, scales: &Path, points: &[usize], dim: &str) -> Vec<(usi
     let mut by_point: Vec<(usize, Vec<[f64; 5]>)> = Vec::new();
     for r in rows {
         let i: usize = r[col("idx")].parse().unwrap();
-        let row = [num(&r[col("t")]), num(&r[col("tau")]), num(&r[col("kappa")]), num(&r[col("phi")]), num(&r[col("v")])];
+        let row = [
+            num(&r[col("t")]),
+            num(&r[col("tau")]),
+            num(&r[col("kappa")]),
+            num(&r[col("phi")]),
+            num(&r[col("v")]),
+        ];
         match by_point.last_mut() {
             Some((j, v)) if *j == i => v.push(row),
             _ => by_point.push((i, vec![row])),
@@ -58,7 +79,16 @@ fn pertinence_writes_f_v_and_pertinent_scales_consistent_with_analyze() {
         let input = clouds().join(format!("{cloud}.txt"));
         let scales = clouds().join(format!("{cloud}.scales.txt"));
         let out = tmp(&format!("pertinence-{cloud}.csv"));
-        let o = pharos(&["pertinence", input.to_str().unwrap(), "--dim", dim, "--scales", scales.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let o = pharos(&[
+            "pertinence",
+            input.to_str().unwrap(),
+            "--dim",
+            dim,
+            "--scales",
+            scales.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let (h, rows) = csv(&out);
         assert_eq!(h, "idx,f_v,t_1,mu_1,t_2,mu_2,t_3,mu_3");
@@ -96,11 +126,17 @@ fn pertinence_writes_f_v_and_pertinent_scales_consistent_with_analyze() {
                 }
             }
             let got = num(&rows[i][1]);
-            assert!((got - f).abs() <= 1e-9 * f.abs().max(1e-6), "{cloud} point {i}: f_v {got}, want {f}");
+            assert!(
+                (got - f).abs() <= 1e-9 * f.abs().max(1e-6),
+                "{cloud} point {i}: f_v {got}, want {f}"
+            );
             // A pertinent scale is one of the analysed scales.
             if !rows[i][2].is_empty() {
                 let t = num(&rows[i][2]);
-                assert!(prof.iter().any(|r| (r[0] - t).abs() <= 1e-12 * t), "{t} is not an analysed scale");
+                assert!(
+                    prof.iter().any(|r| (r[0] - t).abs() <= 1e-12 * t),
+                    "{t} is not an analysed scale"
+                );
             }
         }
     }
@@ -109,8 +145,14 @@ fn pertinence_writes_f_v_and_pertinent_scales_consistent_with_analyze() {
 #[test]
 fn pertinence_finds_nothing_on_a_sphere() {
     let out = tmp("pertinence-sphere.csv");
-    let o = pharos(&["pertinence", clouds().join("sphere.txt").to_str().unwrap(), "--scales",
-        clouds().join("sphere.scales.txt").to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let o = pharos(&[
+        "pertinence",
+        clouds().join("sphere.txt").to_str().unwrap(),
+        "--scales",
+        clouds().join("sphere.scales.txt").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (_, rows) = csv(&out);
     let fmax = rows.iter().map(|r| num(&r[1]).abs()).fold(0.0, f64::max);
@@ -127,8 +169,20 @@ fn similar_matches_d_recomputed_from_analyze() {
     let (tlo, thi) = (ts[3], ts[8]);
     let q = 166;
     let out = tmp("similar-bumpy.csv");
-    let o = pharos(&["similar", input.to_str().unwrap(), "--point", &q.to_string(), "--tlo", &tlo.to_string(), "--thi",
-        &thi.to_string(), "--scales", scales.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let o = pharos(&[
+        "similar",
+        input.to_str().unwrap(),
+        "--point",
+        &q.to_string(),
+        "--tlo",
+        &tlo.to_string(),
+        "--thi",
+        &thi.to_string(),
+        "--scales",
+        scales.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (h, rows) = csv(&out);
     assert_eq!(h, "idx,D");
@@ -145,7 +199,9 @@ fn similar_matches_d_recomputed_from_analyze() {
             .map(|&k| {
                 let (a, b) = (&p[k], &qp[k]);
                 let t = a[0];
-                (a[1] / t - b[1] / t).powi(2) + (t * a[2] - t * b[2]).powi(2) + (a[3] - b[3]).powi(2)
+                (a[1] / t - b[1] / t).powi(2)
+                    + (t * a[2] - t * b[2]).powi(2)
+                    + (a[3] - b[3]).powi(2)
             })
             .sum::<f64>()
             / inside.len() as f64;
@@ -160,11 +216,44 @@ fn bad_input_is_one_line_and_exit_code_2() {
     let out = tmp("bad.csv");
     let (i, o) = (input.to_str().unwrap(), out.to_str().unwrap());
     for (args, says) in [
-        (vec!["similar", i, "--dim", "2", "--point", "2000", "--tlo", "1", "--thi", "5", "--out", o], "out of range"),
-        (vec!["similar", i, "--dim", "2", "--point", "3", "--tlo", "5", "--thi", "1", "--out", o], "empty"),
-        (vec!["similar", i, "--dim", "2", "--point", "3", "--tlo", "1e-9", "--thi", "2e-9", "--out", o], "no analysed scale"),
+        (
+            vec![
+                "similar", i, "--dim", "2", "--point", "2000", "--tlo", "1", "--thi", "5", "--out",
+                o,
+            ],
+            "out of range",
+        ),
+        (
+            vec![
+                "similar", i, "--dim", "2", "--point", "3", "--tlo", "5", "--thi", "1", "--out", o,
+            ],
+            "empty",
+        ),
+        (
+            vec![
+                "similar", i, "--dim", "2", "--point", "3", "--tlo", "1e-9", "--thi", "2e-9",
+                "--out", o,
+            ],
+            "no analysed scale",
+        ),
         (vec!["pertinence", "/nonexistent.ply", "--out", o], "cannot read"),
-        (vec!["pertinence", i, "--dim", "2", "--tmin", "1", "--tmax", "0.5", "--count", "4", "--out", o], "tmax"),
+        (
+            vec![
+                "pertinence",
+                i,
+                "--dim",
+                "2",
+                "--tmin",
+                "1",
+                "--tmax",
+                "0.5",
+                "--count",
+                "4",
+                "--out",
+                o,
+            ],
+            "tmax",
+        ),
     ] {
         let r = pharos(&args);
         let err = String::from_utf8_lossy(&r.stderr);

@@ -9,7 +9,13 @@ use std::net::TcpStream;
 use std::time::{Duration, Instant};
 
 fn upload(s: &Serve, bytes: &[u8]) -> Reply {
-    request(s.addr, "POST", "/api/fragments", &[("Content-Type", "application/octet-stream")], bytes)
+    request(
+        s.addr,
+        "POST",
+        "/api/fragments",
+        &[("Content-Type", "application/octet-stream")],
+        bytes,
+    )
 }
 
 fn create(s: &Serve, doc: &str) -> Reply {
@@ -60,11 +66,13 @@ fn fragments_upload_dedup_get_range() {
     assert!(r.header("Cache-Control").unwrap().contains("immutable"));
     assert_eq!(r.header("Accept-Ranges"), Some("bytes"));
 
-    let r = request(s.addr, "GET", &format!("/api/fragments/{id}"), &[("If-None-Match", &etag)], b"");
+    let r =
+        request(s.addr, "GET", &format!("/api/fragments/{id}"), &[("If-None-Match", &etag)], b"");
     assert_eq!(r.status, 304);
     assert!(r.body.is_empty());
 
-    let r = request(s.addr, "GET", &format!("/api/fragments/{id}"), &[("Range", "bytes=10-19")], b"");
+    let r =
+        request(s.addr, "GET", &format!("/api/fragments/{id}"), &[("Range", "bytes=10-19")], b"");
     assert_eq!(r.status, 206);
     assert_eq!(r.body, &bytes[10..20]);
     let want = format!("bytes 10-19/{}", bytes.len());
@@ -72,7 +80,8 @@ fn fragments_upload_dedup_get_range() {
     let r = request(s.addr, "GET", &format!("/api/fragments/{id}"), &[("Range", "bytes=-7")], b"");
     assert_eq!(r.status, 206);
     assert_eq!(r.body, &bytes[bytes.len() - 7..]);
-    let r = request(s.addr, "GET", &format!("/api/fragments/{id}"), &[("Range", "bytes=999999-")], b"");
+    let r =
+        request(s.addr, "GET", &format!("/api/fragments/{id}"), &[("Range", "bytes=999999-")], b"");
     assert_eq!(r.status, 416);
     let want = format!("bytes */{}", bytes.len());
     assert_eq!(r.header("Content-Range"), Some(want.as_str()));
@@ -93,7 +102,8 @@ fn too_large_uploads_are_413_without_reading_the_body() {
     let s = Serve::start(&dir, &["--max-upload", "64KiB"]);
     // A declared 10 GiB: answered from the headers alone, no byte of the body is sent.
     let t0 = Instant::now();
-    let r = raw(s.addr, "POST /api/fragments HTTP/1.1\r\nHost: x\r\nContent-Length: 10737418240", b"");
+    let r =
+        raw(s.addr, "POST /api/fragments HTTP/1.1\r\nHost: x\r\nContent-Length: 10737418240", b"");
     assert_eq!(r.status, 413, "{}", r.text());
     assert!(r.error().contains("65536"), "{}", r.text());
     assert_eq!(r.header("Connection"), Some("close"));
@@ -118,7 +128,8 @@ fn too_large_uploads_are_413_without_reading_the_body() {
         body.extend_from_slice(b"\r\n");
     }
     body.extend_from_slice(b"0\r\n\r\n");
-    let r = raw(s.addr, "POST /api/fragments HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked", &body);
+    let r =
+        raw(s.addr, "POST /api/fragments HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked", &body);
     assert_eq!(r.status, 413, "{}", r.text());
     assert!(files_under(&dir.data().join("blobs")).is_empty());
     assert!(files_under(&dir.data().join("tmp")).is_empty(), "the partial upload is removed");
@@ -195,7 +206,11 @@ fn scenes_create_read_update_conflict_forbidden_revisions() {
     assert_eq!(r.status, 200);
     let j = r.json();
     assert_eq!(j["revision"], 1);
-    assert_eq!(j["scene"], serde_json::from_str::<serde_json::Value>(&pharos_scene::normalize(&doc1).unwrap()).unwrap());
+    assert_eq!(
+        j["scene"],
+        serde_json::from_str::<serde_json::Value>(&pharos_scene::normalize(&doc1).unwrap())
+            .unwrap()
+    );
     assert_eq!(r.header("ETag"), Some("\"1\""));
     assert!(r.text().find(&key).is_none(), "the key is never served");
 
@@ -224,7 +239,13 @@ fn scenes_create_read_update_conflict_forbidden_revisions() {
     let other = create(&s, &doc1).json();
     let r = put(&s, &id, Some(other["editKey"].as_str().unwrap()), Some("2"), &doc3);
     assert_eq!(r.status, 403);
-    let r = request(s.addr, "PUT", &format!("/api/scenes/{id}"), &[("Authorization", &format!("Basic {key}")), ("If-Match", "2")], doc3.as_bytes());
+    let r = request(
+        s.addr,
+        "PUT",
+        &format!("/api/scenes/{id}"),
+        &[("Authorization", &format!("Basic {key}")), ("If-Match", "2")],
+        doc3.as_bytes(),
+    );
     assert_eq!(r.status, 403, "only Bearer");
     // No If-Match: 428; If-Match * : 400 (never a blind overwrite).
     let r = put(&s, &id, Some(&key), None, &doc3);
@@ -232,7 +253,13 @@ fn scenes_create_read_update_conflict_forbidden_revisions() {
     let r = put(&s, &id, Some(&key), Some("*"), &doc3);
     assert_eq!(r.status, 400);
     // An invalid document with a good key and base: 400 with the path.
-    let r = put(&s, &id, Some(&key), Some("2"), r#"{"formatVersion":2,"fragments":[{"id":"a","hash":"x","points":1}]}"#);
+    let r = put(
+        &s,
+        &id,
+        Some(&key),
+        Some("2"),
+        r#"{"formatVersion":2,"fragments":[{"id":"a","hash":"x","points":1}]}"#,
+    );
     assert_eq!(r.status, 400);
     assert_eq!(r.json()["path"], "fragments[0].hash");
     // Unknown scene.
@@ -248,7 +275,12 @@ fn scenes_create_read_update_conflict_forbidden_revisions() {
     assert_eq!(r.status, 200);
     let j = r.json();
     assert_eq!(j["head"], 3);
-    let revs: Vec<u64> = j["revisions"].as_array().unwrap().iter().map(|r| r["revision"].as_u64().unwrap()).collect();
+    let revs: Vec<u64> = j["revisions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["revision"].as_u64().unwrap())
+        .collect();
     assert_eq!(revs, vec![1, 2, 3]);
     for (n, marker) in [(1, 1), (2, 2), (3, 3)] {
         let r = get(s.addr, &format!("/api/scenes/{id}/revisions/{n}"));
@@ -276,7 +308,9 @@ fn old_format_versions_are_migrated_on_the_way_in() {
     let bytes = ply(10, 6);
     let hash = sha256_hex(&bytes);
     assert_eq!(upload(&s, &bytes).status, 201);
-    let v1 = format!(r#"{{"formatVersion":1,"name":"old","fragments":[{{"hash":"{hash}","points":10}}],"camera":{{"yaw":1}}}}"#);
+    let v1 = format!(
+        r#"{{"formatVersion":1,"name":"old","fragments":[{{"hash":"{hash}","points":10}}],"camera":{{"yaw":1}}}}"#
+    );
     let r = create(&s, &v1);
     assert_eq!(r.status, 201, "{}", r.text());
     let j = get(s.addr, &format!("/api/scenes/{}", r.json()["id"].as_str().unwrap())).json();
@@ -318,7 +352,8 @@ fn server_side_analysis_is_computed_once_and_matches_gls_core() {
     assert_eq!(r.header("X-Pharos-Scales"), Some("0.5,1.0,2.0"));
     assert!(r.header("Cache-Control").unwrap().contains("immutable"));
     assert_eq!(r.body.len(), 400 * 3 * 4 * 4);
-    let values: Vec<f32> = r.body.chunks(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
+    let values: Vec<f32> =
+        r.body.chunks(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
     // The twin: gls-core on the same parsed points.
     let cloud = pharos_formats::parse_ply(&bytes).unwrap();
     let set = gls_core::point_set::PointSet::new(
@@ -333,7 +368,10 @@ fn server_side_analysis_is_computed_once_and_matches_gls_core() {
             let d = &want[row * 3 + k];
             let got = &values[(i * 3 + k) * 4..(i * 3 + k) * 4 + 4];
             for (g, w) in got.iter().zip([d.tau, d.kappa, d.phi, d.v]) {
-                assert!((g.is_nan() && w.is_nan()) || *g == w as f32, "point {i} scale {k}: {g} vs {w}");
+                assert!(
+                    (g.is_nan() && w.is_nan()) || *g == w as f32,
+                    "point {i} scale {k}: {g} vs {w}"
+                );
             }
         }
     }
@@ -358,7 +396,10 @@ fn server_side_analysis_is_computed_once_and_matches_gls_core() {
         r.error();
     }
     assert_eq!(get(s.addr, &format!("/api/fragments/{}/analysis", "0".repeat(64))).status, 404);
-    assert_eq!(request(s.addr, "POST", &format!("/api/fragments/{id}/analysis"), &[], b"").status, 405);
+    assert_eq!(
+        request(s.addr, "POST", &format!("/api/fragments/{id}/analysis"), &[], b"").status,
+        405
+    );
 }
 
 #[test]

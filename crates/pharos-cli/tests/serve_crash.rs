@@ -16,11 +16,20 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// One request that may fail because the server is gone: `None` then.
-fn try_request(addr: std::net::SocketAddr, method: &str, target: &str, headers: &[(&str, &str)], body: &[u8]) -> Option<Reply> {
+fn try_request(
+    addr: std::net::SocketAddr,
+    method: &str,
+    target: &str,
+    headers: &[(&str, &str)],
+    body: &[u8],
+) -> Option<Reply> {
     use std::io::{Read, Write};
     let mut s = std::net::TcpStream::connect_timeout(&addr, Duration::from_secs(2)).ok()?;
     s.set_read_timeout(Some(Duration::from_secs(10))).ok()?;
-    let mut head = format!("{method} {target} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\nContent-Length: {}", body.len());
+    let mut head = format!(
+        "{method} {target} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\nContent-Length: {}",
+        body.len()
+    );
     for (k, v) in headers {
         head.push_str(&format!("\r\n{k}: {v}"));
     }
@@ -46,17 +55,23 @@ struct Acked {
 
 #[test]
 fn acknowledged_writes_survive_sigkill() {
-    let iters: usize = std::env::var("PHAROS_CRASH_ITERS").ok().and_then(|v| v.parse().ok()).unwrap_or(3);
+    let iters: usize =
+        std::env::var("PHAROS_CRASH_ITERS").ok().and_then(|v| v.parse().ok()).unwrap_or(3);
     let dir = TempDir::new("crash");
     let fragment = ply(30, 99);
     let hash = sha256_hex(&fragment);
     let (id, key) = {
         let s = Serve::start(&dir, &[]);
         assert_eq!(request(s.addr, "POST", "/api/fragments", &[], &fragment).status, 201);
-        let j = request(s.addr, "POST", "/api/scenes", &[], scene(&[(&hash, 30)], 0).as_bytes()).json();
+        let j =
+            request(s.addr, "POST", "/api/scenes", &[], scene(&[(&hash, 30)], 0).as_bytes()).json();
         (j["id"].as_str().unwrap().to_string(), j["editKey"].as_str().unwrap().to_string())
     };
-    let acked = Arc::new(Mutex::new(Acked { revisions: BTreeMap::new(), blobs: BTreeMap::new(), conflicts: 0 }));
+    let acked = Arc::new(Mutex::new(Acked {
+        revisions: BTreeMap::new(),
+        blobs: BTreeMap::new(),
+        conflicts: 0,
+    }));
     let t0 = Instant::now();
     for iter in 0..iters {
         let s = Serve::start(&dir, &[]);
@@ -64,9 +79,13 @@ fn acknowledged_writes_survive_sigkill() {
         let stop = Arc::new(AtomicBool::new(false));
         let mut threads = Vec::new();
         for writer in 0..2u64 {
-            let (acked, stop, id, key, hash) = (acked.clone(), stop.clone(), id.clone(), key.clone(), hash.clone());
+            let (acked, stop, id, key, hash) =
+                (acked.clone(), stop.clone(), id.clone(), key.clone(), hash.clone());
             threads.push(std::thread::spawn(move || {
-                let Some(r) = try_request(addr, "GET", &format!("/api/scenes/{id}"), &[], b"") else { return };
+                let Some(r) = try_request(addr, "GET", &format!("/api/scenes/{id}"), &[], b"")
+                else {
+                    return;
+                };
                 let mut base = r.json()["revision"].as_u64().unwrap();
                 let auth = format!("Bearer {key}");
                 let mut k = 0u64;
@@ -75,14 +94,21 @@ fn acknowledged_writes_survive_sigkill() {
                     let marker = (iter as u64 + 1) * 1_000_000 + writer * 100_000 + k;
                     let doc = scene(&[(&hash, 30)], marker);
                     let m = base.to_string();
-                    let Some(r) = try_request(addr, "PUT", &format!("/api/scenes/{id}"), &[("Authorization", &auth), ("If-Match", &m)], doc.as_bytes())
-                    else {
+                    let Some(r) = try_request(
+                        addr,
+                        "PUT",
+                        &format!("/api/scenes/{id}"),
+                        &[("Authorization", &auth), ("If-Match", &m)],
+                        doc.as_bytes(),
+                    ) else {
                         return; // the server is gone
                     };
                     match r.status {
                         200 => {
                             let rev = r.json()["revision"].as_u64().unwrap();
-                            let normal: Value = serde_json::from_str(&pharos_scene::normalize(&doc).unwrap()).unwrap();
+                            let normal: Value =
+                                serde_json::from_str(&pharos_scene::normalize(&doc).unwrap())
+                                    .unwrap();
                             let prev = acked.lock().unwrap().revisions.insert(rev, normal);
                             assert!(prev.is_none(), "revision {rev} acknowledged twice");
                             base = rev;
@@ -103,9 +129,15 @@ fn acknowledged_writes_survive_sigkill() {
                 while !stop.load(Ordering::SeqCst) {
                     k += 1;
                     let bytes = ply(200 + (k as usize % 50), (iter as u64 + 1) * 1_000_000 + k);
-                    let Some(r) = try_request(addr, "POST", "/api/fragments", &[], &bytes) else { return };
+                    let Some(r) = try_request(addr, "POST", "/api/fragments", &[], &bytes) else {
+                        return;
+                    };
                     assert!(r.status == 201 || r.status == 200, "{}", r.text());
-                    acked.lock().unwrap().blobs.insert(r.json()["id"].as_str().unwrap().to_string(), bytes);
+                    acked
+                        .lock()
+                        .unwrap()
+                        .blobs
+                        .insert(r.json()["id"].as_str().unwrap().to_string(), bytes);
                 }
             }));
         }
@@ -118,7 +150,8 @@ fn acknowledged_writes_survive_sigkill() {
         }
 
         // No server runs now: check the file as the crash left it (WAL recovery happens on open).
-        let store = SqliteStore::open(&dir.data().join("pharos.sqlite")).expect("the database opens after a crash");
+        let store = SqliteStore::open(&dir.data().join("pharos.sqlite"))
+            .expect("the database opens after a crash");
         assert_eq!(store.integrity_check().unwrap(), "ok", "iteration {iter}");
         drop(store);
 
@@ -131,7 +164,11 @@ fn acknowledged_writes_survive_sigkill() {
         for (rev, doc) in &a.revisions {
             let r = get(s.addr, &format!("/api/scenes/{id}/revisions/{rev}"));
             assert_eq!(r.status, 200, "iteration {iter}: acknowledged revision {rev} is missing");
-            assert_eq!(&r.json()["scene"], doc, "iteration {iter}: revision {rev} differs from what was acknowledged");
+            assert_eq!(
+                &r.json()["scene"],
+                doc,
+                "iteration {iter}: revision {rev} differs from what was acknowledged"
+            );
         }
         for (h, bytes) in &a.blobs {
             let r = get(s.addr, &format!("/api/fragments/{h}"));

@@ -70,7 +70,9 @@ pub const WORD: &str = "PHAROS";
 /// Letter drawings on the 4 × 6 grid (x right, y up), as polylines.
 fn letter_polylines(c: char) -> &'static [&'static [(f64, f64)]] {
     match c {
-        'P' => &[&[(0.0, 0.0), (0.0, 6.0), (3.0, 6.0), (4.0, 5.0), (4.0, 4.0), (3.0, 3.0), (0.0, 3.0)]],
+        'P' => {
+            &[&[(0.0, 0.0), (0.0, 6.0), (3.0, 6.0), (4.0, 5.0), (4.0, 4.0), (3.0, 3.0), (0.0, 3.0)]]
+        }
         'H' => &[&[(0.0, 0.0), (0.0, 6.0)], &[(4.0, 0.0), (4.0, 6.0)], &[(0.0, 3.0), (4.0, 3.0)]],
         'A' => &[&[(0.0, 0.0), (2.0, 6.0), (4.0, 0.0)], &[(0.667, 2.0), (3.333, 2.0)]],
         'R' => &[
@@ -270,7 +272,12 @@ impl AnalysisSurface {
             pu[0] * pv[1] - pu[1] * pv[0],
         ];
         let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-        SurfacePoint { position, normal: [n[0] / len, n[1] / len, n[2] / len], letter: l, displacement: d }
+        SurfacePoint {
+            position,
+            normal: [n[0] / len, n[1] / len, n[2] / len],
+            letter: l,
+            displacement: d,
+        }
     }
 }
 
@@ -337,7 +344,10 @@ mod tests {
     fn word_fits_on_the_tablet() {
         let s = AnalysisSurface::new();
         let b = s.word_box;
-        assert!(b[0] > -HALF_LENGTH && b[1] < HALF_LENGTH && b[2] > -HALF_WIDTH && b[3] < HALF_WIDTH, "{b:?}");
+        assert!(
+            b[0] > -HALF_LENGTH && b[1] < HALF_LENGTH && b[2] > -HALF_WIDTH && b[3] < HALF_WIDTH,
+            "{b:?}"
+        );
         assert!(s.strokes.len() > 30);
     }
 }

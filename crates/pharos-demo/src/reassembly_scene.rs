@@ -68,7 +68,11 @@ fn sd_ellipsoid(p: &V3, c: &V3, r: &V3) -> f64 {
 }
 
 fn sd_round_box(p: &V3, c: &V3, half: &V3, round: f64) -> f64 {
-    let q = [(p[0] - c[0]).abs() - half[0] + round, (p[1] - c[1]).abs() - half[1] + round, (p[2] - c[2]).abs() - half[2] + round];
+    let q = [
+        (p[0] - c[0]).abs() - half[0] + round,
+        (p[1] - c[1]).abs() - half[1] + round,
+        (p[2] - c[2]).abs() - half[2] + round,
+    ];
     let outside = norm(&[q[0].max(0.0), q[1].max(0.0), q[2].max(0.0)]);
     outside + q[0].max(q[1]).max(q[2]).min(0.0) - round
 }
@@ -165,7 +169,10 @@ fn statue(p: &V3) -> f64 {
     let plinth = sd_round_box(p, &[0.0, 0.0, 7.0], &[15.0, 12.0, 7.0], 1.5);
     // torso with drapery folds
     let mut torso = sd_ellipsoid(p, &[0.0, 0.0, 30.0], &[16.0, 10.0, 17.0]);
-    torso += 0.7 * (0.75 * p[0] + 0.35 * p[2]).sin() * (0.2 * p[2]).cos().abs() * ((p[2] - 14.0) / 30.0).clamp(0.0, 1.0);
+    torso += 0.7
+        * (0.75 * p[0] + 0.35 * p[2]).sin()
+        * (0.2 * p[2]).cos().abs()
+        * ((p[2] - 14.0) / 30.0).clamp(0.0, 1.0);
     let shoulders = sd_capsule(p, &[-13.0, 0.0, 40.0], &[13.0, 0.0, 40.0], 5.5);
     let arm_l = sd_capsule(p, &[-15.0, 0.5, 39.0], &[-20.0, 1.5, 27.0], 4.5);
     let arm_r = sd_capsule(p, &[15.0, 0.5, 39.0], &[20.0, 1.5, 27.0], 4.5);
@@ -205,7 +212,11 @@ impl Model {
         // seeds: farthest-point choice among interior points
         let mut interior = Vec::new();
         while interior.len() < 3000 {
-            let p = [-22.0 + 44.0 * rng.next_f64(), -13.0 + 26.0 * rng.next_f64(), 72.0 * rng.next_f64()];
+            let p = [
+                -22.0 + 44.0 * rng.next_f64(),
+                -13.0 + 26.0 * rng.next_f64(),
+                72.0 * rng.next_f64(),
+            ];
             if statue(&p) < -2.0 {
                 interior.push(p);
             }
@@ -214,19 +225,34 @@ impl Model {
         while seeds.len() < FRAGMENTS {
             let far = interior
                 .iter()
-                .map(|p| (p, seeds.iter().map(|s| distance_squared(p, s)).fold(f64::INFINITY, f64::min)))
+                .map(|p| {
+                    (p, seeds.iter().map(|s| distance_squared(p, s)).fold(f64::INFINITY, f64::min))
+                })
                 .fold((&interior[0], -1.0), |best, x| if x.1 > best.1 { x } else { best });
             seeds.push(*far.0);
         }
         seeds.sort_by(|a, b| a[2].partial_cmp(&b[2]).unwrap()); // bottom to top: the app's order
-        let face_noise = (0..FRAGMENTS).map(|_| Fourier::new(&mut rng, 8, (4.0, 12.0), 0.12)).collect();
-        let model0 = Model { weather, warp, rough, seeds, face_noise, chips: vec![Vec::new(); FRAGMENTS], edge_round: 0.9 };
+        let face_noise =
+            (0..FRAGMENTS).map(|_| Fourier::new(&mut rng, 8, (4.0, 12.0), 0.12)).collect();
+        let model0 = Model {
+            weather,
+            warp,
+            rough,
+            seeds,
+            face_noise,
+            chips: vec![Vec::new(); FRAGMENTS],
+            edge_round: 0.9,
+        };
         // chips: centred on random rim points of each fragment (where two cells and the surface meet)
         let mut chips = vec![Vec::new(); FRAGMENTS];
         let mut tries = 0;
         while chips.iter().map(Vec::len).sum::<usize>() < 4 * FRAGMENTS && tries < 400_000 {
             tries += 1;
-            let p = [-24.0 + 48.0 * rng.next_f64(), -14.0 + 28.0 * rng.next_f64(), 72.0 * rng.next_f64()];
+            let p = [
+                -24.0 + 48.0 * rng.next_f64(),
+                -14.0 + 28.0 * rng.next_f64(),
+                72.0 * rng.next_f64(),
+            ];
             if statue(&p).abs() > 0.6 {
                 continue;
             }
@@ -300,14 +326,28 @@ fn gradient(f: &dyn Fn(&V3) -> f64, p: &V3, h: f64) -> V3 {
 }
 
 /// Samples `n` points (and outward normals) on the zero set of `f` inside the box.
-fn sample_surface(f: &dyn Fn(&V3) -> f64, lo: &V3, hi: &V3, n: usize, rng: &mut SplitMix64) -> (Vec<V3>, Vec<V3>) {
+fn sample_surface(
+    f: &dyn Fn(&V3) -> f64,
+    lo: &V3,
+    hi: &V3,
+    n: usize,
+    rng: &mut SplitMix64,
+) -> (Vec<V3>, Vec<V3>) {
     let cell = 1.5;
-    let dims = [((hi[0] - lo[0]) / cell).ceil() as usize, ((hi[1] - lo[1]) / cell).ceil() as usize, ((hi[2] - lo[2]) / cell).ceil() as usize];
+    let dims = [
+        ((hi[0] - lo[0]) / cell).ceil() as usize,
+        ((hi[1] - lo[1]) / cell).ceil() as usize,
+        ((hi[2] - lo[2]) / cell).ceil() as usize,
+    ];
     let mut cells = Vec::new();
     for i in 0..dims[0] {
         for j in 0..dims[1] {
             for k in 0..dims[2] {
-                let c = [lo[0] + (i as f64 + 0.5) * cell, lo[1] + (j as f64 + 0.5) * cell, lo[2] + (k as f64 + 0.5) * cell];
+                let c = [
+                    lo[0] + (i as f64 + 0.5) * cell,
+                    lo[1] + (j as f64 + 0.5) * cell,
+                    lo[2] + (k as f64 + 0.5) * cell,
+                ];
                 if f(&c).abs() < 1.6 * cell {
                     cells.push(c);
                 }
@@ -322,13 +362,22 @@ fn sample_surface(f: &dyn Fn(&V3) -> f64, lo: &V3, hi: &V3, n: usize, rng: &mut 
     }
     let forward = |p: &V3, v: f64| -> V3 {
         let h = 1e-4;
-        [f(&[p[0] + h, p[1], p[2]]) - v, f(&[p[0], p[1] + h, p[2]]) - v, f(&[p[0], p[1], p[2] + h]) - v].map(|d| d / h)
+        [
+            f(&[p[0] + h, p[1], p[2]]) - v,
+            f(&[p[0], p[1] + h, p[2]]) - v,
+            f(&[p[0], p[1], p[2] + h]) - v,
+        ]
+        .map(|d| d / h)
     };
     let mut attempts = 0usize;
     while pts.len() < n && attempts < 400 * n + 100_000 {
         attempts += 1;
         let c = cells[(rng.next_u64() % cells.len() as u64) as usize];
-        let mut p = [c[0] + (rng.next_f64() - 0.5) * cell, c[1] + (rng.next_f64() - 0.5) * cell, c[2] + (rng.next_f64() - 0.5) * cell];
+        let mut p = [
+            c[0] + (rng.next_f64() - 0.5) * cell,
+            c[1] + (rng.next_f64() - 0.5) * cell,
+            c[2] + (rng.next_f64() - 0.5) * cell,
+        ];
         let v = f(&p);
         if v.abs() > 1.5 * shell {
             continue;
@@ -363,7 +412,9 @@ fn sample_surface(f: &dyn Fn(&V3) -> f64, lo: &V3, hi: &V3, n: usize, rng: &mut 
 pub fn reassembly_scene(points_per_fragment: usize) -> ReassemblyScene {
     let model = Model::new();
     let seeds = fragment_seeds();
-    let build = |i: usize| -> (Vec<V3>, Vec<V3>) { sample_fragment(&model, seeds[i], i, points_per_fragment) };
+    let build = |i: usize| -> (Vec<V3>, Vec<V3>) {
+        sample_fragment(&model, seeds[i], i, points_per_fragment)
+    };
     #[cfg(feature = "parallel")]
     let sampled: Vec<(Vec<V3>, Vec<V3>)> = {
         use rayon::prelude::*;
@@ -372,7 +423,11 @@ pub fn reassembly_scene(points_per_fragment: usize) -> ReassemblyScene {
     #[cfg(not(feature = "parallel"))]
     let sampled: Vec<(Vec<V3>, Vec<V3>)> = (0..FRAGMENTS).map(build).collect();
     let mut rng = pose_rng();
-    let fragments = sampled.into_iter().enumerate().map(|(i, (p, n))| place_fragment(i, &p, &n, &mut rng)).collect();
+    let fragments = sampled
+        .into_iter()
+        .enumerate()
+        .map(|(i, (p, n))| place_fragment(i, &p, &n, &mut rng))
+        .collect();
     ReassemblyScene { fragments }
 }
 
@@ -410,7 +465,12 @@ fn pose_rng() -> SplitMix64 {
     rng
 }
 
-fn sample_fragment(model: &Model, seed: u64, i: usize, points_per_fragment: usize) -> (Vec<V3>, Vec<V3>) {
+fn sample_fragment(
+    model: &Model,
+    seed: u64,
+    i: usize,
+    points_per_fragment: usize,
+) -> (Vec<V3>, Vec<V3>) {
     let mut r = SplitMix64::new(seed);
     let f = |p: &V3| model.fragment(i, p);
     sample_surface(&f, &[-27.0, -16.0, -2.0], &[27.0, 16.0, 74.0], points_per_fragment, &mut r)
@@ -419,7 +479,8 @@ fn sample_fragment(model: &Model, seed: u64, i: usize, points_per_fragment: usiz
 /// The file frame and the two poses of fragment `i` from its world points; draws two rotations.
 fn place_fragment(i: usize, world_p: &[V3], world_n: &[V3], rng: &mut SplitMix64) -> SceneFragment {
     let ring = 85.0;
-    let c = scale(&world_p.iter().fold([0.0; 3], |s, p| add(&s, p)), 1.0 / world_p.len().max(1) as f64);
+    let c =
+        scale(&world_p.iter().fold([0.0; 3], |s, p| add(&s, p)), 1.0 / world_p.len().max(1) as f64);
     // file frame: centred on the centroid, randomly turned
     let turn = random_rotation(rng);
     let reference = Rigid::new(turn.rotation, c); // file → world (assembled)
@@ -434,7 +495,13 @@ fn place_fragment(i: usize, world_p: &[V3], world_n: &[V3], rng: &mut SplitMix64
     let a = 2.0 * std::f64::consts::PI * i as f64 / FRAGMENTS as f64;
     let place = [ring * a.cos(), ring * a.sin(), -lowest.1];
     let pose = Rigid::new(lowest.0.rotation, place);
-    SceneFragment { id: format!("fragment-{:02}", i + 1), positions, normals, pose, reference_pose: reference }
+    SceneFragment {
+        id: format!("fragment-{:02}", i + 1),
+        positions,
+        normals,
+        pose,
+        reference_pose: reference,
+    }
 }
 
 #[cfg(test)]
@@ -457,10 +524,22 @@ mod tests {
         let world: Vec<Vec<(V3, V3)>> = s
             .fragments
             .iter()
-            .map(|f| f.positions.iter().zip(&f.normals).map(|(p, n)| (f.reference_pose.apply(p), f.reference_pose.rotate(n))).collect())
+            .map(|f| {
+                f.positions
+                    .iter()
+                    .zip(&f.normals)
+                    .map(|(p, n)| (f.reference_pose.apply(p), f.reference_pose.rotate(n)))
+                    .collect()
+            })
             .collect();
-        let trees: Vec<pharos_registration::sphere_tree::SphereTree> =
-            world.iter().map(|w| pharos_registration::sphere_tree::SphereTree::new(&w.iter().map(|x| x.0).collect::<Vec<_>>())).collect();
+        let trees: Vec<pharos_registration::sphere_tree::SphereTree> = world
+            .iter()
+            .map(|w| {
+                pharos_registration::sphere_tree::SphereTree::new(
+                    &w.iter().map(|x| x.0).collect::<Vec<_>>(),
+                )
+            })
+            .collect();
         for (i, wi) in world.iter().enumerate() {
             let mut touching = 0;
             for (j, tj) in trees.iter().enumerate() {
@@ -480,7 +559,8 @@ mod tests {
         // scattered poses do not overlap
         for i in 0..FRAGMENTS {
             for j in (i + 1)..FRAGMENTS {
-                let d = norm(&sub(&s.fragments[i].pose.translation, &s.fragments[j].pose.translation));
+                let d =
+                    norm(&sub(&s.fragments[i].pose.translation, &s.fragments[j].pose.translation));
                 assert!(d > 30.0);
             }
         }
@@ -521,7 +601,12 @@ mod tests {
             if let Some((j, _)) = tb.nearest(&q, 0.5) {
                 if taps.iter().all(|t: &Tap| norm(&sub(&t.a, pa)) > 8.0) {
                     let jitter = [1.0 * ((k % 3) as f64 - 1.0), 0.8, -0.6];
-                    taps.push(Tap { a: add(pa, &jitter), b: fb.positions[tb.original[j] as usize], normal_a: None, normal_b: None });
+                    taps.push(Tap {
+                        a: add(pa, &jitter),
+                        b: fb.positions[tb.original[j] as usize],
+                        normal_a: None,
+                        normal_b: None,
+                    });
                 }
             }
         }
@@ -530,6 +615,10 @@ mod tests {
         let rot = r.pose.rotation_angle_to(&truth).to_degrees();
         let c = gb.full().tree.points[0];
         let tr = r.pose.displacement_at(&truth, &c);
-        assert!(rot < 1.5 && tr < 1.5, "{rot} deg, {tr} units (taps alone: {} deg)", r.from_taps.pose.rotation_angle_to(&truth).to_degrees());
+        assert!(
+            rot < 1.5 && tr < 1.5,
+            "{rot} deg, {tr} units (taps alone: {} deg)",
+            r.from_taps.pose.rotation_angle_to(&truth).to_degrees()
+        );
     }
 }

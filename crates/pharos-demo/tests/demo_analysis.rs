@@ -1,11 +1,11 @@
 //! The built-in analysis object: exact count, determinism, unit outward normals that agree with
 //! central finite differences of the analytic surface, and the documented feature sizes.
-use pharos_demo::analysis_object::{
-    analysis_object, analysis_object_with_letters, sample_parameters, AnalysisSurface, BASE_RADIUS, HALF_LENGTH,
-    HALF_WIDTH, LETTER_GAP, LETTER_GRID, LETTER_HEIGHT, STROKE_CORE, STROKE_OUTER, TEXTURE_AMPLITUDE,
-    TEXTURE_WAVELENGTH,
-};
 use gls_core::math::{dot, norm, sub};
+use pharos_demo::analysis_object::{
+    analysis_object, analysis_object_with_letters, sample_parameters, AnalysisSurface, BASE_RADIUS,
+    HALF_LENGTH, HALF_WIDTH, LETTER_GAP, LETTER_GRID, LETTER_HEIGHT, STROKE_CORE, STROKE_OUTER,
+    TEXTURE_AMPLITUDE, TEXTURE_WAVELENGTH,
+};
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
@@ -72,7 +72,8 @@ fn positions_lie_on_the_documented_surface() {
         assert!(e.displacement <= LETTER_HEIGHT + TEXTURE_AMPLITUDE + 1e-15);
         assert!(e.displacement >= -TEXTURE_AMPLITUDE - 1e-15);
     }
-    let on_top = letters.iter().filter(|&&l| l >= 1.0 - 1e-12).count() as f64 / letters.len() as f64;
+    let on_top =
+        letters.iter().filter(|&&l| l >= 1.0 - 1e-12).count() as f64 / letters.len() as f64;
     let off = letters.iter().filter(|&&l| l == 0.0).count() as f64 / letters.len() as f64;
     println!("stroke tops: {on_top:.3} of the points, off the letters: {off:.3}");
     assert!(on_top > 0.02 && on_top < 0.2, "{on_top}");

@@ -46,11 +46,14 @@ fn resolve(tok: &str, defined: usize, line: usize, what: &str) -> Result<usize, 
         err(format!("line {line}: '{shown}' is not a {what} index"))
     })?;
     if i > 0 {
-        usize::try_from(i - 1).map_err(|_| err(format!("line {line}: {what} index {i} is too large")))
+        usize::try_from(i - 1)
+            .map_err(|_| err(format!("line {line}: {what} index {i} is too large")))
     } else if i < 0 {
         let back = i.unsigned_abs();
         if back as u128 > defined as u128 {
-            return Err(err(format!("line {line}: {what} index {i} points before the first {what}")));
+            return Err(err(format!(
+                "line {line}: {what} index {i} points before the first {what}"
+            )));
         }
         Ok(defined - back as usize)
     } else {
@@ -107,7 +110,10 @@ pub fn parse_obj(bytes: &[u8]) -> Result<Cloud, FormatError> {
             "vn" => {
                 let t: Vec<&str> = tokens.collect();
                 if t.len() != 3 {
-                    return Err(err(format!("line {line_no}: vn expects 3 numbers, found {}", t.len())));
+                    return Err(err(format!(
+                        "line {line_no}: vn expects 3 numbers, found {}",
+                        t.len()
+                    )));
                 }
                 for (k, name) in ["nx", "ny", "nz"].iter().enumerate() {
                     vn.push(number(t[k], line_no, name)?);
@@ -140,11 +146,15 @@ pub fn parse_obj(bytes: &[u8]) -> Result<Cloud, FormatError> {
                     }
                     if parts.next().is_some() {
                         let shown: String = corner.chars().take(40).collect();
-                        return Err(err(format!("line {line_no}: face corner '{shown}' has more than 3 parts")));
+                        return Err(err(format!(
+                            "line {line_no}: face corner '{shown}' has more than 3 parts"
+                        )));
                     }
                 }
                 if n_corners < 3 {
-                    return Err(err(format!("line {line_no}: a face needs at least 3 corners, found {n_corners}")));
+                    return Err(err(format!(
+                        "line {line_no}: a face needs at least 3 corners, found {n_corners}"
+                    )));
                 }
             }
             _ => {}
@@ -157,7 +167,10 @@ pub fn parse_obj(bytes: &[u8]) -> Result<Cloud, FormatError> {
     }
     if let Some((m, line)) = max_v {
         if m >= n {
-            return Err(err(format!("line {line}: vertex index {} but the file has {n} vertices", m + 1)));
+            return Err(err(format!(
+                "line {line}: vertex index {} but the file has {n} vertices",
+                m + 1
+            )));
         }
     }
     let nn = vn.len() / 3;
@@ -236,7 +249,10 @@ mod tests {
     fn bad_indices() {
         assert!(parse_obj(b"v 0 0 0\nf 1 2 0\n").unwrap_err().message.contains("index 0"));
         assert!(parse_obj(b"v 0 0 0\nf 1 2 3\n").unwrap_err().message.contains("vertex index 3"));
-        assert!(parse_obj(b"v 0 0 0\nf -2 1 1\n").unwrap_err().message.contains("before the first"));
+        assert!(parse_obj(b"v 0 0 0\nf -2 1 1\n")
+            .unwrap_err()
+            .message
+            .contains("before the first"));
         assert_eq!(parse_obj(b"v 0 0 0\nv 1 nan 0\n").unwrap_err().message, "line 2: y is NaN");
     }
 }

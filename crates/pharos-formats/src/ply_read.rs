@@ -215,14 +215,24 @@ fn parse_header(bytes: &[u8]) -> Result<Header, FormatError> {
                     Some(other) => {
                         return Err(err(format!("header line {line_no}: unknown format '{other}'")))
                     }
-                    None => return Err(err(format!("header line {line_no}: format line without a format"))),
+                    None => {
+                        return Err(err(format!(
+                            "header line {line_no}: format line without a format"
+                        )))
+                    }
                 };
                 match rest.get(1).copied() {
                     Some(v) if v.starts_with('1') => {}
                     Some(v) => {
-                        return Err(err(format!("header line {line_no}: unsupported PLY version '{v}'")))
+                        return Err(err(format!(
+                            "header line {line_no}: unsupported PLY version '{v}'"
+                        )))
                     }
-                    None => return Err(err(format!("header line {line_no}: format line without a version"))),
+                    None => {
+                        return Err(err(format!(
+                            "header line {line_no}: format line without a version"
+                        )))
+                    }
                 }
                 encoding = Some(e);
             }
@@ -270,7 +280,9 @@ fn parse_header(bytes: &[u8]) -> Result<Header, FormatError> {
                     Property::List { name: rest[3].to_string(), count, item }
                 } else {
                     if rest.len() != 2 {
-                        return Err(err(format!("header line {line_no}: expected 'property TYPE NAME'")));
+                        return Err(err(format!(
+                            "header line {line_no}: expected 'property TYPE NAME'"
+                        )));
                     }
                     let ty = Scalar::parse(rest[0]).ok_or_else(|| {
                         err(format!("header line {line_no}: unknown property type '{}'", rest[0]))
@@ -358,8 +370,10 @@ fn vertex_layout(el: &Element) -> Result<VertexLayout, FormatError> {
         } else if n == 3 {
             Ok(true)
         } else {
-            let have: Vec<&str> = range.clone().filter(|&k| found[k].is_some()).map(|k| SLOT_NAMES[k]).collect();
-            let miss: Vec<&str> = range.filter(|&k| found[k].is_none()).map(|k| SLOT_NAMES[k]).collect();
+            let have: Vec<&str> =
+                range.clone().filter(|&k| found[k].is_some()).map(|k| SLOT_NAMES[k]).collect();
+            let miss: Vec<&str> =
+                range.filter(|&k| found[k].is_none()).map(|k| SLOT_NAMES[k]).collect();
             Err(err(format!(
                 "vertex: {what} need all three properties: has {} but not {}",
                 have.join(" "),
@@ -399,8 +413,16 @@ impl VertexSink {
     fn new(layout: &VertexLayout, capacity: usize) -> Self {
         VertexSink {
             positions: Vec::with_capacity(capacity.saturating_mul(3)),
-            normals: if layout.has_normals { Vec::with_capacity(capacity.saturating_mul(3)) } else { Vec::new() },
-            raw_colors: if layout.has_colors { Vec::with_capacity(capacity.saturating_mul(3)) } else { Vec::new() },
+            normals: if layout.has_normals {
+                Vec::with_capacity(capacity.saturating_mul(3))
+            } else {
+                Vec::new()
+            },
+            raw_colors: if layout.has_colors {
+                Vec::with_capacity(capacity.saturating_mul(3))
+            } else {
+                Vec::new()
+            },
             has_normals: layout.has_normals,
             has_colors: layout.has_colors,
             color_type: layout.color_type,
@@ -604,7 +626,8 @@ fn skip_binary_list(
     what: impl Fn() -> String,
 ) -> Result<usize, FormatError> {
     let len = bytes.len();
-    let truncated = || err(format!("{}: truncated binary data (file ends at byte {})", what(), len));
+    let truncated =
+        || err(format!("{}: truncated binary data (file ends at byte {})", what(), len));
     let cs = count_ty.size();
     if len - pos < cs {
         return Err(truncated());
@@ -659,7 +682,12 @@ fn parse_count(token: &str, line: usize, what: impl Fn() -> String) -> Result<us
     })
 }
 
-fn read_ascii(bytes: &[u8], header: &Header, vi: usize, layout: &VertexLayout) -> Result<Cloud, FormatError> {
+fn read_ascii(
+    bytes: &[u8],
+    header: &Header,
+    vi: usize,
+    layout: &VertexLayout,
+) -> Result<Cloud, FormatError> {
     let mut lines = AsciiLines { bytes, pos: header.body_start, line_no: header.lines };
     let mut sink: Option<VertexSink> = None;
     let mut tokens: Vec<&str> = Vec::new();
@@ -712,7 +740,8 @@ fn read_ascii(bytes: &[u8], header: &Header, vi: usize, layout: &VertexLayout) -
                             )));
                         };
                         t += 1;
-                        let value = parse_number(tok, line, || format!("{} of {} {i}", name, el.name))?;
+                        let value =
+                            parse_number(tok, line, || format!("{} of {} {i}", name, el.name))?;
                         if is_vertex {
                             if let Slot::Value(k) = layout.slots[pi] {
                                 v[k] = value;
@@ -736,7 +765,9 @@ fn read_ascii(bytes: &[u8], header: &Header, vi: usize, layout: &VertexLayout) -
                             )));
                         }
                         for tok in &tokens[t..t + n] {
-                            parse_number(tok, line, || format!("item of {} in {} {i}", name, el.name))?;
+                            parse_number(tok, line, || {
+                                format!("item of {} in {} {i}", name, el.name)
+                            })?;
                         }
                         t += n;
                     }
@@ -757,7 +788,9 @@ fn read_ascii(bytes: &[u8], header: &Header, vi: usize, layout: &VertexLayout) -
         }
     }
     if let Some((line, _)) = lines.next_line()? {
-        return Err(err(format!("line {line}: unexpected data after the last element (wrong element counts?)")));
+        return Err(err(format!(
+            "line {line}: unexpected data after the last element (wrong element counts?)"
+        )));
     }
     match sink {
         Some(s) => s.finish(),
@@ -770,15 +803,16 @@ mod tests {
     use super::*;
 
     fn ascii(body: &str, header_extra: &str) -> Vec<u8> {
-        format!(
-            "ply\nformat ascii 1.0\ncomment test\n{header_extra}end_header\n{body}"
-        )
-        .into_bytes()
+        format!("ply\nformat ascii 1.0\ncomment test\n{header_extra}end_header\n{body}")
+            .into_bytes()
     }
 
     #[test]
     fn minimal_ascii() {
-        let b = ascii("0 0 0\n1 2 3\n", "element vertex 2\nproperty float x\nproperty float y\nproperty float z\n");
+        let b = ascii(
+            "0 0 0\n1 2 3\n",
+            "element vertex 2\nproperty float x\nproperty float y\nproperty float z\n",
+        );
         let c = parse_ply(&b).unwrap();
         assert_eq!(c.dim, 3);
         assert_eq!(c.positions, vec![0.0, 0.0, 0.0, 1.0, 2.0, 3.0]);

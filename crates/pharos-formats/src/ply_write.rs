@@ -15,7 +15,11 @@ use super::cloud::Cloud;
 pub fn write_ply(cloud: &Cloud, extra: &[(&str, &[f32])]) -> Vec<u8> {
     let dim = cloud.dim;
     assert!(dim == 2 || dim == 3, "write_ply: dimension {dim} is not 2 or 3");
-    assert_eq!(cloud.positions.len() % dim, 0, "write_ply: positions are not a multiple of the dimension");
+    assert_eq!(
+        cloud.positions.len() % dim,
+        0,
+        "write_ply: positions are not a multiple of the dimension"
+    );
     let n = cloud.positions.len() / dim;
     if let Some(nr) = &cloud.normals {
         assert_eq!(nr.len(), n * dim, "write_ply: {} normal values for {n} points", nr.len());
@@ -36,7 +40,12 @@ pub fn write_ply(cloud: &Cloud, extra: &[(&str, &[f32])]) -> Vec<u8> {
             "write_ply: property name {name:?} is empty or holds whitespace"
         );
         assert!(!names.contains(name), "write_ply: property {name} written twice");
-        assert_eq!(values.len(), n, "write_ply: property {name} has {} values for {n} points", values.len());
+        assert_eq!(
+            values.len(),
+            n,
+            "write_ply: property {name} has {} values for {n} points",
+            values.len()
+        );
         names.push(name);
     }
 
@@ -55,7 +64,10 @@ pub fn write_ply(cloud: &Cloud, extra: &[(&str, &[f32])]) -> Vec<u8> {
     }
     header.push_str("end_header\n");
 
-    let record = 24 + if cloud.normals.is_some() { 24 } else { 0 } + if cloud.colors.is_some() { 3 } else { 0 } + 4 * extra.len();
+    let record = 24
+        + if cloud.normals.is_some() { 24 } else { 0 }
+        + if cloud.colors.is_some() { 3 } else { 0 }
+        + 4 * extra.len();
     let mut out = Vec::with_capacity(header.len() + n * record);
     out.extend_from_slice(header.as_bytes());
     for i in 0..n {

@@ -42,34 +42,57 @@ pub fn parse_stl(bytes: &[u8]) -> Result<Cloud, FormatError> {
     if bytes.is_empty() {
         return Err(err("empty file"));
     }
-    let declared = (bytes.len() >= HEADER).then(|| u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize);
-    let exact_binary = declared.is_some_and(|n| n.checked_mul(TRIANGLE).and_then(|b| b.checked_add(HEADER)) == Some(bytes.len()));
+    let declared = (bytes.len() >= HEADER)
+        .then(|| u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize);
+    let exact_binary = declared.is_some_and(|n| {
+        n.checked_mul(TRIANGLE).and_then(|b| b.checked_add(HEADER)) == Some(bytes.len())
+    });
     let text_start = bytes.iter().position(|c| !c.is_ascii_whitespace()).unwrap_or(bytes.len());
-    let looks_ascii = bytes[text_start..].len() >= 5 && bytes[text_start..text_start + 5].eq_ignore_ascii_case(b"solid");
+    let looks_ascii = bytes[text_start..].len() >= 5
+        && bytes[text_start..text_start + 5].eq_ignore_ascii_case(b"solid");
     let mut mesh = Mesh::default();
     if !exact_binary && looks_ascii {
         read_ascii(bytes, &mut mesh)?;
     } else {
         let Some(n) = declared else {
-            return Err(err(format!("{} bytes: too short for a binary STL (84-byte header) and not ascii STL", bytes.len())));
+            return Err(err(format!(
+                "{} bytes: too short for a binary STL (84-byte header) and not ascii STL",
+                bytes.len()
+            )));
         };
         let held = (bytes.len() - HEADER) / TRIANGLE;
         if held < n {
-            return Err(err(format!("truncated: the header says {n} triangles but the {} bytes hold {held}", bytes.len())));
+            return Err(err(format!(
+                "truncated: the header says {n} triangles but the {} bytes hold {held}",
+                bytes.len()
+            )));
         }
         if bytes.len() != HEADER + n * TRIANGLE {
-            return Err(err(format!("{} bytes of unexpected data after triangle {n}", bytes.len() - HEADER - n * TRIANGLE)));
+            return Err(err(format!(
+                "{} bytes of unexpected data after triangle {n}",
+                bytes.len() - HEADER - n * TRIANGLE
+            )));
         }
         mesh.reserve(n);
-        let f = |b: &[u8], k: usize| f32::from_le_bytes([b[4 * k], b[4 * k + 1], b[4 * k + 2], b[4 * k + 3]]) as f64;
+        let f = |b: &[u8], k: usize| {
+            f32::from_le_bytes([b[4 * k], b[4 * k + 1], b[4 * k + 2], b[4 * k + 3]]) as f64
+        };
         for t in 0..n {
             let b = &bytes[HEADER + t * TRIANGLE..HEADER + (t + 1) * TRIANGLE];
             let v: [f64; 12] = std::array::from_fn(|k| f(b, k));
             if let Some(k) = v.iter().position(|x| !x.is_finite()) {
-                return Err(err(format!("triangle {}: {} is {}", t + 1, if k < 3 { "the normal" } else { "a vertex" }, if v[k].is_nan() { "NaN" } else { "infinite" })));
+                return Err(err(format!(
+                    "triangle {}: {} is {}",
+                    t + 1,
+                    if k < 3 { "the normal" } else { "a vertex" },
+                    if v[k].is_nan() { "NaN" } else { "infinite" }
+                )));
             }
             // A non-finite stored normal is ignored like a zero one would be.
-            mesh.triangle([v[0], v[1], v[2]], [[v[3], v[4], v[5]], [v[6], v[7], v[8]], [v[9], v[10], v[11]]]);
+            mesh.triangle(
+                [v[0], v[1], v[2]],
+                [[v[3], v[4], v[5]], [v[6], v[7], v[8]], [v[9], v[10], v[11]]],
+            );
         }
     }
     mesh.finish()
@@ -83,16 +106,29 @@ fn read_ascii(bytes: &[u8], mesh: &mut Mesh) -> Result<(), FormatError> {
         let mut tok = text.split_ascii_whitespace();
         let Some(key) = tok.next() else { continue };
         let key = key.to_ascii_lowercase();
-        let numbers = |tok: std::str::SplitAsciiWhitespace<'_>, what: &str| -> Result<[f64; 3], FormatError> {
+        let numbers = |tok: std::str::SplitAsciiWhitespace<'_>,
+                       what: &str|
+         -> Result<[f64; 3], FormatError> {
             let v: Vec<&str> = tok.collect();
             if v.len() != 3 {
-                return Err(err(format!("line {line_no}: {what} needs 3 numbers, found {}", v.len())));
+                return Err(err(format!(
+                    "line {line_no}: {what} needs 3 numbers, found {}",
+                    v.len()
+                )));
             }
             let mut out = [0.0; 3];
             for (k, t) in v.iter().enumerate() {
-                let x: f64 = t.parse().map_err(|_| err(format!("line {line_no}: '{}' is not a number ({what})", t.chars().take(40).collect::<String>())))?;
+                let x: f64 = t.parse().map_err(|_| {
+                    err(format!(
+                        "line {line_no}: '{}' is not a number ({what})",
+                        t.chars().take(40).collect::<String>()
+                    ))
+                })?;
                 if !x.is_finite() {
-                    return Err(err(format!("line {line_no}: {what} is {}", if x.is_nan() { "NaN" } else { "infinite" })));
+                    return Err(err(format!(
+                        "line {line_no}: {what} is {}",
+                        if x.is_nan() { "NaN" } else { "infinite" }
+                    )));
                 }
                 out[k] = x;
             }
@@ -103,7 +139,9 @@ fn read_ascii(bytes: &[u8], mesh: &mut Mesh) -> Result<(), FormatError> {
             "endsolid" | "outer" | "endloop" => {}
             "facet" => {
                 if facet.is_some() {
-                    return Err(err(format!("line {line_no}: facet inside a facet (missing endfacet)")));
+                    return Err(err(format!(
+                        "line {line_no}: facet inside a facet (missing endfacet)"
+                    )));
                 }
                 let normal = match tok.next().map(|t| t.to_ascii_lowercase()) {
                     Some(t) if t == "normal" => numbers(tok, "facet normal")?,
@@ -126,18 +164,28 @@ fn read_ascii(bytes: &[u8], mesh: &mut Mesh) -> Result<(), FormatError> {
                     return Err(err(format!("line {line_no}: endfacet without facet")));
                 };
                 if corners.len() != 3 {
-                    return Err(err(format!("line {at}: the facet has {} vertices, not 3", corners.len())));
+                    return Err(err(format!(
+                        "line {at}: the facet has {} vertices, not 3",
+                        corners.len()
+                    )));
                 }
                 mesh.triangle(normal, [corners[0], corners[1], corners[2]]);
             }
-            other => return Err(err(format!("line {line_no}: unexpected '{}' in ascii STL", other.chars().take(40).collect::<String>()))),
+            other => {
+                return Err(err(format!(
+                    "line {line_no}: unexpected '{}' in ascii STL",
+                    other.chars().take(40).collect::<String>()
+                )))
+            }
         }
     }
     if !saw_solid {
         return Err(err("not an ascii STL (no 'solid' line)"));
     }
     if let Some((at, _, _)) = facet {
-        return Err(err(format!("line {at}: the facet is not closed (missing endfacet: truncated?)")));
+        return Err(err(format!(
+            "line {at}: the facet is not closed (missing endfacet: truncated?)"
+        )));
     }
     Ok(())
 }
@@ -173,7 +221,8 @@ impl Mesh {
         self.triangles += 1;
         let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
         let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-        let mut n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+        let mut n =
+            [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
         if n[0] * stored[0] + n[1] * stored[1] + n[2] * stored[2] < 0.0 {
             n = n.map(|x| -x);
         }

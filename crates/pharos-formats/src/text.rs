@@ -105,7 +105,10 @@ pub fn parse_text(bytes: &[u8], dim: usize) -> Result<Cloud, FormatError> {
             }
             ncols = tokens.len();
         } else if tokens.len() != ncols {
-            return Err(err(format!("line {line_no}: expected {ncols} numbers, found {}", tokens.len())));
+            return Err(err(format!(
+                "line {line_no}: expected {ncols} numbers, found {}",
+                tokens.len()
+            )));
         }
         for (k, t) in tokens.iter().enumerate() {
             let v: f64 = t.parse().map_err(|_| {
@@ -120,7 +123,10 @@ pub fn parse_text(bytes: &[u8], dim: usize) -> Result<Cloud, FormatError> {
                 return Err(err(format!("line {line_no}: {} is NaN", column_name(dim, ncols, k))));
             }
             if v.is_infinite() {
-                return Err(err(format!("line {line_no}: {} is infinite", column_name(dim, ncols, k))));
+                return Err(err(format!(
+                    "line {line_no}: {} is infinite",
+                    column_name(dim, ncols, k)
+                )));
             }
             if dim == 3 && ncols > 3 && k >= ncols - 3 {
                 let int = is_integer_literal(t);
@@ -140,7 +146,9 @@ pub fn parse_text(bytes: &[u8], dim: usize) -> Result<Cloud, FormatError> {
     }
     if let Some((line, count)) = declared {
         if count != n {
-            return Err(err(format!("line {line}: the file declares {count} points but holds {n}")));
+            return Err(err(format!(
+                "line {line}: the file declares {count} points but holds {n}"
+            )));
         }
     }
 
@@ -210,9 +218,15 @@ mod tests {
 
     #[test]
     fn errors_name_the_line() {
-        assert_eq!(parse_text(b"1 2 3 0 0 1\n1 2 3 0 0\n", 3).unwrap_err().message, "line 2: expected 6 numbers, found 5");
+        assert_eq!(
+            parse_text(b"1 2 3 0 0 1\n1 2 3 0 0\n", 3).unwrap_err().message,
+            "line 2: expected 6 numbers, found 5"
+        );
         assert_eq!(parse_text(b"1 2 3\n\n1 nan 3\n", 3).unwrap_err().message, "line 3: y is NaN");
-        assert_eq!(parse_text(b"3\n1 2 3\n", 3).unwrap_err().message, "line 1: the file declares 3 points but holds 1");
+        assert_eq!(
+            parse_text(b"3\n1 2 3\n", 3).unwrap_err().message,
+            "line 1: the file declares 3 points but holds 1"
+        );
     }
 
     #[test]

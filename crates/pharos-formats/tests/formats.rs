@@ -34,7 +34,10 @@ fn declared_vertices(bytes: &[u8]) -> usize {
 
 #[test]
 fn bunny_range_scans_obj_info_and_range_grid() {
-    let names = ["bun000", "bun045", "bun090", "bun180", "bun270", "bun315", "chin", "ear_back", "top2", "top3"];
+    let names = [
+        "bun000", "bun045", "bun090", "bun180", "bun270", "bun315", "chin", "ear_back", "top2",
+        "top3",
+    ];
     let mut total = 0;
     for name in names {
         let rel = format!("stanford_bunny/data/{name}.ply");
@@ -106,9 +109,14 @@ fn aafr_pairs_double_properties_colours_and_non_unit_normals() {
             if case.starts_with("FrescoRepair") {
                 let off_unit = n
                     .chunks_exact(3)
-                    .filter(|v| ((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() - 1.0).abs() > 1e-3)
+                    .filter(|v| {
+                        ((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() - 1.0).abs() > 1e-3
+                    })
                     .count();
-                assert!(off_unit > c.len() / 2, "{rel}: normals are stored as given, not renormalised");
+                assert!(
+                    off_unit > c.len() / 2,
+                    "{rel}: normals are stored as given, not renormalised"
+                );
             }
         }
     }
@@ -224,7 +232,13 @@ enum Enc {
 /// A PLY with an element before `vertex` (a list and a scalar), a vertex element with a list,
 /// an ignored scalar, x y z of type `tp`, normals of type `tn` and uchar colours, then faces and
 /// an empty custom element.
-fn synthetic_ply(enc: Enc, tp: Ty, tn: Ty, alias: bool, n: usize) -> (Vec<u8>, Vec<f64>, Vec<f64>, Vec<u8>) {
+fn synthetic_ply(
+    enc: Enc,
+    tp: Ty,
+    tn: Ty,
+    alias: bool,
+    n: usize,
+) -> (Vec<u8>, Vec<f64>, Vec<f64>, Vec<u8>) {
     let fmt = match enc {
         Enc::Ascii => "ascii",
         Enc::Le => "binary_little_endian",
@@ -409,10 +423,17 @@ fn text_of_a_real_cloud() {
         let p = &c.positions[i * 3..i * 3 + 3];
         let n = &nr[i * 3..i * 3 + 3];
         let k = &col[i * 3..i * 3 + 3];
-        nine += &format!("{},{},{},{},{},{},{},{},{}\n", p[0], p[1], p[2], n[0], n[1], n[2], k[0], k[1], k[2]);
+        nine += &format!(
+            "{},{},{},{},{},{},{},{},{}\n",
+            p[0], p[1], p[2], n[0], n[1], n[2], k[0], k[1], k[2]
+        );
         three += &format!("{} {} {}\n", p[0], p[1], p[2]);
     }
-    assert_eq!(parse_text(nine.as_bytes(), 3).unwrap(), c, "Rust's shortest float printing round-trips");
+    assert_eq!(
+        parse_text(nine.as_bytes(), 3).unwrap(),
+        c,
+        "Rust's shortest float printing round-trips"
+    );
     let t = parse_text(three.as_bytes(), 3).unwrap();
     assert_eq!(t.positions, c.positions);
     assert!(t.normals.is_none());
@@ -430,10 +451,13 @@ const XYZ: &str = "property float x\nproperty float y\nproperty float z\n";
 fn ply_error_messages() {
     assert_eq!(e_ply(b""), "empty file");
     assert_eq!(e_ply(b"PK\x03\x04garbage"), "not a PLY file (the first line is not 'ply')");
-    assert!(e_ply(b"ply\nformat ascii 1.0\nelement vertex 1\n").starts_with("header: no end_header"));
+    assert!(
+        e_ply(b"ply\nformat ascii 1.0\nelement vertex 1\n").starts_with("header: no end_header")
+    );
     assert_eq!(e_ply(b"ply\nformat ascii 1.0\nelement face 0\nend_header\n"), "no vertex element");
     let h = |fmt: &str, count: &str, body: &[u8]| {
-        let mut v = format!("ply\nformat {fmt} 1.0\nelement vertex {count}\n{XYZ}end_header\n").into_bytes();
+        let mut v = format!("ply\nformat {fmt} 1.0\nelement vertex {count}\n{XYZ}end_header\n")
+            .into_bytes();
         v.extend_from_slice(body);
         v
     };
@@ -442,7 +466,10 @@ fn ply_error_messages() {
         e_ply(&h("binary_little_endian", "2", &[0u8; 20])),
         "vertex 1: truncated binary data (file ends at byte 135)"
     );
-    assert_eq!(e_ply(&h("ascii", "3", b"1 2 3\n4 5 6\n")), "vertex 2: the file ends (line 9) after 2 of 3 vertices");
+    assert_eq!(
+        e_ply(&h("ascii", "3", b"1 2 3\n4 5 6\n")),
+        "vertex 2: the file ends (line 9) after 2 of 3 vertices"
+    );
     assert_eq!(
         e_ply(&h("ascii", "1", b"1 2 3\n4 5 6\n")),
         "line 9: unexpected data after the last element (wrong element counts?)"
@@ -452,7 +479,10 @@ fn ply_error_messages() {
     nan.extend(f32::NAN.to_le_bytes());
     nan.extend(1f32.to_le_bytes());
     assert_eq!(e_ply(&h("binary_little_endian", "1", &nan)), "vertex 0: y is NaN");
-    assert_eq!(e_ply(&h("ascii", "1", b"1 2 oops\n")), "line 8: 'oops' is not a number (z of vertex 0)");
+    assert_eq!(
+        e_ply(&h("ascii", "1", b"1 2 oops\n")),
+        "line 8: 'oops' is not a number (z of vertex 0)"
+    );
     assert_eq!(e_ply(b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty flaot y\nend_header\n"),
         "header line 5: unknown property type 'flaot'");
     assert_eq!(
@@ -471,7 +501,10 @@ fn ply_error_messages() {
 
 #[test]
 fn ply_normals_absent_is_none_and_reported_by_callers() {
-    let c = parse_ply(format!("ply\nformat ascii 1.0\nelement vertex 1\n{XYZ}end_header\n1 2 3\n").as_bytes()).unwrap();
+    let c = parse_ply(
+        format!("ply\nformat ascii 1.0\nelement vertex 1\n{XYZ}end_header\n1 2 3\n").as_bytes(),
+    )
+    .unwrap();
     assert!(c.normals.is_none());
 }
 
@@ -479,7 +512,8 @@ fn ply_normals_absent_is_none_and_reported_by_callers() {
 fn huge_declared_counts_fail_fast() {
     for fmt in ["ascii", "binary_little_endian", "binary_big_endian"] {
         for count in ["4000000000", "18446744073709551615", "1000000000000"] {
-            let b = format!("ply\nformat {fmt} 1.0\nelement vertex {count}\n{XYZ}end_header\n1 2 3\n");
+            let b =
+                format!("ply\nformat {fmt} 1.0\nelement vertex {count}\n{XYZ}end_header\n1 2 3\n");
             let t = std::time::Instant::now();
             let e = parse_ply(b.as_bytes()).unwrap_err().message;
             assert!(t.elapsed().as_secs_f64() < 1.0, "{fmt} {count}: {e}");
@@ -515,18 +549,30 @@ fn text_and_obj_error_messages() {
     assert_eq!(t(b"1 2 3\n1 2 x\n"), "line 2: 'x' is not a number (column 3, z)");
     assert_eq!(t(b"1 2 3 0 0 inf\n"), "line 1: nz is infinite");
     assert_eq!(t(b"1 2 3 1 2 3 300 0 0\n"), "line 1: red = 300 is outside 0..255");
-    assert_eq!(parse_text(b"1 2 3\n", 2).unwrap_err().message, "line 1: expected 2 or 4 numbers per line, found 3");
-    assert_eq!(parse_text(b"1 2\n", 4).unwrap_err().message, "unsupported dimension 4 (text point lists are 2D or 3D)");
+    assert_eq!(
+        parse_text(b"1 2 3\n", 2).unwrap_err().message,
+        "line 1: expected 2 or 4 numbers per line, found 3"
+    );
+    assert_eq!(
+        parse_text(b"1 2\n", 4).unwrap_err().message,
+        "unsupported dimension 4 (text point lists are 2D or 3D)"
+    );
     let o = |b: &[u8]| parse_obj(b).unwrap_err().message;
     assert_eq!(o(b""), "empty file");
     assert_eq!(o(b"# nothing\nvt 0 0\n"), "no points (the file has no v lines)");
     assert_eq!(o(b"v 1 2\n"), "line 1: v expects 3 numbers (or x y z w, or x y z r g b), found 2");
-    assert_eq!(o(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//2\n"), "line 5: normal index 2 but only 1 vn defined so far");
+    assert_eq!(
+        o(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//2\n"),
+        "line 5: normal index 2 but only 1 vn defined so far"
+    );
     assert_eq!(
         o(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 5 5\nvn 0 0 1\nf 1//1 2//1 3//1\n"),
         "vertex 4 (line 4): no normal: no face gives it a vn, and the file has 1 vn for 4 v"
     );
-    assert_eq!(o(b"v 0 0 0\nvn 0 0 1\nvn 0 1 0\n"), "the file has 2 vn for 1 v and no face pairs them (f v//vn): normals are ambiguous");
+    assert_eq!(
+        o(b"v 0 0 0\nvn 0 0 1\nvn 0 1 0\n"),
+        "the file has 2 vn for 1 v and no face pairs them (f v//vn): normals are ambiguous"
+    );
 }
 
 #[test]
@@ -547,8 +593,18 @@ fn below(s: &mut SplitMix64, n: usize) -> usize {
 fn mutate(s: &mut SplitMix64, src: &[u8]) -> Vec<u8> {
     let mut v = src.to_vec();
     let tokens: [&[u8]; 12] = [
-        b"4294967295", b"18446744073709551615", b"-1", b"nan", b"list", b"\n", b" ", b"end_header\n",
-        b"element vertex 99999999999\n", b"property list uint uint a\n", b"\xFF\xFF\xFF\xFF", b"1e308",
+        b"4294967295",
+        b"18446744073709551615",
+        b"-1",
+        b"nan",
+        b"list",
+        b"\n",
+        b" ",
+        b"end_header\n",
+        b"element vertex 99999999999\n",
+        b"property list uint uint a\n",
+        b"\xFF\xFF\xFF\xFF",
+        b"1e308",
     ];
     for _ in 0..1 + below(s, 4) {
         if v.is_empty() {
@@ -594,12 +650,18 @@ fn check_no_panic(name: &str, seed: u64, bytes: &[u8]) {
                         assert_eq!(k.len(), c.len() * 3);
                     }
                 }
-                Err(e) => assert!(!e.message.contains('\n') && !e.message.is_empty(), "{:?}", e.message),
+                Err(e) => {
+                    assert!(!e.message.contains('\n') && !e.message.is_empty(), "{:?}", e.message)
+                }
             }
         }
     });
     if r.is_err() {
-        panic!("{name}: a parser panicked on mutation seed {seed} ({} bytes: {:?})", bytes.len(), String::from_utf8_lossy(bytes));
+        panic!(
+            "{name}: a parser panicked on mutation seed {seed} ({} bytes: {:?})",
+            bytes.len(),
+            String::from_utf8_lossy(bytes)
+        );
     }
 }
 
@@ -610,13 +672,18 @@ fn fuzz_mutations_never_panic() {
         seeds.push(("synthetic ply", synthetic_ply(enc, Ty::F32, Ty::I16, false, 4).0));
         seeds.push(("synthetic ply", synthetic_ply(enc, Ty::F64, Ty::U8, true, 3).0));
     }
-    seeds.push(("written ply", write_ply(&sample_cloud(3, true, true), &[("k", &[1.0, 2.0, 3.0])])));
+    seeds
+        .push(("written ply", write_ply(&sample_cloud(3, true, true), &[("k", &[1.0, 2.0, 3.0])])));
     seeds.push(("text", b"# c\nx,y,z,nx,ny,nz\n1,2,3,0,0,1\n4 5 6 0 1 0\n".to_vec()));
-    seeds.push(("text9", b"3\n1 2 3 0 0 1 0.5 0.2 1.0\n1 2 3 0 0 1 0.5 0.2 1.0\n1 2 3 0 0 1 0.5 0.2 1.0\n".to_vec()));
+    seeds.push((
+        "text9",
+        b"3\n1 2 3 0 0 1 0.5 0.2 1.0\n1 2 3 0 0 1 0.5 0.2 1.0\n1 2 3 0 0 1 0.5 0.2 1.0\n".to_vec(),
+    ));
     seeds.push(("obj", b"v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nvn 0 0 1\nf 1//1 -2//-1 3//1\nf 1/2/1 2/2/1 3/2/1\n".to_vec()));
     let mut s = SplitMix64::new(0x5EED_F0E5);
     // PHAROS_FUZZ_ITERS=N runs N mutations per seed file instead of 3000 (for a longer soak).
-    let per_seed: usize = std::env::var("PHAROS_FUZZ_ITERS").ok().and_then(|v| v.parse().ok()).unwrap_or(3000);
+    let per_seed: usize =
+        std::env::var("PHAROS_FUZZ_ITERS").ok().and_then(|v| v.parse().ok()).unwrap_or(3000);
     for (name, src) in &seeds {
         // Every prefix (truncation at every byte).
         for cut in 0..src.len() {
@@ -647,6 +714,9 @@ fn every_truncation_of_a_binary_file_is_an_error_that_says_where() {
     let body = src.windows(11).position(|w| w == b"end_header\n").unwrap() + 11;
     for cut in body..src.len() {
         let e = parse_ply(&src[..cut]).unwrap_err().message;
-        assert!(e.contains("truncated binary data") || e.contains("the file ends"), "cut {cut}: {e}");
+        assert!(
+            e.contains("truncated binary data") || e.contains("the file ends"),
+            "cut {cut}: {e}"
+        );
     }
 }

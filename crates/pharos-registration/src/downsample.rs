@@ -47,7 +47,11 @@ pub fn voxel_downsample(points: &[V3], max_points: usize) -> Vec<usize> {
     let mut cells: HashMap<(i64, i64, i64), (usize, f64)> = HashMap::with_capacity(max_points * 2);
     for (i, p) in points.iter().enumerate() {
         let key = cell_of(p, &lo, inv);
-        let centre = [lo[0] + (key.0 as f64 + 0.5) * h, lo[1] + (key.1 as f64 + 0.5) * h, lo[2] + (key.2 as f64 + 0.5) * h];
+        let centre = [
+            lo[0] + (key.0 as f64 + 0.5) * h,
+            lo[1] + (key.1 as f64 + 0.5) * h,
+            lo[2] + (key.2 as f64 + 0.5) * h,
+        ];
         let d = distance_squared(p, &centre);
         let e = cells.entry(key).or_insert((i, d));
         if d < e.1 || (d == e.1 && i < e.0) {
@@ -61,7 +65,11 @@ pub fn voxel_downsample(points: &[V3], max_points: usize) -> Vec<usize> {
 
 #[inline(always)]
 fn cell_of(p: &V3, lo: &V3, inv: f64) -> (i64, i64, i64) {
-    (((p[0] - lo[0]) * inv).floor() as i64, ((p[1] - lo[1]) * inv).floor() as i64, ((p[2] - lo[2]) * inv).floor() as i64)
+    (
+        ((p[0] - lo[0]) * inv).floor() as i64,
+        ((p[1] - lo[1]) * inv).floor() as i64,
+        ((p[2] - lo[2]) * inv).floor() as i64,
+    )
 }
 
 fn count_cells(points: &[V3], lo: &V3, h: f64) -> usize {
@@ -78,7 +86,11 @@ mod tests {
 
     #[test]
     fn keeps_all_when_small_and_about_the_target_when_large() {
-        let pts: Vec<V3> = (0..40000).map(|i| [(i % 200) as f64 * 0.1, (i / 200) as f64 * 0.1, ((i * 7919) % 13) as f64 * 1e-3]).collect();
+        let pts: Vec<V3> = (0..40000)
+            .map(|i| {
+                [(i % 200) as f64 * 0.1, (i / 200) as f64 * 0.1, ((i * 7919) % 13) as f64 * 1e-3]
+            })
+            .collect();
         assert_eq!(voxel_downsample(&pts[..100], 1000).len(), 100);
         let k = voxel_downsample(&pts, 5000);
         assert!(k.len() <= 5000 && k.len() > 3500, "{}", k.len());

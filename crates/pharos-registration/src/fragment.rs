@@ -3,8 +3,8 @@
 //! parameters are derived from (bounding-box diagonal, spacing).
 
 use super::downsample::voxel_downsample;
-use gls_core::linalg::{distance_squared, normalized, V3};
 use super::sphere_tree::SphereTree;
+use gls_core::linalg::{distance_squared, normalized, V3};
 
 /// Default cap on the points kept for matching ("a few tens of thousands").
 pub const DEFAULT_MAX_POINTS: usize = 30_000;
@@ -17,7 +17,10 @@ pub const LEVEL_RATIO: usize = 4;
 pub enum FragmentError {
     Empty,
     NoNormals,
-    LengthMismatch { positions: usize, normals: usize },
+    LengthMismatch {
+        positions: usize,
+        normals: usize,
+    },
     /// Fewer than 3 points with finite coordinates and a non-zero normal.
     TooFewValidPoints(usize),
 }
@@ -26,9 +29,15 @@ impl std::fmt::Display for FragmentError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             FragmentError::Empty => f.write_str("the fragment has no points"),
-            FragmentError::NoNormals => f.write_str("the fragment has no normals (registration needs nx ny nz)"),
-            FragmentError::LengthMismatch { positions, normals } => write!(f, "{positions} positions but {normals} normals"),
-            FragmentError::TooFewValidPoints(n) => write!(f, "only {n} points have finite coordinates and a non-zero normal"),
+            FragmentError::NoNormals => {
+                f.write_str("the fragment has no normals (registration needs nx ny nz)")
+            }
+            FragmentError::LengthMismatch { positions, normals } => {
+                write!(f, "{positions} positions but {normals} normals")
+            }
+            FragmentError::TooFewValidPoints(n) => {
+                write!(f, "only {n} points have finite coordinates and a non-zero normal")
+            }
         }
     }
 }
@@ -76,22 +85,36 @@ fn hash_rank(i: u64) -> u64 {
 impl Fragment {
     /// From flat `x y z` and `nx ny nz` buffers (3 numbers a point). Points with a non-finite
     /// coordinate or a zero normal are skipped; normals are renormalised.
-    pub fn from_flat(positions: &[f64], normals: Option<&[f64]>, max_points: usize) -> Result<Fragment, FragmentError> {
+    pub fn from_flat(
+        positions: &[f64],
+        normals: Option<&[f64]>,
+        max_points: usize,
+    ) -> Result<Fragment, FragmentError> {
         let Some(normals) = normals else { return Err(FragmentError::NoNormals) };
         if positions.len() != normals.len() {
-            return Err(FragmentError::LengthMismatch { positions: positions.len() / 3, normals: normals.len() / 3 });
+            return Err(FragmentError::LengthMismatch {
+                positions: positions.len() / 3,
+                normals: normals.len() / 3,
+            });
         }
         let p: Vec<V3> = positions.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
         let n: Vec<V3> = normals.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
         Fragment::new(&p, &n, max_points)
     }
 
-    pub fn new(positions: &[V3], normals: &[V3], max_points: usize) -> Result<Fragment, FragmentError> {
+    pub fn new(
+        positions: &[V3],
+        normals: &[V3],
+        max_points: usize,
+    ) -> Result<Fragment, FragmentError> {
         if positions.is_empty() {
             return Err(FragmentError::Empty);
         }
         if positions.len() != normals.len() {
-            return Err(FragmentError::LengthMismatch { positions: positions.len(), normals: normals.len() });
+            return Err(FragmentError::LengthMismatch {
+                positions: positions.len(),
+                normals: normals.len(),
+            });
         }
         let mut src = Vec::with_capacity(positions.len());
         let mut pts = Vec::with_capacity(positions.len());
@@ -119,7 +142,8 @@ impl Fragment {
         let diag = distance_squared(&lo, &hi).sqrt();
         let keep = voxel_downsample(&pts, max_points);
         // order the kept points by rank: every level is a prefix of this order
-        let mut order: Vec<(u64, usize)> = keep.iter().map(|&k| (hash_rank(src[k] as u64), k)).collect();
+        let mut order: Vec<(u64, usize)> =
+            keep.iter().map(|&k| (hash_rank(src[k] as u64), k)).collect();
         order.sort_unstable();
         let mut levels = Vec::new();
         let mut n = order.len();
@@ -171,7 +195,9 @@ fn spacing_of(tree: &SphereTree, diag: f64) -> f64 {
     let step = (tree.len() / 512).max(1);
     let mut d: Vec<f64> = (0..tree.len())
         .step_by(step)
-        .filter_map(|i| tree.nearest_excluding(&tree.points[i], f64::INFINITY, i).map(|(_, d2)| d2.sqrt()))
+        .filter_map(|i| {
+            tree.nearest_excluding(&tree.points[i], f64::INFINITY, i).map(|(_, d2)| d2.sqrt())
+        })
         .collect();
     if d.is_empty() {
         return diag * 0.01;

@@ -4,8 +4,8 @@
 //!
 //! Convention everywhere: the pose maps B's coordinates into A's frame, `a ≈ R b + t`.
 
-use gls_core::linalg::{add, dot, norm, normalized, scale, sub, sym_eigen, M3, V3};
 use super::rigid::Rigid;
+use gls_core::linalg::{add, dot, norm, normalized, scale, sub, sym_eigen, M3, V3};
 
 /// Collinear when the second principal spread of the taps is below this fraction of the first:
 /// the rotation about the taps' line is then fixed by noise only.
@@ -30,9 +30,13 @@ impl std::fmt::Display for PairsError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
             PairsError::NoPairs => "no point pairs",
-            PairsError::BadInput => "a pair has a non-finite coordinate or the weights are not positive",
+            PairsError::BadInput => {
+                "a pair has a non-finite coordinate or the weights are not positive"
+            }
             PairsError::Coincident => "the tapped points coincide: the rotation is undetermined",
-            PairsError::Collinear => "the tapped points are collinear: the rotation about their line is undetermined",
+            PairsError::Collinear => {
+                "the tapped points are collinear: the rotation about their line is undetermined"
+            }
         })
     }
 }
@@ -165,7 +169,12 @@ pub fn horn(a: &[V3], b: &[V3], weights: Option<&[f64]>) -> Result<PairsPose, Pa
         return Err(e);
     }
     let pose = horn_unchecked(a, b, w);
-    Ok(PairsPose { rms: weighted_rms(&pose, a, b, w), pose, method: PairsMethod::Horn, free_dof: 0 })
+    Ok(PairsPose {
+        rms: weighted_rms(&pose, a, b, w),
+        pose,
+        method: PairsMethod::Horn,
+        free_dof: 0,
+    })
 }
 
 /// Horn without the degeneracy checks (used inside ICP where thousands of pairs are spread).
@@ -223,7 +232,9 @@ pub fn pose_from_taps(taps: &[Tap]) -> Result<PairsPose, PairsError> {
             Err(e) => e,
         }
     } else if taps.len() == 2 {
-        if degeneracy(&a, &w) == Some(PairsError::Coincident) || degeneracy(&b, &w) == Some(PairsError::Coincident) {
+        if degeneracy(&a, &w) == Some(PairsError::Coincident)
+            || degeneracy(&b, &w) == Some(PairsError::Coincident)
+        {
             PairsError::Coincident
         } else {
             PairsError::Collinear
@@ -299,13 +310,20 @@ mod tests {
     use super::*;
 
     fn pose() -> Rigid {
-        Rigid::from_rotation_vector([0.4, -1.2, 2.0]).compose(&Rigid::translation([3.0, -7.0, 11.0]))
+        Rigid::from_rotation_vector([0.4, -1.2, 2.0])
+            .compose(&Rigid::translation([3.0, -7.0, 11.0]))
     }
 
     #[test]
     fn horn_is_exact_on_noise_free_pairs() {
         let t = pose();
-        let b: Vec<V3> = vec![[0.0, 0.0, 0.0], [10.0, 0.0, 1.0], [0.0, 8.0, -2.0], [3.0, 4.0, 9.0], [-5.0, 2.0, 1.0]];
+        let b: Vec<V3> = vec![
+            [0.0, 0.0, 0.0],
+            [10.0, 0.0, 1.0],
+            [0.0, 8.0, -2.0],
+            [3.0, 4.0, 9.0],
+            [-5.0, 2.0, 1.0],
+        ];
         let a: Vec<V3> = b.iter().map(|p| t.apply(p)).collect();
         for n in 3..=5 {
             let r = horn(&a[..n], &b[..n], None).unwrap();
@@ -323,13 +341,18 @@ mod tests {
     #[test]
     fn degenerate_taps_are_reported() {
         let t = pose();
-        let line: Vec<V3> = vec![[0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [2.0, 2.0, 2.0], [5.0, 5.0, 5.0]];
+        let line: Vec<V3> =
+            vec![[0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [2.0, 2.0, 2.0], [5.0, 5.0, 5.0]];
         let al: Vec<V3> = line.iter().map(|p| t.apply(p)).collect();
         assert_eq!(horn(&al, &line, None).unwrap_err(), PairsError::Collinear);
         let same: Vec<V3> = vec![[1.0, 2.0, 3.0]; 3];
         assert_eq!(horn(&same, &same, None).unwrap_err(), PairsError::Coincident);
         assert_eq!(horn(&[], &[], None).unwrap_err(), PairsError::NoPairs);
-        let taps: Vec<Tap> = al.iter().zip(&line).map(|(a, b)| Tap { a: *a, b: *b, normal_a: None, normal_b: None }).collect();
+        let taps: Vec<Tap> = al
+            .iter()
+            .zip(&line)
+            .map(|(a, b)| Tap { a: *a, b: *b, normal_a: None, normal_b: None })
+            .collect();
         assert_eq!(pose_from_taps(&taps).unwrap_err(), PairsError::Collinear);
         let bad = [Tap { a: [f64::NAN, 0.0, 0.0], b: [0.0; 3], normal_a: None, normal_b: None }];
         assert_eq!(pose_from_taps(&bad).unwrap_err(), PairsError::BadInput);

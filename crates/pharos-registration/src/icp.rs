@@ -17,9 +17,9 @@
 
 use super::fragment::{Fragment, Level};
 use super::horn::horn_unchecked;
-use gls_core::linalg::{add, cross, dot, normalized, scale, solve, sub, V3};
 use super::rigid::Rigid;
-use super::weights::{f_d, f_n, combined};
+use super::weights::{combined, f_d, f_n};
+use gls_core::linalg::{add, cross, dot, normalized, scale, solve, sub, V3};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Minimizer {
@@ -290,7 +290,8 @@ fn minimise(pose: &Rigid, pairs: &[Pair], p: &IcpParams) -> Option<Rigid> {
             if pairs.len() < 6 {
                 return None;
             }
-            let step = plane_step(pose, pairs, p.minimizer == Minimizer::SymmetricPlane, p.point_term)?;
+            let step =
+                plane_step(pose, pairs, p.minimizer == Minimizer::SymmetricPlane, p.point_term)?;
             Some(step.compose(pose))
         }
     }
@@ -299,7 +300,14 @@ fn minimise(pose: &Rigid, pairs: &[Pair], p: &IcpParams) -> Option<Rigid> {
 /// The contact support of a pose: the sum of the pair weights `Σ B(d, c, α)` at threshold
 /// `d_t` on the level nearest `points` — a smooth measure of how much surface touches with
 /// opposed normals (larger is better; comparable between poses of the same pair).
-pub fn contact_support(a: &Fragment, b: &Fragment, pose: &Rigid, d_t: f64, points: usize, p: &IcpParams) -> f64 {
+pub fn contact_support(
+    a: &Fragment,
+    b: &Fragment,
+    pose: &Rigid,
+    d_t: f64,
+    points: usize,
+    p: &IcpParams,
+) -> f64 {
     let mut s = Scratch::default();
     collect_pairs(a.level_near(points), b.level_near(points), pose, d_t, p, &mut s);
     s.pairs.iter().map(|q| q.w).sum()
@@ -323,7 +331,13 @@ pub fn icp(a: &Fragment, b: &Fragment, init: &Rigid, p: &IcpParams) -> IcpResult
 }
 
 /// [`icp`], appending one [`IterationReport`] per iteration to `trace` when given.
-pub fn icp_traced(a: &Fragment, b: &Fragment, init: &Rigid, p: &IcpParams, mut trace: Option<&mut Vec<IterationReport>>) -> IcpResult {
+pub fn icp_traced(
+    a: &Fragment,
+    b: &Fragment,
+    init: &Rigid,
+    p: &IcpParams,
+    mut trace: Option<&mut Vec<IterationReport>>,
+) -> IcpResult {
     let mut s = Scratch::default();
     let mut best: Option<IcpResult> = None;
     let mut total = 0;
@@ -342,7 +356,16 @@ pub fn icp_traced(a: &Fragment, b: &Fragment, init: &Rigid, p: &IcpParams, mut t
 
 /// One coarse-to-fine run from `init` through the thresholds `stages`.
 #[allow(clippy::too_many_arguments)]
-fn run_schedule(a: &Fragment, b: &Fragment, init: &Rigid, p: &IcpParams, stages: &[f64], hypothesis: usize, mut trace: Option<&mut Vec<IterationReport>>, s: &mut Scratch) -> IcpResult {
+fn run_schedule(
+    a: &Fragment,
+    b: &Fragment,
+    init: &Rigid,
+    p: &IcpParams,
+    stages: &[f64],
+    hypothesis: usize,
+    mut trace: Option<&mut Vec<IterationReport>>,
+    s: &mut Scratch,
+) -> IcpResult {
     let mut pose = *init;
     let radius = 0.5 * b.diag.max(1e-300);
     let centre_b = {
@@ -371,11 +394,22 @@ fn run_schedule(a: &Fragment, b: &Fragment, init: &Rigid, p: &IcpParams, stages:
             last = rms_of(&pose, &s.pairs);
             let next = minimise(&pose, &s.pairs, p);
             let (step_t, step_r) = match &next {
-                Some(n) => (n.displacement_at(&pose, &centre_b), n.rotation_angle_to(&pose) * radius),
+                Some(n) => {
+                    (n.displacement_at(&pose, &centre_b), n.rotation_angle_to(&pose) * radius)
+                }
                 None => (f64::NAN, f64::NAN),
             };
             if let Some(t) = trace.as_deref_mut() {
-                t.push(IterationReport { hypothesis, stage: si, d_t, pairs: s.pairs.len(), rms: last.0, support: last.2, step_translation: step_t, step_rotation: step_r });
+                t.push(IterationReport {
+                    hypothesis,
+                    stage: si,
+                    d_t,
+                    pairs: s.pairs.len(),
+                    rms: last.0,
+                    support: last.2,
+                    step_translation: step_t,
+                    step_rotation: step_r,
+                });
             }
             let Some(next) = next else { break };
             pose = next;

@@ -30,14 +30,14 @@
 //! - `o_T` = 0.7, `α` = 0.8.
 //! - Known failure: a thin-walled part (the amphora of the ladder): its coarse-stage optimum is
 //!   biased at large `d_T`, and its fine basin is narrow.
-pub mod rigid;
-pub mod horn;
-pub mod sphere_tree;
 pub mod downsample;
 pub mod fragment;
-pub mod weights;
+pub mod horn;
 pub mod icp;
 pub mod pipeline;
+pub mod rigid;
+pub mod sphere_tree;
+pub mod weights;
 
 pub use fragment::{Fragment, FragmentError, DEFAULT_MAX_POINTS};
 pub use horn::{horn, pose_from_taps, PairsError, PairsMethod, PairsPose, Tap};

@@ -48,7 +48,12 @@ pub struct Alignment {
 /// let err: f64 = (0..3).map(|k| (moved[k] - pa[1234][k]).powi(2)).sum::<f64>().sqrt();
 /// assert!(err < 1e-3, "{err}");
 /// ```
-pub fn align(a: &Fragment, b: &Fragment, taps: &[Tap], params: Option<&IcpParams>) -> Result<Alignment, PairsError> {
+pub fn align(
+    a: &Fragment,
+    b: &Fragment,
+    taps: &[Tap],
+    params: Option<&IcpParams>,
+) -> Result<Alignment, PairsError> {
     let init = pose_from_taps(taps)?;
     let defaults;
     let p = match params {
@@ -59,5 +64,12 @@ pub fn align(a: &Fragment, b: &Fragment, taps: &[Tap], params: Option<&IcpParams
         }
     };
     let r = icp(a, b, &init.pose, p);
-    Ok(Alignment { pose: r.pose, rms: r.rms, iterations: r.iterations, pairs_used: r.pairs_used, converged: r.converged, from_taps: init })
+    Ok(Alignment {
+        pose: r.pose,
+        rms: r.rms,
+        iterations: r.iterations,
+        pairs_used: r.pairs_used,
+        converged: r.converged,
+        from_taps: init,
+    })
 }

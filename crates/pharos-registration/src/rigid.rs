@@ -1,7 +1,9 @@
 //! The rigid pose: a rotation and a translation, `x ↦ R x + t`, read from and written to the
 //! 4×4 row-major matrices of the file formats (`[r00 r01 r02 tx, r10 … ty, r20 … tz, 0 0 0 1]`).
 
-use gls_core::linalg::{add, cross, dot, mat_mul, mat_t_vec, mat_vec, norm, normalized, scale, sub, transpose, M3, V3};
+use gls_core::linalg::{
+    add, cross, dot, mat_mul, mat_t_vec, mat_vec, norm, normalized, scale, sub, transpose, M3, V3,
+};
 
 /// `x ↦ rotation · x + translation`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,7 +30,9 @@ impl std::fmt::Display for PoseError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             PoseError::NonFinite => f.write_str("the matrix has a NaN or infinite entry"),
-            PoseError::BadLastRow => f.write_str("the last row of a rigid 4x4 matrix must be 0 0 0 1"),
+            PoseError::BadLastRow => {
+                f.write_str("the last row of a rigid 4x4 matrix must be 0 0 0 1")
+            }
             PoseError::NotARotation { orthonormality_error } => {
                 write!(f, "the upper-left 3x3 block is not a rotation (|R^T R - I| = {orthonormality_error:.3e})")
             }
@@ -39,7 +43,10 @@ impl std::fmt::Display for PoseError {
 impl std::error::Error for PoseError {}
 
 impl Rigid {
-    pub const IDENTITY: Rigid = Rigid { rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], translation: [0.0; 3] };
+    pub const IDENTITY: Rigid = Rigid {
+        rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        translation: [0.0; 3],
+    };
 
     pub fn new(rotation: M3, translation: V3) -> Rigid {
         Rigid { rotation, translation }
@@ -95,7 +102,12 @@ impl Rigid {
         if m.iter().any(|v| !v.is_finite()) {
             return Err(PoseError::NonFinite);
         }
-        if m.len() == 16 && ((m[12]).abs() > 1e-9 || m[13].abs() > 1e-9 || m[14].abs() > 1e-9 || (m[15] - 1.0).abs() > 1e-9) {
+        if m.len() == 16
+            && ((m[12]).abs() > 1e-9
+                || m[13].abs() > 1e-9
+                || m[14].abs() > 1e-9
+                || (m[15] - 1.0).abs() > 1e-9)
+        {
             return Err(PoseError::BadLastRow);
         }
         let r = [[m[0], m[1], m[2]], [m[4], m[5], m[6]], [m[8], m[9], m[10]]];
@@ -116,13 +128,21 @@ impl Rigid {
     pub fn to_row_major(&self) -> [f64; 16] {
         let r = &self.rotation;
         let t = &self.translation;
-        [r[0][0], r[0][1], r[0][2], t[0], r[1][0], r[1][1], r[1][2], t[1], r[2][0], r[2][1], r[2][2], t[2], 0.0, 0.0, 0.0, 1.0]
+        [
+            r[0][0], r[0][1], r[0][2], t[0], r[1][0], r[1][1], r[1][2], t[1], r[2][0], r[2][1],
+            r[2][2], t[2], 0.0, 0.0, 0.0, 1.0,
+        ]
     }
 
     /// The 4×4 as nested rows.
     pub fn to_rows(&self) -> [[f64; 4]; 4] {
         let m = self.to_row_major();
-        [[m[0], m[1], m[2], m[3]], [m[4], m[5], m[6], m[7]], [m[8], m[9], m[10], m[11]], [m[12], m[13], m[14], m[15]]]
+        [
+            [m[0], m[1], m[2], m[3]],
+            [m[4], m[5], m[6], m[7]],
+            [m[8], m[9], m[10], m[11]],
+            [m[12], m[13], m[14], m[15]],
+        ]
     }
 
     #[inline(always)]
@@ -138,12 +158,18 @@ impl Rigid {
 
     /// `self ∘ other`: first `other`, then `self`.
     pub fn compose(&self, other: &Rigid) -> Rigid {
-        Rigid { rotation: mat_mul(&self.rotation, &other.rotation), translation: self.apply(&other.translation) }
+        Rigid {
+            rotation: mat_mul(&self.rotation, &other.rotation),
+            translation: self.apply(&other.translation),
+        }
     }
 
     pub fn inverse(&self) -> Rigid {
         let rt = transpose(&self.rotation);
-        Rigid { rotation: rt, translation: scale(&mat_t_vec(&self.rotation, &self.translation), -1.0) }
+        Rigid {
+            rotation: rt,
+            translation: scale(&mat_t_vec(&self.rotation, &self.translation), -1.0),
+        }
     }
 
     /// Rotation angle (radians) of `self.R · other.Rᵀ`.
@@ -183,18 +209,25 @@ mod tests {
 
     #[test]
     fn compose_inverse_and_row_major_round_trip() {
-        let a = Rigid::from_rotation_vector([0.3, -0.2, 1.1]).compose(&Rigid::translation([1.0, 2.0, 3.0]));
+        let a = Rigid::from_rotation_vector([0.3, -0.2, 1.1])
+            .compose(&Rigid::translation([1.0, 2.0, 3.0]));
         let i = a.compose(&a.inverse());
         assert!(i.rotation_angle_to(&Rigid::IDENTITY) < 1e-12);
         assert!(norm(&i.translation) < 1e-12);
         let b = Rigid::from_row_major(&a.to_row_major()).unwrap();
-        assert!(b.rotation_angle_to(&a) < 1e-9 && norm(&sub(&b.translation, &a.translation)) < 1e-12);
+        assert!(
+            b.rotation_angle_to(&a) < 1e-9 && norm(&sub(&b.translation, &a.translation)) < 1e-12
+        );
         assert!(Rigid::from_row_major(&[1.0; 16]).is_err());
     }
 
     #[test]
     fn rotation_between_maps_vectors() {
-        for (f, t) in [([1.0, 0.0, 0.0], [0.0, 1.0, 0.0]), ([0.0, 0.0, 1.0], [0.0, 0.0, -1.0]), ([1.0, 2.0, 3.0], [-1.0, 0.5, 0.2])] {
+        for (f, t) in [
+            ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+            ([0.0, 0.0, 1.0], [0.0, 0.0, -1.0]),
+            ([1.0, 2.0, 3.0], [-1.0, 0.5, 0.2]),
+        ] {
             let r = Rigid::rotation_between(&f, &t);
             let got = normalized(&r.rotate(&f)).unwrap();
             let want = normalized(&t).unwrap();

@@ -5,8 +5,8 @@
 //! The points are stored in tree order (each node owns a contiguous range); `original[i]`
 //! gives the caller's index of tree point `i`.
 
-use gls_core::linalg::{distance_squared, V3};
 use super::rigid::Rigid;
+use gls_core::linalg::{distance_squared, V3};
 
 /// Points per leaf.
 pub const LEAF_SIZE: usize = 8;
@@ -95,7 +95,8 @@ impl SphereTree {
             return;
         }
         let diff = q[n.axis as usize] - n.split;
-        let (near, far) = if diff < 0.0 { (node + 1, n.right as usize) } else { (n.right as usize, node + 1) };
+        let (near, far) =
+            if diff < 0.0 { (node + 1, n.right as usize) } else { (n.right as usize, node + 1) };
         self.nearest_in(near, q, best, skip);
         if diff * diff < best.1 {
             self.nearest_in(far, q, best, skip);
@@ -153,7 +154,13 @@ impl SphereTree {
     }
 }
 
-fn build(points: &[V3], order: &mut [u32], start: usize, end: usize, nodes: &mut Vec<Node>) -> usize {
+fn build(
+    points: &[V3],
+    order: &mut [u32],
+    start: usize,
+    end: usize,
+    nodes: &mut Vec<Node>,
+) -> usize {
     let slice = &mut order[start..end];
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
@@ -165,15 +172,32 @@ fn build(points: &[V3], order: &mut [u32], start: usize, end: usize, nodes: &mut
         }
     }
     let center = [(lo[0] + hi[0]) * 0.5, (lo[1] + hi[1]) * 0.5, (lo[2] + hi[2]) * 0.5];
-    let radius = slice.iter().map(|&i| distance_squared(&points[i as usize], &center)).fold(0.0f64, f64::max).sqrt();
+    let radius = slice
+        .iter()
+        .map(|&i| distance_squared(&points[i as usize], &center))
+        .fold(0.0f64, f64::max)
+        .sqrt();
     let id = nodes.len();
-    nodes.push(Node { center, radius, start: start as u32, end: end as u32, right: 0, axis: 0, split: 0.0 });
+    nodes.push(Node {
+        center,
+        radius,
+        start: start as u32,
+        end: end as u32,
+        right: 0,
+        axis: 0,
+        split: 0.0,
+    });
     if end - start <= LEAF_SIZE {
         return id;
     }
-    let axis = (0..3).max_by(|&a, &b| (hi[a] - lo[a]).partial_cmp(&(hi[b] - lo[b])).unwrap()).unwrap();
+    let axis =
+        (0..3).max_by(|&a, &b| (hi[a] - lo[a]).partial_cmp(&(hi[b] - lo[b])).unwrap()).unwrap();
     let mid = (end - start) / 2;
-    slice.select_nth_unstable_by(mid, |&i, &j| points[i as usize][axis].partial_cmp(&points[j as usize][axis]).unwrap_or(std::cmp::Ordering::Equal));
+    slice.select_nth_unstable_by(mid, |&i, &j| {
+        points[i as usize][axis]
+            .partial_cmp(&points[j as usize][axis])
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
     let split = points[slice[mid] as usize][axis];
     build(points, order, start, start + mid, nodes);
     let right = build(points, order, start + mid, end, nodes);
@@ -203,7 +227,12 @@ mod tests {
         let p = cloud(3000, 7);
         let t = SphereTree::new(&p);
         for q in cloud(200, 99) {
-            let bf = p.iter().enumerate().map(|(i, x)| (i, distance_squared(&q, x))).min_by(|a, b| a.1.partial_cmp(&b.1).unwrap()).unwrap();
+            let bf = p
+                .iter()
+                .enumerate()
+                .map(|(i, x)| (i, distance_squared(&q, x)))
+                .min_by(|a, b| a.1.partial_cmp(&b.1).unwrap())
+                .unwrap();
             let (i, d) = t.nearest(&q, 100.0).unwrap();
             assert_eq!(t.original[i] as usize, bf.0);
             assert!((d - bf.1).abs() < 1e-12);

@@ -3,8 +3,8 @@
 //! coherence under perturbed taps, an interpenetrating start.
 
 use super::*;
-use pharos_formats::parse_ply;
 use gls_core::linalg::{self, norm, sub, V3};
+use pharos_formats::parse_ply;
 use std::path::PathBuf;
 
 pub(crate) struct Case {
@@ -43,7 +43,9 @@ fn json_numbers(text: &str, key: &str) -> Vec<f64> {
         }
     }
     rest[open..=end]
-        .split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-' || c == 'e' || c == 'E' || c == '+'))
+        .split(|c: char| {
+            !(c.is_ascii_digit() || c == '.' || c == '-' || c == 'e' || c == 'E' || c == '+')
+        })
         .filter(|s| !s.is_empty())
         .map(|s| s.parse().unwrap())
         .collect()
@@ -80,7 +82,15 @@ fn normal(c: &pharos_formats::Cloud, i: usize) -> Option<V3> {
 }
 
 pub(crate) fn taps(case: &Case, pairs: &[(usize, usize)]) -> Vec<Tap> {
-    pairs.iter().map(|&(i, j)| Tap { a: point(&case.a, i), b: point(&case.b, j), normal_a: normal(&case.a, i), normal_b: normal(&case.b, j) }).collect()
+    pairs
+        .iter()
+        .map(|&(i, j)| Tap {
+            a: point(&case.a, i),
+            b: point(&case.b, j),
+            normal_a: normal(&case.a, i),
+            normal_b: normal(&case.b, j),
+        })
+        .collect()
 }
 
 /// (rotation error in degrees, translation error in % of diag), the benchmark's metric.
@@ -91,8 +101,10 @@ pub(crate) fn errors(case: &Case, est: &Rigid) -> (f64, f64) {
 }
 
 fn fragments(case: &Case) -> (Fragment, Fragment) {
-    let fa = Fragment::from_flat(&case.a.positions, case.a.normals.as_deref(), DEFAULT_MAX_POINTS).unwrap();
-    let fb = Fragment::from_flat(&case.b.positions, case.b.normals.as_deref(), DEFAULT_MAX_POINTS).unwrap();
+    let fa = Fragment::from_flat(&case.a.positions, case.a.normals.as_deref(), DEFAULT_MAX_POINTS)
+        .unwrap();
+    let fb = Fragment::from_flat(&case.b.positions, case.b.normals.as_deref(), DEFAULT_MAX_POINTS)
+        .unwrap();
     (fa, fb)
 }
 
@@ -124,7 +136,11 @@ fn small_tap_changes_give_small_pose_changes() {
                 .enumerate()
                 .map(|(k, t)| {
                     let s = (trial * 7 + k) as f64;
-                    let d = [shift * (1.3 * s).sin(), shift * (2.1 * s + 1.0).cos(), shift * (0.7 * s + 2.0).sin()];
+                    let d = [
+                        shift * (1.3 * s).sin(),
+                        shift * (2.1 * s + 1.0).cos(),
+                        shift * (0.7 * s + 2.0).sin(),
+                    ];
                     Tap { a: linalg::add(&t.a, &d), b: sub(&t.b, &d), ..*t }
                 })
                 .collect();
@@ -158,7 +174,8 @@ fn interpenetrating_start_is_resolved() {
     let push = Rigid::translation(linalg::scale(&n, 0.04 * case.diag));
     let twist = Rigid::from_rotation_vector(linalg::scale(&n, 3f64.to_radians()));
     let c = case.gt.apply(&case.centroid_b);
-    let about = Rigid::translation(c).compose(&twist).compose(&Rigid::translation(linalg::scale(&c, -1.0)));
+    let about =
+        Rigid::translation(c).compose(&twist).compose(&Rigid::translation(linalg::scale(&c, -1.0)));
     let start = push.compose(&about).compose(&case.gt);
     let (r0, t0) = errors(&case, &start);
     let r = icp(&fa, &fb, &start, &p);
@@ -178,7 +195,8 @@ fn icp_from_the_truth_stays_there_on_noise_free_synthetic_contact() {
     let mut na = Vec::new();
     let mut pb = Vec::new();
     let mut nb = Vec::new();
-    let h = |x: f64, y: f64| 0.8 * (0.3 * x).sin() * (0.25 * y).cos() + 0.3 * (0.7 * x + 0.2 * y).sin();
+    let h =
+        |x: f64, y: f64| 0.8 * (0.3 * x).sin() * (0.25 * y).cos() + 0.3 * (0.7 * x + 0.2 * y).sin();
     let grad = |x: f64, y: f64| {
         let e = 1e-5;
         [(h(x + e, y) - h(x - e, y)) / (2.0 * e), (h(x, y + e) - h(x, y - e)) / (2.0 * e)]
@@ -197,7 +215,8 @@ fn icp_from_the_truth_stays_there_on_noise_free_synthetic_contact() {
             nb.push(linalg::scale(&up2, -1.0));
         }
     }
-    let truth = Rigid::from_rotation_vector([0.3, 0.2, -0.5]).compose(&Rigid::translation([5.0, -3.0, 2.0]));
+    let truth = Rigid::from_rotation_vector([0.3, 0.2, -0.5])
+        .compose(&Rigid::translation([5.0, -3.0, 2.0]));
     let inv = truth.inverse();
     let pb_t: Vec<V3> = pb.iter().map(|p| inv.apply(p)).collect();
     let nb_t: Vec<V3> = nb.iter().map(|n| inv.rotate(n)).collect();
@@ -205,7 +224,9 @@ fn icp_from_the_truth_stays_there_on_noise_free_synthetic_contact() {
     let fb = Fragment::new(&pb_t, &nb_t, DEFAULT_MAX_POINTS).unwrap();
     for m in [Minimizer::PointToPoint, Minimizer::PointToPlane, Minimizer::SymmetricPlane] {
         let p = IcpParams { minimizer: m, ..IcpParams::defaults_for(&fa, &fb) };
-        let start = Rigid::from_rotation_vector([0.0, 0.0, 0.03]).compose(&Rigid::translation([0.4, -0.3, 0.2])).compose(&truth);
+        let start = Rigid::from_rotation_vector([0.0, 0.0, 0.03])
+            .compose(&Rigid::translation([0.4, -0.3, 0.2]))
+            .compose(&truth);
         let r = icp(&fa, &fb, &start, &p);
         let rot = r.pose.rotation_angle_to(&truth).to_degrees();
         let tr = norm(&sub(&r.pose.apply(&pb_t[7000]), &truth.apply(&pb_t[7000])));
@@ -237,20 +258,39 @@ fn trace_one_case() {
     for it in &tr {
         eprintln!("{it:?}");
     }
-    eprintln!("{} it {ms:.1} ms; errors {:?} from {:?}", r.iterations, errors(&case, &r.pose), errors(&case, &init.pose));
+    eprintln!(
+        "{} it {ms:.1} ms; errors {:?} from {:?}",
+        r.iterations,
+        errors(&case, &r.pose),
+        errors(&case, &init.pose)
+    );
     let g = icp(&fa, &fb, &case.gt, &p);
     eprintln!("from the truth: {} it, errors {:?}", g.iterations, errors(&case, &g.pose));
     let single = IcpParams { d_t_start: p.d_t, ..p };
     let g = icp(&fa, &fb, &case.gt, &single);
-    eprintln!("from the truth, final threshold only: {} it, errors {:?}", g.iterations, errors(&case, &g.pose));
+    eprintln!(
+        "from the truth, final threshold only: {} it, errors {:?}",
+        g.iterations,
+        errors(&case, &g.pose)
+    );
     for f in [0.02, 0.03, 0.04, 0.06, 0.08] {
         let one = IcpParams { d_t_start: f * case.diag, d_t: f * case.diag, ..p };
         let g = icp(&fa, &fb, &case.gt, &one);
         let h = icp(&fa, &fb, &init.pose, &IcpParams { d_t_start: f * case.diag, ..p });
-        eprintln!("  single stage {f}: from truth {:?}; schedule from {f} from init {:?}", errors(&case, &g.pose), errors(&case, &h.pose));
+        eprintln!(
+            "  single stage {f}: from truth {:?}; schedule from {f} from init {:?}",
+            errors(&case, &g.pose),
+            errors(&case, &h.pose)
+        );
     }
     let sup = |q: &Rigid| icp::contact_support(&fa, &fb, q, p.d_t, p.fine_points, &p);
-    eprintln!("support: result {:.1}, truth-refined {:.1}, truth {:.1}, init {:.1}", sup(&r.pose), sup(&g.pose), sup(&case.gt), sup(&init.pose));
+    eprintln!(
+        "support: result {:.1}, truth-refined {:.1}, truth {:.1}, init {:.1}",
+        sup(&r.pose),
+        sup(&g.pose),
+        sup(&case.gt),
+        sup(&init.pose)
+    );
 }
 
 /// Timing of the two halves of an iteration (run with `--ignored --nocapture`).
@@ -268,7 +308,10 @@ fn time_iteration_parts() {
             fb.tree.contact_leaves(&fa.tree, &inv, d_t, &mut leaves);
         }
         let tc = t0.elapsed().as_secs_f64() * 1e3 / 20.0;
-        let pts: usize = leaves.iter().map(|&l| (fb.tree.nodes[l as usize].end - fb.tree.nodes[l as usize].start) as usize).sum();
+        let pts: usize = leaves
+            .iter()
+            .map(|&l| (fb.tree.nodes[l as usize].end - fb.tree.nodes[l as usize].start) as usize)
+            .sum();
         let t1 = std::time::Instant::now();
         let mut found = 0;
         for &l in &leaves {

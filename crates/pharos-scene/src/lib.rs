@@ -60,15 +60,16 @@ impl std::error::Error for SceneError {}
 
 /// Parses, migrates, and validates a document (see the crate documentation).
 pub fn parse(json: &str) -> Result<Scene, SceneError> {
-    let value: serde_json::Value =
-        serde_json::from_str(json).map_err(|e| SceneError::new("", format!("not valid JSON: {e}")))?;
+    let value: serde_json::Value = serde_json::from_str(json)
+        .map_err(|e| SceneError::new("", format!("not valid JSON: {e}")))?;
     from_value(value)
 }
 
 /// [`parse`] from an already parsed JSON value.
 pub fn from_value(value: serde_json::Value) -> Result<Scene, SceneError> {
     let value = migrate(value)?;
-    let scene: Scene = serde_json::from_value(value).map_err(|e| SceneError::new("", e.to_string()))?;
+    let scene: Scene =
+        serde_json::from_value(value).map_err(|e| SceneError::new("", e.to_string()))?;
     validate(&scene, &Limits::default())?;
     Ok(scene)
 }

@@ -104,7 +104,8 @@ fn v1_to_v2(doc: Value) -> Result<Value, SceneError> {
 
 /// Column-major 16 numbers to row-major.
 fn transpose(path: &str, t: Value) -> Result<Value, SceneError> {
-    let a = t.as_array().filter(|a| a.len() == 16).ok_or_else(|| err(path, "must be 16 numbers"))?;
+    let a =
+        t.as_array().filter(|a| a.len() == 16).ok_or_else(|| err(path, "must be 16 numbers"))?;
     let mut out = Vec::with_capacity(16);
     for r in 0..4 {
         for c in 0..4 {
@@ -116,9 +117,16 @@ fn transpose(path: &str, t: Value) -> Result<Value, SceneError> {
 
 /// `{min, max, count}` to `count` geometrically spaced scales.
 fn scale_range(path: &str, s: &Value) -> Result<Vec<f64>, SceneError> {
-    let get = |k: &str| s.get(k).and_then(Value::as_f64).ok_or_else(|| err(format!("{path}.{k}"), "must be a number"));
+    let get = |k: &str| {
+        s.get(k)
+            .and_then(Value::as_f64)
+            .ok_or_else(|| err(format!("{path}.{k}"), "must be a number"))
+    };
     let (min, max) = (get("min")?, get("max")?);
-    let count = s.get("count").and_then(Value::as_u64).ok_or_else(|| err(format!("{path}.count"), "must be a positive integer"))?;
+    let count = s
+        .get("count")
+        .and_then(Value::as_u64)
+        .ok_or_else(|| err(format!("{path}.count"), "must be a positive integer"))?;
     if !(min > 0.0 && max >= min && (1..=1024).contains(&count)) {
         return Err(err(path, "needs 0 < min <= max and 1 <= count <= 1024"));
     }
@@ -126,5 +134,7 @@ fn scale_range(path: &str, s: &Value) -> Result<Vec<f64>, SceneError> {
         return Ok(vec![min]);
     }
     let ratio = (max / min).ln() / (count - 1) as f64;
-    Ok((0..count).map(|i| if i + 1 == count { max } else { min * (ratio * i as f64).exp() }).collect())
+    Ok((0..count)
+        .map(|i| if i + 1 == count { max } else { min * (ratio * i as f64).exp() })
+        .collect())
 }

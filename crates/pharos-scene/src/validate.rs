@@ -21,7 +21,15 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Limits {
-        Limits { fragments: 4096, pairings: 16384, pairs: 262_144, history: 65_536, scales: 1024, view_keys: 64, text: 256 }
+        Limits {
+            fragments: 4096,
+            pairings: 16384,
+            pairs: 262_144,
+            history: 65_536,
+            scales: 1024,
+            view_keys: 64,
+            text: 256,
+        }
     }
 }
 
@@ -34,7 +42,9 @@ fn err(path: impl Into<String>, message: impl Into<String>) -> SceneError {
 
 /// `A-Z a-z 0-9 . _ -`, 1 to 64 characters.
 pub fn is_valid_id(id: &str) -> bool {
-    !id.is_empty() && id.len() <= 64 && id.bytes().all(|b| b.is_ascii_alphanumeric() || matches!(b, b'.' | b'_' | b'-'))
+    !id.is_empty()
+        && id.len() <= 64
+        && id.bytes().all(|b| b.is_ascii_alphanumeric() || matches!(b, b'.' | b'_' | b'-'))
 }
 
 /// 64 lowercase hexadecimal digits.
@@ -74,11 +84,15 @@ pub fn check_rigid(path: &str, m: &Matrix) -> Result<(), SceneError> {
             let dot: f64 = (0..3).map(|k| r(k, i) * r(k, j)).sum();
             let want = if i == j { 1.0 } else { 0.0 };
             if (dot - want).abs() > RIGID_TOLERANCE {
-                return Err(err(path, "not a rigid transform (the rotation part is not orthonormal)"));
+                return Err(err(
+                    path,
+                    "not a rigid transform (the rotation part is not orthonormal)",
+                ));
             }
         }
     }
-    let det = r(0, 0) * (r(1, 1) * r(2, 2) - r(1, 2) * r(2, 1)) - r(0, 1) * (r(1, 0) * r(2, 2) - r(1, 2) * r(2, 0))
+    let det = r(0, 0) * (r(1, 1) * r(2, 2) - r(1, 2) * r(2, 1))
+        - r(0, 1) * (r(1, 0) * r(2, 2) - r(1, 2) * r(2, 0))
         + r(0, 2) * (r(1, 0) * r(2, 1) - r(1, 1) * r(2, 0));
     if (det - 1.0).abs() > RIGID_TOLERANCE {
         return Err(err(path, "not a rigid transform (a reflection: determinant -1)"));
@@ -89,7 +103,10 @@ pub fn check_rigid(path: &str, m: &Matrix) -> Result<(), SceneError> {
 /// Checks every rule; the first failure is returned.
 pub fn validate(scene: &Scene, limits: &Limits) -> Result<(), SceneError> {
     if scene.format_version != crate::FORMAT_VERSION {
-        return Err(err("formatVersion", format!("must be {} after migration", crate::FORMAT_VERSION)));
+        return Err(err(
+            "formatVersion",
+            format!("must be {} after migration", crate::FORMAT_VERSION),
+        ));
     }
     check_text("title", &scene.title, limits)?;
 
@@ -104,7 +121,10 @@ pub fn validate(scene: &Scene, limits: &Limits) -> Result<(), SceneError> {
             return Err(err(format!("{p}.id"), format!("duplicate fragment id {:?}", f.id)));
         }
         if !is_valid_hash(&f.hash) {
-            return Err(err(format!("{p}.hash"), "must be a SHA-256: 64 lowercase hexadecimal digits"));
+            return Err(err(
+                format!("{p}.hash"),
+                "must be a SHA-256: 64 lowercase hexadecimal digits",
+            ));
         }
         check_text(&format!("{p}.name"), &f.name, limits)?;
         if f.points == 0 {
@@ -113,7 +133,10 @@ pub fn validate(scene: &Scene, limits: &Limits) -> Result<(), SceneError> {
         check_rigid(&format!("{p}.pose"), &f.pose)?;
     }
     let fragment = |path: &str, id: &str| -> Result<u64, SceneError> {
-        points.get(id).copied().ok_or_else(|| err(path, format!("no fragment {id:?} in this scene")))
+        points
+            .get(id)
+            .copied()
+            .ok_or_else(|| err(path, format!("no fragment {id:?} in this scene")))
     };
 
     if scene.pairings.len() > limits.pairings {
@@ -129,7 +152,10 @@ pub fn validate(scene: &Scene, limits: &Limits) -> Result<(), SceneError> {
         }
         total_pairs += pairing.pairs.len();
         if total_pairs > limits.pairs {
-            return Err(err(format!("{p}.pairs"), format!("more than {} pairs in the scene", limits.pairs)));
+            return Err(err(
+                format!("{p}.pairs"),
+                format!("more than {} pairs in the scene", limits.pairs),
+            ));
         }
         let mut pair_ids = BTreeSet::new();
         for (j, pair) in pairing.pairs.iter().enumerate() {
@@ -146,7 +172,10 @@ pub fn validate(scene: &Scene, limits: &Limits) -> Result<(), SceneError> {
                     if a.point >= n {
                         return Err(err(
                             format!("{q}.{side}.point"),
-                            format!("point {} is outside fragment {:?} ({n} points)", a.point, a.fragment),
+                            format!(
+                                "point {} is outside fragment {:?} ({n} points)",
+                                a.point, a.fragment
+                            ),
                         ));
                     }
                 }
@@ -196,7 +225,10 @@ pub fn validate(scene: &Scene, limits: &Limits) -> Result<(), SceneError> {
         }
         if let Some(pid) = &h.pairing {
             if !pairing_ids.contains(pid.as_str()) {
-                return Err(err(format!("{p}.pairing"), format!("no pairing {pid:?} in this scene")));
+                return Err(err(
+                    format!("{p}.pairing"),
+                    format!("no pairing {pid:?} in this scene"),
+                ));
             }
         }
     }
@@ -231,7 +263,9 @@ pub fn validate(scene: &Scene, limits: &Limits) -> Result<(), SceneError> {
     }
     for key in ["yaw", "pitch", "distance"] {
         if let Some(v) = view.get(key) {
-            let Some(x) = v.as_f64() else { return Err(err(format!("view.{key}"), "must be a number")) };
+            let Some(x) = v.as_f64() else {
+                return Err(err(format!("view.{key}"), "must be a number"));
+            };
             if key == "distance" && x <= 0.0 {
                 return Err(err("view.distance", "must be positive"));
             }

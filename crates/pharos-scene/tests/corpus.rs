@@ -10,7 +10,8 @@ fn corpus_dir() -> PathBuf {
 #[test]
 fn every_case_is_judged_as_recorded() {
     let dir = corpus_dir();
-    let cases: Vec<Value> = serde_json::from_str(&std::fs::read_to_string(dir.join("cases.json")).unwrap()).unwrap();
+    let cases: Vec<Value> =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("cases.json")).unwrap()).unwrap();
     assert!(cases.len() >= 30, "the corpus is there");
     let bless = std::env::var_os("PHAROS_BLESS").is_some();
     let mut failures = Vec::new();
@@ -23,8 +24,12 @@ fn every_case_is_judged_as_recorded() {
         let got = pharos_scene::normalize(&text);
         match (case.get("error").and_then(Value::as_str), got) {
             (Some(want), Err(e)) if e.to_string().contains(want) => {}
-            (Some(want), Err(e)) => failures.push(format!("{name}: refused with {e:?}, expected a message containing {want:?}")),
-            (Some(want), Ok(_)) => failures.push(format!("{name}: accepted, expected an error containing {want:?}")),
+            (Some(want), Err(e)) => failures.push(format!(
+                "{name}: refused with {e:?}, expected a message containing {want:?}"
+            )),
+            (Some(want), Ok(_)) => {
+                failures.push(format!("{name}: accepted, expected an error containing {want:?}"))
+            }
             (None, Err(e)) => failures.push(format!("{name}: refused: {e}")),
             (None, Ok(normal)) => {
                 let golden = dir.join("normalized").join(format!("{name}.json"));
@@ -33,14 +38,28 @@ fn every_case_is_judged_as_recorded() {
                 }
                 let want = std::fs::read_to_string(&golden).unwrap_or_default();
                 if want.trim_end() != normal {
-                    failures.push(format!("{name}: normalised to\n{normal}\nbut {} holds\n{}", golden.display(), want.trim_end()));
+                    failures.push(format!(
+                        "{name}: normalised to\n{normal}\nbut {} holds\n{}",
+                        golden.display(),
+                        want.trim_end()
+                    ));
                 }
                 // Normalising is idempotent.
-                assert_eq!(pharos_scene::normalize(&normal).unwrap(), normal, "{name}: normalize(normalize(x))");
+                assert_eq!(
+                    pharos_scene::normalize(&normal).unwrap(),
+                    normal,
+                    "{name}: normalize(normalize(x))"
+                );
             }
         }
     }
-    assert!(failures.is_empty(), "{} of {} cases:\n{}", failures.len(), cases.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases:\n{}",
+        failures.len(),
+        cases.len(),
+        failures.join("\n")
+    );
 }
 
 #[test]
@@ -51,7 +70,10 @@ fn v1_migration_keeps_the_transform_and_spaces_the_scales() {
     assert_eq!(s.format_version, pharos_scene::FORMAT_VERSION);
     assert_eq!(s.fragments[0].id, "f1");
     // Column-major in, row-major out: the translation is the last column.
-    assert_eq!(s.fragments[0].pose, [0.0, -1.0, 0.0, 0.5, 1.0, 0.0, 0.0, -2.0, 0.0, 0.0, 1.0, 3.0, 0.0, 0.0, 0.0, 1.0]);
+    assert_eq!(
+        s.fragments[0].pose,
+        [0.0, -1.0, 0.0, 0.5, 1.0, 0.0, 0.0, -2.0, 0.0, 0.0, 1.0, 3.0, 0.0, 0.0, 0.0, 1.0]
+    );
     let t = &s.analysis.scales;
     assert_eq!(t.len(), 5);
     for (i, want) in [0.01, 0.02, 0.04, 0.08, 0.16].iter().enumerate() {

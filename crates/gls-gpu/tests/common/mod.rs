@@ -44,7 +44,15 @@ pub fn gpu() -> Option<&'static (Gpu, Evaluator)> {
 pub fn quantities<const D: usize>(d: &Descriptor<D>) -> [(&'static str, f64); 7] {
     let t = d.t;
     let deta: f64 = d.deta.iter().map(|x| x * x).sum::<f64>().sqrt();
-    [("tau/t", d.tau / t), ("t*kappa", t * d.kappa), ("phi", d.phi), ("dtau", d.dtau), ("t*|deta|", t * deta), ("t^2*dkappa", t * t * d.dkappa), ("v", d.v)]
+    [
+        ("tau/t", d.tau / t),
+        ("t*kappa", t * d.kappa),
+        ("phi", d.phi),
+        ("dtau", d.dtau),
+        ("t*|deta|", t * deta),
+        ("t^2*dkappa", t * t * d.dkappa),
+        ("v", d.v),
+    ]
 }
 
 /// Worst error of every quantity over the rows compared, with `|a − b| / max(1, |b|)` (absolute
@@ -65,7 +73,11 @@ pub fn err(a: f64, b: f64) -> f64 {
 }
 
 /// Compares `got` with `want` on the rows whose status is `status` in `want`.
-pub fn compare<const D: usize>(got: &[Descriptor<D>], want: &[Descriptor<D>], status: FitStatus) -> Stats {
+pub fn compare<const D: usize>(
+    got: &[Descriptor<D>],
+    want: &[Descriptor<D>],
+    status: FitStatus,
+) -> Stats {
     assert_eq!(got.len(), want.len());
     let mut s = Stats { names: quantities(&want[0]).map(|q| q.0), ..Default::default() };
     for (g, w) in got.iter().zip(want) {
@@ -94,6 +106,15 @@ pub fn compare<const D: usize>(got: &[Descriptor<D>], want: &[Descriptor<D>], st
 }
 
 pub fn print(label: &str, s: &Stats) {
-    let q: Vec<String> = s.names.iter().zip(&s.worst).map(|(n, w)| format!("{n} {w:.1e}")).collect();
-    eprintln!("{label}: {} rows, {} compared, count differs {}, status differs {}; worst: eta {:.1e}, {}", s.rows, s.compared, s.count_differs, s.status_differs, s.eta_worst, q.join(", "));
+    let q: Vec<String> =
+        s.names.iter().zip(&s.worst).map(|(n, w)| format!("{n} {w:.1e}")).collect();
+    eprintln!(
+        "{label}: {} rows, {} compared, count differs {}, status differs {}; worst: eta {:.1e}, {}",
+        s.rows,
+        s.compared,
+        s.count_differs,
+        s.status_differs,
+        s.eta_worst,
+        q.join(", ")
+    );
 }
