@@ -18,7 +18,32 @@ suite() {
   fi
 }
 
+# The GPU tests (gls-gpu, natively on Vulkan) need an adapter: Mesa's lavapipe where the machine
+# has no GPU. They fail without one; PHAROS_REQUIRE_GPU=0 (set by hand) turns that into a loud skip.
+if [ -z "${PHAROS_REQUIRE_GPU:-}" ]; then
+  if ! ls /usr/share/vulkan/icd.d/lvp_icd*.json >/dev/null 2>&1 && ! ls /etc/vulkan/icd.d/*.json >/dev/null 2>&1; then
+    printf 'test: no Vulkan driver found: install Mesa lavapipe (Debian: apt-get install mesa-vulkan-drivers; scripts/bootstrap.sh does it as root), or set PHAROS_REQUIRE_GPU=0 to skip the GPU comparisons\n' >&2
+  fi
+  export PHAROS_REQUIRE_GPU=1
+fi
+
+# Style first (quick): formatting, lints of the Rust (native and the wasm crate) and TypeScript.
+suite "rust format" cargo fmt --all --check
+suite "rust lints" cargo clippy --workspace --all-targets --release -- -D warnings
+suite "wasm lints" cargo clippy --target wasm32-unknown-unknown --release -p gls-wasm -- -D warnings
+suite "ts lints" npm run --silent lint
 suite "rust" cargo test --workspace --release --no-fail-fast
+# gls-core's runnable examples: each checks its own output against analytic truth and exits
+# non-zero when it does not hold.
+rust_examples() {
+  local ex
+  for ex in crates/gls-core/examples/*.rs; do
+    ex=$(basename "$ex" .rs)
+    step "example $ex"
+    cargo run --quiet --release -p gls-core --example "$ex" || return 1
+  done
+}
+suite "examples" rust_examples
 suite "web unit" npm run --silent test -w web
 suite "web types" npm run --silent typecheck -w web
 suite "e2e types" npm run --silent typecheck -w e2e

@@ -8,7 +8,9 @@ use std::time::Duration;
 use support::*;
 
 /// Raises this process's soft limit of open files to its hard limit (client and server ends
-/// of every connection are both in this process).
+/// of every connection are both in this process). The workspace denies unsafe code; this
+/// test needs the one libc call std does not wrap.
+#[allow(unsafe_code)]
 fn raise_fd_limit(want: u64) {
     // SAFETY: getrlimit / setrlimit on a local struct.
     unsafe {
