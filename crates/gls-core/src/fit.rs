@@ -118,6 +118,21 @@ impl<const D: usize> Descriptor<D> {
             status: FitStatus::Undefined,
         }
     }
+
+    /// This descriptor if every value is finite, else the undefined one at its scale: a fit
+    /// that overflowed never leaks a NaN or an infinity as a value.
+    pub fn finite_or_undefined(self) -> Self {
+        let finite = [self.tau, self.kappa, self.phi, self.dtau, self.dkappa, self.v]
+            .iter()
+            .chain(self.eta.iter())
+            .chain(self.deta.iter())
+            .all(|x| x.is_finite());
+        if finite {
+            self
+        } else {
+            Descriptor::undefined(self.t, self.n_neighbors)
+        }
+    }
 }
 
 /// The un-normalised algebraic sphere `u_c + u_l·x + u_q |x|²` in the local frame, with t-derivatives.
@@ -206,16 +221,7 @@ pub fn descriptor<const D: usize>(s: &Sums<D>, t: Real) -> Descriptor<D> {
         n_neighbors: s.count,
         status,
     };
-    let finite = [d.tau, d.kappa, d.phi, d.dtau, d.dkappa, d.v]
-        .iter()
-        .chain(d.eta.iter())
-        .chain(d.deta.iter())
-        .all(|x| x.is_finite());
-    if finite {
-        d
-    } else {
-        Descriptor::undefined(t, s.count)
-    }
+    d.finite_or_undefined()
 }
 
 #[inline]

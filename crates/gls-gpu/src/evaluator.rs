@@ -656,14 +656,5 @@ pub fn to_descriptor<const D: usize>(g: &GpuDescriptor, t: Real) -> Descriptor<D
         n_neighbors: count,
         status,
     };
-    let finite = [d.tau, d.kappa, d.phi, d.dtau, d.dkappa, d.v]
-        .iter()
-        .chain(d.eta.iter())
-        .chain(d.deta.iter())
-        .all(|x| x.is_finite());
-    if finite {
-        d
-    } else {
-        Descriptor::undefined(t, count)
-    }
+    d.finite_or_undefined()
 }
