@@ -49,6 +49,34 @@ impl FitStatus {
     pub fn is_defined(self) -> bool {
         self != FitStatus::Undefined
     }
+
+    /// The one numeric encoding of a status, used by the wasm rows, the GPU buffers and the
+    /// WGSL kernels (`STATUS_*` in shaders/gls_common.wgsl): 0 stable, 1 unstable, 2 undefined.
+    ///
+    /// ```
+    /// use gls_core::fit::FitStatus;
+    /// for s in [FitStatus::Stable, FitStatus::Unstable, FitStatus::Undefined] {
+    ///     assert_eq!(FitStatus::from_code(s.code()), Some(s));
+    /// }
+    /// assert_eq!((FitStatus::Stable.code(), FitStatus::Undefined.code()), (0, 2));
+    /// ```
+    pub const fn code(self) -> u32 {
+        match self {
+            FitStatus::Stable => 0,
+            FitStatus::Unstable => 1,
+            FitStatus::Undefined => 2,
+        }
+    }
+
+    /// The status of a [`FitStatus::code`]; `None` for any other number.
+    pub const fn from_code(code: u32) -> Option<FitStatus> {
+        match code {
+            0 => Some(FitStatus::Stable),
+            1 => Some(FitStatus::Unstable),
+            2 => Some(FitStatus::Undefined),
+            _ => None,
+        }
+    }
 }
 
 /// The GLS descriptor of one (p, t) and its scale derivatives. All values are NaN when
@@ -90,6 +118,21 @@ impl<const D: usize> Descriptor<D> {
             status: FitStatus::Undefined,
         }
     }
+
+    /// This descriptor if every value is finite, else the undefined one at its scale: a fit
+    /// that overflowed never leaks a NaN or an infinity as a value.
+    pub fn finite_or_undefined(self) -> Self {
+        let finite = [self.tau, self.kappa, self.phi, self.dtau, self.dkappa, self.v]
+            .iter()
+            .chain(self.eta.iter())
+            .chain(self.deta.iter())
+            .all(|x| x.is_finite());
+        if finite {
+            self
+        } else {
+            Descriptor::undefined(self.t, self.n_neighbors)
+        }
+    }
 }
 
 /// The un-normalised algebraic sphere `u_c + u_l·x + u_q |x|²` in the local frame, with t-derivatives.
@@ -112,11 +155,7 @@ pub fn fit_sphere<const D: usize>(s: &Sums<D>) -> Option<AlgebraicSphere<D>> {
     let num = s.sxn - sx_sn * inv_w;
     let den1 = sx_sx * inv_w;
     let den = s.sxx - den1;
-    let uq = if den.v.abs() < 1e-12 * s.sxx.v.max(den1.v) {
-        Dual::ZERO
-    } else {
-        num / den * 0.5
-    };
+    let uq = if den.v.abs() < 1e-12 * s.sxx.v.max(den1.v) { Dual::ZERO } else { num / den * 0.5 };
     let mut ul = [Dual::ZERO; D];
     for k in 0..D {
         ul[k] = (s.sn[k] - s.sx[k] * uq * 2.0) * inv_w;
@@ -129,6 +168,19 @@ pub fn fit_sphere<const D: usize>(s: &Sums<D>) -> Option<AlgebraicSphere<D>> {
 }
 
 /// The descriptor at scale `t` from the neighbourhood sums.
+///
+/// ```
+/// use gls_core::fit::{descriptor, FitStatus};
+/// use gls_core::sums::Sums;
+/// // A circle of radius 1 in 2D, 720 points, outward normals; fitted at (1, 0), scale 0.5.
+/// let (pos, nrm): (Vec<[f64; 2]>, Vec<[f64; 2]>) = (0..720).map(|i| {
+///     let a = i as f64 * std::f64::consts::TAU / 720.0;
+///     ([a.cos(), a.sin()], [a.cos(), a.sin()])
+/// }).unzip();
+/// let d = descriptor(&Sums::brute_force(&pos, &nrm, &[1.0, 0.0], 0.5), 0.5);
+/// assert_eq!(d.status, FitStatus::Stable);
+/// assert!((d.kappa - 1.0).abs() < 1e-9 && d.tau.abs() < 1e-9 && (d.phi - 1.0).abs() < 1e-9);
+/// ```
 pub fn descriptor<const D: usize>(s: &Sums<D>, t: Real) -> Descriptor<D> {
     let status = FitStatus::from_count(s.count, D);
     if !status.is_defined() {
@@ -169,8 +221,7 @@ pub fn descriptor<const D: usize>(s: &Sums<D>, t: Real) -> Descriptor<D> {
         n_neighbors: s.count,
         status,
     };
-    let finite = [d.tau, d.kappa, d.phi, d.dtau, d.dkappa, d.v].iter().chain(d.eta.iter()).chain(d.deta.iter()).all(|x| x.is_finite());
-    if finite { d } else { Descriptor::undefined(t, s.count) }
+    d.finite_or_undefined()
 }
 
 #[inline]

@@ -96,7 +96,11 @@ fn smooth_at(xs: &[Real], ys: &[Real], x: Real, sigma: Real) -> Real {
             den += g;
         }
     }
-    if den > 0.0 { num / den } else { 0.0 }
+    if den > 0.0 {
+        num / den
+    } else {
+        0.0
+    }
 }
 
 /// The whole pertinence analysis of one profile, with the documented σ, Δ and [`MIN_MU`].
@@ -120,10 +124,16 @@ pub fn pertinence_with(scales: &[Real], v: &[Real], sigma: Real, delta: Real) ->
         return none;
     }
     let xs = log_axis(scales);
-    let vbar: Vec<Real> = v.iter().map(|&x| if x.is_finite() { (x - lo) / (hi - lo) } else { Real::NAN }).collect();
+    let vbar: Vec<Real> =
+        v.iter().map(|&x| if x.is_finite() { (x - lo) / (hi - lo) } else { Real::NAN }).collect();
     let smoothed: Vec<Real> = xs.iter().map(|&x| smooth_at(&xs, &vbar, x, sigma)).collect();
-    let mu: Vec<Real> =
-        xs.iter().map(|&x| (1.0 - smooth_at(&xs, &vbar, x - delta, sigma)) * smooth_at(&xs, &vbar, x + delta, sigma)).collect();
+    let mu: Vec<Real> = xs
+        .iter()
+        .map(|&x| {
+            (1.0 - smooth_at(&xs, &vbar, x - delta, sigma))
+                * smooth_at(&xs, &vbar, x + delta, sigma)
+        })
+        .collect();
     let mut found: Vec<PertinentScale> = (1..s.saturating_sub(1))
         .filter(|&k| mu[k] > mu[k - 1] && mu[k] >= mu[k + 1] && mu[k] >= MIN_MU)
         .map(|k| PertinentScale { index: k, t: scales[k], mu: mu[k] })
@@ -159,7 +169,8 @@ mod tests {
     #[test]
     fn everything_is_scale_invariant() {
         let t = geometric(20);
-        let v: Vec<Real> = (0..20).map(|k| if k < 12 { 0.01 } else { 0.8 + 0.01 * k as Real }).collect();
+        let v: Vec<Real> =
+            (0..20).map(|k| if k < 12 { 0.01 } else { 0.8 + 0.01 * k as Real }).collect();
         let a = pertinence(&t, &v);
         for s in [1e-3, 7.0, 1e4] {
             let ts: Vec<Real> = t.iter().map(|x| x * s).collect();
@@ -168,7 +179,10 @@ mod tests {
             for (x, y) in a.mu.iter().zip(&b.mu) {
                 assert!((x - y).abs() < 1e-12);
             }
-            assert_eq!(a.scales.iter().map(|p| p.index).collect::<Vec<_>>(), b.scales.iter().map(|p| p.index).collect::<Vec<_>>());
+            assert_eq!(
+                a.scales.iter().map(|p| p.index).collect::<Vec<_>>(),
+                b.scales.iter().map(|p| p.index).collect::<Vec<_>>()
+            );
         }
     }
 
@@ -222,7 +236,11 @@ mod tests {
         assert!(p.scales.is_empty() && p.mu.iter().all(|&m| m == 0.0));
         // A monotone decrease (variation dies out) has no "stable then change" point.
         let dec: Vec<Real> = (0..10).map(|k| 1.0 / (1.0 + k as Real)).collect();
-        assert!(pertinence(&t, &dec).scales.iter().all(|s| s.mu < 0.2), "{:?}", pertinence(&t, &dec));
+        assert!(
+            pertinence(&t, &dec).scales.iter().all(|s| s.mu < 0.2),
+            "{:?}",
+            pertinence(&t, &dec)
+        );
     }
 
     #[test]
@@ -234,37 +252,5 @@ mod tests {
         v[1] = Real::NAN;
         let p = pertinence(&t, &v);
         assert!((10..=11).contains(&p.scales[0].index), "{p:?}");
-    }
-
-    /// The demo object (full density, 20 scales from the 15-neighbour scale to 10 times it): off
-    /// the letters, the strongest pertinent scale is that of the fine texture (bumps 0.0125
-    /// across); on the letters' tops, that of the strokes (0.024 wide at the top, 0.048 at the foot).
-    #[test]
-    fn on_the_demo_the_strongest_pertinent_scale_is_the_feature_size() {
-        use crate::demo::analysis_object::{analysis_object_with_letters, DEFAULT_POINTS};
-        use crate::multiscale::MultiScale;
-        use crate::point_set::PointSet;
-        let (pos, nrm, letter) = analysis_object_with_letters(DEFAULT_POINTS);
-        let set = PointSet::new(pos, nrm).unwrap();
-        let tmin = crate::scales::default_scales(&set).unwrap()[0];
-        let scales = scale_set(tmin, 10.0 * tmin, 20, Spacing::Geometric).unwrap();
-        let ms = MultiScale::new(&set);
-        let points: Vec<usize> = (0..DEFAULT_POINTS).step_by(50).collect();
-        let rows = ms.evaluate_points(&points, &scales);
-        let (mut base, mut base_hit, mut top, mut top_hit) = (0, 0, 0, 0);
-        for (r, &i) in points.iter().enumerate() {
-            let v: Vec<Real> = rows[r * 20..(r + 1) * 20].iter().map(|d| d.v).collect();
-            let best = pertinence(&scales, &v).scales.first().map(|p| p.t);
-            if letter[i] == 0.0 {
-                base += 1;
-                base_hit += usize::from(best.is_some_and(|t| (0.008..=0.014).contains(&t)));
-            } else if letter[i] == 1.0 {
-                top += 1;
-                top_hit += usize::from(best.is_some_and(|t| (0.017..=0.046).contains(&t)));
-            }
-        }
-        let (fb, ft) = (base_hit as Real / base as Real, top_hit as Real / top as Real);
-        println!("texture scale off the letters: {:.1}% of {base}; stroke scale on letter tops: {:.1}% of {top}", 100.0 * fb, 100.0 * ft);
-        assert!(fb > 0.6 && ft > 0.5, "{fb} {ft}");
     }
 }

@@ -7,6 +7,13 @@ use crate::math::{norm, Real, Vector};
 /// Invariants (checked by [`PointSet::new`]): equal lengths, finite values, non-zero normals.
 /// Normals are used as given (Ponca does not renormalise either); callers that read
 /// non-unit normals from a file may renormalise them first with [`PointSet::normalize_normals`].
+///
+/// ```
+/// use gls_core::point_set::PointSet;
+/// let set = PointSet::new(vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], vec![[0.0, 0.0, 1.0]; 2]).unwrap();
+/// assert_eq!((set.len(), set.diagonal()), (2, 1.0));
+/// assert!(PointSet::new(vec![[0.0; 3]], vec![]).is_err(), "one normal per position");
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct PointSet<const D: usize> {
     pub positions: Vec<Vector<D>>,
@@ -28,7 +35,9 @@ impl std::fmt::Display for PointSetError {
             PointSetError::LengthMismatch { positions, normals } => {
                 write!(f, "{positions} positions but {normals} normals")
             }
-            PointSetError::NonFinite { index } => write!(f, "point {index} has a NaN or infinite coordinate"),
+            PointSetError::NonFinite { index } => {
+                write!(f, "point {index} has a NaN or infinite coordinate")
+            }
             PointSetError::ZeroNormal { index } => write!(f, "point {index} has a zero normal"),
             PointSetError::Empty => write!(f, "the point set is empty"),
         }
@@ -40,7 +49,10 @@ impl std::error::Error for PointSetError {}
 impl<const D: usize> PointSet<D> {
     pub fn new(positions: Vec<Vector<D>>, normals: Vec<Vector<D>>) -> Result<Self, PointSetError> {
         if positions.len() != normals.len() {
-            return Err(PointSetError::LengthMismatch { positions: positions.len(), normals: normals.len() });
+            return Err(PointSetError::LengthMismatch {
+                positions: positions.len(),
+                normals: normals.len(),
+            });
         }
         if positions.is_empty() {
             return Err(PointSetError::Empty);

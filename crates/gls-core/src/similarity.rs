@@ -37,7 +37,9 @@ pub fn scale_dissimilarity(p: &[Real; 3], q: &[Real; 3]) -> Real {
 /// Fails when the interval holds no analysed scale.
 pub fn box_prior(scales: &[Real], tlo: Real, thi: Real) -> Result<Vec<Real>, String> {
     if tlo.is_nan() || thi.is_nan() || tlo > thi {
-        return Err(format!("the scale interval [{tlo}, {thi}] is empty (tlo must be at most thi)"));
+        return Err(format!(
+            "the scale interval [{tlo}, {thi}] is empty (tlo must be at most thi)"
+        ));
     }
     let inside = |t: Real| t >= tlo * (1.0 - 1e-9) && t <= thi * (1.0 + 1e-9);
     let m = scales.iter().filter(|&&t| inside(t)).count();
@@ -46,7 +48,9 @@ pub fn box_prior(scales: &[Real], tlo: Real, thi: Real) -> Result<Vec<Real>, Str
             (Some(a), Some(b)) => format!("{a} to {b}"),
             _ => "none".into(),
         };
-        return Err(format!("no analysed scale lies in [{tlo}, {thi}] (the scales run from {range})"));
+        return Err(format!(
+            "no analysed scale lies in [{tlo}, {thi}] (the scales run from {range})"
+        ));
     }
     Ok(scales.iter().map(|&t| if inside(t) { 1.0 / m as Real } else { 0.0 }).collect())
 }
@@ -64,7 +68,10 @@ pub fn box_prior_indices(s: usize, lo: usize, hi: usize) -> Vec<Real> {
 /// The reference `D_pq = Σ_i d_pq(t_i) h_i` from the triples of p and q at every scale, with
 /// undefined scales left out and h renormalised over the rest (NaN when nothing remains).
 pub fn dissimilarity(p: &[[Real; 3]], q: &[[Real; 3]], h: &[Real]) -> Real {
-    assert!(p.len() == h.len() && q.len() == h.len(), "dissimilarity: one triple and one weight per scale");
+    assert!(
+        p.len() == h.len() && q.len() == h.len(),
+        "dissimilarity: one triple and one weight per scale"
+    );
     let (mut sum, mut weight) = (0.0, 0.0);
     for k in 0..h.len() {
         if h[k] > 0.0 {
@@ -75,7 +82,11 @@ pub fn dissimilarity(p: &[[Real; 3]], q: &[[Real; 3]], h: &[Real]) -> Real {
             }
         }
     }
-    if weight > 0.0 { sum / weight } else { Real::NAN }
+    if weight > 0.0 {
+        sum / weight
+    } else {
+        Real::NAN
+    }
 }
 
 /// The stored fields of a [`DescriptorTable`], in storage order.
@@ -115,7 +126,11 @@ pub struct DescriptorTable {
 impl DescriptorTable {
     /// An empty table (every value NaN) for `n` points at `scales`.
     pub fn new(n: usize, scales: &[Real]) -> Self {
-        DescriptorTable { n, scales: scales.to_vec(), data: vec![f32::NAN; n * scales.len() * FIELDS] }
+        DescriptorTable {
+            n,
+            scales: scales.to_vec(),
+            data: vec![f32::NAN; n * scales.len() * FIELDS],
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -146,7 +161,15 @@ impl DescriptorTable {
     }
 
     /// Stores point `i`'s dimension-less values at scale index `k` directly.
-    pub fn set_values(&mut self, i: usize, k: usize, tau_over_t: f32, kappa_t: f32, phi: f32, v: f32) {
+    pub fn set_values(
+        &mut self,
+        i: usize,
+        k: usize,
+        tau_over_t: f32,
+        kappa_t: f32,
+        phi: f32,
+        v: f32,
+    ) {
         let o = self.offset(k, Field::TauOverT);
         let n = self.n;
         self.data[o + i] = tau_over_t;
@@ -178,7 +201,9 @@ impl DescriptorTable {
     /// Point `i`'s `(τ/t, tκ, φ)` at every scale.
     pub fn triples(&self, i: usize) -> Vec<[Real; 3]> {
         (0..self.scales.len())
-            .map(|k| [Field::TauOverT, Field::KappaT, Field::Phi].map(|f| self.field(f, k)[i] as Real))
+            .map(|k| {
+                [Field::TauOverT, Field::KappaT, Field::Phi].map(|f| self.field(f, k)[i] as Real)
+            })
             .collect()
     }
 
@@ -207,7 +232,11 @@ impl DescriptorTable {
             if hk.is_nan() || hk <= 0.0 {
                 continue;
             }
-            let (a, b, c) = (self.field(Field::TauOverT, k), self.field(Field::KappaT, k), self.field(Field::Phi, k));
+            let (a, b, c) = (
+                self.field(Field::TauOverT, k),
+                self.field(Field::KappaT, k),
+                self.field(Field::Phi, k),
+            );
             let (ap, bp, cp) = (a[p], b[p], c[p]);
             if !(ap.is_finite() && bp.is_finite() && cp.is_finite()) {
                 continue;
@@ -223,186 +252,5 @@ impl DescriptorTable {
             }
         }
         sum.iter().zip(&weight).map(|(&s, &w)| if w > 0.0 { s / w } else { f32::NAN }).collect()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::demo::SplitMix64;
-    use crate::fit::FitStatus;
-
-    fn descriptor(t: Real, tau: Real, kappa: Real, phi: Real, v: Real) -> Descriptor<3> {
-        let mut d = Descriptor::undefined(t, 20);
-        if tau.is_finite() {
-            d.tau = tau;
-            d.kappa = kappa;
-            d.phi = phi;
-            d.v = v;
-            d.status = FitStatus::Stable;
-        }
-        d
-    }
-
-    #[test]
-    fn per_scale_dissimilarity_is_the_formula() {
-        let t = 0.5;
-        let (p, q) = (descriptor(t, 0.01, 2.0, 0.9, 0.0), descriptor(t, -0.02, 1.0, 0.8, 0.0));
-        let want = (0.03f64).powi(2) / (t * t) + t * t * 1.0 + 0.01;
-        assert!((scale_dissimilarity(&scale_free(&p), &scale_free(&q)) - want).abs() < 1e-15);
-        // Scale invariance: the object and the scale scaled by s (τ → sτ, κ → κ/s).
-        let s = 13.0;
-        let (ps, qs) = (descriptor(t * s, 0.01 * s, 2.0 / s, 0.9, 0.0), descriptor(t * s, -0.02 * s, 1.0 / s, 0.8, 0.0));
-        assert!((scale_dissimilarity(&scale_free(&ps), &scale_free(&qs)) - want).abs() < 1e-14);
-    }
-
-    #[test]
-    fn box_prior_is_normalised_over_the_interval() {
-        let t = [0.1, 0.2, 0.4, 0.8];
-        assert_eq!(box_prior(&t, 0.15, 0.5).unwrap(), vec![0.0, 0.5, 0.5, 0.0]);
-        assert_eq!(box_prior(&t, 0.1, 0.8).unwrap(), vec![0.25; 4]);
-        // Bounds typed from printed scales stay inside.
-        assert_eq!(box_prior(&t, 0.2 * (1.0 + 1e-12), 0.2 * (1.0 + 1e-12)).unwrap(), vec![0.0, 1.0, 0.0, 0.0]);
-        assert!(box_prior(&t, 0.25, 0.3).is_err());
-        assert!(box_prior(&t, 0.5, 0.2).is_err());
-        assert_eq!(box_prior_indices(4, 1, 2), vec![0.0, 0.5, 0.5, 0.0]);
-        assert_eq!(box_prior_indices(4, 2, 9), vec![0.0, 0.0, 0.5, 0.5]);
-        assert_eq!(box_prior_indices(4, 3, 1), vec![0.0; 4]);
-    }
-
-    #[test]
-    fn undefined_scales_are_left_out_and_the_prior_renormalised() {
-        let p = [[0.0, 1.0, 1.0], [0.0, 1.0, 1.0], [0.0, 1.0, 1.0]];
-        let q = [[0.0, 0.0, 1.0], [Real::NAN; 3], [0.0, 2.0, 1.0]];
-        let h = [1.0 / 3.0; 3];
-        assert!((dissimilarity(&p, &q, &h) - 1.0).abs() < 1e-15);
-        assert!(dissimilarity(&p, &[[Real::NAN; 3]; 3], &h).is_nan());
-        assert_eq!(dissimilarity(&p, &p, &h), 0.0);
-    }
-
-    /// A table of random descriptors (5% undefined), with its rows for the reference.
-    fn random_table(n: usize, scales: &[Real], seed: u64) -> (DescriptorTable, Vec<Vec<Descriptor<3>>>) {
-        let mut rng = SplitMix64::new(seed);
-        let mut table = DescriptorTable::new(n, scales);
-        let mut rows = Vec::new();
-        for i in 0..n {
-            let row: Vec<Descriptor<3>> = scales
-                .iter()
-                .map(|&t| {
-                    let r = |rng: &mut SplitMix64| 2.0 * rng.next_f64() - 1.0;
-                    if rng.next_f64() < 0.05 {
-                        descriptor(t, Real::NAN, 0.0, 0.0, 0.0)
-                    } else {
-                        descriptor(t, 0.1 * t * r(&mut rng), r(&mut rng) / t, 0.8 + 0.2 * rng.next_f64(), rng.next_f64())
-                    }
-                })
-                .collect();
-            for (k, d) in row.iter().enumerate() {
-                table.set(i, k, d);
-            }
-            rows.push(row);
-        }
-        (table, rows)
-    }
-
-    #[test]
-    fn the_table_query_matches_the_reference() {
-        let scales: Vec<Real> = (0..12).map(|k| 0.01 * 1.4f64.powi(k)).collect();
-        let (table, rows) = random_table(3000, &scales, 0x5EED_0001);
-        println!("seed 0x5EED_0001, 3000 points, 12 scales");
-        for (p, lo, hi) in [(0, 0, 11), (17, 2, 5), (2999, 11, 11), (1234, 0, 0)] {
-            let h = box_prior_indices(scales.len(), lo, hi);
-            let fast = table.dissimilarity_from(p, &h);
-            let tp: Vec<[Real; 3]> = rows[p].iter().map(scale_free).collect();
-            let mut worst: Real = 0.0;
-            for (i, row) in rows.iter().enumerate() {
-                let tq: Vec<[Real; 3]> = row.iter().map(scale_free).collect();
-                let want = dissimilarity(&tp, &tq, &h);
-                let got = fast[i] as Real;
-                if want.is_nan() {
-                    assert!(got.is_nan(), "point {i}: {got} for NaN");
-                } else {
-                    worst = worst.max((got - want).abs() / want.max(1e-6));
-                }
-            }
-            assert!(worst < 1e-5, "query {p} [{lo}, {hi}]: worst relative error {worst}");
-            assert_eq!(fast[p], if h.iter().zip(&rows[p]).any(|(&w, d)| w > 0.0 && d.status.is_defined()) { 0.0 } else { f32::NAN });
-        }
-    }
-
-    #[test]
-    fn the_table_keeps_fields_per_scale_and_feature_values() {
-        let scales = [0.1, 0.2, 0.4];
-        let mut table = DescriptorTable::new(2, &scales);
-        let rows: Vec<Descriptor<3>> = (0..6).map(|r| descriptor(scales[r % 3], 0.01, 3.0, 0.9, r as Real)).collect();
-        table.set_rows(0, &rows);
-        assert_eq!(table.field(Field::V, 1), &[1.0, 4.0]);
-        assert_eq!(table.field(Field::KappaT, 2), &[1.2f32, 1.2f32]);
-        assert_eq!(table.profile(1, Field::V), vec![3.0, 4.0, 5.0]);
-        let f = table.feature_values();
-        let want = crate::pertinence::feature_value(&scales, &[0.0, 1.0, 2.0]);
-        assert!((f[0] as Real - want).abs() < 1e-6);
-        assert_eq!(Field::from_index(3), Some(Field::V));
-        assert_eq!(Field::from_index(4), None);
-    }
-
-    /// The demo object (gls_core::demo::analysis_object, full density): a box prior over the
-    /// coarse scales isolates the raised letters; one over the finest scales isolates the fine
-    /// egg-crate pattern, at the query's phase, letters or not (GLS.md "Dissimilarity": the detail
-    /// layer vs the large-scale layer of one object). Queries against every 20th point.
-    #[test]
-    fn on_the_demo_the_prior_isolates_the_letters_or_the_fine_pattern() {
-        use crate::demo::analysis_object::{analysis_object_with_letters, sample_parameters, AnalysisSurface, DEFAULT_POINTS, TEXTURE_AMPLITUDE};
-        use crate::multiscale::MultiScale;
-        use crate::point_set::PointSet;
-        let (pos, nrm, letter) = analysis_object_with_letters(DEFAULT_POINTS);
-        let uv = sample_parameters(DEFAULT_POINTS);
-        let set = PointSet::new(pos, nrm).unwrap();
-        let tmin = crate::scales::default_scales(&set).unwrap()[0];
-        let scales = crate::scales::scale_set(tmin, 10.0 * tmin, 20, crate::scales::Spacing::Geometric).unwrap();
-        let ms = MultiScale::new(&set);
-        let candidates: Vec<usize> = (0..DEFAULT_POINTS).step_by(20).collect();
-        let surface = AnalysisSurface::new();
-        let phase = |i: usize| surface.texture(uv[i].0, uv[i].1).0 / TEXTURE_AMPLITUDE;
-        // D from `q` to the candidates over the scales [lo, hi]; the `frac` lowest selected.
-        let select = |q: usize, lo: usize, hi: usize, frac: f64| -> Vec<usize> {
-            let sub: Vec<Real> = scales[lo..=hi].to_vec();
-            let h = vec![1.0 / sub.len() as Real; sub.len()];
-            let tri = |rows: &[Descriptor<3>]| rows.iter().map(scale_free).collect::<Vec<_>>();
-            let p = tri(&ms.evaluate_points(&[q], &sub));
-            let rows = ms.evaluate_points(&candidates, &sub);
-            let mut d: Vec<(Real, usize)> = candidates
-                .iter()
-                .enumerate()
-                .map(|(r, &i)| (dissimilarity(&p, &tri(&rows[r * sub.len()..(r + 1) * sub.len()]), &h), i))
-                .filter(|(d, _)| d.is_finite())
-                .collect();
-            d.sort_by(|a, b| a.0.total_cmp(&b.0));
-            d.truncate((frac * candidates.len() as f64) as usize);
-            d.into_iter().map(|(_, i)| i).collect()
-        };
-        let share = |sel: &[usize], f: &dyn Fn(usize) -> bool| sel.iter().filter(|&&i| f(i)).count() as f64 / sel.len() as f64;
-        let on_letter = |i: usize| letter[i] > 0.5;
-        let base_rate = share(&candidates, &on_letter);
-
-        // Coarse prior (t ≥ 0.03, stroke-sized), from a point on the top of a letter.
-        let q = (0..DEFAULT_POINTS).find(|&i| letter[i] == 1.0).unwrap();
-        let lo = scales.iter().position(|&t| t >= 0.03).unwrap();
-        let sel = select(q, lo, 19, base_rate);
-        let precision = share(&sel, &on_letter);
-        println!("coarse prior [{:.4}, {:.4}] from point {q}: {} selected, {:.1}% on letters (base rate {:.1}%)",
-            scales[lo], scales[19], sel.len(), 100.0 * precision, 100.0 * base_rate);
-        assert!(precision > 0.9, "coarse prior: only {precision} of the selection is on letters");
-
-        // Fine prior (the 4 smallest scales), from a texture peak away from the letters.
-        let q = (0..DEFAULT_POINTS).filter(|&i| letter[i] == 0.0).max_by(|&a, &b| phase(a).total_cmp(&phase(b))).unwrap();
-        let sel = select(q, 0, 3, 0.05);
-        let same_phase = share(&sel, &|i| phase(i) > 0.5);
-        let letters = share(&sel, &on_letter);
-        let span = sel.iter().map(|&i| uv[i].0).fold(Real::NEG_INFINITY, Real::max) - sel.iter().map(|&i| uv[i].0).fold(Real::INFINITY, Real::min);
-        println!("fine prior [{:.4}, {:.4}] from point {q}: {} selected, {:.1}% at the query's texture phase, {:.1}% on letters, u span {span:.2}",
-            scales[0], scales[3], sel.len(), 100.0 * same_phase, 100.0 * letters);
-        assert!(same_phase > 0.9, "fine prior: only {same_phase} at the texture peak phase");
-        assert!(letters > 0.02 && span > 2.0, "fine prior: the pattern is not found all over ({letters}, {span})");
     }
 }

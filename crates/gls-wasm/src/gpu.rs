@@ -8,7 +8,6 @@
 //! returns a Promise (WebGPU maps buffers asynchronously).
 use crate::COMPACT_FIELDS;
 use gls_core::fit::FitStatus;
-use gls_core::lod::DEFAULT_FRACTION;
 use gls_core::math::to_points;
 use gls_core::point_set::PointSet;
 use gls_core::scales::{default_scales, validate};
@@ -41,16 +40,30 @@ impl GpuAnalyzer {
     /// `positions`, `normals`: flat xyz; `scales`: strictly increasing, or empty for the cloud's
     /// default set; `lod`: level of detail for coarse scales (fraction 1/4), else exact.
     /// Rejects with the reason when there is no WebGPU adapter or the input is invalid.
-    pub async fn create(positions: Vec<f64>, normals: Vec<f64>, scales: Vec<f64>, lod: bool) -> Result<GpuAnalyzer, JsError> {
+    pub async fn create(
+        positions: Vec<f64>,
+        normals: Vec<f64>,
+        scales: Vec<f64>,
+        lod: bool,
+    ) -> Result<GpuAnalyzer, JsError> {
         if !positions.len().is_multiple_of(3) || normals.len() != positions.len() {
-            return Err(JsError::new(&format!("positions ({}) and normals ({}) must be the same multiple of 3", positions.len(), normals.len())));
+            return Err(JsError::new(&format!(
+                "positions ({}) and normals ({}) must be the same multiple of 3",
+                positions.len(),
+                normals.len()
+            )));
         }
-        let set = PointSet::new(to_points::<3>(&positions), to_points::<3>(&normals)).map_err(|e| JsError::new(&e.to_string()))?;
-        let scales = if scales.is_empty() { default_scales(&set).map_err(|e| JsError::new(&e))? } else { scales };
+        let set = PointSet::new(to_points::<3>(&positions), to_points::<3>(&normals))
+            .map_err(|e| JsError::new(&e.to_string()))?;
+        let scales = if scales.is_empty() {
+            default_scales(&set).map_err(|e| JsError::new(&e))?
+        } else {
+            scales
+        };
         validate(&scales).map_err(|e| JsError::new(&e))?;
         let gpu = Gpu::acquire().await.map_err(|e| JsError::new(&e.to_string()))?;
         let evaluator = Evaluator::new(&gpu);
-        let mode = if lod { Mode::Lod { fraction: DEFAULT_FRACTION } } else { Mode::Exact };
+        let mode = if lod { Mode::LOD } else { Mode::Exact };
         let prepared = Prepared::new(&gpu, &set, mode).map_err(|e| JsError::new(&e.to_string()))?;
         Ok(GpuAnalyzer { state: Rc::new(State { gpu, evaluator, prepared, set, scales }) })
     }

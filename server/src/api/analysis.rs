@@ -84,7 +84,7 @@ pub fn get(api: &Api, req: &ApiRequest, id: &str) -> Response {
         Ok(b) => b,
         Err(e) => return internal(e),
     };
-    let cloud = match gls_core::formats::parse_ply(&bytes) {
+    let cloud = match pharos_formats::parse_ply(&bytes) {
         Ok(c) => c,
         Err(e) => {
             return internal(StoreError::Internal(format!(

@@ -1,7 +1,7 @@
 // A fragment as PLY bytes, for upload: binary little-endian, `float x y z`, `float nx ny nz`,
 // and `uchar red green blue` when the fragment has colours. Deterministic: the same points give
 // the same bytes, hence the same content hash (a fragment shared twice is uploaded once).
-// gls_core::formats::parse_ply reads it back with the same point order, so point indices in
+// pharos_formats::parse_ply reads it back with the same point order, so point indices in
 // the scene document (constraint pairs) stay valid.
 //
 // `encodePlyBlob` writes it in parts of PART_POINTS points into a Blob, each part added to the
