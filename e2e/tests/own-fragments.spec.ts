@@ -12,6 +12,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fragmentOf, objText, OwnFragmentsPage, realPair, stlBytes, type OwnState } from '../pages/own-fragments-page';
 import { correspondences, IDENTITY, invert, multiply, noise, poseError, tapPairs, visiblePairs } from '../pages/reassembly-page';
+import { rounded } from '../pages/scene-compare';
 
 test('real fragments opened, reassembled by touch, found again offline', async ({ page }) => {
   test.setTimeout(300_000);
@@ -166,14 +167,6 @@ for (const [width, height] of [
 /** Keys of the state that are per device or per moment (share.spec.ts's, plus the page's file
  * imports and the device's kept session, which a view link has not). */
 const PER_DEVICE = new Set(['engine', 'latency', 'latencies', 'superseded', 'stale', 'result', 'resultError', 'canUndo', 'canRedo', 'canValidate', 'similar', 'imports', 'device', 'loaded', 'total']);
-
-/** Numbers to 5 significant digits (share.spec.ts: the shared fragment travels as float32). */
-function rounded(v: unknown): unknown {
-  if (typeof v === 'number') return Math.abs(v) < 1e-9 ? 0 : Number(v.toPrecision(5));
-  if (Array.isArray(v)) return v.map(rounded);
-  if (v && typeof v === 'object') return Object.fromEntries(Object.entries(v).map(([k, x]) => [k, rounded(x)]));
-  return v;
-}
 
 function sceneOf(s: OwnState): Record<string, unknown> {
   return rounded(Object.fromEntries(Object.entries(s).filter(([k]) => !PER_DEVICE.has(k)))) as Record<string, unknown>;

@@ -10,6 +10,7 @@
 import { expect, test, type Browser, type BrowserContext, type Page } from '@playwright/test';
 import { AppPage } from '../pages/app-page';
 import { ReassemblyPage, type ReassemblyState } from '../pages/reassembly-page';
+import { rounded } from '../pages/scene-compare';
 
 const SMALL = '/analyze?demo=20000';
 
@@ -17,16 +18,6 @@ const SMALL = '/analyze?demo=20000';
 const VOLATILE = new Set(['engine', 'frames', 'content', 'notice', 'picked', 'query', 'legend', 'latency']);
 const ANALYSIS_VOLATILE = new Set(['status', 'done', 'total', 'elapsedMs', 'workers', 'error']);
 const FRAGMENT_PROVENANCE = new Set(['id', 'source', 'format', 'normals', 'normalsNote']);
-
-/** Numbers to 5 significant digits: a shared fragment travels as float32 PLY, so quantities the
- * app derives from the points (bounding sphere, default scales) may differ in the 7th digit from
- * the sharer's, whose demo points were generated in double precision. */
-function rounded(v: unknown): unknown {
-  if (typeof v === 'number') return Math.abs(v) < 1e-9 ? 0 : Number(v.toPrecision(5));
-  if (Array.isArray(v)) return v.map(rounded);
-  if (v && typeof v === 'object') return Object.fromEntries(Object.entries(v).map(([k, x]) => [k, rounded(x)]));
-  return v;
-}
 
 /** What a shared scene must reproduce of a state. */
 function sceneOf(state: unknown): Record<string, unknown> {
