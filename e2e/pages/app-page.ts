@@ -4,12 +4,12 @@ import { expect, type Page } from '@playwright/test';
 import { PNG } from 'pngjs';
 import { collectErrors, Fingers, gesturePace } from './touch';
 
-/** Must match web/src/render/colors.ts (BACKGROUND). */
+/** Must match web/src/render/analysis/colors.ts (BACKGROUND). */
 export const BACKGROUND = { r: 0x0b, g: 0x0f, b: 0x14 };
 /** Must match web/src/app/colormap.ts (HIGHLIGHT_RGB = 0.2, 0.95, 0.35). */
 export const HIGHLIGHT = { r: 51, g: 242, b: 89 };
 
-/** The subset of the app state (web/src/app/state.ts) the tests read. */
+/** The subset of the app state (web/src/app/analysis/state.ts) the tests read. */
 export interface ProfileRow {
   t: number;
   tau: number | null;

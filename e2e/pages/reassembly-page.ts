@@ -27,7 +27,7 @@ export interface PoseError {
   translationPct: number;
 }
 
-/** The part of the reassembly page's `state()` (web/src/reassembly-main.ts) the tests read. */
+/** The part of the reassembly page's `state()` (web/src/reassembly/main.ts) the tests read. */
 export interface ReassemblyState {
   route: string;
   status: 'loading' | 'ready' | 'error';
@@ -307,7 +307,7 @@ export class ReassemblyPage {
 
   /** One finger held still at (x, y) for `ms`, then lifted: a long-press. This page tells it
    * from the events' own time stamps at the lift (held LONG_PRESS_MS = 550 or more,
-   * web/src/input/reassembly-gestures.ts), so the hold is the gesture itself, not a wait. */
+   * web/src/input/reassembly/gestures.ts), so the hold is the gesture itself, not a wait. */
   async longPress(x: number, y: number, ms = 800): Promise<void> {
     await this.fingers.send('touchStart', [{ x, y }]);
     await gesturePace(this.page, ms);
@@ -334,7 +334,7 @@ export class ReassemblyPage {
   /**
    * Resolves once the page has run `count` animation frames from now. The views draw in a
    * requestAnimationFrame callback scheduled when the state changes (web/src/render/
-   * reassembly-views.ts), and the browser dispatches queued input before a frame's callbacks:
+   * render/reassembly/views.ts), and the browser dispatches queued input before a frame's callbacks:
    * so after a state change has been seen, two frames later it is drawn and presented, and
    * every event already sent (a gesture's trailing click) has been handled.
    */
@@ -372,7 +372,7 @@ export class ReassemblyPage {
 // ---------------------------------------------------------------------------------------
 // the workflow's steps (reassembly.spec.ts, own-fragments.spec.ts)
 
-/** Radians of orbit per pixel of a one-finger drag (web/src/input/reassembly-gestures.ts); the loop below corrects any error. */
+/** Radians of orbit per pixel of a one-finger drag (web/src/input/reassembly/gestures.ts); the loop below corrects any error. */
 const ORBIT_PER_PIXEL = 0.008;
 
 function wrap(a: number): number {
