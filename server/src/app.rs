@@ -55,7 +55,7 @@ impl App {
     pub fn new(config: &Config) -> io::Result<App> {
         let site = Site::open(&config.dist)?;
         let api = match &config.data {
-            Some(dir) => Some(Arc::new(Api::open(dir, config.limits.clone())?)),
+            Some(dir) => Some(Arc::new(Api::open(dir, &config.storage, config.limits.clone())?)),
             None => None,
         };
         let permits = Arc::new(Semaphore::new(config.max_connections.max(1)));

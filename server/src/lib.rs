@@ -13,7 +13,7 @@
 //!   `/api/...` to [`api`], the rest to [`site`];
 //! - [`api`]: the endpoints, synchronous code run on tokio's blocking threads, on two storage
 //!   interfaces ([`storage::BlobStore`], [`storage::SceneStore`]);
-//! - [`storage`]: blobs as files named by hash, scenes in SQLite;
+//! - [`storage`]: blobs as files named by hash or S3 objects, scenes in SQLite or PostgreSQL;
 //! - [`site`]: the built app through tower-http's `ServeFile` (precompressed `.br` / `.gz`,
 //!   ETag / Last-Modified, conditional GETs), path traversal refused, SPA fallback;
 //! - [`tls`]: rustls configurations, the local certificate authority of `--https`;
@@ -47,6 +47,9 @@ pub struct Config {
     pub max_connections: usize,
     /// Where fragments and scenes are stored; `None`: static hosting only (the API answers 503).
     pub data: Option<PathBuf>,
+    /// PostgreSQL for scenes and S3 for blobs instead of the data folder's own stores
+    /// (`--database`, `--blobs`); the data folder still holds this server's staging.
+    pub storage: storage::select::StorageUrls,
     pub limits: ApiLimits,
     /// One line per request through `tracing` (method, path without query, status, time;
     /// never headers).
@@ -94,6 +97,7 @@ impl Config {
             addr,
             max_connections: 256,
             data: None,
+            storage: storage::select::StorageUrls::default(),
             limits: ApiLimits::default(),
             log: false,
             timeouts: Timeouts::default(),

@@ -22,6 +22,16 @@ pub struct Args {
     /// Folder of the stored fragments and scenes (created if missing): pharos.sqlite, blobs/, tmp/.
     #[arg(long, default_value = "data")]
     pub data: PathBuf,
+    /// Keep scenes in PostgreSQL instead of DATA/pharos.sqlite:
+    /// postgres://USER[:PASSWORD]@HOST[:PORT]/DATABASE (PGPASSWORD also read). Several servers
+    /// may share one database.
+    #[arg(long, value_name = "URL")]
+    pub database: Option<String>,
+    /// Keep fragments in an S3-compatible bucket instead of DATA/blobs: s3://BUCKET/PREFIX,
+    /// endpoint and credentials from AWS_ENDPOINT_URL, AWS_ACCESS_KEY_ID,
+    /// AWS_SECRET_ACCESS_KEY, AWS_REGION (AWS_ALLOW_HTTP=true for plain HTTP).
+    #[arg(long, value_name = "URL")]
+    pub blobs: Option<String>,
     /// Largest fragment upload, in bytes or with a unit (KiB, MiB, GiB).
     #[arg(long, default_value = "512MiB", value_parser = parse_size)]
     pub max_upload: u64,
@@ -72,6 +82,10 @@ fn parse_size(s: &str) -> Result<u64, String> {
 pub fn run(a: Args) -> CliResult {
     let mut config =
         pharos_server::Config::new(&a.dist, SocketAddr::new(a.host, a.port)).with_data(&a.data);
+    config.storage = pharos_server::storage::select::StorageUrls {
+        database: a.database.clone(),
+        blobs: a.blobs.clone(),
+    };
     config.max_connections = a.max_connections;
     config.limits.max_upload = a.max_upload;
     config.limits.max_scene = a.max_scene;
@@ -120,6 +134,15 @@ pub fn run(a: Args) -> CliResult {
         addr.port(),
         a.data.display()
     );
+    if a.database.is_some() || a.blobs.is_some() {
+        let scenes = match &a.database {
+            // Never the password: the part after the last '@' (host, port, database).
+            Some(url) => format!("PostgreSQL {}", url.rsplit('@').next().unwrap_or("")),
+            None => a.data.join("pharos.sqlite").display().to_string(),
+        };
+        let blobs = a.blobs.clone().unwrap_or_else(|| a.data.join("blobs").display().to_string());
+        println!("pharos: scenes in {scenes}, fragments in {blobs}");
+    }
     if let (Some(tls_addr), Some(connect)) = (server.tls_addr(), &config.connect) {
         println!("pharos: HTTPS on https://localhost:{}/", tls_addr.port());
         for url in connect.urls.iter().filter(|u| !u.contains("//localhost:")) {

@@ -4,8 +4,7 @@
 //! kind of mistake it was (400 malformed, 403 key, 404 unknown, 405 method, 409 stale,
 //! 413 too large, 428 missing If-Match) and a message that says which; 500 only for our own
 //! failures (disk, database), never for anything a client sends.
-use crate::storage::files::FileBlobStore;
-use crate::storage::sqlite::SqliteStore;
+use crate::storage::select::{self, StorageUrls};
 use crate::storage::{BlobStore, SceneStore, StoreError};
 use axum::response::Response;
 pub use reply::ApiRequest;
@@ -46,16 +45,12 @@ pub struct Api {
 }
 
 impl Api {
-    /// The embedded storage under `data`: `blobs/`, `tmp/` and `pharos.sqlite`.
-    pub fn open(data: &Path, limits: ApiLimits) -> io::Result<Api> {
-        std::fs::create_dir_all(data).map_err(|e| {
-            io::Error::new(e.kind(), format!("data directory {}: {e}", data.display()))
-        })?;
-        let blobs = FileBlobStore::open(data)?;
-        let store = SqliteStore::open(&data.join("pharos.sqlite"))
-            .map_err(|e| io::Error::other(e.to_string()))?;
-        let mut api = Api::new(Arc::new(blobs), Arc::new(store), limits);
-        api.analysis = Some(analysis::AnalysisCache::open(data.join("analysis"))?);
+    /// The stores that `urls` name, the data folder's own (`blobs/`, `tmp/`,
+    /// `pharos.sqlite`) where they name none; the analysis cache lives in them.
+    pub fn open(data: &Path, urls: &StorageUrls, limits: ApiLimits) -> io::Result<Api> {
+        let (blobs, store) = select::open(data, urls)?;
+        let mut api = Api::new(blobs, store, limits);
+        api.analysis = Some(analysis::AnalysisCache::default());
         Ok(api)
     }
 
@@ -96,6 +91,7 @@ impl Api {
                 "formatVersion": pharos_scene::FORMAT_VERSION,
                 "maxUpload": self.limits.max_upload,
                 "maxScene": self.limits.max_scene,
+                "storage": {"scenes": self.store.kind(), "blobs": self.blobs.kind()},
             })
             .to_string(),
         )

@@ -1,20 +1,15 @@
 //! Fragment blobs as files: `DATA/blobs/ab/abcdef…` (the first two hex digits as a folder),
 //! staged in `DATA/tmp/` while they arrive.
+use super::staging::{internal, Staging};
 use super::{Blob, BlobStore, Staged, StoreError, StoreResult};
-use sha2::{Digest, Sha256};
-use std::fs::{self, File, OpenOptions};
-use std::io::{self, Read, Seek, SeekFrom, Write};
+use std::fs::{self, File};
+use std::io::{self, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 pub struct FileBlobStore {
     blobs: PathBuf,
-    tmp: PathBuf,
-    counter: AtomicU64,
-}
-
-fn internal(what: &str, e: io::Error) -> StoreError {
-    StoreError::Internal(format!("{what}: {e}"))
+    derived: PathBuf,
+    staging: Staging,
 }
 
 /// fsync of a directory, so that a rename into it is durable.
@@ -31,53 +26,36 @@ fn sync_dir(dir: &Path) -> io::Result<()> {
 }
 
 impl FileBlobStore {
-    /// Creates `root/blobs` and `root/tmp`, and empties `tmp` (uploads cut by a crash).
+    /// Creates `root/blobs`, `root/analysis` and the staging folder `root/tmp`, and empties
+    /// `tmp` (uploads cut by a crash). One server per `root`.
     pub fn open(root: &Path) -> io::Result<FileBlobStore> {
         let blobs = root.join("blobs");
-        let tmp = root.join("tmp");
+        let derived = root.join("analysis");
         fs::create_dir_all(&blobs)?;
-        fs::create_dir_all(&tmp)?;
-        for entry in fs::read_dir(&tmp)? {
-            let _ = fs::remove_file(entry?.path());
+        fs::create_dir_all(&derived)?;
+        for e in fs::read_dir(&derived)?.flatten() {
+            if e.file_name().to_string_lossy().ends_with(".tmp") {
+                let _ = fs::remove_file(e.path());
+            }
         }
-        Ok(FileBlobStore { blobs, tmp, counter: AtomicU64::new(0) })
+        Ok(FileBlobStore { blobs, derived, staging: Staging::open(&root.join("tmp"))? })
     }
 
     fn path_of(&self, hash: &str) -> PathBuf {
         self.blobs.join(&hash[..2]).join(hash)
     }
+
+    fn derived_path(&self, name: &str) -> StoreResult<PathBuf> {
+        if name.is_empty() || !name.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'.') {
+            return Err(StoreError::Internal(format!("not a derived object name: {name:?}")));
+        }
+        Ok(self.derived.join(name))
+    }
 }
 
 impl BlobStore for FileBlobStore {
     fn stage(&self, body: &mut dyn Read, limit: u64) -> StoreResult<Staged> {
-        let n = self.counter.fetch_add(1, Ordering::Relaxed);
-        let path = self.tmp.join(format!("upload-{}-{n}", std::process::id()));
-        let mut file = OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&path)
-            .map_err(|e| internal("staging", e))?;
-        // From here on, dropping `staged` removes the file.
-        let mut staged = Staged { hash: String::new(), len: 0, path };
-        let mut hasher = Sha256::new();
-        let mut buf = vec![0u8; 256 * 1024];
-        loop {
-            let n = match body.read(&mut buf) {
-                Ok(0) => break,
-                Ok(n) => n,
-                Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
-                Err(e) => return Err(StoreError::Client(e)),
-            };
-            staged.len += n as u64;
-            if staged.len > limit {
-                return Err(StoreError::TooLarge(limit));
-            }
-            hasher.update(&buf[..n]);
-            file.write_all(&buf[..n]).map_err(|e| internal("staging", e))?;
-        }
-        file.sync_all().map_err(|e| internal("staging fsync", e))?;
-        staged.hash = crate::ids::hex(&hasher.finalize());
-        Ok(staged)
+        self.staging.stage(body, limit)
     }
 
     fn commit(&self, staged: Staged) -> StoreResult<bool> {
@@ -112,5 +90,37 @@ impl BlobStore for FileBlobStore {
         let mut file = File::open(self.path_of(hash)).map_err(|e| internal("blob", e))?;
         file.seek(SeekFrom::Start(start)).map_err(|e| internal("blob", e))?;
         Ok(Blob::File { file, len })
+    }
+
+    fn put_derived(&self, name: &str, path: &Path) -> StoreResult<()> {
+        let dest = self.derived_path(name)?;
+        // The result was written in this store's staging folder, on the same file system:
+        // moved in one rename; a copy (then a rename) from anywhere else.
+        if fs::rename(path, &dest).is_err() {
+            let tmp = dest.with_extension("tmp");
+            fs::copy(path, &tmp).map_err(|e| internal("analysis", e))?;
+            File::open(&tmp).and_then(|f| f.sync_all()).map_err(|e| internal("analysis", e))?;
+            fs::rename(&tmp, &dest).map_err(|e| internal("analysis", e))?;
+        }
+        sync_dir(&self.derived).map_err(|e| internal("analysis folder fsync", e))
+    }
+
+    fn open_derived(&self, name: &str) -> StoreResult<Option<Blob>> {
+        match File::open(self.derived_path(name)?) {
+            Ok(file) => {
+                let len = file.metadata().map_err(|e| internal("analysis", e))?.len();
+                Ok(Some(Blob::File { file, len }))
+            }
+            Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(None),
+            Err(e) => Err(internal("analysis", e)),
+        }
+    }
+
+    fn scratch(&self) -> &Path {
+        self.staging.dir()
+    }
+
+    fn kind(&self) -> &'static str {
+        "files"
     }
 }

@@ -1,23 +1,32 @@
 //! Where fragments and scenes live, behind two interfaces so that the HTTP side does not know:
 //!
-//! - [`BlobStore`]: fragment bytes by SHA-256. [`files::FileBlobStore`] keeps one file per
-//!   hash under `DATA/blobs/`, written atomically (temporary file, fsync, rename, fsync of the
-//!   directory).
-//! - [`SceneStore`]: scenes, every revision of each, edit-key hashes and fragment metadata.
-//!   [`sqlite::SqliteStore`] keeps them in `DATA/pharos.sqlite` (WAL, `synchronous=FULL`, one
-//!   transaction per write, so an answered write survives a crash of the process or the machine).
+//! - [`BlobStore`]: fragment bytes by SHA-256, and the analysis results derived from them.
+//!   [`files::FileBlobStore`] keeps one file per hash under `DATA/blobs/` (one server per data
+//!   folder); [`s3::S3BlobStore`] keeps one object per hash in any S3-compatible bucket (several
+//!   servers). Both stage an upload locally first ([`staging`]), hashing it as it arrives, so a
+//!   blob becomes visible under its hash only whole and verified.
+//! - [`SceneStore`]: scenes, every revision of each, edit-key hashes, fragment metadata and the
+//!   index of the analysis cache. [`sqlite::SqliteStore`] keeps them in `DATA/pharos.sqlite`
+//!   (one server); [`postgres::PgStore`] in PostgreSQL (several servers). In both the revision
+//!   check is made atomic by the database: an update locks the scene row (SQLite's write lock,
+//!   PostgreSQL's `SELECT … FOR UPDATE`) before it compares the head with the caller's base.
 //!
-//! A deployment that outgrows one machine implements the same two traits on PostgreSQL (the
-//! same three tables; the revision check as `SELECT … FOR UPDATE` on the scene row) and on an
-//! S3-compatible object store (a blob is staged to a local temporary file as now, validated,
-//! then put under its hash as the key; `open` becomes a ranged GET). See the README, "Storage".
+//! [`select`] picks the pair from `--data`, `--database` and `--blobs`. The remote stores are
+//! asynchronous clients (tokio-postgres, object_store) behind these synchronous traits: the API
+//! runs on blocking threads, and [`remote::block_on`] drives their futures on one runtime of
+//! the storage layer.
 use std::fmt;
 use std::fs::File;
 use std::io::{self, Read};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 pub mod files;
+pub mod postgres;
+pub mod remote;
+pub mod s3;
+pub mod select;
 pub mod sqlite;
+pub mod staging;
 
 #[derive(Debug)]
 pub enum StoreError {
@@ -46,6 +55,12 @@ impl From<rusqlite::Error> for StoreError {
 }
 
 pub type StoreResult<T> = Result<T, StoreError>;
+
+/// Milliseconds since the Unix epoch (the stores' timestamps).
+pub(crate) fn now_ms() -> i64 {
+    use std::time::{SystemTime, UNIX_EPOCH};
+    SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_millis() as i64).unwrap_or(0)
+}
 
 /// A blob received into local staging, not yet stored under its hash. Dropping it removes
 /// the temporary file.
@@ -102,6 +117,36 @@ pub trait BlobStore: Send + Sync {
     fn len(&self, hash: &str) -> StoreResult<Option<u64>>;
     /// `len` bytes of a stored blob from `start`.
     fn open(&self, hash: &str, start: u64, len: u64) -> StoreResult<Blob>;
+    /// Stores the local file `path` as the derived object `name` (an analysis result),
+    /// replacing it whole if it exists (derived objects are deterministic: same name, same bytes).
+    fn put_derived(&self, name: &str, path: &Path) -> StoreResult<()>;
+    /// A derived object whole, or `None`.
+    fn open_derived(&self, name: &str) -> StoreResult<Option<Blob>>;
+    /// A local folder of this server where results to keep with [`BlobStore::put_derived`]
+    /// are written first (the staging folder).
+    fn scratch(&self) -> &Path;
+    /// What it is, for `/api/status` and logs: `files` or `s3`.
+    fn kind(&self) -> &'static str;
+}
+
+/// One entry of the analysis cache: the descriptors of a fragment at a list of scales, stored
+/// as the derived object `name`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AnalysisEntry {
+    /// The cache key (hex): the fragment, the scales and the layout's version.
+    pub key: String,
+    pub fragment: String,
+    /// The scales as sent in `X-Pharos-Scales`.
+    pub scales: String,
+    pub points: u64,
+    pub bytes: u64,
+}
+
+impl AnalysisEntry {
+    /// The derived object's name.
+    pub fn object_name(&self) -> String {
+        format!("{}.f32", &self.key[..32])
+    }
 }
 
 /// What the server knows of a stored fragment without reading it.
@@ -158,4 +203,10 @@ pub trait SceneStore: Send + Sync {
     fn update(&self, id: &str, key_hash: &[u8; 32], base: u64, doc: &str) -> StoreResult<Update>;
     /// Every revision, oldest first; `None` for an unknown scene.
     fn revisions(&self, id: &str) -> StoreResult<Option<Vec<RevisionInfo>>>;
+    /// The analysis cache's entry `key`, if stored.
+    fn analysis(&self, key: &str) -> StoreResult<Option<AnalysisEntry>>;
+    /// Records an analysis result (after its object is stored); an existing entry is kept.
+    fn put_analysis(&self, entry: &AnalysisEntry) -> StoreResult<()>;
+    /// What it is, for `/api/status` and logs: `sqlite` or `postgresql`.
+    fn kind(&self) -> &'static str;
 }

@@ -6,15 +6,21 @@
 //!   (`BEGIN IMMEDIATE`), then checks key and base revision, then inserts the revision and
 //!   moves the head, so two concurrent updates from the same base cannot both succeed;
 //! - revisions are never updated or deleted;
-//! - the schema version is `PRAGMA user_version` (1 now); [`SqliteStore::open`] creates or
-//!   upgrades it.
-use super::{FragmentMeta, RevisionInfo, SceneStore, StoreError, StoreResult, StoredScene, Update};
+//! - the schema version is `PRAGMA user_version`; [`SqliteStore::open`] applies the
+//!   migrations it lacks, in order, each in one transaction (1: fragments, scenes, revisions;
+//!   2: the analysis cache index).
+use super::{
+    now_ms, AnalysisEntry, FragmentMeta, RevisionInfo, SceneStore, StoreError, StoreResult, StoredScene,
+    Update,
+};
 use rusqlite::{params, Connection, OptionalExtension, TransactionBehavior};
 use std::path::Path;
 use std::sync::{Mutex, MutexGuard};
-use std::time::{SystemTime, UNIX_EPOCH};
 
-const SCHEMA: &str = "
+/// The migrations, in order: `MIGRATIONS[i]` takes the schema from version `i` to `i + 1`.
+const MIGRATIONS: [&str; 2] = [V1, V2];
+
+const V1: &str = "
 CREATE TABLE fragments (
     hash        TEXT PRIMARY KEY,
     bytes       INTEGER NOT NULL,
@@ -39,12 +45,19 @@ CREATE TABLE revisions (
 ) STRICT;
 ";
 
+const V2: &str = "
+CREATE TABLE analysis (
+    key         TEXT PRIMARY KEY,
+    fragment    TEXT NOT NULL,
+    scales      TEXT NOT NULL,
+    points      INTEGER NOT NULL,
+    bytes       INTEGER NOT NULL,
+    created_ms  INTEGER NOT NULL
+) STRICT;
+";
+
 pub struct SqliteStore {
     conn: Mutex<Connection>,
-}
-
-fn now_ms() -> i64 {
-    SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_millis() as i64).unwrap_or(0)
 }
 
 impl SqliteStore {
@@ -60,15 +73,14 @@ impl SqliteStore {
         }
         conn.execute_batch("PRAGMA synchronous=FULL; PRAGMA foreign_keys=ON;")?;
         let version: i64 = conn.query_row("PRAGMA user_version", [], |r| r.get(0))?;
-        match version {
-            0 => conn.execute_batch(&format!("BEGIN; {SCHEMA} PRAGMA user_version=1; COMMIT;"))?,
-            1 => {}
-            v => {
-                return Err(StoreError::Internal(format!(
-                    "{}: schema version {v} is newer than this server",
-                    path.display()
-                )))
-            }
+        if version < 0 || version as usize > MIGRATIONS.len() {
+            return Err(StoreError::Internal(format!(
+                "{}: schema version {version} is newer than this server",
+                path.display()
+            )));
+        }
+        for (i, sql) in MIGRATIONS.iter().enumerate().skip(version as usize) {
+            conn.execute_batch(&format!("BEGIN; {sql} PRAGMA user_version={}; COMMIT;", i + 1))?;
         }
         Ok(SqliteStore { conn: Mutex::new(conn) })
     }
@@ -212,5 +224,36 @@ impl SceneStore for SqliteStore {
             })?
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Some(rows))
+    }
+
+    fn analysis(&self, key: &str) -> StoreResult<Option<AnalysisEntry>> {
+        Ok(self
+            .conn()
+            .query_row(
+                "SELECT fragment, scales, points, bytes FROM analysis WHERE key = ?1",
+                [key],
+                |r| {
+                    Ok(AnalysisEntry {
+                        key: key.to_string(),
+                        fragment: r.get(0)?,
+                        scales: r.get(1)?,
+                        points: r.get::<_, i64>(2)? as u64,
+                        bytes: r.get::<_, i64>(3)? as u64,
+                    })
+                },
+            )
+            .optional()?)
+    }
+
+    fn put_analysis(&self, e: &AnalysisEntry) -> StoreResult<()> {
+        self.conn().execute(
+            "INSERT OR IGNORE INTO analysis (key, fragment, scales, points, bytes, created_ms) VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
+            params![e.key, e.fragment, e.scales, e.points as i64, e.bytes as i64, now_ms()],
+        )?;
+        Ok(())
+    }
+
+    fn kind(&self) -> &'static str {
+        "sqlite"
     }
 }
