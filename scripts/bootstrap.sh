@@ -12,15 +12,19 @@ for tool in cargo rustc node npm; do
   command -v "$tool" >/dev/null || die "$tool is not installed (Rust: https://rustup.rs, Node.js >= 20.19)"
 done
 
-# 1. Debian packages: Chromium (the e2e browser) and Mesa's Vulkan drivers (CPU Vulkan for WebGPU).
+# 1. Debian packages: Chromium (the e2e browser), Mesa's Vulkan drivers (CPU Vulkan for WebGPU)
+#    and PostgreSQL (the storage tests start a throwaway cluster: scripts/services.sh).
 missing=()
 chromium_bin="${PHAROS_CHROMIUM:-/usr/bin/chromium}"
 [ -x "$chromium_bin" ] || missing+=(chromium)
 if command -v dpkg-query >/dev/null; then
   dpkg-query -W -f='${Status}' mesa-vulkan-drivers 2>/dev/null | grep -q 'install ok installed' || missing+=(mesa-vulkan-drivers)
 fi
+if ! command -v initdb >/dev/null && ! ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1; then
+  missing+=(postgresql)
+fi
 if [ ${#missing[@]} -eq 0 ]; then
-  say "present: $chromium_bin, mesa-vulkan-drivers"
+  say "present: $chromium_bin, mesa-vulkan-drivers, PostgreSQL"
 elif [ "$(id -u)" = 0 ] && [ -f /etc/debian_version ] && command -v apt-get >/dev/null; then
   say "installing Debian packages: ${missing[*]}"
   export DEBIAN_FRONTEND=noninteractive
@@ -60,7 +64,22 @@ else
   [ "$have" = "$want" ] || die "installed wasm-bindgen-cli $want, but the wasm-bindgen on PATH is ${have:-missing} (put ~/.cargo/bin first on PATH)"
 fi
 
-# 4. JavaScript packages, from package-lock.json exactly. npm writes node_modules/.package-lock.json
+# 4. s3s-fs, a small S3-compatible server on a folder, for the object-storage tests
+#    (scripts/services.sh). Pinned; the same fallback as above when its lock cannot be resolved.
+s3s_want=0.14.1
+if (s3s-fs --version 2>/dev/null || true) | grep -q "$s3s_want"; then
+  say "present: s3s-fs $s3s_want"
+else
+  say "installing: cargo install s3s-fs --version $s3s_want --features binary --locked (takes a few minutes)"
+  if ! cargo install s3s-fs --version "$s3s_want" --features binary --locked; then
+    say "the locked install failed: retrying without --locked"
+    cargo install s3s-fs --version "$s3s_want" --features binary
+  fi
+  hash -r
+  command -v s3s-fs >/dev/null || die "installed s3s-fs, but it is not on PATH (put ~/.cargo/bin first on PATH)"
+fi
+
+# 5. JavaScript packages, from package-lock.json exactly. npm writes node_modules/.package-lock.json
 #    at every install: an older one means the lock file changed since.
 if [ ! -f node_modules/.package-lock.json ] || [ package-lock.json -nt node_modules/.package-lock.json ]; then
   say "installing: npm ci (node_modules is missing or older than package-lock.json)"

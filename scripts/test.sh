@@ -32,7 +32,9 @@ suite "rust format" cargo fmt --all --check
 suite "rust lints" cargo clippy --workspace --all-targets --release -- -D warnings
 suite "wasm lints" cargo clippy --target wasm32-unknown-unknown --release -p gls-wasm -- -D warnings
 suite "ts lints" npm run --silent lint
-suite "rust" cargo test --workspace --release --no-fail-fast
+# With a throwaway PostgreSQL and S3 server (scripts/services.sh): the server's API tests run
+# on both storage backends, and the cluster tests run several servers on them.
+suite "rust" bash scripts/services.sh cargo test --workspace --release --no-fail-fast
 # gls-core's runnable examples: each checks its own output against analytic truth and exits
 # non-zero when it does not hold.
 rust_examples() {

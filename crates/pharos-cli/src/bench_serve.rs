@@ -4,8 +4,12 @@
 //! `--clients` concurrent keep-alive clients for `--seconds` (or until `--requests` answers),
 //! each request drawn from a fixed mix: fragment GETs with a byte `Range` (60%), scene GETs
 //! (25%), scene PUTs with `If-Match` (15%; a 409 from a concurrent edit is an answer, not an
-//! error). Prints requests/s, p50 / p99 latency and errors (connection failures, 5xx, other
-//! unexpected statuses). `--url` measures a server that is already running instead.
+//! error). `--mix scene-writes` (PUTs only) and `--mix fragment-reads` (ranged GETs only)
+//! measure one kind of request. `--storage "--database URL --blobs URL"` starts the servers on
+//! other stores; each `--server` × `--storage` × `--mix` is one row, measured one after the
+//! other in one run (`scripts/bench-storage.sh` compares the data folder with PostgreSQL + S3).
+//! Prints requests/s, p50 / p99 latency and errors (connection failures, 5xx, other
+//! unexpected statuses). `--addr` measures a server that is already running instead.
 use crate::error::{CliError, CliResult};
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{SocketAddr, TcpStream};
@@ -38,6 +42,43 @@ pub struct Args {
     pub fragments: usize,
     #[arg(long, default_value_t = 32)]
     pub scenes: usize,
+    /// Extra `serve` options that choose the stores, as one string (e.g. "--database
+    /// postgres://pharos@db/pharos --blobs s3://bucket/bench"); "" is the data folder's. Repeat
+    /// it to compare stores in one run. Default: the data folder's.
+    #[arg(long)]
+    pub storage: Vec<String>,
+    /// The request mix. Repeat it to measure several.
+    #[arg(long, value_enum, default_values_t = vec![Mix::Mixed])]
+    pub mix: Vec<Mix>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, clap::ValueEnum)]
+pub enum Mix {
+    /// Fragment GETs with Range 60 %, scene GETs 25 %, scene PUTs 15 %.
+    Mixed,
+    /// Scene PUTs with If-Match only.
+    SceneWrites,
+    /// Fragment GETs with a byte Range only.
+    FragmentReads,
+}
+
+impl Mix {
+    /// Percent thresholds: below the first a fragment read, below the second a scene read,
+    /// else a scene write.
+    fn thresholds(self) -> (u64, u64) {
+        match self {
+            Mix::Mixed => (60, 85),
+            Mix::SceneWrites => (0, 0),
+            Mix::FragmentReads => (100, 100),
+        }
+    }
+    fn name(self) -> &'static str {
+        match self {
+            Mix::Mixed => "mixed",
+            Mix::SceneWrites => "scene writes",
+            Mix::FragmentReads => "fragment reads",
+        }
+    }
 }
 
 struct Started {
@@ -53,7 +94,7 @@ impl Drop for Started {
     }
 }
 
-fn start_server(bin: &PathBuf) -> Result<(Started, SocketAddr), CliError> {
+fn start_server(bin: &PathBuf, storage: &str) -> Result<(Started, SocketAddr), CliError> {
     let dir = std::env::temp_dir().join(format!("pharos-bench-serve-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(dir.join("dist")).map_err(|e| CliError::internal(e.to_string()))?;
@@ -64,6 +105,7 @@ fn start_server(bin: &PathBuf) -> Result<(Started, SocketAddr), CliError> {
         .arg(dir.join("dist"))
         .arg("--data")
         .arg(dir.join("data"))
+        .args(storage.split_whitespace())
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
         .spawn()
@@ -231,20 +273,29 @@ struct Tally {
 pub fn run(a: Args) -> CliResult {
     let mut rows = Vec::new();
     if let Some(addr) = a.addr {
-        rows.push(measure(&a, &addr.to_string(), addr)?);
+        for &mix in &a.mix {
+            rows.push(measure(&a, mix, &format!("{addr} | - | {}", mix.name()), addr)?);
+        }
     } else {
         let mut bins = a.server.clone();
         if bins.is_empty() {
             bins.push(std::env::current_exe().map_err(|e| CliError::internal(e.to_string()))?);
         }
+        let storages = if a.storage.is_empty() { vec![String::new()] } else { a.storage.clone() };
         for bin in &bins {
-            let (server, addr) = start_server(bin)?;
-            rows.push(measure(&a, &bin.display().to_string(), addr)?);
-            drop(server);
+            for storage in &storages {
+                let shown = if storage.trim().is_empty() { "data folder" } else { storage.trim() };
+                for &mix in &a.mix {
+                    let (server, addr) = start_server(bin, storage)?;
+                    let name = format!("{} | {shown} | {}", bin.display(), mix.name());
+                    rows.push(measure(&a, mix, &name, addr)?);
+                    drop(server);
+                }
+            }
         }
     }
-    println!("| server | clients | requests | wall s | requests/s | p50 ms | p99 ms | errors (connection / 5xx / other) | 409 conflicts |");
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("| server | storage | mix | clients | requests | wall s | requests/s | p50 ms | p99 ms | errors (connection / 5xx / other) | 409 conflicts |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for row in rows {
         println!("{row}");
     }
@@ -252,7 +303,8 @@ pub fn run(a: Args) -> CliResult {
 }
 
 /// One load run against `addr`; the table row.
-fn measure(a: &Args, name: &str, addr: SocketAddr) -> Result<String, CliError> {
+fn measure(a: &Args, mix: Mix, name: &str, addr: SocketAddr) -> Result<String, CliError> {
+    let (fragment_reads, scene_reads) = mix.thresholds();
     eprintln!("bench serve: {name} on {addr}: seeding, then {} clients", a.clients);
     // Seed.
     let mut seed = Client::new(addr);
@@ -309,7 +361,7 @@ fn measure(a: &Args, name: &str, addr: SocketAddr) -> Result<String, CliError> {
             while !stop.load(Ordering::Relaxed) {
                 let pick = rng.below(100);
                 let t0 = Instant::now();
-                let result = if pick < 60 {
+                let result = if pick < fragment_reads {
                     let (hash, _, len) = &frags[rng.below(frags.len() as u64) as usize];
                     let start = rng.below(*len);
                     let end = (start + 1 + rng.below(64 * 1024)).min(len - 1);
@@ -317,7 +369,7 @@ fn measure(a: &Args, name: &str, addr: SocketAddr) -> Result<String, CliError> {
                     client
                         .send("GET", &format!("/api/fragments/{hash}"), &[("Range", &range)], b"")
                         .map(|r| (r, 206, None))
-                } else if pick < 85 {
+                } else if pick < scene_reads {
                     let s = rng.below(scenes.len() as u64) as usize;
                     client
                         .send("GET", &format!("/api/scenes/{}", scenes[s].id), &[], b"")

@@ -128,12 +128,12 @@ pub fn run(a: Args) -> CliResult {
     } else {
         addr.ip().to_string()
     };
-    println!(
+    say(format!(
         "pharos: serving {} on http://{host}:{}/ with data in {} (Ctrl-C stops)",
         a.dist.display(),
         addr.port(),
         a.data.display()
-    );
+    ));
     if a.database.is_some() || a.blobs.is_some() {
         let scenes = match &a.database {
             // Never the password: the part after the last '@' (host, port, database).
@@ -141,25 +141,32 @@ pub fn run(a: Args) -> CliResult {
             None => a.data.join("pharos.sqlite").display().to_string(),
         };
         let blobs = a.blobs.clone().unwrap_or_else(|| a.data.join("blobs").display().to_string());
-        println!("pharos: scenes in {scenes}, fragments in {blobs}");
+        say(format!("pharos: scenes in {scenes}, fragments in {blobs}"));
     }
     if let (Some(tls_addr), Some(connect)) = (server.tls_addr(), &config.connect) {
-        println!("pharos: HTTPS on https://localhost:{}/", tls_addr.port());
+        say(format!("pharos: HTTPS on https://localhost:{}/", tls_addr.port()));
         for url in connect.urls.iter().filter(|u| !u.contains("//localhost:")) {
-            println!("  {url}");
+            say(format!("  {url}"));
         }
         if let Some(what) = local {
-            println!(
+            say(format!(
                 "pharos: local certificate authority {what} in {} (a tablet trusts it once; scan the code, or open {}connect)",
                 a.data.join("tls").display(),
                 connect.urls.first().map(String::as_str).unwrap_or("/")
-            );
+            ));
         }
         if let Some(main) = connect.urls.first() {
-            println!("{}", qr_terminal(&format!("{main}connect")));
+            say(qr_terminal(&format!("{main}connect")));
         }
     }
     server.run().map_err(|e| CliError::internal(format!("serve: {e}")))
+}
+
+/// One line on stdout; a closed stdout (the reader went away after the first line) is not a
+/// reason to stop serving, unlike `println!`, which panics.
+fn say(line: String) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stdout().lock(), "{line}");
 }
 
 /// The unspecified IPv6 address when this machine has IPv6 (dual-stack: IPv4 too), else IPv4's.

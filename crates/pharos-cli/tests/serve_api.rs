@@ -1,12 +1,39 @@
-//! The HTTP API of `pharos serve`, against a real server process on a temporary data
-//! directory: fragments (upload, dedup, range, 413, 400), scenes (create, read, update, 409 on
-//! a stale revision, 403 without the key, every revision kept), restart. The hostile-request
-//! tests are the server crate's (server/tests/hostile.rs).
+//! The HTTP API of `pharos serve`, against a real server process: fragments (upload, dedup,
+//! range, 413, 400), scenes (create, read, update, 409 on a stale revision, 403 without the
+//! key, every revision kept), the analysis cache, restart. Every test runs twice, from one
+//! harness: `sqlite_files::*` on a data folder of its own (SQLite + blob files),
+//! `postgres_s3::*` on a database and bucket prefix of its own on the real PostgreSQL and S3
+//! server of `scripts/services.sh`. The hostile-request tests are the server crate's
+//! (server/tests/hostile.rs); several servers on one storage are `serve_cluster.rs`.
 mod serve_support;
 use serve_support::*;
 use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::time::{Duration, Instant};
+
+/// Each test, once per storage backend.
+macro_rules! on_each_backend {
+    ($($name:ident),* $(,)?) => {
+        mod sqlite_files {
+            $( #[test] fn $name() { super::$name(super::TempDir::new(stringify!($name))) } )*
+        }
+        mod postgres_s3 {
+            $( #[test] fn $name() {
+                if let Some(dir) = super::TempDir::remote(stringify!($name)) { super::$name(dir) }
+            } )*
+        }
+    };
+}
+
+on_each_backend!(
+    fragments_upload_dedup_get_range,
+    too_large_uploads_are_413_without_reading_the_body,
+    invalid_point_sets_are_400_and_not_stored,
+    scenes_create_read_update_conflict_forbidden_revisions,
+    old_format_versions_are_migrated_on_the_way_in,
+    keep_alive_serves_several_requests_on_one_connection,
+    server_side_analysis_is_computed_once_and_matches_gls_core,
+);
 
 fn upload(s: &Serve, bytes: &[u8]) -> Reply {
     request(
@@ -34,9 +61,7 @@ fn put(s: &Serve, id: &str, key: Option<&str>, if_match: Option<&str>, doc: &str
     request(s.addr, "PUT", &format!("/api/scenes/{id}"), &h, doc.as_bytes())
 }
 
-#[test]
-fn fragments_upload_dedup_get_range() {
-    let dir = TempDir::new("fragments");
+fn fragments_upload_dedup_get_range(dir: TempDir) {
     let s = Serve::start(&dir, &[]);
     let bytes = ply(500, 1);
     let r = upload(&s, &bytes);
@@ -53,9 +78,10 @@ fn fragments_upload_dedup_get_range() {
     assert_eq!(r.status, 200, "{}", r.text());
     assert_eq!(r.json()["id"], id.as_str());
     assert_eq!(r.json()["stored"], false);
-    let blobs = files_under(&dir.data().join("blobs"));
-    assert_eq!(blobs.len(), 1, "{blobs:?}");
-    assert_eq!(blobs[0].file_name().unwrap().to_str().unwrap(), id, "blobs are named by hash");
+    let blobs = dir.stored_blobs();
+    assert_eq!(blobs.len(), 1, "{:?}", blobs.iter().map(|b| &b.0).collect::<Vec<_>>());
+    assert_eq!(blobs[0].0, id, "blobs are named by hash");
+    assert_eq!(blobs[0].1, bytes);
     assert!(files_under(&dir.data().join("tmp")).is_empty(), "staging is cleaned");
 
     let r = get(s.addr, &format!("/api/fragments/{id}"));
@@ -96,9 +122,7 @@ fn fragments_upload_dedup_get_range() {
     assert!(r.error().contains("no fragment"));
 }
 
-#[test]
-fn too_large_uploads_are_413_without_reading_the_body() {
-    let dir = TempDir::new("too-large");
+fn too_large_uploads_are_413_without_reading_the_body(dir: TempDir) {
     let s = Serve::start(&dir, &["--max-upload", "64KiB"]);
     // A declared 10 GiB: answered from the headers alone, no byte of the body is sent.
     let t0 = Instant::now();
@@ -131,7 +155,7 @@ fn too_large_uploads_are_413_without_reading_the_body() {
     let r =
         raw(s.addr, "POST /api/fragments HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked", &body);
     assert_eq!(r.status, 413, "{}", r.text());
-    assert!(files_under(&dir.data().join("blobs")).is_empty());
+    assert!(dir.stored_blobs().is_empty());
     assert!(files_under(&dir.data().join("tmp")).is_empty(), "the partial upload is removed");
 
     // Under the limit, chunked works.
@@ -148,9 +172,7 @@ fn too_large_uploads_are_413_without_reading_the_body() {
     assert_eq!(r.json()["id"], sha256_hex(&small).as_str());
 }
 
-#[test]
-fn invalid_point_sets_are_400_and_not_stored() {
-    let dir = TempDir::new("invalid");
+fn invalid_point_sets_are_400_and_not_stored(dir: TempDir) {
     let s = Serve::start(&dir, &[]);
     let good = ply(50, 4);
     let cases: Vec<(&str, Vec<u8>)> = vec![
@@ -167,7 +189,7 @@ fn invalid_point_sets_are_400_and_not_stored() {
     let r = request(s.addr, "POST", "/api/fragments", &[], b"");
     assert_eq!(r.status, 400);
     assert!(r.error().contains("empty body"));
-    assert!(files_under(&dir.data().join("blobs")).is_empty());
+    assert!(dir.stored_blobs().is_empty());
     assert!(files_under(&dir.data().join("tmp")).is_empty());
     // ASCII PLY is fine.
     let r = upload(&s, b"ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 1 1\n");
@@ -175,9 +197,7 @@ fn invalid_point_sets_are_400_and_not_stored() {
     assert_eq!(r.json()["points"], 2);
 }
 
-#[test]
-fn scenes_create_read_update_conflict_forbidden_revisions() {
-    let dir = TempDir::new("scenes");
+fn scenes_create_read_update_conflict_forbidden_revisions(dir: TempDir) {
     let s = Serve::start(&dir, &[]);
     let bytes = ply(40, 5);
     let hash = sha256_hex(&bytes);
@@ -301,9 +321,7 @@ fn scenes_create_read_update_conflict_forbidden_revisions() {
     assert_eq!(r.json()["revision"], 4, "the key still works");
 }
 
-#[test]
-fn old_format_versions_are_migrated_on_the_way_in() {
-    let dir = TempDir::new("migrate");
+fn old_format_versions_are_migrated_on_the_way_in(dir: TempDir) {
     let s = Serve::start(&dir, &[]);
     let bytes = ply(10, 6);
     let hash = sha256_hex(&bytes);
@@ -322,9 +340,7 @@ fn old_format_versions_are_migrated_on_the_way_in() {
     assert!(r.error().contains("newer Pharos"));
 }
 
-#[test]
-fn keep_alive_serves_several_requests_on_one_connection() {
-    let dir = TempDir::new("keepalive");
+fn keep_alive_serves_several_requests_on_one_connection(dir: TempDir) {
     let s = Serve::start(&dir, &[]);
     let mut c = TcpStream::connect(s.addr).unwrap();
     c.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
@@ -336,9 +352,7 @@ fn keep_alive_serves_several_requests_on_one_connection() {
     assert!(text.contains("HTTP/1.1 404"), "{text}");
 }
 
-#[test]
-fn server_side_analysis_is_computed_once_and_matches_gls_core() {
-    let dir = TempDir::new("analysis");
+fn server_side_analysis_is_computed_once_and_matches_gls_core(dir: TempDir) {
     let s = Serve::start(&dir, &[]);
     let bytes = ply(400, 7);
     let id = sha256_hex(&bytes);
@@ -375,10 +389,10 @@ fn server_side_analysis_is_computed_once_and_matches_gls_core() {
             }
         }
     }
-    assert_eq!(files_under(&dir.data().join("analysis")).len(), 1);
+    assert_eq!(dir.analysis_objects().len(), 1);
     let again = get(s.addr, &target);
     assert_eq!(again.body, r.body);
-    assert_eq!(files_under(&dir.data().join("analysis")).len(), 1, "cached, not recomputed");
+    assert_eq!(dir.analysis_objects().len(), 1, "cached, not recomputed");
 
     // Without normals in the file: estimated.
     let mut ascii = String::from("ply\nformat ascii 1.0\nelement vertex 60\nproperty float x\nproperty float y\nproperty float z\nend_header\n");

@@ -15,36 +15,6 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-/// One request that may fail because the server is gone: `None` then.
-fn try_request(
-    addr: std::net::SocketAddr,
-    method: &str,
-    target: &str,
-    headers: &[(&str, &str)],
-    body: &[u8],
-) -> Option<Reply> {
-    use std::io::{Read, Write};
-    let mut s = std::net::TcpStream::connect_timeout(&addr, Duration::from_secs(2)).ok()?;
-    s.set_read_timeout(Some(Duration::from_secs(10))).ok()?;
-    let mut head = format!(
-        "{method} {target} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\nContent-Length: {}",
-        body.len()
-    );
-    for (k, v) in headers {
-        head.push_str(&format!("\r\n{k}: {v}"));
-    }
-    head.push_str("\r\n\r\n");
-    s.write_all(head.as_bytes()).ok()?;
-    s.write_all(body).ok()?;
-    let mut buf = Vec::new();
-    s.read_to_end(&mut buf).ok()?;
-    // A connection cut mid-answer is not an acknowledgement.
-    let split = buf.windows(4).position(|w| w == b"\r\n\r\n")?;
-    let r = parse_reply(&buf);
-    let len: usize = r.header("Content-Length")?.parse().ok()?;
-    (buf.len() - split - 4 == len).then_some(r)
-}
-
 struct Acked {
     /// revision -> the normalised document the server acknowledged storing as it.
     revisions: BTreeMap<u64, Value>,

@@ -160,7 +160,12 @@ pub fn get(api: &Api, req: &ApiRequest, id: &str) -> Response {
 }
 
 /// Computes into the scratch folder, stores the object, then indexes it.
-fn store(api: &Api, set: &PointSet<3>, scales: &[f64], entry: &AnalysisEntry) -> Result<(), StoreError> {
+fn store(
+    api: &Api,
+    set: &PointSet<3>,
+    scales: &[f64],
+    entry: &AnalysisEntry,
+) -> Result<(), StoreError> {
     let name = entry.object_name();
     let tmp = api.blobs.scratch().join(format!("analysis-{name}.tmp"));
     let result = compute(set, scales, &tmp)

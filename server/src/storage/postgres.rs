@@ -108,9 +108,8 @@ impl PgStore {
     /// missing database, a schema newer than this server.
     pub fn open(url: &str) -> StoreResult<PgStore> {
         let shown = without_password(url);
-        let mut config: tokio_postgres::Config = url
-            .parse()
-            .map_err(|e| StoreError::Internal(format!("database URL {shown}: {e}")))?;
+        let mut config: tokio_postgres::Config =
+            url.parse().map_err(|e| StoreError::Internal(format!("database URL {shown}: {e}")))?;
         if config.get_password().is_none() {
             if let Ok(p) = std::env::var("PGPASSWORD") {
                 config.password(p);
@@ -216,7 +215,14 @@ impl SceneStore for PgStore {
         self.execute(
             "INSERT INTO fragments (hash, bytes, points, has_color, has_normals, created_ms) \
              VALUES ($1, $2, $3, $4, $5, $6) ON CONFLICT (hash) DO NOTHING",
-            &[&m.hash, &(m.bytes as i64), &(m.points as i64), &m.has_color, &m.has_normals, &now_ms()],
+            &[
+                &m.hash,
+                &(m.bytes as i64),
+                &(m.points as i64),
+                &m.has_color,
+                &m.has_normals,
+                &now_ms(),
+            ],
         )?;
         Ok(())
     }
@@ -310,9 +316,12 @@ impl SceneStore for PgStore {
             )
             .await
             .map_err(pg)?;
-            tx.execute("UPDATE scenes SET head = $2, updated_ms = $3 WHERE id = $1", &[&id, &next, &now])
-                .await
-                .map_err(pg)?;
+            tx.execute(
+                "UPDATE scenes SET head = $2, updated_ms = $3 WHERE id = $1",
+                &[&id, &next, &now],
+            )
+            .await
+            .map_err(pg)?;
             tx.commit().await.map_err(pg)?;
             Ok(Update::Stored(next as u64))
         })

@@ -82,7 +82,8 @@ pub fn parse_url(url: &str) -> Result<(String, String), String> {
 impl S3BlobStore {
     /// Opens `s3://BUCKET/PREFIX` with the `AWS_*` settings of the environment, staging
     /// uploads in `staging` (a local folder of this server). Checks at once that the bucket
-    /// exists and that this server may write and delete under the prefix (a probe object),
+    /// exists (a listing) and that this server may write and delete under the prefix (a probe
+    /// object),
     /// so a wrong endpoint, wrong credentials or a missing bucket fail the start, not the
     /// first upload.
     pub fn open(url: &str, staging: &Path) -> StoreResult<S3BlobStore> {
@@ -125,6 +126,11 @@ impl S3BlobStore {
             .unwrap_or(0);
         let key = Key::from(format!("probe/{}-{nanos}", std::process::id()));
         block_on(async {
+            // A listing first: some servers (s3s-fs) create a missing bucket on a PUT.
+            self.store
+                .list_with_delimiter(Some(&Key::from("probe")))
+                .await
+                .map_err(|e| s3("listing the bucket", e))?;
             self.store
                 .put(&key, PutPayload::from_static(b"pharos"))
                 .await
@@ -176,7 +182,9 @@ impl S3BlobStore {
             }
             .await;
             match outcome.and_then(|()| verify(hasher)) {
-                Ok(()) => writer.finish().await.map(|_| ()).map_err(|e| s3("multipart completion", e)),
+                Ok(()) => {
+                    writer.finish().await.map(|_| ()).map_err(|e| s3("multipart completion", e))
+                }
                 Err(e) => {
                     let _ = writer.abort().await;
                     Err(e)
@@ -189,7 +197,10 @@ impl S3BlobStore {
         if len == 0 {
             return Ok(Blob::Reader { reader: Box::new(io::empty()), len: 0 });
         }
-        let options = GetOptions { range: Some(GetRange::Bounded(start..start + len)), ..GetOptions::default() };
+        let options = GetOptions {
+            range: Some(GetRange::Bounded(start..start + len)),
+            ..GetOptions::default()
+        };
         let result = block_on(self.store.get_opts(key, options)).map_err(|e| s3("reading", e))?;
         let reader = StreamRead { stream: result.into_stream(), chunk: Bytes::new() };
         Ok(Blob::Reader { reader: Box::new(reader), len })

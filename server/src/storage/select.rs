@@ -36,14 +36,13 @@ pub fn open(
     data: &Path,
     urls: &StorageUrls,
 ) -> io::Result<(Arc<dyn BlobStore>, Arc<dyn SceneStore>)> {
-    std::fs::create_dir_all(data).map_err(|e| {
-        io::Error::new(e.kind(), format!("data directory {}: {e}", data.display()))
-    })?;
+    std::fs::create_dir_all(data)
+        .map_err(|e| io::Error::new(e.kind(), format!("data directory {}: {e}", data.display())))?;
     let blobs: Arc<dyn BlobStore> = match urls.blobs.as_deref() {
         None => Arc::new(FileBlobStore::open(data)?),
-        Some(url) if url.starts_with("s3://") => Arc::new(
-            S3BlobStore::open(url, &data.join("tmp")).map_err(|e| failed("--blobs", e))?,
-        ),
+        Some(url) if url.starts_with("s3://") => {
+            Arc::new(S3BlobStore::open(url, &data.join("tmp")).map_err(|e| failed("--blobs", e))?)
+        }
         Some(url) => {
             return Err(failed("--blobs", format!("{url:?}: expected s3://BUCKET/PREFIX")))
         }

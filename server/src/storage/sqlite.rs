@@ -10,8 +10,8 @@
 //!   migrations it lacks, in order, each in one transaction (1: fragments, scenes, revisions;
 //!   2: the analysis cache index).
 use super::{
-    now_ms, AnalysisEntry, FragmentMeta, RevisionInfo, SceneStore, StoreError, StoreResult, StoredScene,
-    Update,
+    now_ms, AnalysisEntry, FragmentMeta, RevisionInfo, SceneStore, StoreError, StoreResult,
+    StoredScene, Update,
 };
 use rusqlite::{params, Connection, OptionalExtension, TransactionBehavior};
 use std::path::Path;

@@ -22,8 +22,9 @@ impl Staging {
     /// Creates `dir` and empties it (uploads cut by a crash). The folder belongs to this
     /// server: two servers never share one.
     pub fn open(dir: &Path) -> io::Result<Staging> {
-        fs::create_dir_all(dir)
-            .map_err(|e| io::Error::new(e.kind(), format!("staging folder {}: {e}", dir.display())))?;
+        fs::create_dir_all(dir).map_err(|e| {
+            io::Error::new(e.kind(), format!("staging folder {}: {e}", dir.display()))
+        })?;
         for entry in fs::read_dir(dir)? {
             let _ = fs::remove_file(entry?.path());
         }
