@@ -45,7 +45,7 @@ pub struct Args {
     /// Extra `serve` options that choose the stores, as one string (e.g. "--database
     /// postgres://pharos@db/pharos --blobs s3://bucket/bench"); "" is the data folder's. Repeat
     /// it to compare stores in one run. Default: the data folder's.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub storage: Vec<String>,
     /// The request mix. Repeat it to measure several.
     #[arg(long, value_enum, default_values_t = vec![Mix::Mixed])]
@@ -56,7 +56,7 @@ pub struct Args {
 pub enum Mix {
     /// Fragment GETs with Range 60 %, scene GETs 25 %, scene PUTs 15 %.
     Mixed,
-    /// Scene PUTs with If-Match only.
+    /// Scene PUTs with If-Match only, each client on a scene of its own.
     SceneWrites,
     /// Fragment GETs with a byte Range only.
     FragmentReads,
@@ -326,7 +326,10 @@ fn measure(a: &Args, mix: Mix, name: &str, addr: SocketAddr) -> Result<String, C
         ));
     }
     let mut scenes = Vec::new();
-    for i in 0..a.scenes.max(1) {
+    // Scene writes: a scene per client, so that each write is stored (a shared one would mostly
+    // measure 409s).
+    let n_scenes = if mix == Mix::SceneWrites { a.scenes.max(a.clients) } else { a.scenes };
+    for i in 0..n_scenes.max(1) {
         let f = i % frags.len();
         let r = seed
             .send("POST", "/api/scenes", &[], scene_doc(&frags[f].0, frags[f].1, 0).as_bytes())
@@ -375,7 +378,11 @@ fn measure(a: &Args, mix: Mix, name: &str, addr: SocketAddr) -> Result<String, C
                         .send("GET", &format!("/api/scenes/{}", scenes[s].id), &[], b"")
                         .map(|r| (r, 200, Some(s)))
                 } else {
-                    let s = rng.below(scenes.len() as u64) as usize;
+                    let s = if mix == Mix::SceneWrites {
+                        c % scenes.len()
+                    } else {
+                        rng.below(scenes.len() as u64) as usize
+                    };
                     let (hash, points, _) = &frags[scenes[s].fragment];
                     let doc = scene_doc(hash, *points, rng.next() % 1_000_000);
                     let auth = format!("Bearer {}", scenes[s].key);

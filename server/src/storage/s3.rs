@@ -15,8 +15,10 @@
 //!   leaves no object (an incomplete multipart upload is invisible; a lifecycle rule
 //!   `AbortIncompleteMultipartUpload` reclaims its parts).
 //! - Range reads are ranged GETs, streamed to the client.
-//! - Nothing is cached in the process: blobs are immutable, but a blob another server stored
-//!   must be seen at once.
+//! - The one thing the process remembers is the length of a blob it has seen stored (up to
+//!   [`KNOWN_LENGTHS`] of them): blobs are immutable and never deleted, so this cannot go stale,
+//!   and it saves a HEAD before every read. A blob not seen yet is always asked for, so one
+//!   that another server stored is found at once.
 use super::remote::block_on;
 use super::staging::{internal, Staging};
 use super::{Blob, BlobStore, Staged, StoreError, StoreResult};
@@ -30,10 +32,11 @@ use object_store::{
     WriteMultipart,
 };
 use sha2::{Digest, Sha256};
+use std::collections::HashMap;
 use std::fs::File;
 use std::io::{self, Read};
 use std::path::Path;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 /// Blobs up to this size are sent in one PUT.
@@ -42,10 +45,14 @@ pub const MULTIPART_THRESHOLD: u64 = 16 * 1024 * 1024;
 pub const PART_SIZE: usize = 8 * 1024 * 1024;
 /// Parts in flight at once during a multipart upload.
 const PARTS_IN_FLIGHT: usize = 4;
+/// Blob lengths remembered (forgotten all at once when full: a few MB at most).
+pub const KNOWN_LENGTHS: usize = 65_536;
 
 pub struct S3BlobStore {
     store: Arc<dyn ObjectStore>,
     staging: Staging,
+    /// hash → length of blobs seen stored.
+    known: Mutex<HashMap<String, u64>>,
 }
 
 fn s3(what: &str, e: object_store::Error) -> StoreError {
@@ -111,7 +118,7 @@ impl S3BlobStore {
             Arc::new(PrefixStore::new(s3, prefix.as_str()))
         };
         let staging = Staging::open(staging).map_err(|e| internal("staging", e))?;
-        let this = S3BlobStore { store, staging };
+        let this = S3BlobStore { store, staging, known: Mutex::default() };
         this.probe().map_err(|e| match e {
             StoreError::Internal(m) => StoreError::Internal(format!("{url}: {m}")),
             e => e,
@@ -193,6 +200,14 @@ impl S3BlobStore {
         })
     }
 
+    fn remember(&self, hash: &str, len: u64) {
+        let mut known = self.known.lock().unwrap_or_else(|p| p.into_inner());
+        if known.len() >= KNOWN_LENGTHS {
+            known.clear();
+        }
+        known.insert(hash.to_string(), len);
+    }
+
     fn reader(&self, key: &Key, start: u64, len: u64) -> StoreResult<Blob> {
         if len == 0 {
             return Ok(Blob::Reader { reader: Box::new(io::empty()), len: 0 });
@@ -253,6 +268,7 @@ impl BlobStore for S3BlobStore {
             return Ok(false);
         }
         self.send(&staged.path, &key, Some(&staged.hash))?;
+        self.remember(&staged.hash, staged.len);
         Ok(true)
     }
 
@@ -260,8 +276,14 @@ impl BlobStore for S3BlobStore {
         if !pharos_scene::is_valid_hash(hash) {
             return Ok(None);
         }
+        if let Some(&len) = self.known.lock().unwrap_or_else(|p| p.into_inner()).get(hash) {
+            return Ok(Some(len));
+        }
         match block_on(self.store.head(&blob_key(hash))) {
-            Ok(meta) => Ok(Some(meta.size)),
+            Ok(meta) => {
+                self.remember(hash, meta.size);
+                Ok(Some(meta.size))
+            }
             Err(object_store::Error::NotFound { .. }) => Ok(None),
             Err(e) => Err(s3("looking up a blob", e)),
         }
