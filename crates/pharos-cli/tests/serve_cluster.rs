@@ -335,3 +335,38 @@ fn unreachable_or_missing_object_stores_fail_the_start() {
     let (stderr, _) = failed_start(&["--blobs", &blobs], &[("AWS_SECRET_ACCESS_KEY", "wrong")]);
     assert!(stderr.contains("--blobs"), "wrong credentials: {stderr}");
 }
+
+/// A statement on the test's own database, through a client of the test's own.
+fn sql(database: &str, statement: &str) -> Vec<tokio_postgres::Row> {
+    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+    rt.block_on(async {
+        let (client, conn) =
+            tokio_postgres::connect(database, tokio_postgres::NoTls).await.unwrap();
+        tokio::spawn(conn);
+        client.query(statement, &[]).await.unwrap()
+    })
+}
+
+#[test]
+fn servers_started_together_migrate_once_and_refuse_a_newer_schema() {
+    use pharos_server::storage::postgres::PgStore;
+    let Some(dir) = TempDir::remote("migrate") else { return };
+    let Storage::Remote { database, .. } = &dir.storage else { unreachable!() };
+    let opened: Vec<_> = (0..4)
+        .map(|_| {
+            let url = database.clone();
+            std::thread::spawn(move || PgStore::open(&url).map(|s| s.schema_version().unwrap()))
+        })
+        .collect();
+    let versions: Vec<i32> = opened.into_iter().map(|t| t.join().unwrap().unwrap()).collect();
+    assert!(versions.iter().all(|&v| v == versions[0] && v >= 2), "{versions:?}");
+    let rows = sql(database, "SELECT version FROM pharos_schema ORDER BY version");
+    let applied: Vec<i32> = rows.iter().map(|r| r.get(0)).collect();
+    assert_eq!(applied, (1..=versions[0]).collect::<Vec<_>>(), "each migration applied once");
+
+    sql(database, "INSERT INTO pharos_schema (version) VALUES (99)");
+    let e = PgStore::open(database).err().expect("a newer schema is refused");
+    assert!(e.to_string().contains("schema version 99 is newer"), "{e}");
+    let (stderr, _) = failed_start(&["--database", database], &[]);
+    assert!(stderr.contains("--database") && stderr.contains("newer"), "{stderr}");
+}
