@@ -23,6 +23,16 @@ say() { printf 'services: %s\n' "$*" >&2; }
 die() { say "error: $*"; exit 1; }
 
 [ $# -gt 0 ] || die "usage: bash scripts/services.sh COMMAND [ARGS...]"
+# A missing PostgreSQL or s3s-fs is an error; with PHAROS_REQUIRE_SERVICES=0 (set by hand) the
+# command runs without them, and the storage tests skip loudly.
+command_line=("$@")
+missing() {
+  if [ "${PHAROS_REQUIRE_SERVICES:-}" = 0 ]; then
+    say "warning: $* -- running without PostgreSQL and S3 (PHAROS_REQUIRE_SERVICES=0)"
+    exec "${command_line[@]}"
+  fi
+  die "$*"
+}
 
 pg_bin=""
 if command -v pg_ctl >/dev/null && command -v initdb >/dev/null; then
@@ -31,9 +41,9 @@ else
   pg_bin=$(ls -d /usr/lib/postgresql/*/bin 2>/dev/null | sort -V | tail -n 1 || true)
 fi
 [ -n "$pg_bin" ] && [ -x "$pg_bin/initdb" ] ||
-  die "PostgreSQL's initdb / pg_ctl not found (Debian: apt-get install postgresql; scripts/bootstrap.sh does it as root)"
+  missing "PostgreSQL's initdb / pg_ctl not found (Debian: apt-get install postgresql; scripts/bootstrap.sh does it as root)"
 command -v s3s-fs >/dev/null ||
-  die "s3s-fs not found (cargo install s3s-fs --version 0.14.1 --features binary; scripts/bootstrap.sh does it)"
+  missing "s3s-fs not found (cargo install s3s-fs --version 0.14.1 --features binary; scripts/bootstrap.sh does it)"
 
 free_port() {
   node -e 'const s = require("net").createServer().listen(0, "127.0.0.1", () => { console.log(s.address().port); s.close(); });'
