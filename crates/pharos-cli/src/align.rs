@@ -4,7 +4,9 @@
 use crate::error::{CliError, CliResult};
 use crate::input::read_cloud;
 use pharos_formats::Cloud;
-use pharos_registration::{align, Fragment, IcpParams, Minimizer, Tap, DEFAULT_MAX_POINTS};
+use pharos_registration::{
+    align, align_verified, Fragment, IcpParams, Minimizer, Tap, DEFAULT_MAX_POINTS,
+};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -55,6 +57,12 @@ pub struct Tuning {
     pub coarse_stage_iterations: Option<usize>,
     #[arg(long)]
     pub tolerance: Option<f64>,
+    /// Refine this many starts around the taps' pose (1 to 7: the pose and its turns by 20°
+    /// about each axis) and keep the best by verification (contact minus penetration); the
+    /// output then also has "verification", "uncertain" and "alternatives". Without it: one
+    /// start, no verification.
+    #[arg(long)]
+    pub starts: Option<usize>,
 }
 
 #[derive(clap::Args)]
@@ -120,6 +128,10 @@ impl Tuning {
         }
         if self.max_points < 16 {
             return Err(CliError::input("--max-points must be at least 16"));
+        }
+        let most = pharos_registration::hypotheses::MAX_STARTS;
+        if let Some(n) = self.starts.filter(|n| !(1..=most).contains(n)) {
+            return Err(CliError::input(format!("--starts must be 1 to {most}, got {n}")));
         }
         Ok(())
     }
@@ -236,6 +248,23 @@ struct Outcome {
     pairs_used: usize,
     ms: f64,
     prepare_ms: f64,
+    /// With --starts: {"verification": {contact, penetration, score}, "uncertain", "alternatives"}.
+    verified: Option<Value>,
+}
+
+impl Outcome {
+    /// The estimate's JSON (`transform_key`: "transform" for align, "T" for align-cases).
+    fn json(&self, transform_key: &str) -> Value {
+        let mut v = json!({transform_key: self.transform, "rms": self.rms, "iterations": self.iterations, "pairs_used": self.pairs_used, "ms": self.ms});
+        if let (Some(Value::Object(extra)), Value::Object(map)) = (&self.verified, &mut v) {
+            map.extend(extra.clone());
+        }
+        v
+    }
+}
+
+fn verification_json(v: &pharos_registration::Verification) -> Value {
+    json!({"contact": v.contact, "penetration": v.penetration, "score": v.score})
 }
 
 fn align_files(
@@ -275,10 +304,23 @@ fn align_files(
         .collect();
     let params = tuning.params(&fa, &fb);
     let t1 = Instant::now();
-    let r = align(&fa, &fb, &taps, Some(&params))
-        .map_err(|e| CliError::input(format!("pairs: {e}")))?;
+    let pairs_error = |e| CliError::input(format!("pairs: {e}"));
+    let (r, verified) = match tuning.starts {
+        None => (align(&fa, &fb, &taps, Some(&params)).map_err(pairs_error)?, None),
+        Some(n) => {
+            let v = align_verified(&fa, &fb, &taps, Some(&params), n).map_err(pairs_error)?;
+            let alternatives: Vec<Value> = v
+                .alternatives
+                .iter()
+                .map(|(pose, ver, score)| json!({"T": pose.to_rows(), "verification": verification_json(ver), "score": score}))
+                .collect();
+            let extra = json!({"verification": verification_json(&v.verification), "score": v.score, "uncertain": v.uncertain, "starts": v.starts, "alternatives": alternatives});
+            (v.best, Some(extra))
+        }
+    };
     let ms = t1.elapsed().as_secs_f64() * 1e3;
     Ok(Outcome {
+        verified,
         transform: r.pose.to_rows(),
         rms: if r.rms.is_finite() { r.rms } else { -1.0 },
         iterations: r.iterations,
@@ -301,10 +343,7 @@ pub fn run(a: Args) -> CliResult {
         .map_err(|e| CliError::input(format!("{}: cannot read: {e}", a.pairs.display())))?;
     let pairs = parse_pairs(&text, &a.pairs.display().to_string())?;
     let o = align_files(&a.a, &a.b, &pairs, &a.tuning)?;
-    write_json(
-        &a.out,
-        &json!({"transform": o.transform, "rms": o.rms, "iterations": o.iterations, "pairs_used": o.pairs_used, "ms": o.ms}),
-    )
+    write_json(&a.out, &o.json("transform"))
 }
 
 /// Case directories at or below `dir` (those holding a case.json), sorted.
@@ -371,7 +410,7 @@ pub fn run_cases(a: CasesArgs) -> CliResult {
             Ok(o) => {
                 times.push(o.ms);
                 prep.push(o.prepare_ms);
-                est.insert(id, json!({"T": o.transform, "rms": o.rms, "iterations": o.iterations, "pairs_used": o.pairs_used, "ms": o.ms}));
+                est.insert(id, o.json("T"));
             }
             Err(e) => {
                 failed += 1;

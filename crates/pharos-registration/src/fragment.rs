@@ -176,6 +176,19 @@ impl Fragment {
         &self.levels[0]
     }
 
+    /// The mean of the matching points (of the finest level).
+    pub fn centroid(&self) -> V3 {
+        let pts = &self.full().tree.points;
+        let mut c = [0.0; 3];
+        for q in pts {
+            for k in 0..3 {
+                c[k] += q[k];
+            }
+        }
+        let n = pts.len().max(1) as f64;
+        [c[0] / n, c[1] / n, c[2] / n]
+    }
+
     /// The level whose size is nearest to `points` (ratio-wise).
     pub fn level_near(&self, points: usize) -> &Level {
         let want = (points.max(1) as f64).ln();

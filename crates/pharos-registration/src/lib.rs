@@ -14,6 +14,10 @@
 //! - [`weights`]: the smooth pair weights `f_d`, `f_n`, `B(d, c, α)`.
 //! - [`icp`]: the weighted ICP with its coarse-to-fine schedule and minimisers.
 //! - [`pipeline`]: taps → Horn → ICP.
+//! - [`verify`]: the verification score of a pose (contact with opposed normals, minus the
+//!   share of B inside A's solid).
+//! - [`hypotheses`]: several starts around the tap pose, refined, chosen by verification,
+//!   with the distinct alternatives and an "uncertain" flag (`pharos align-cases --starts`).
 //!
 //! ## Choices (the figures behind them: BENCHMARKS.md "Registration")
 //! - Minimiser: the symmetric point-to-plane step (plane normal `n_a − R n_b`) is the default.
@@ -33,17 +37,21 @@
 pub mod downsample;
 pub mod fragment;
 pub mod horn;
+pub mod hypotheses;
 pub mod icp;
 pub mod pipeline;
 pub mod rigid;
 pub mod sphere_tree;
+pub mod verify;
 pub mod weights;
 
 pub use fragment::{Fragment, FragmentError, DEFAULT_MAX_POINTS};
 pub use horn::{horn, pose_from_taps, PairsError, PairsMethod, PairsPose, Tap};
+pub use hypotheses::{align_verified, Verified};
 pub use icp::{icp, icp_traced, IcpParams, IcpResult, IterationReport, Minimizer};
 pub use pipeline::{align, Alignment};
 pub use rigid::Rigid;
+pub use verify::{verify, Verification};
 
 #[cfg(test)]
 mod tests;
