@@ -14,6 +14,12 @@
 //! right one (the real-pair benchmark's Pot: 25° off with twice the contact); the taps say
 //! where the break is, and such a pose is far from them.
 //!
+//! The refined tap pose is kept unless another scores over [`KEEP_TAP_POSE`] times as much
+//! (or it has no positive score): on thin walls contact and penetration are noisy (both faces
+//! of the wall are near), and on the benchmark ladder's amphora a free choice traded right
+//! poses for wrong ones that score up to 4× as much; the wrong basins of the real pairs score
+//! 17–75× less than the right one.
+//!
 //! Cost: one ICP per start (each about as long as [`super::align`]), plus a verification on a
 //! ~2 000-point level of B.
 use super::fragment::Fragment;
@@ -37,6 +43,9 @@ pub const UNCERTAIN_RATIO: f64 = 0.9;
 pub const VERIFY_POINTS: usize = 2000;
 /// σ of the tap term, as a share of the larger diagonal.
 pub const TAP_SIGMA: f64 = 0.05;
+/// Another start replaces the refined tap pose only when it scores more than this many times
+/// as much.
+pub const KEEP_TAP_POSE: f64 = 5.0;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Verified {
@@ -45,9 +54,10 @@ pub struct Verified {
     pub verification: Verification,
     /// The winner's choice score (contact weighted by the tap term, minus penetration).
     pub score: f64,
-    /// Distinct other refined poses with their verification and choice score, best first.
+    /// Distinct other refined poses with their verification and choice score, best first
+    /// (one may score more than the winner: see [`KEEP_TAP_POSE`]).
     pub alternatives: Vec<(Rigid, Verification, f64)>,
-    /// An alternative's choice score is at least [`UNCERTAIN_RATIO`] of the winner's.
+    /// A distinct alternative's choice score is at least [`UNCERTAIN_RATIO`] of the winner's.
     pub uncertain: bool,
     /// Starts refined.
     pub starts: usize,
@@ -129,8 +139,14 @@ pub fn align_verified(
             (alignment, v, c)
         })
         .collect();
-    // Best first; ties keep the earlier start (the tap pose first).
-    refined.sort_by(|x, y| y.2.total_cmp(&x.2));
+    // The refined tap pose first unless another start is clearly better, then best first.
+    let tap = refined[0].2;
+    let clearly_better = |c: f64| if tap > 0.0 { c > KEEP_TAP_POSE * tap } else { c > tap };
+    if refined[1..].iter().any(|r| clearly_better(r.2)) {
+        refined.sort_by(|x, y| y.2.total_cmp(&x.2));
+    } else {
+        refined[1..].sort_by(|x, y| y.2.total_cmp(&x.2));
+    }
     let centre_b = b.centroid();
     let shift = DISTINCT_SHIFT * a.diag.max(b.diag);
     let mut kept: Vec<(Alignment, Verification, f64)> = Vec::new();
@@ -212,7 +228,7 @@ mod tests {
         );
         assert!(!v.uncertain, "{:?}", v.alternatives);
         for (_, _, alt) in &v.alternatives {
-            assert!(*alt < v.score);
+            assert!(*alt <= KEEP_TAP_POSE * v.score);
         }
     }
 }
