@@ -35,6 +35,10 @@ pub struct Tuning {
     /// Also pair every contact point of A with its closest point of B.
     #[arg(long)]
     pub symmetric_pairs: bool,
+    /// Pair each point with the nearest point whose normal faces it, not the nearest point at
+    /// all (an experiment for thin walls: BENCHMARKS.md).
+    #[arg(long)]
+    pub facing_nearest: bool,
     /// Points kept per fragment for matching (voxel downsampling).
     #[arg(long, default_value_t = DEFAULT_MAX_POINTS)]
     pub max_points: usize,
@@ -155,6 +159,7 @@ impl Tuning {
             p.minimizer = m;
         }
         p.symmetric_pairs |= self.symmetric_pairs;
+        p.facing_nearest |= self.facing_nearest;
         if let Some(n) = self.coarse_points {
             p.coarse_points = n.max(1);
         }

@@ -52,6 +52,11 @@ pub struct IcpParams {
     pub minimizer: Minimizer,
     /// Pairs from B into A and from A into B (else B into A only).
     pub symmetric_pairs: bool,
+    /// Pair each point with the nearest point whose normal passes the `o_T` gate (else the
+    /// nearest point, rejected when its normal fails): on a wall thinner than `d_T` the
+    /// nearest point is often on the other face. Off by default: on the benchmarks it traded
+    /// as many cases as it won (BENCHMARKS.md, "Real fracture pairs").
+    pub facing_nearest: bool,
     /// Weight of the point-to-point term added to the plane minimisers.
     pub point_term: f64,
     /// Number of schedules run from the start pose, their first thresholds spread
@@ -87,6 +92,7 @@ impl IcpParams {
             alpha: 0.8,
             minimizer: Minimizer::SymmetricPlane,
             symmetric_pairs: false,
+            facing_nearest: false,
             point_term: 0.0,
             coarse_points: 2000,
             fine_points: 8000,
@@ -187,9 +193,15 @@ fn collect_pairs(a: &Level, b: &Level, pose: &Rigid, d_t: f64, p: &IcpParams, s:
         for i in n.start as usize..n.end as usize {
             let pb = b.tree.points[i];
             let q = pose.apply(&pb);
-            if let Some((j, d2)) = a.tree.nearest(&q, d_t) {
-                let nb = b.normals[i];
-                let c = dot(&a.normals[j], &pose.rotate(&nb));
+            let nb = b.normals[i];
+            let m = pose.rotate(&nb);
+            let near = if p.facing_nearest {
+                a.tree.nearest_where(&q, d_t, |j| dot(&a.normals[j], &m) < -p.o_t)
+            } else {
+                a.tree.nearest(&q, d_t)
+            };
+            if let Some((j, d2)) = near {
+                let c = dot(&a.normals[j], &m);
                 let w = combined(f_d(d2.sqrt(), d_t), f_n(c, p.o_t), p.alpha);
                 if w > 0.0 {
                     s.pairs.push(Pair { a: a.tree.points[j], b: pb, na: a.normals[j], nb, w });
@@ -204,7 +216,13 @@ fn collect_pairs(a: &Level, b: &Level, pose: &Rigid, d_t: f64, p: &IcpParams, s:
             for j in n.start as usize..n.end as usize {
                 let pa = a.tree.points[j];
                 let q = inv.apply(&pa);
-                if let Some((i, d2)) = b.tree.nearest(&q, d_t) {
+                let ma = inv.rotate(&a.normals[j]);
+                let near = if p.facing_nearest {
+                    b.tree.nearest_where(&q, d_t, |i| dot(&b.normals[i], &ma) < -p.o_t)
+                } else {
+                    b.tree.nearest(&q, d_t)
+                };
+                if let Some((i, d2)) = near {
                     let nb = b.normals[i];
                     let c = dot(&a.normals[j], &pose.rotate(&nb));
                     let w = combined(f_d(d2.sqrt(), d_t), f_n(c, p.o_t), p.alpha);

@@ -63,22 +63,38 @@ impl SphereTree {
         if self.nodes.is_empty() {
             return None;
         }
-        let mut best = (usize::MAX, max_dist * max_dist);
-        self.nearest_in(0, q, &mut best, usize::MAX);
-        (best.0 != usize::MAX).then_some(best)
+        self.nearest_where(q, max_dist, |_| true)
     }
 
     /// As [`nearest`](Self::nearest) but never returns tree point `skip` (for spacing estimates).
     pub fn nearest_excluding(&self, q: &V3, max_dist: f64, skip: usize) -> Option<(usize, f64)> {
+        self.nearest_where(q, max_dist, |i| i != skip)
+    }
+
+    /// The closest tree point to `q` within `max_dist` among those `accept` takes (tree
+    /// indices), e.g. those whose normal faces `q`'s: on a thin wall the nearest point may lie
+    /// on the other face, and the nearest acceptable one is the pair.
+    pub fn nearest_where(
+        &self,
+        q: &V3,
+        max_dist: f64,
+        accept: impl Fn(usize) -> bool,
+    ) -> Option<(usize, f64)> {
         if self.nodes.is_empty() {
             return None;
         }
         let mut best = (usize::MAX, max_dist * max_dist);
-        self.nearest_in(0, q, &mut best, skip);
+        self.nearest_in(0, q, &mut best, &accept);
         (best.0 != usize::MAX).then_some(best)
     }
 
-    fn nearest_in(&self, node: usize, q: &V3, best: &mut (usize, f64), skip: usize) {
+    fn nearest_in(
+        &self,
+        node: usize,
+        q: &V3,
+        best: &mut (usize, f64),
+        accept: &impl Fn(usize) -> bool,
+    ) {
         let n = &self.nodes[node];
         // sphere test: the closest possible point of the node
         let dc = distance_squared(q, &n.center).sqrt() - n.radius;
@@ -88,7 +104,7 @@ impl SphereTree {
         if n.is_leaf() {
             for i in n.start as usize..n.end as usize {
                 let d = distance_squared(q, &self.points[i]);
-                if d < best.1 && i != skip {
+                if d < best.1 && accept(i) {
                     *best = (i, d);
                 }
             }
@@ -97,9 +113,9 @@ impl SphereTree {
         let diff = q[n.axis as usize] - n.split;
         let (near, far) =
             if diff < 0.0 { (node + 1, n.right as usize) } else { (n.right as usize, node + 1) };
-        self.nearest_in(near, q, best, skip);
+        self.nearest_in(near, q, best, accept);
         if diff * diff < best.1 {
-            self.nearest_in(far, q, best, skip);
+            self.nearest_in(far, q, best, accept);
         }
     }
 
@@ -238,6 +254,18 @@ mod tests {
             assert!((d - bf.1).abs() < 1e-12);
             let bounded = t.nearest(&q, 0.05);
             assert_eq!(bounded.is_some(), bf.1 < 0.0025);
+            // With a predicate (odd original indices only): its brute-force twin.
+            let odd = |i: usize| t.original[i] % 2 == 1;
+            let bf = p
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| i % 2 == 1)
+                .map(|(i, x)| (i, distance_squared(&q, x)))
+                .min_by(|a, b| a.1.partial_cmp(&b.1).unwrap())
+                .unwrap();
+            let (i, d) = t.nearest_where(&q, 100.0, odd).unwrap();
+            assert_eq!(t.original[i] as usize, bf.0);
+            assert!((d - bf.1).abs() < 1e-12);
         }
     }
 
