@@ -89,6 +89,10 @@ test('reassembling the demo statue with touch alone', async ({ page }, info) => 
   expect(err.rotationDeg).toBeLessThan(2);
   expect(err.translationPct).toBeLessThan(1);
   expect(s.result?.error?.rotationDeg).toBeCloseTo(err.rotationDeg, 6);
+  // the verification of the pose: B touches A on its break, and does not sink into it
+  expect(s.result?.contact, 'a share of B touches A').toBeGreaterThan(0.01);
+  expect(s.result?.penetration, 'B is not inside A').toBeLessThan(0.01);
+  await expect(page.locator('.gauge-text')).toContainText(`contact ${(100 * (s.result?.contact ?? 0)).toFixed(1)} %`);
 
   // a tap on the background (a corner of the pane) adds no marker: it deselects the pair (a tap
   // is held back DOUBLE_TAP_MS for a second one; the deselection says it has been handled)

@@ -60,7 +60,7 @@ function session(): ReassemblyState {
   s = reduceReassembly(s, {
     type: 'result/arrived',
     ticket: { input: s.input, objects: objectsKey(s.doc) },
-    outcome: { transform: pose(0.123456789, [1.5, -2.25, 0.1]), rms: 0.1, iterations: 5, pairsUsed: 50, method: 'horn', ms: 3, dT: 0.5 },
+    outcome: { transform: pose(0.123456789, [1.5, -2.25, 0.1]), rms: 0.1, iterations: 5, pairsUsed: 50, method: 'horn', ms: 3, dT: 0.5, contact: 0.04, penetration: 0 },
   });
   return run(
     [

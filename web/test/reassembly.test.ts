@@ -55,7 +55,7 @@ function arrive(s: ReassemblyState, transform: Matrix): ReassemblyState {
   return reduceReassembly(s, {
     type: 'result/arrived',
     ticket: { input: s.input, objects: objectsKey(s.doc) },
-    outcome: { transform, rms: 0.1, iterations: 5, pairsUsed: 50, method: 'horn', ms: 3, dT: 0.5 },
+    outcome: { transform, rms: 0.1, iterations: 5, pairsUsed: 50, method: 'horn', ms: 3, dT: 0.5, contact: 0.04, penetration: 0 },
   });
 }
 
@@ -193,7 +193,7 @@ describe('results and validation', () => {
     expect(canValidate(s)).toBe(false);
     // a result for other objects is stale
     const other = run([{ type: 'pane/assign', side: 'right', fragment: 'f3' }, { type: 'marker/tap', side: 'left', anchor: anchor('f1', 1) }, { type: 'marker/tap', side: 'right', anchor: anchor('f3', 1) }], s);
-    const dropped = reduceReassembly(other, { type: 'result/arrived', ticket, outcome: { transform: IDENTITY, rms: 0, iterations: 1, pairsUsed: 1, method: 'horn', ms: 1, dT: 1 } });
+    const dropped = reduceReassembly(other, { type: 'result/arrived', ticket, outcome: { transform: IDENTITY, rms: 0, iterations: 1, pairsUsed: 1, method: 'horn', ms: 1, dT: 1, contact: 0, penetration: 0 } });
     expect(dropped.result).toBeNull();
     expect(dropped.stale).toBe(other.stale + 1);
     // the latency is recorded once the result is drawn

@@ -12,7 +12,7 @@
 use gls_core::linalg::{dot, V3};
 use pharos_demo::reassembly_scene::{reassembly_fragment, FRAGMENTS};
 use pharos_registration::{
-    align, Fragment, IcpParams, PairsMethod, Rigid, Tap, DEFAULT_MAX_POINTS,
+    align_verified, Fragment, IcpParams, PairsMethod, Rigid, Tap, DEFAULT_MAX_POINTS,
 };
 use std::collections::HashMap;
 use wasm_bindgen::prelude::*;
@@ -154,7 +154,10 @@ impl Aligner {
             })
             .collect();
         let params = IcpParams::defaults_for(&oa.fragment, &ob.fragment);
-        let r = align(&oa.fragment, &ob.fragment, &taps, Some(&params)).map_err(js)?;
+        // One start (the taps' pose), verified: the same pose as `pharos align`, with its
+        // contact and penetration (pharos_registration::verify) for the result pane.
+        let v = align_verified(&oa.fragment, &ob.fragment, &taps, Some(&params), 1).map_err(js)?;
+        let r = v.best;
         let (contact_a, contact_b) = contact(&oa.fragment, &ob.fragment, &r.pose, &params);
         Ok(AlignResult {
             transform: r.pose.to_row_major().to_vec(),
@@ -171,6 +174,8 @@ impl Aligner {
             d_t: params.d_t,
             contact_a,
             contact_b,
+            contact_share: v.verification.contact,
+            penetration: v.verification.penetration,
         })
     }
 }
@@ -215,10 +220,22 @@ pub struct AlignResult {
     d_t: f64,
     contact_a: Vec<f32>,
     contact_b: Vec<f32>,
+    contact_share: f64,
+    penetration: f64,
 }
 
 #[wasm_bindgen]
 impl AlignResult {
+    /// Share of B's points in contact with A (within `d_T`, normals opposed).
+    #[wasm_bindgen(getter)]
+    pub fn contact_share(&self) -> f64 {
+        self.contact_share
+    }
+    /// Share of B's points inside A's solid by more than `d_T` (seen from A's normals).
+    #[wasm_bindgen(getter)]
+    pub fn penetration(&self) -> f64 {
+        self.penetration
+    }
     /// Row-major 4×4, B's coordinates into A's frame.
     #[wasm_bindgen(getter)]
     pub fn transform(&self) -> Vec<f64> {

@@ -6,7 +6,8 @@
 //! - **contact**: `|q − a| ≤ d_T` and `n_a · m ≤ −o_T` (on A's surface, facing it);
 //! - **penetration**: the signed depth `(q − a) · n_a < −d_T`: the point lies behind A's
 //!   surface, inside A's solid (a free-space violation, as seen from A's normals). Points
-//!   farther than half the larger diagonal from A are neither.
+//!   farther than a tenth of the larger diagonal from A are neither (a pose sunk deeper has
+//!   most of its points nearer).
 //!
 //! `score = contact − PENETRATION_WEIGHT · penetration`, both as fractions of B's points. A
 //! pose that slides off the break loses contact; one sunk into A loses score by penetration
@@ -44,8 +45,8 @@ pub fn verify(
 ) -> Verification {
     let la = a.full();
     let lb = b.level_near(points);
-    // Wide: a point sunk deep into A is still far from A's surface.
-    let band = (3.0 * d_t).max(0.5 * a.diag.max(b.diag));
+    // Wide enough that a sunk B has points within it (deeper ones need not count).
+    let band = (3.0 * d_t).max(0.1 * a.diag.max(b.diag));
     let (mut contact, mut inside) = (0usize, 0usize);
     for (i, p) in lb.tree.points.iter().enumerate() {
         let q = pose.apply(p);

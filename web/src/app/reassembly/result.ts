@@ -15,6 +15,10 @@ export interface AlignOutcome {
   /** Time of the alignment in the worker. */
   ms: number;
   dT: number;
+  /** Share of B's points touching A (within dT, normals opposed): pharos_registration::verify. */
+  contact: number;
+  /** Share of B's points inside A's solid by more than dT, seen from A's normals. */
+  penetration: number;
 }
 
 /** The request an outcome answers: which input and which pane objects. */

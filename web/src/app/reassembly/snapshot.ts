@@ -76,6 +76,8 @@ export function reassemblySnapshot(state: ReassemblyState): ReassemblySnapshot {
           pairsUsed: r.pairsUsed,
           method: r.method,
           dT: r.dT,
+          contact: r.contact,
+          penetration: r.penetration,
           latencyMs: r.latencyMs,
           current: r.input === state.input,
           error: resultError(state),

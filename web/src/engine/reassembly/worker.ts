@@ -137,7 +137,7 @@ function handle(req: ReassemblyRequest): ReassemblyReply {
       const reply: ReassemblyReply = {
         id: req.id,
         type: 'aligned',
-        outcome: { transform: Array.from(r.transform), rms: r.rms, iterations: r.iterations, pairsUsed: r.pairs_used, method: r.method, ms, dT: r.d_t },
+        outcome: { transform: Array.from(r.transform), rms: r.rms, iterations: r.iterations, pairsUsed: r.pairs_used, method: r.method, ms, dT: r.d_t, contact: r.contact_share, penetration: r.penetration },
         contactA: r.contact_a,
         contactB: r.contact_b,
         prepareMs,

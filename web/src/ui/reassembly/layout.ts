@@ -254,7 +254,7 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
       const err = s.training && snap?.error ? ` · vs reference ${snap.error.rotationDeg.toFixed(2)}° ${snap.error.translationPct.toFixed(2)}%` : '';
       const diag = s.fragments.find((f) => f.id === r.left)?.diag ?? 0;
       const pct = r.rms >= 0 && diag > 0 ? ` (${((100 * r.rms) / diag).toPrecision(2)} % of A)` : '';
-      gaugeText.textContent = `RMS ${r.rms < 0 ? '—' : `${rmsText(r.rms)} ${unit(s)}${pct}`} · ${r.iterations} it · ${r.ms.toFixed(0)} ms${r.input === s.input ? '' : ' …'}${err}`;
+      gaugeText.textContent = `RMS ${r.rms < 0 ? '—' : `${rmsText(r.rms)} ${unit(s)}${pct}`} · ${r.iterations} it · ${r.ms.toFixed(0)} ms · contact ${(100 * r.contact).toFixed(1)} %${r.penetration > 0.005 ? `, ${(100 * r.penetration).toFixed(1)} % inside A` : ''}${r.input === s.input ? '' : ' …'}${err}`;
     } else {
       gauge.hidden = s.resultError === null;
       gaugeFill.style.width = '0%';
