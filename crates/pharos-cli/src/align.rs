@@ -62,8 +62,9 @@ pub struct Tuning {
     #[arg(long)]
     pub tolerance: Option<f64>,
     /// Refine this many starts around the taps' pose (1 to 7: the pose and its turns by 20°
-    /// about each axis) and keep the best by verification (contact minus penetration); the
-    /// output then also has "verification", "uncertain" and "alternatives". Without it: one
+    /// about each axis) and choose by verification (contact near the taps minus penetration;
+    /// the tap pose's result unless another scores 5× as much); the output then also has
+    /// "verification", "score", "uncertain", "starts" and "alternatives". Without it: one
     /// start, no verification.
     #[arg(long)]
     pub starts: Option<usize>,

@@ -123,6 +123,50 @@ fn align_cases_writes_what_score_py_reads() {
     }
 }
 
+#[test]
+fn several_starts_report_the_verification_and_the_alternatives() {
+    let out = tmp("starts").join("estimates.json");
+    let o = pharos(&["align-cases", s(&sample()), "--out", s(&out), "--starts", "7"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    for (id, e) in v.as_object().unwrap() {
+        assert_eq!(e["starts"], 7, "{id}");
+        let ver = &e["verification"];
+        let (contact, penetration) =
+            (ver["contact"].as_f64().unwrap(), ver["penetration"].as_f64().unwrap());
+        assert!(
+            (0.0..=1.0).contains(&contact) && (0.0..=1.0).contains(&penetration),
+            "{id}: {ver}"
+        );
+        assert!((ver["score"].as_f64().unwrap() - (contact - penetration)).abs() < 1e-12);
+        assert!(e["uncertain"].is_boolean() && e["score"].is_f64(), "{id}");
+        for alt in e["alternatives"].as_array().unwrap() {
+            let t: Vec<Vec<f64>> = serde_json::from_value(alt["T"].clone()).unwrap();
+            assert_eq!(t.len(), 4, "{id}");
+            assert!(
+                alt["score"].as_f64().unwrap()
+                    <= 5.0 * e["score"].as_f64().unwrap().max(0.0) + 1e-12
+            );
+        }
+        let case: Value = serde_json::from_str(
+            &std::fs::read_to_string(sample().join(id).join("case.json")).unwrap(),
+        )
+        .unwrap();
+        let t: Vec<Vec<f64>> = serde_json::from_value(e["T"].clone()).unwrap();
+        let (rot, tr) = errors(&case, &t);
+        if id.starts_with("easy") || id.starts_with("medium") {
+            assert!(rot < 2.0 && tr < 1.0, "{id}: {rot} deg {tr} %");
+            // Touching on the break, not sunk into A.
+            assert!(contact > 0.01 && penetration < 0.01, "{id}: {ver}");
+        }
+    }
+    let b = sample().join("easy_column_01");
+    assert_input_error(
+        &pharos(&["align-cases", s(&b), "--out", s(&out), "--starts", "8"]),
+        "too many starts",
+    );
+}
+
 fn assert_input_error(o: &std::process::Output, what: &str) {
     assert_eq!(o.status.code(), Some(2), "{what}: {}", String::from_utf8_lossy(&o.stderr));
     let err = String::from_utf8_lossy(&o.stderr);
