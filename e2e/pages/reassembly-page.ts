@@ -42,6 +42,9 @@ export interface ReassemblyState {
     rms: number;
     iterations: number;
     ms: number;
+    /** Shares of B's points touching A (normals opposed) and inside A's solid. */
+    contact: number;
+    penetration: number;
     current: boolean;
     latencyMs: number | null;
     error: PoseError | null;
