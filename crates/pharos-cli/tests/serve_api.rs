@@ -295,13 +295,7 @@ fn scenes_create_read_update_conflict_forbidden_revisions(dir: TempDir) {
     assert_eq!(r.status, 200);
     let j = r.json();
     assert_eq!(j["head"], 3);
-    let revs: Vec<u64> = j["revisions"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|r| r["revision"].as_u64().unwrap())
-        .collect();
-    assert_eq!(revs, vec![1, 2, 3]);
+    assert_eq!(listed_revisions(&j), vec![1, 2, 3]);
     for (n, marker) in [(1, 1), (2, 2), (3, 3)] {
         let r = get(s.addr, &format!("/api/scenes/{id}/revisions/{n}"));
         assert_eq!(r.status, 200);

@@ -138,13 +138,7 @@ fn two_servers_one_storage_lose_and_overwrite_nothing() {
     for addr in servers {
         let j = get(addr, &format!("/api/scenes/{id}/revisions")).json();
         assert_eq!(j["head"], n);
-        let listed: Vec<u64> = j["revisions"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|r| r["revision"].as_u64().unwrap())
-            .collect();
-        assert_eq!(listed, (1..=n).collect::<Vec<_>>(), "revisions are dense");
+        assert_eq!(listed_revisions(&j), (1..=n).collect::<Vec<_>>(), "revisions are dense");
     }
     for (rev, doc) in acked.iter() {
         let r = get(servers[(*rev % 2) as usize], &format!("/api/scenes/{id}/revisions/{rev}"));
@@ -255,10 +249,8 @@ fn kill_9_of_one_server_loses_no_acknowledged_write() {
         assert_eq!(r.status, 200, "acknowledged revision {rev} is missing");
         assert_eq!(&r.json()["scene"], doc, "revision {rev} differs from what was acknowledged");
     }
-    let listed = get(s, &format!("/api/scenes/{id}/revisions")).json()["revisions"]
-        .as_array()
-        .unwrap()
-        .len() as u64;
+    let listed =
+        listed_revisions(&get(s, &format!("/api/scenes/{id}/revisions")).json()).len() as u64;
     assert_eq!(listed, head, "revisions 1..=head are all listed");
     for (h, bytes) in blobs.iter() {
         let r = get(s, &format!("/api/fragments/{h}"));

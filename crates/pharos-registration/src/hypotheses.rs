@@ -24,8 +24,8 @@
 //! ~2 000-point level of B.
 use super::fragment::Fragment;
 use super::horn::{pose_from_taps, PairsError, Tap};
-use super::icp::{icp, IcpParams};
-use super::pipeline::Alignment;
+use super::icp::IcpParams;
+use super::pipeline::{refine, Alignment};
 use super::rigid::Rigid;
 use super::verify::{verify, Verification};
 
@@ -94,14 +94,7 @@ pub fn align_verified(
     starts: usize,
 ) -> Result<Verified, PairsError> {
     let init = pose_from_taps(taps)?;
-    let defaults;
-    let p = match params {
-        Some(p) => p,
-        None => {
-            defaults = IcpParams::defaults_for(a, b);
-            &defaults
-        }
-    };
+    let p = &params.copied().unwrap_or_else(|| IcpParams::defaults_for(a, b));
     let n = taps.len().max(1) as f64;
     let mut centre = [0.0; 3];
     for t in taps {
@@ -125,17 +118,9 @@ pub fn align_verified(
     let mut refined: Vec<(Alignment, Verification, f64)> = poses
         .iter()
         .map(|start| {
-            let r = icp(a, b, start, p);
-            let v = verify(a, b, &r.pose, p.d_t, p.o_t, VERIFY_POINTS);
-            let c = choice(&r.pose, &v);
-            let alignment = Alignment {
-                pose: r.pose,
-                rms: r.rms,
-                iterations: r.iterations,
-                pairs_used: r.pairs_used,
-                converged: r.converged,
-                from_taps: init,
-            };
+            let alignment = refine(a, b, &init, start, p);
+            let v = verify(a, b, &alignment.pose, p.d_t, p.o_t, VERIFY_POINTS);
+            let c = choice(&alignment.pose, &v);
             (alignment, v, c)
         })
         .collect();

@@ -55,21 +55,25 @@ pub fn align(
     params: Option<&IcpParams>,
 ) -> Result<Alignment, PairsError> {
     let init = pose_from_taps(taps)?;
-    let defaults;
-    let p = match params {
-        Some(p) => p,
-        None => {
-            defaults = IcpParams::defaults_for(a, b);
-            &defaults
-        }
-    };
-    let r = icp(a, b, &init.pose, p);
-    Ok(Alignment {
+    let p = params.copied().unwrap_or_else(|| IcpParams::defaults_for(a, b));
+    Ok(refine(a, b, &init, &init.pose, &p))
+}
+
+/// The ICP from `start`; `from_taps` is the taps' pose the alignment came from.
+pub(crate) fn refine(
+    a: &Fragment,
+    b: &Fragment,
+    from_taps: &PairsPose,
+    start: &Rigid,
+    p: &IcpParams,
+) -> Alignment {
+    let r = icp(a, b, start, p);
+    Alignment {
         pose: r.pose,
         rms: r.rms,
         iterations: r.iterations,
         pairs_used: r.pairs_used,
         converged: r.converged,
-        from_taps: init,
-    })
+        from_taps: *from_taps,
+    }
 }

@@ -86,6 +86,23 @@ fn pool_error(e: deadpool_postgres::PoolError) -> StoreError {
     }
 }
 
+/// Revision `revision` of scene `id`, inside the caller's transaction.
+async fn insert_revision(
+    tx: &tokio_postgres::Transaction<'_>,
+    id: &str,
+    revision: i64,
+    doc: &str,
+    now: i64,
+) -> StoreResult<()> {
+    tx.execute(
+        "INSERT INTO revisions (scene_id, revision, doc, created_ms) VALUES ($1, $2, $3, $4)",
+        &[&id, &revision, &doc, &now],
+    )
+    .await
+    .map(|_| ())
+    .map_err(pg)
+}
+
 fn scene_of(r: &Row) -> StoredScene {
     StoredScene { revision: r.get::<_, i64>(0) as u64, created_ms: r.get(1), doc: r.get(2) }
 }
@@ -253,12 +270,7 @@ impl SceneStore for PgStore {
             )
             .await
             .map_err(pg)?;
-            tx.execute(
-                "INSERT INTO revisions (scene_id, revision, doc, created_ms) VALUES ($1, 1, $2, $3)",
-                &[&id, &doc, &now],
-            )
-            .await
-            .map_err(pg)?;
+            insert_revision(&tx, id, 1, doc, now).await?;
             tx.commit().await.map_err(pg)
         })
     }
@@ -310,12 +322,7 @@ impl SceneStore for PgStore {
             }
             let next = head + 1;
             let now = now_ms();
-            tx.execute(
-                "INSERT INTO revisions (scene_id, revision, doc, created_ms) VALUES ($1, $2, $3, $4)",
-                &[&id, &next, &doc, &now],
-            )
-            .await
-            .map_err(pg)?;
+            insert_revision(&tx, id, next, doc, now).await?;
             tx.execute(
                 "UPDATE scenes SET head = $2, updated_ms = $3 WHERE id = $1",
                 &[&id, &next, &now],

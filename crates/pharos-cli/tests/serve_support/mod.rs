@@ -257,6 +257,11 @@ pub fn ply(points: usize, seed: u64) -> Vec<u8> {
     pharos_formats::write_ply(&cloud, &[])
 }
 
+/// The revision numbers of a `GET /api/scenes/{id}/revisions` answer, in its order.
+pub fn listed_revisions(j: &serde_json::Value) -> Vec<u64> {
+    j["revisions"].as_array().unwrap().iter().map(|r| r["revision"].as_u64().unwrap()).collect()
+}
+
 /// A valid scene with one fragment per `(hash, points)`, and a marker value in the view.
 pub fn scene(fragments: &[(&str, u64)], marker: u64) -> String {
     let frags: Vec<_> = fragments
