@@ -62,6 +62,16 @@ export interface ReassemblyState {
   latency: { count: number; p50: number | null; p95: number | null; parts: Record<string, number | null> };
   superseded: number;
   stale: number;
+  /** The tangible mode: poses are B into A's frame. */
+  direct: {
+    on: boolean;
+    clutch: boolean;
+    preview: { transform: Matrix; rms: number; support: number; behind: number } | null;
+    handPose: Matrix | null;
+    moves: number;
+    answered: number;
+    ignored: number;
+  };
   similar: { pane: 'left' | 'right'; fragment: string; point: number; status: 'computing' | 'done' | 'failed'; count: { left: number; right: number } | null; threshold: number | null; ms: number | null } | null;
 }
 
@@ -304,6 +314,26 @@ export class ReassemblyPage {
       await gesturePace(this.page, stepMs);
       await this.fingers.send('touchMove', at(s / steps));
     }
+    await gesturePace(this.page, stepMs);
+    await this.fingers.send('touchEnd', []);
+  }
+
+  /** Fingers down at `points` (finger k at points[k]), and kept down. */
+  async press(points: { x: number; y: number }[]): Promise<void> {
+    await this.fingers.send('touchStart', points);
+  }
+
+  /** The fingers that are down moved from `from` to `to` in `steps` steps `stepMs` apart, kept down. */
+  async moveFingers(from: { x: number; y: number }[], to: { x: number; y: number }[], steps = 10, stepMs = 30): Promise<void> {
+    for (let s = 1; s <= steps; s++) {
+      await gesturePace(this.page, stepMs);
+      const t = s / steps;
+      await this.fingers.send('touchMove', from.map((p, k) => ({ x: p.x + (to[k].x - p.x) * t, y: p.y + (to[k].y - p.y) * t })));
+    }
+  }
+
+  /** Every finger lifted, one step after the last move. */
+  async lift(stepMs = 30): Promise<void> {
     await gesturePace(this.page, stepMs);
     await this.fingers.send('touchEnd', []);
   }

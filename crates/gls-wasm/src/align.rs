@@ -12,7 +12,7 @@
 use gls_core::linalg::{dot, V3};
 use pharos_demo::reassembly_scene::{reassembly_fragment, FRAGMENTS};
 use pharos_registration::{
-    align_verified, Fragment, IcpParams, PairsMethod, Rigid, Tap, DEFAULT_MAX_POINTS,
+    align_verified, snap, Fragment, IcpParams, PairsMethod, Rigid, Tap, DEFAULT_MAX_POINTS,
 };
 use std::collections::HashMap;
 use wasm_bindgen::prelude::*;
@@ -177,6 +177,70 @@ impl Aligner {
             contact_share: v.verification.contact,
             penetration: v.verification.penetration,
         })
+    }
+    /// The tangible mode's magnet (pharos_registration::snap): the ICP from the hand pose
+    /// `hand` (row-major 4×4, `b`'s coordinates into `a`'s frame) and whether the pose it
+    /// reaches is offered as the snap (enough contact, within reach of the hand).
+    pub fn snap(&self, a: &str, b: &str, hand: &[f64]) -> Result<SnapResult, JsError> {
+        let oa =
+            self.objects.get(a).ok_or_else(|| JsError::new(&format!("no prepared object {a}")))?;
+        let ob =
+            self.objects.get(b).ok_or_else(|| JsError::new(&format!("no prepared object {b}")))?;
+        let hand =
+            Rigid::from_row_major(hand).map_err(|e| JsError::new(&format!("hand pose: {e}")))?;
+        let s = snap(&oa.fragment, &ob.fragment, &hand, None);
+        Ok(SnapResult {
+            transform: s.pose.to_row_major().to_vec(),
+            rms: if s.rms.is_finite() { s.rms } else { -1.0 },
+            iterations: s.iterations,
+            support: s.verification.contact,
+            penetration: s.verification.penetration,
+            snapped: s.snapped,
+        })
+    }
+}
+
+/// The answer of [`Aligner::snap`].
+#[wasm_bindgen]
+pub struct SnapResult {
+    transform: Vec<f64>,
+    rms: f64,
+    iterations: usize,
+    support: f64,
+    penetration: f64,
+    snapped: bool,
+}
+
+#[wasm_bindgen]
+impl SnapResult {
+    /// Row-major 4×4: where the ICP went from the hand pose (B into A's frame).
+    #[wasm_bindgen(getter)]
+    pub fn transform(&self) -> Vec<f64> {
+        self.transform.clone()
+    }
+    /// RMS distance of the last ICP pairs (−1 when there were none).
+    #[wasm_bindgen(getter)]
+    pub fn rms(&self) -> f64 {
+        self.rms
+    }
+    #[wasm_bindgen(getter)]
+    pub fn iterations(&self) -> usize {
+        self.iterations
+    }
+    /// Share of B's points in contact with A at the pose (pharos_registration::verify).
+    #[wasm_bindgen(getter)]
+    pub fn support(&self) -> f64 {
+        self.support
+    }
+    /// Share of B's points inside A's solid at the pose.
+    #[wasm_bindgen(getter)]
+    pub fn penetration(&self) -> f64 {
+        self.penetration
+    }
+    /// The pose is offered as the snap.
+    #[wasm_bindgen(getter)]
+    pub fn snapped(&self) -> bool {
+        self.snapped
     }
 }
 

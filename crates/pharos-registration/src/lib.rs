@@ -41,6 +41,7 @@ pub mod hypotheses;
 pub mod icp;
 pub mod pipeline;
 pub mod rigid;
+pub mod snap;
 pub mod sphere_tree;
 pub mod verify;
 pub mod weights;
@@ -51,6 +52,7 @@ pub use hypotheses::{align_verified, Verified};
 pub use icp::{icp, icp_traced, IcpParams, IcpResult, IterationReport, Minimizer};
 pub use pipeline::{align, Alignment};
 pub use rigid::Rigid;
+pub use snap::{snap, Snap};
 pub use verify::{verify, Verification};
 
 #[cfg(test)]

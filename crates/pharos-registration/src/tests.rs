@@ -326,3 +326,62 @@ fn time_iteration_parts() {
         eprintln!("d_t {d_t} level {} points: contact {tc:.2} ms ({} leaves, {pts} points), NN queries {tn:.2} ms ({found} found)", fb.len(), leaves.len());
     }
 }
+
+/// A hand pose near `truth`: turned by `deg` about a random axis through B's centre (in A's
+/// frame) and moved by `shift` (share of diag) in a random direction.
+pub(crate) fn hand_near(
+    truth: &Rigid,
+    centre_b: &V3,
+    diag: f64,
+    deg: f64,
+    shift: f64,
+    seed: u64,
+) -> Rigid {
+    let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut unit = || {
+        let mut v = [0.0; 3];
+        for x in &mut v {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            *x = ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0;
+        }
+        linalg::normalized(&v).unwrap_or([1.0, 0.0, 0.0])
+    };
+    let (axis, dir) = (unit(), unit());
+    let c = truth.apply(centre_b);
+    let turn = Rigid::from_rotation_vector(linalg::scale(&axis, deg.to_radians()));
+    let about =
+        Rigid::translation(c).compose(&turn).compose(&Rigid::translation(linalg::scale(&c, -1.0)));
+    Rigid::translation(linalg::scale(&dir, shift * diag)).compose(&about).compose(truth)
+}
+
+#[test]
+fn a_hand_pose_near_the_break_snaps_to_it_and_a_far_one_does_not() {
+    for name in ["easy_bunny_01", "medium_head_00"] {
+        let case = load_case(name);
+        let (fa, fb) = fragments(&case);
+        let mut snapped = 0;
+        for seed in 0..6 {
+            let hand = hand_near(&case.gt, &case.centroid_b, case.diag, 8.0, 0.04, seed);
+            let s = snap::snap(&fa, &fb, &hand, None);
+            let (rot, tr) = errors(&case, &s.pose);
+            eprintln!("{name} near {seed}: snapped {} {rot:.2} deg {tr:.2} % contact {:.3} pen {:.3} turn {:.1} shift {:.3}", s.snapped, s.verification.contact, s.verification.penetration, s.turn_deg, s.shift);
+            if s.snapped {
+                assert!(
+                    rot < 2.0 && tr < 1.0,
+                    "{name} {seed}: snapped to a wrong pose {rot} deg {tr} %"
+                );
+                snapped += 1;
+            }
+        }
+        assert!(snapped >= 5, "{name}: {snapped} of 6 near hand poses snapped");
+        for seed in 0..3 {
+            let hand = hand_near(&case.gt, &case.centroid_b, case.diag, 60.0, 0.5, 100 + seed);
+            let s = snap::snap(&fa, &fb, &hand, None);
+            eprintln!(
+                "{name} far {seed}: snapped {} contact {:.3} turn {:.1} shift {:.3}",
+                s.snapped, s.verification.contact, s.turn_deg, s.shift
+            );
+            assert!(!s.snapped, "{name} {seed}: a hand far away snapped");
+        }
+    }
+}

@@ -17,7 +17,7 @@ import type { GeneratedFragment } from '../engine/reassembly/protocol';
 import { startReassemblyEngine, type AlignAnswer } from '../engine/reassembly/client';
 import type { Delivery } from '../engine/coalesce';
 import type { AlignRequest } from '../app/reassembly/align';
-import { attachPaneGestures, attachStripWheel, attachThumbnail, attachToolbar } from '../input/reassembly/gestures';
+import { attachClutchMargins, attachPaneGestures, attachStripWheel, attachThumbnail, attachToolbar } from '../input/reassembly/gestures';
 import { createReassemblyViews } from '../render/reassembly/views';
 import { createThumbnailer, type Thumbnailer } from '../render/reassembly/thumbnails';
 import { createReassemblyLayout, sliderToScale } from '../ui/reassembly/layout';
@@ -192,7 +192,24 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
     store.dispatch({ type: 'result/arrived', ticket, outcome: d.result.outcome });
     if (store.getState().result?.input === ticket.input) views.setContact(ticket.input, d.result.contactA, d.result.contactB);
   }
-  const engine = startReassemblyEngine(onAnswer, () => store.dispatch({ type: 'engine/superseded' }));
+  const engine = startReassemblyEngine(
+    onAnswer,
+    () => store.dispatch({ type: 'engine/superseded' }),
+    (d) => {
+      if (d.result) store.dispatch({ type: 'direct/snapped', seq: d.request.seq, objects: d.request.objects, outcome: d.result });
+      else store.dispatch({ type: 'direct/snapped', seq: d.request.seq, objects: d.request.objects, outcome: { transform: d.request.hand, rms: -1, support: 0, snapped: false } });
+    },
+  );
+  // Direct: every move of the hand goes to the magnet (coalesced like the alignments)
+  store.subscribe((s, prev) => {
+    const d = s.direct;
+    if (!d.on || d.handPose === null || d.seq === prev.direct.seq || d.answered >= d.seq || d.objects === null) return;
+    const a = paneObject(s.doc, 'left');
+    const b = paneObject(s.doc, 'right');
+    if (!a || !b) return;
+    engine.snap({ seq: d.seq, objects: d.objects, left: { key: a.key, members: a.members, toFrame: a.toFrame }, right: { key: b.key, members: b.members, toFrame: b.toFrame }, hand: d.handPose }, performance.now());
+  });
+  attachClutchMargins(layout.clutchMargins, store);
   views.onResultDrawn((input) => {
     const t = changedAt.get(input);
     if (t === undefined) return;

@@ -3,9 +3,10 @@
 import { createStore, type Store } from '../store';
 import { removeFragment, ungroup, validate } from './assembly';
 import { frameView, PITCH_LIMIT, pan, withCamera } from './camera';
+import { acceptSnap, followRecord, moveHand, releaseHand, snapArrived, toggleDirect } from './direct';
 import { alignable, objectsKey, type Anchor, type Doc } from './doc';
 import { fromHistory, record } from './history';
-import { clamp, type Vec3 } from './math';
+import { clamp, type Matrix, type Vec3 } from './math';
 import { deleteMarker, moveMarker, tap } from './pairs';
 import { assign, freePane } from './panes';
 import { restore, type RestoredView } from './restore';
@@ -50,7 +51,14 @@ export type ReassemblyCommand =
   | { type: 'view/transparent'; on: boolean }
   | { type: 'view/training'; on: boolean }
   | { type: 'view/curvature'; on?: boolean; scale?: number }
-  | { type: 'view/similar'; similar: SimilarQuery | null };
+  | { type: 'view/similar'; similar: SimilarQuery | null }
+  /** The tangible mode (direct.ts): on or off; a move of B by a world rigid motion; the clutch; let go; the magnet's answer; "Accept snap". */
+  | { type: 'direct/toggle'; on: boolean }
+  | { type: 'direct/move'; world: Matrix }
+  | { type: 'direct/clutch'; engaged: boolean }
+  | { type: 'direct/release' }
+  | { type: 'direct/snapped'; seq: number; objects: string; outcome: { transform: Matrix; rms: number; support: number; snapped: boolean } }
+  | { type: 'direct/accept' };
 
 function reduceInner(state: ReassemblyState, cmd: ReassemblyCommand): ReassemblyState {
   switch (cmd.type) {
@@ -159,13 +167,26 @@ function reduceInner(state: ReassemblyState, cmd: ReassemblyCommand): Reassembly
     }
     case 'view/similar':
       return cmd.similar === state.similar ? state : { ...state, similar: cmd.similar };
+    case 'direct/toggle':
+      return toggleDirect(state, cmd.on);
+    case 'direct/move':
+      return moveHand(state, cmd.world);
+    case 'direct/clutch':
+      return cmd.engaged === state.direct.clutch || !state.direct.on ? state : { ...state, direct: { ...state.direct, clutch: cmd.engaged } };
+    case 'direct/release':
+      return releaseHand(state);
+    case 'direct/snapped':
+      return snapArrived(state, cmd.seq, cmd.objects, cmd.outcome);
+    case 'direct/accept':
+      return acceptSnap(state);
   }
 }
 
 /** The reducer: a command's effect, with the alignment input bumped when its inputs changed. */
 export function reduceReassembly(state: ReassemblyState, cmd: ReassemblyCommand): ReassemblyState {
-  const next = reduceInner(state, cmd);
-  if (next === state) return state;
+  const inner = reduceInner(state, cmd);
+  if (inner === state) return state;
+  const next = cmd.type.startsWith('direct/') ? inner : followRecord(state, inner);
   const a = state.doc;
   const b = next.doc;
   if (a.panes !== b.panes || a.pairs !== b.pairs || a.poses !== b.poses || a.groups !== b.groups || a.removed !== b.removed) {

@@ -1,7 +1,8 @@
 // The alignment result: what the engine answers, the request it answers (a result is for the
 // input and the pane objects it was asked for), the poses it puts B's group at, its error
 // against the reference assembly (training scenes), and whether it can be validated.
-import { alignable, membersOf, objectsKey } from './doc';
+import { posesAt } from './direct';
+import { alignable, objectsKey } from './doc';
 import { invert, multiply, poseError, type Matrix, type PoseError } from './math';
 import type { ReassemblyState } from './state';
 
@@ -38,13 +39,7 @@ export interface ResultState extends AlignOutcome {
 
 /** The pose at which the result pane shows member `m` of B's group: `P_a T P_b⁻¹ P_m`. */
 export function resultPoses(state: ReassemblyState): Record<string, Matrix> | null {
-  const r = state.result;
-  const { doc } = state;
-  if (!r || doc.panes.left === null || doc.panes.right === null) return null;
-  const move = multiply(multiply(doc.poses[doc.panes.left], r.transform), invert(doc.poses[doc.panes.right]));
-  const out: Record<string, Matrix> = {};
-  for (const m of membersOf(doc, doc.panes.right)) out[m] = multiply(move, doc.poses[m]);
-  return out;
+  return state.result ? posesAt(state.doc, state.result.transform) : null;
 }
 
 /** The error of the result against the reference assembly, when both fragments have one. */

@@ -49,6 +49,18 @@ export interface ReassemblySnapshot {
   curvature: { on: boolean; scale: number };
   similar: SimilarQuery | null;
   cameras: Record<PaneView, CameraState>;
+  /** The tangible mode: `handPose` and the preview's `transform` are B into A's frame (row-major
+   * 4×4); `clutch` true while engaged; `behind`: hand poses moved since the preview's. */
+  direct: {
+    on: boolean;
+    clutch: boolean;
+    preview: { transform: Matrix; rms: number; support: number; behind: number } | null;
+    handPose: Matrix | null;
+    /** Hand poses so far, the latest the magnet answered, and moves ignored (clutch released). */
+    moves: number;
+    answered: number;
+    ignored: number;
+  };
   latencies: number[];
   superseded: number;
   stale: number;
@@ -109,6 +121,15 @@ export function reassemblySnapshot(state: ReassemblyState): ReassemblySnapshot {
     curvature: { on: state.curvature.on, scale: state.curvature.scale },
     similar: state.similar,
     cameras: state.cameras,
+    direct: {
+      on: state.direct.on,
+      clutch: state.direct.clutch,
+      preview: state.direct.preview ? { transform: state.direct.preview.transform, rms: state.direct.preview.rms, support: state.direct.preview.support, behind: state.direct.seq - state.direct.preview.seq } : null,
+      handPose: state.direct.handPose,
+      moves: state.direct.seq,
+      answered: state.direct.answered,
+      ignored: state.direct.ignored,
+    },
     latencies: state.latencies,
     superseded: state.superseded,
     stale: state.stale,

@@ -5,6 +5,7 @@
 // (camera.ts) and the view toggles. Plain JSON, reduced by a pure function (commands.ts); no
 // DOM, no three.js, no wasm.
 import { defaultCamera, type CameraState } from './camera';
+import { initialDirect, type DirectState } from './direct';
 import type { Doc } from './doc';
 import type { Matrix, Vec3 } from './math';
 import type { ResultState } from './result';
@@ -67,6 +68,8 @@ export interface ReassemblyState {
   curvature: { on: boolean; scale: number; chosen?: boolean };
   /** GLS aid: the similarity query across the panes' fragments (a long-press on a surface), or null. */
   similar: SimilarQuery | null;
+  /** The tangible mode in the result pane (direct.ts). */
+  direct: DirectState;
   /** Result latencies (ms) measured so far, the latest last (at most LATENCY_SAMPLES). */
   latencies: number[];
   /** Alignment requests superseded before they were sent, and results dropped as stale. */
@@ -129,6 +132,7 @@ export function initialReassembly(): ReassemblyState {
     training: true,
     curvature: { on: false, scale: DEFAULT_CURVATURE_SCALE },
     similar: null,
+    direct: initialDirect(),
     latencies: [],
     superseded: 0,
     stale: 0,

@@ -1,6 +1,6 @@
 // The main-thread side of the reassembly workers: promises for their requests, and the
 // coalesced alignment (at most one in flight, the latest input wins; coalesce.ts).
-import { reassemblyTransferables, type GeneratedFragment, type ReassemblyReply, type ReassemblyRequest } from './protocol';
+import { reassemblyTransferables, type GeneratedFragment, type ReassemblyReply, type ReassemblyRequest, type SnapOutcome } from './protocol';
 import { latestWins, type Coalescer, type Delivery } from '../coalesce';
 import type { AlignObject, AlignRequest } from '../../app/reassembly/align';
 import type { AlignOutcome } from '../../app/reassembly/result';
@@ -95,12 +95,24 @@ export interface ReassemblyEngine {
   prepare(object: AlignObject): Promise<number>;
   /** Submits an alignment; answers come to `onAnswer`, coalesced (see coalesce.ts). */
   align(request: AlignRequest, changedAt: number): void;
+  /** Submits a hand pose for the magnet; answers come to `onSnap`, coalesced like alignments. */
+  snap(request: SnapRequest, changedAt: number): void;
   terminate(): void;
+}
+
+/** A hand pose of the tangible mode: `hand` (B into A) numbered `seq` for the objects of `objects`. */
+export interface SnapRequest {
+  seq: number;
+  objects: string;
+  left: AlignObject;
+  right: AlignObject;
+  hand: number[];
 }
 
 export function startReassemblyEngine(
   onAnswer: (d: Delivery<AlignRequest, AlignAnswer>) => void,
   onSuperseded: () => void = () => undefined,
+  onSnap: (d: Delivery<SnapRequest, SnapOutcome>) => void = () => undefined,
 ): ReassemblyEngine {
   const main = channel('pharos-aligner');
   const coalescer: Coalescer<AlignRequest> = latestWins<AlignRequest, AlignAnswer>(
@@ -112,6 +124,14 @@ export function startReassemblyEngine(
     },
     onAnswer,
     onSuperseded,
+  );
+  const snaps = latestWins<SnapRequest, SnapOutcome>(
+    async (req) => {
+      const r = await main.call({ type: 'snap', left: req.left, right: req.right, hand: req.hand });
+      if (r.type !== 'snapped') throw new Error(`unexpected reply ${r.type}`);
+      return r.outcome;
+    },
+    onSnap,
   );
   let parser: Channel | null = null;
   return {
@@ -171,6 +191,7 @@ export function startReassemblyEngine(
       return r.ms;
     },
     align: (request, changedAt) => coalescer.submit(request, changedAt),
+    snap: (request, changedAt) => snaps.submit(request, changedAt),
     terminate: () => main.terminate(),
   };
 }

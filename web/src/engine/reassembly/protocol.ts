@@ -19,6 +19,8 @@ export type ReassemblyRequest =
   /** A point file (a shared scene's PLY): its points and normals (estimated when it has none). */
   | { id: number; type: 'parse'; name: string; bytes: Uint8Array }
   | { id: number; type: 'align'; left: AlignObject; right: AlignObject; taps: Float64Array }
+  /** The tangible mode's magnet: the ICP from a hand pose (B into A, row-major 4×4). */
+  | { id: number; type: 'snap'; left: AlignObject; right: AlignObject; hand: number[] }
   /** κ·t of every point of a fragment at scale t (GLS, gls-wasm's Analyzer). */
   | { id: number; type: 'curvature'; fragment: string; t: number }
   /** Similarity query: D from `point` of `fragment` to every point of each of `fragments`, at `scales`. */
@@ -61,7 +63,22 @@ export type ReassemblyReply =
       /** Time spent preparing group objects for this request (0 when cached). */
       prepareMs: number;
     }
+  | { id: number; type: 'snapped'; outcome: SnapOutcome }
   | { id: number; type: 'error'; error: string };
+
+/** What the worker answers for a hand pose (gls-wasm's SnapResult). */
+export interface SnapOutcome {
+  /** Where the ICP went from the hand pose (B into A, row-major 4×4). */
+  transform: number[];
+  /** RMS of the last ICP pairs, −1 when none. */
+  rms: number;
+  /** Share of B's points touching A at that pose. */
+  support: number;
+  penetration: number;
+  /** Offered as the snap (enough support, within reach of the hand). */
+  snapped: boolean;
+  ms: number;
+}
 
 /** The buffers of a message, to pass as the transfer list of `postMessage`. */
 export function reassemblyTransferables(msg: ReassemblyRequest | ReassemblyReply): ArrayBuffer[] {

@@ -128,6 +128,16 @@ function handle(req: ReassemblyRequest): ReassemblyReply {
     case 'prepare':
       if (!aligner) throw new Error('no fragments were added');
       return { id: req.id, type: 'prepared', ms: prepare(req.object) };
+    case 'snap': {
+      if (!aligner) throw new Error('no fragments were added');
+      prepare(req.left);
+      prepare(req.right);
+      const t0 = performance.now();
+      const r = aligner.snap(req.left.key, req.right.key, new Float64Array(req.hand));
+      const outcome = { transform: Array.from(r.transform), rms: r.rms, support: r.support, penetration: r.penetration, snapped: r.snapped, ms: performance.now() - t0 };
+      r.free();
+      return { id: req.id, type: 'snapped', outcome };
+    }
     case 'align': {
       if (!aligner) throw new Error('no fragments were added');
       const prepareMs = prepare(req.left) + prepare(req.right);

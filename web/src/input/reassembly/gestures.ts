@@ -11,13 +11,15 @@
 // completes the open pair); a tap on a marker selects it; dragging a marker slides it along
 // the surface; a long-press on a marker deletes it; a long-press on the surface elsewhere runs
 // the similarity query from that point (`onSurfacePress`), or clears the one shown. The
-// result pane orbits, zooms and pans.
+// result pane orbits, zooms and pans; with Direct on, its gestures move B instead
+// (direct-gestures.ts).
 import Hammer from 'hammerjs';
 import type { Anchor } from '../../app/reassembly/doc';
 import type { PaneView, Side } from '../../app/reassembly/state';
 import type { ReassemblyStore } from '../../app/reassembly/commands';
 import type { Vec3 } from '../../app/reassembly/math';
 import { preventNativeGestures } from '../no-fling';
+import { directGestures } from './direct-gestures';
 
 export interface PanePicker {
   pick(side: Side, clientX: number, clientY: number): Anchor | null;
@@ -32,6 +34,8 @@ export const LONG_PRESS_MS = 550;
 export const TAP_MS = 350;
 export const DOUBLE_TAP_MS = 280;
 const SLOP = 8;
+/** The wheel's pause that ends a Direct move in depth. */
+const WHEEL_RELEASE_MS = 300;
 const DOUBLE_TAP_SLOP = 24;
 
 export function attachPaneGestures(
@@ -51,6 +55,9 @@ export function attachPaneGestures(
   mc.add([pan2, pinch, pan1]);
 
   const dispatch = store.dispatch;
+  const direct = view === 'result' ? directGestures(store, element) : null;
+  /** A Direct gesture moved B: its end lets go. */
+  let handMoved = false;
   // Taps, double taps and long-presses are told apart here from the input events' own time
   // stamps, not by Hammer's Tap and Press: those time the gesture when they process it, and
   // on a busy main thread (a software-rendered frame, a queued alignment) a quick tap is
@@ -63,6 +70,10 @@ export function attachPaneGestures(
   mc.on('hammer.input', (e: HammerInput) => {
     const t = (e.srcEvent as Event).timeStamp;
     if (e.isFirst) held = { at: t, x: e.center.x, y: e.center.y, far: false, single: true };
+    if (e.isFinal && handMoved && direct) {
+      handMoved = false;
+      direct.release();
+    }
     if (!held) return;
     if (e.pointers.length > 1) held.single = false;
     if (Math.hypot(e.center.x - held.x, e.center.y - held.y) > SLOP) held.far = true;
@@ -89,7 +100,7 @@ export function attachPaneGestures(
   mc.on('panstart twopanstart pinchstart', () => {
     if (held) held.far = true;
   });
-  let mode: 'orbit' | 'pan' | 'marker' | null = null;
+  let mode: 'orbit' | 'pan' | 'marker' | 'hand' | 'tumble' | null = null;
   let dragPair: number | null = null;
   let dragStarted = false;
   let last = { x: 0, y: 0 };
@@ -108,7 +119,9 @@ export function attachPaneGestures(
       moveMarker(e, 'start');
     } else {
       const src = e.srcEvent as PointerEvent | MouseEvent;
-      mode = 'shiftKey' in src && src.shiftKey ? 'pan' : 'orbit';
+      const shift = 'shiftKey' in src && src.shiftKey;
+      if (direct?.active()) mode = shift ? 'tumble' : 'hand';
+      else mode = shift ? 'pan' : 'orbit';
     }
   });
 
@@ -126,7 +139,10 @@ export function attachPaneGestures(
     const dx = e.deltaX - last.x;
     const dy = e.deltaY - last.y;
     last = { x: e.deltaX, y: e.deltaY };
-    if (mode === 'pan') dispatch({ type: 'camera/pan', view, fx: dx / heightOf(), fy: dy / heightOf() });
+    if ((mode === 'hand' || mode === 'tumble') && direct) {
+      handMoved = true;
+      direct.drag(dx, dy, mode === 'tumble');
+    } else if (mode === 'pan') dispatch({ type: 'camera/pan', view, fx: dx / heightOf(), fy: dy / heightOf() });
     else if (mode === 'orbit') dispatch({ type: 'camera/orbit', view, dYaw: -dx * ORBIT_PER_PIXEL, dPitch: dy * ORBIT_PER_PIXEL });
   });
   mc.on('panend pancancel', (e: HammerInput) => {
@@ -137,15 +153,33 @@ export function attachPaneGestures(
 
   let lastTwo = { x: 0, y: 0 };
   let lastScale = 1;
+  let lastRotation = 0;
   mc.on('twopanstart', () => (lastTwo = { x: 0, y: 0 }));
   mc.on('twopanmove', (e: HammerInput) => {
-    dispatch({ type: 'camera/pan', view, fx: (e.deltaX - lastTwo.x) / heightOf(), fy: (e.deltaY - lastTwo.y) / heightOf() });
+    const dx = e.deltaX - lastTwo.x;
+    const dy = e.deltaY - lastTwo.y;
     lastTwo = { x: e.deltaX, y: e.deltaY };
+    if (direct?.active()) {
+      handMoved = true;
+      direct.drag(dx, dy, true);
+    } else dispatch({ type: 'camera/pan', view, fx: dx / heightOf(), fy: dy / heightOf() });
   });
-  mc.on('pinchstart', () => (lastScale = 1));
+  mc.on('pinchstart', (e: HammerInput) => {
+    lastScale = 1;
+    lastRotation = e.rotation;
+  });
   mc.on('pinchmove', (e: HammerInput) => {
-    if (e.scale > 0) dispatch({ type: 'camera/zoom', view, factor: e.scale / lastScale });
+    if (direct?.active()) {
+      // Hammer's rotation: degrees, clockwise on the screen, in (−180, 180]
+      let turn = e.rotation - lastRotation;
+      if (turn > 180) turn -= 360;
+      if (turn < -180) turn += 360;
+      handMoved = true;
+      direct.twist((turn * Math.PI) / 180);
+      if (e.scale > 0) direct.depth(e.scale / lastScale);
+    } else if (e.scale > 0) dispatch({ type: 'camera/zoom', view, factor: e.scale / lastScale });
     lastScale = e.scale;
+    lastRotation = e.rotation;
   });
 
   function tap(x: number, y: number): void {
@@ -181,13 +215,23 @@ export function attachPaneGestures(
     if (anchor && onSurfacePress) onSurfacePress(side, anchor);
   }
 
+  // The wheel in Direct mode moves B in depth; a pause of the wheel lets go.
+  let wheelRelease: ReturnType<typeof setTimeout> | null = null;
   const onWheel = (e: WheelEvent) => {
     e.preventDefault();
-    dispatch({ type: 'camera/zoom', view, factor: Math.exp(-e.deltaY * 0.0015) });
+    const factor = Math.exp(-e.deltaY * 0.0015);
+    if (!direct?.active()) return dispatch({ type: 'camera/zoom', view, factor });
+    direct.depth(factor);
+    if (wheelRelease !== null) clearTimeout(wheelRelease);
+    wheelRelease = setTimeout(() => {
+      wheelRelease = null;
+      direct.release();
+    }, WHEEL_RELEASE_MS);
   };
   element.addEventListener('wheel', onWheel, { passive: false });
   return () => {
     if (pendingTap !== null) clearTimeout(pendingTap);
+    if (wheelRelease !== null) clearTimeout(wheelRelease);
     releaseTouch();
     element.removeEventListener('wheel', onWheel);
     mc.destroy();
@@ -265,6 +309,8 @@ export interface ToolbarActions {
   demo?(): void;
   /** "Remove fragment". */
   remove?(): void;
+  /** "Pair a phone". */
+  pairPhone?(): void;
   /** The curvature slider's value to a scale. */
   sliderToScale(v: number): number;
 }
@@ -305,6 +351,10 @@ export function attachToolbar(buttons: Record<string, HTMLButtonElement>, store:
     ['training', () => d({ type: 'view/training', on: !store.getState().training })],
     ['curvature', () => d({ type: 'view/curvature', on: !store.getState().curvature.on })],
     ['clearSimilar', () => d({ type: 'view/similar', similar: null })],
+    ['direct', () => d({ type: 'direct/toggle', on: !store.getState().direct.on })],
+    ['acceptSnap', () => d({ type: 'direct/accept' })],
+    ['clutch', () => d({ type: 'direct/clutch', engaged: !store.getState().direct.clutch })],
+    ['pairPhone', () => actions.pairPhone?.()],
     ['export', () => actions.export()],
     ['demo', () => actions.demo?.()],
     ['remove', () => actions.remove?.()],
@@ -333,4 +383,41 @@ export function attachToolbar(buttons: Record<string, HTMLButtonElement>, store:
     curvatureScale?.removeEventListener('change', onScale);
     window.removeEventListener('keydown', onKey);
   };
+}
+
+/**
+ * The clutch margins of the result pane (Direct): while a finger holds one, the clutch is
+ * released (the other hand re-grips without moving B); lifting it engages the clutch again.
+ * The margin takes its touches itself, so they never reach the pane's gestures.
+ */
+export function attachClutchMargins(margins: HTMLElement[], store: ReassemblyStore): () => void {
+  const held = new Set<number>();
+  const offs = margins.map((m) => {
+    const down = (e: PointerEvent) => {
+      e.stopPropagation();
+      e.preventDefault();
+      m.setPointerCapture?.(e.pointerId);
+      held.add(e.pointerId);
+      m.classList.add('held');
+      store.dispatch({ type: 'direct/clutch', engaged: false });
+    };
+    const up = (e: PointerEvent) => {
+      if (!held.delete(e.pointerId)) return;
+      e.stopPropagation();
+      m.classList.remove('held');
+      if (held.size === 0) store.dispatch({ type: 'direct/clutch', engaged: true });
+    };
+    const stop = (e: Event) => e.stopPropagation();
+    m.addEventListener('pointerdown', down);
+    m.addEventListener('pointerup', up);
+    m.addEventListener('pointercancel', up);
+    m.addEventListener('touchstart', stop);
+    return () => {
+      m.removeEventListener('pointerdown', down);
+      m.removeEventListener('pointerup', up);
+      m.removeEventListener('pointercancel', up);
+      m.removeEventListener('touchstart', stop);
+    };
+  });
+  return () => offs.forEach((f) => f());
 }

@@ -8,6 +8,8 @@ export const TINT = {
   a: 0xe3cfa6,
   /** B, the right pane's object (moved onto A). */
   b: 0x9cc3f0,
+  /** B's snap preview in Direct mode (semi-transparent). */
+  ghost: 0x8fe39a,
   contact: 0xffd400,
   ground: 0x1b2430,
 };

@@ -15,8 +15,8 @@ export interface ScreenPoint {
   y: number;
 }
 
-/** A, the left pane's object (fixed in the result), or B, the right pane's (moved onto A). */
-export type Role = 'a' | 'b';
+/** A, the left pane's object (fixed in the result), B, the right pane's (moved onto A), or B's snap preview (Direct). */
+export type Role = 'a' | 'b' | 'ghost';
 
 export interface Pane {
   name: PaneView;
@@ -87,7 +87,7 @@ export function objectFor(view: Pane, data: FragmentData, role: Role): THREE.Poi
       spacing *= Math.sqrt(count / RESULT_POINTS);
       data.derived.push(geometry);
     }
-    o = new THREE.Points(geometry, splatMaterial({ tint: role === 'a' ? TINT.a : TINT.b, spacing }));
+    o = new THREE.Points(geometry, splatMaterial({ tint: TINT[role], spacing }));
     o.userData.fragment = fragment;
     o.frustumCulled = false;
     view.objects.set(key, o);

@@ -11,6 +11,7 @@ import { FOV_DEG, viewRadius } from '../../app/reassembly/camera';
 import type { ReassemblyStore } from '../../app/reassembly/commands';
 import { type Anchor, membersOf } from '../../app/reassembly/doc';
 import type { Matrix, Vec3 } from '../../app/reassembly/math';
+import { posesAt } from '../../app/reassembly/direct';
 import { resultPoses } from '../../app/reassembly/result';
 import type { PaneView, ReassemblyState, Side } from '../../app/reassembly/state';
 import { createFragmentData, type FragmentBuffers, type FragmentData, fileIndexOf, setCurvature, setSimilar } from './fragments';
@@ -21,6 +22,9 @@ import { pixelScale, setOpacity } from './points-material';
 import { createResultScenery } from './result-view';
 
 export type { FragmentBuffers } from './fragments';
+
+/** Opacity of the snap preview (Direct). */
+const PREVIEW_OPACITY = 0.4;
 export type { ScreenPoint } from './pane';
 
 export interface ReassemblyViews {
@@ -41,6 +45,8 @@ export interface ReassemblyViews {
   screenPosition(view: PaneView, fragment: string, point: number): ScreenPoint | null;
   /** Called after the result view has drawn the result of `input`. */
   onResultDrawn(listener: (input: number) => void): void;
+  /** Called after the result view has drawn Direct's hand pose number `seq`. */
+  onHandDrawn(listener: (seq: number) => void): void;
   /** Typical distance between neighbouring points of a fragment. */
   spacing(fragment: string): number;
   /** The GLS aid: per point κ·t of a fragment (NaN where undefined), or null to drop it. */
@@ -53,6 +59,7 @@ export interface ReassemblyViews {
 export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, store: ReassemblyStore): ReassemblyViews {
   const fragments = new Map<string, FragmentData>();
   const resultListeners: ((input: number) => void)[] = [];
+  const handListeners: ((seq: number) => void)[] = [];
   const pixelRatio = Math.min(window.devicePixelRatio || 1, 1.5);
 
   const views = {} as Record<PaneView, Pane>;
@@ -77,7 +84,8 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       m.uniforms.pxScale.value = px;
       m.uniforms.useKt.value = s.curvature.on && data.hasKt ? 1 : 0;
       setOpacity(m, opacity);
-      view.placed.set(fragment, pose);
+      // the snap preview is drawn, not placed: picking and screen positions see B where the hand is
+      if (role !== 'ghost') view.placed.set(fragment, pose);
     };
     if (view.name === 'left' || view.name === 'right') {
       const f = s.doc.panes[view.name];
@@ -86,10 +94,14 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       const opacity = s.transparent ? 0.45 : 1;
       const a = s.doc.panes.left;
       if (a !== null) for (const m of membersOf(s.doc, a)) show(m, 'a', s.doc.poses[m], opacity);
-      const posed = resultPoses(s);
+      // Direct: B where the hand holds it, and the snap preview semi-transparent
+      const hand = s.direct.on ? s.direct.handPose : null;
+      const posed = hand ? posesAt(s.doc, hand) : resultPoses(s);
       if (posed) for (const [m, pose] of Object.entries(posed)) show(m, 'b', pose, opacity);
+      const preview = hand && s.direct.preview ? posesAt(s.doc, s.direct.preview.transform) : null;
+      if (preview) for (const [m, pose] of Object.entries(preview)) show(m, 'ghost', pose, PREVIEW_OPACITY);
       result.syncGround(view);
-      result.syncContact(posed !== null, a !== null ? s.doc.poses[a] : null);
+      result.syncContact(posed !== null && hand === null, a !== null ? s.doc.poses[a] : null);
     }
     placeCamera(view, s.cameras[view.name], viewRadius(s, view.name));
     view.scene.updateMatrixWorld();
@@ -117,6 +129,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       }
       if (view.name !== 'result') markers.sync(view, view.name, s);
       else if (draw && s.result && s.result.latencyMs === null) for (const l of resultListeners) l(s.result.input);
+      if (view.name === 'result' && draw && s.direct.on) for (const l of handListeners) l(s.direct.seq);
     }
     if (Object.values(views).every((v) => v.drawn)) resolveFirst();
   }
@@ -149,6 +162,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
     const resultChanged = s.result !== prev.result && !(s.result && prev.result && s.result.input === prev.result.input && s.result.transform === prev.result.transform);
     if (shared || s.doc.panes !== prev.doc.panes || resultChanged || s.cameras.result !== prev.cameras.result || s.transparent !== prev.transparent) request('result');
     if (s.curvature.on !== prev.curvature.on) request('left', 'right', 'result');
+    if (s.direct !== prev.direct) request('result');
   });
   const observer = new ResizeObserver(() => request('left', 'right', 'result'));
   for (const v of Object.values(views)) observer.observe(v.element);
@@ -222,6 +236,9 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
     },
     onResultDrawn(listener) {
       resultListeners.push(listener);
+    },
+    onHandDrawn(listener) {
+      handListeners.push(listener);
     },
     spacing: (fragment) => fragments.get(fragment)?.spacing ?? 1,
     setCurvature(fragment, values) {

@@ -34,6 +34,8 @@ export interface ReassemblyLayout {
   strip: HTMLElement;
   panes: Record<PaneView, HTMLElement>;
   buttons: Record<ButtonName, HTMLButtonElement>;
+  /** The result pane's margins that release the clutch while held (Direct). */
+  clutchMargins: HTMLElement[];
   /** The curvature scale slider (0..SLIDER_STEPS, geometric between the app's bounds). */
   curvatureScale: HTMLInputElement;
   /** A short status next to the slider (e.g. while κ·t is computed). */
@@ -57,7 +59,7 @@ export interface ReassemblyLayout {
   dispose(): void;
 }
 
-export type ButtonName = 'open' | 'demo' | 'undo' | 'redo' | 'validate' | 'deletePair' | 'ungroup' | 'remove' | 'transparent' | 'training' | 'curvature' | 'clearSimilar' | 'export';
+export type ButtonName = 'open' | 'demo' | 'undo' | 'redo' | 'validate' | 'deletePair' | 'ungroup' | 'remove' | 'transparent' | 'training' | 'curvature' | 'clearSimilar' | 'export' | 'direct' | 'acceptSnap' | 'clutch' | 'pairPhone';
 
 /** The files the page opens (the file input's accept list). */
 export const FRAGMENT_FILES = '.ply,.obj,.stl,.xyz,.txt,.pts,.asc,.xyzn,.xyzrgb,.csv';
@@ -79,6 +81,10 @@ const BUTTONS: { name: ButtonName; label: string; title: string; toggle?: boolea
   { name: 'training', label: 'Training', title: 'Show the error against the reference assembly', toggle: true },
   { name: 'curvature', label: 'Curvature', title: 'Colour the fragments by curvature (GLS κ·t) at the chosen scale', toggle: true },
   { name: 'clearSimilar', label: 'Clear similar', title: 'Clear the points highlighted by the similarity query (long-press a fragment’s surface to run one)' },
+  { name: 'direct', label: 'Direct', title: 'Move B by hand in the result pane (drag, twist, two-finger drag, pinch; mouse: drag, shift-drag, wheel); it snaps where it fits', toggle: true },
+  { name: 'acceptSnap', label: 'Accept snap', title: 'Put B at the snapped pose shown semi-transparent (Undo takes it back)' },
+  { name: 'clutch', label: 'Clutch', title: 'Engaged: moves drive B; released: re-grip without moving it (or hold a pane margin with the other hand)', toggle: true },
+  { name: 'pairPhone', label: 'Pair a phone', title: 'Use a phone as the fragment in your hand: it turns B as you turn it' },
   { name: 'export', label: 'Export', title: 'Download the assembly: a 4×4 matrix per fragment, a JSON, a merged PLY (one ZIP)' },
 ];
 
@@ -152,6 +158,10 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
   const gaugeText = el('div', 'gauge-text');
   gauge.append(gaugeBar, gaugeText);
   panes.result.append(gauge);
+  // Direct: the magnet's state, and the margins a second hand holds to release the clutch
+  const snapLine = el('div', 'snap-line', { role: 'status', 'aria-label': 'Snap' });
+  const margins = [el('div', 'clutch-margin clutch-margin-left', { 'aria-hidden': 'true' }), el('div', 'clutch-margin clutch-margin-right', { 'aria-hidden': 'true' })];
+  panes.result.append(snapLine, ...margins);
 
   const toolbar = el('div', 'toolbar', { role: 'toolbar', 'aria-label': 'Reassembly controls' });
   for (const b of BUTTONS) {
@@ -241,7 +251,7 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
     }
     const r = s.result;
     const snap = r ? reassemblySnapshot(s).result : null;
-    labels.result.textContent = r ? `Result · ${r.method === 'horn' ? 'Horn' : 'normals'} + ICP` : 'Result';
+    labels.result.textContent = s.direct.on ? 'Result · Direct: B in your hand' : r ? `Result · ${r.method === 'horn' ? 'Horn' : 'normals'} + ICP` : 'Result';
     if (r) {
       const scale = 2 * r.dT;
       const frac = r.rms < 0 ? 1 : Math.min(1, r.rms / scale);
@@ -273,6 +283,20 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
     buttons.export.disabled = s.status !== 'ready';
     buttons.curvature.setAttribute('aria-pressed', String(s.curvature.on));
     buttons.clearSimilar.hidden = s.similar === null;
+    const d = s.direct;
+    buttons.direct.setAttribute('aria-pressed', String(d.on));
+    buttons.clutch.setAttribute('aria-pressed', String(d.on && d.clutch));
+    buttons.clutch.disabled = !d.on;
+    buttons.acceptSnap.disabled = !d.on || d.preview === null;
+    buttons.acceptSnap.hidden = !d.on;
+    buttons.clutch.hidden = !d.on;
+    for (const m of margins) m.hidden = !d.on;
+    snapLine.hidden = !d.on;
+    if (d.on) {
+      const p = d.preview;
+      snapLine.textContent = d.handPose === null ? 'Direct · put fragments in both panes' : !d.clutch ? 'Direct · clutch released: moves do not move B' : p ? `Snap · RMS ${p.rms < 0 ? '—' : `${rmsText(p.rms)} ${unit(s)}`} · contact ${(100 * p.support).toFixed(1)} %` : 'Direct · no snap here';
+      snapLine.classList.toggle('snapped', p !== null);
+    }
     curvatureBox.hidden = !s.curvature.on;
     const size = curvatureSize(s);
     if (document.activeElement !== curvatureScale) curvatureScale.value = String(scaleToSlider(s.curvature.scale, size));
@@ -317,6 +341,7 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
       s.training !== prev.training ||
       s.curvature !== prev.curvature ||
       s.similar !== prev.similar ||
+      s.direct !== prev.direct ||
       s.past !== prev.past
     )
       paint(s);
@@ -333,6 +358,7 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
     strip,
     panes,
     buttons,
+    clutchMargins: margins,
     curvatureScale,
     share,
     fileInput,
