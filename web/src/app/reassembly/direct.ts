@@ -103,7 +103,7 @@ export function releaseHand(state: ReassemblyState): ReassemblyState {
   if (d.answered < d.seq) return { ...state, direct: { ...d, releasing: true } };
   if (d.preview && d.preview.seq === d.seq) return commit(state, d.preview.transform);
   const recorded = recordedRelative(state.doc);
-  if (recorded && recorded.every((v, k) => v === (d.handPose as Matrix)[k])) return state;
+  if (recorded?.every((v, k) => v === (d.handPose as Matrix)[k])) return state;
   return commit(state, d.handPose);
 }
 

@@ -419,5 +419,7 @@ export function attachClutchMargins(margins: HTMLElement[], store: ReassemblySto
       m.removeEventListener('touchstart', stop);
     };
   });
-  return () => offs.forEach((f) => f());
+  return () => {
+    for (const off of offs) off();
+  };
 }
