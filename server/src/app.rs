@@ -1,4 +1,5 @@
-//! The axum application: `/api` and `/api/...` go to [`crate::api`] (run on tokio's blocking
+//! The axum application: `/api/prop/{session}` to the prop relay ([`crate::prop`], a
+//! WebSocket, async), `/api` and `/api/...` to [`crate::api`] (run on tokio's blocking
 //! threads, at most `max_connections` at once), `/ca.crt` and `/connect` to
 //! [`crate::connect`] (with `--https`), everything else to [`crate::site`].
 //!
@@ -8,7 +9,8 @@
 //! ([`guard`]); a timeout between two pieces of a request body.
 use crate::api::reply::{json_error, with_body, ApiRequest, SetHeader};
 use crate::api::{self, Api};
-use crate::connect::{without_https_page, Connect};
+use crate::connect::{qr_svg, without_https_page, Connect};
+use crate::prop::{session_of, PropHub};
 use crate::site::Site;
 use crate::Config;
 use axum::body::Body;
@@ -48,6 +50,7 @@ pub struct App {
     /// API requests worked on at once.
     permits: Arc<Semaphore>,
     connect: Option<Connect>,
+    prop: PropHub,
 }
 
 impl App {
@@ -59,7 +62,7 @@ impl App {
             None => None,
         };
         let permits = Arc::new(Semaphore::new(config.max_connections.max(1)));
-        Ok(App { site, api, permits, connect: config.connect.clone() })
+        Ok(App { site, api, permits, connect: config.connect.clone(), prop: PropHub::default() })
     }
 
     pub fn site(&self) -> &Site {
@@ -114,6 +117,14 @@ fn is_api(path: &str) -> bool {
 
 async fn dispatch(State(app): State<Arc<App>>, req: Request) -> Response {
     let path = req.uri().path();
+    if let Some(rest) = session_of(path) {
+        if let Some(session) = rest.strip_suffix("/qr.svg") {
+            return prop_qr(session, req.uri().query().unwrap_or(""));
+        }
+        // (the request moves into the relay: the name is copied out of its path first)
+        let session = rest.to_owned();
+        return app.prop.respond(&session, req).await;
+    }
     if is_api(path) {
         return api_call(app, req).await;
     }
@@ -144,6 +155,27 @@ async fn dispatch(State(app): State<Arc<App>>, req: Request) -> Response {
         };
     }
     app.site.respond(req).await
+}
+
+/// `GET /api/prop/{session}/qr.svg?url=U`: the QR code of the phone page's address `U` (an
+/// http(s) URL ending in `/prop/{session}`, as the tablet page sees its own origin), so the
+/// pairing works offline.
+fn prop_qr(session: &str, query: &str) -> Response {
+    let url = query
+        .split('&')
+        .find_map(|kv| kv.strip_prefix("url="))
+        .and_then(crate::site::percent_decode);
+    match url {
+        Some(u)
+            if (u.starts_with("http://") || u.starts_with("https://"))
+                && u.len() <= 512
+                && u.ends_with(&format!("/prop/{session}")) =>
+        {
+            with_body(200, "image/svg+xml", Body::from(qr_svg(&u)))
+                .with_header("Cache-Control", "no-cache")
+        }
+        _ => json_error(400, "url: the phone page's http(s) address, ending in /prop/{session}"),
+    }
 }
 
 /// What hyper accepts but this server refuses, answered as the API answers (JSON), with the

@@ -23,6 +23,7 @@ pub mod api;
 pub mod app;
 pub mod connect;
 pub mod ids;
+pub mod prop;
 pub mod serve;
 pub mod site;
 pub mod storage;
