@@ -71,7 +71,9 @@ export interface ReassemblyState {
     moves: number;
     answered: number;
     ignored: number;
+    aTurn: Matrix;
   };
+  prop: { session: string | null; phones: number; latencyMs: { p50: number | null; p95: number | null }; parts: { relayMs: number | null; drawMs: number | null }; readings: number; samples: number };
   similar: { pane: 'left' | 'right'; fragment: string; point: number; status: 'computing' | 'done' | 'failed'; count: { left: number; right: number } | null; threshold: number | null; ms: number | null } | null;
 }
 

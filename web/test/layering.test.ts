@@ -32,7 +32,7 @@ function importsOf(code: string): string[] {
  * folders analysis/ and reassembly/ at the root) is the composition root, 'root'. */
 const LAYERS = ['app', 'engine', 'render', 'input', 'ui', 'share'];
 /** The page folders: inside each layer (app/analysis/, render/reassembly/, …) and at the root. */
-const PAGES = ['analysis', 'reassembly'];
+const PAGES = ['analysis', 'reassembly', 'prop'];
 
 interface Place {
   /** 'app', 'engine', 'render', 'input', 'ui', 'share', 'pkg' (the wasm package) or 'root'. */

@@ -24,6 +24,7 @@ import { createReassemblyLayout, sliderToScale } from '../ui/reassembly/layout';
 import { mountFragmentImport } from '../ui/reassembly/import';
 import { DEFAULT_POINT_BUDGET, drawOrder, seedOf } from '../app/reassembly/decimate';
 import { removalTarget } from '../app/reassembly/assembly';
+import { createPropHost, type PropState } from './prop-host';
 import './reassembly.css';
 
 /** Points per demo fragment: `pharos demo reassembly`'s default, so point indices match it. */
@@ -43,6 +44,9 @@ export interface ReassemblyPageState extends ReassemblySnapshot {
   /** Every file opened on this page: its fragment (null when it failed), points, and the time
    * from the start of reading it to its fragment prepared for matching (ms). */
   imports: { file: string; fragment: string | null; points: number; normals: 'file' | 'estimated' | null; ms: number; error: string | null }[];
+  /** The phone prop (prop-host.ts): the session's code, the phones in it, the latency from a
+   * phone's reading to the result pane's frame that drew it. */
+  prop: PropState;
   latency: {
     count: number;
     p50: number | null;
@@ -210,6 +214,8 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
     engine.snap({ seq: d.seq, objects: d.objects, left: { key: a.key, members: a.members, toFrame: a.toFrame }, right: { key: b.key, members: b.members, toFrame: b.toFrame }, hand: d.handPose }, performance.now());
   });
   attachClutchMargins(layout.clutchMargins, store);
+  const prop = createPropHost(store, layout.share);
+  views.onHandDrawn((seq) => prop.drawn(seq));
   views.onResultDrawn((input) => {
     const t = changedAt.get(input);
     if (t === undefined) return;
@@ -320,6 +326,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
   attachToolbar(layout.buttons, store, {
     sliderToScale: (v) => sliderToScale(v, curvatureSize(store.getState())),
     demo: () => showDemo(),
+    pairPhone: () => prop.pair(),
     remove() {
       const f = removalTarget(store.getState().doc);
       if (f !== null) store.dispatch({ type: 'fragment/remove', fragment: f });
@@ -553,6 +560,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
         ...snap,
         budget,
         imports: imports.map((x) => ({ ...x })),
+        prop: prop.state(),
         latency: {
           count: snap.latencies.length,
           p50: Number.isFinite(p50) ? p50 : null,

@@ -54,7 +54,8 @@ export type ReassemblyCommand =
   | { type: 'view/similar'; similar: SimilarQuery | null }
   /** The tangible mode (direct.ts): on or off; a move of B by a world rigid motion; the clutch; let go; the magnet's answer; "Accept snap". */
   | { type: 'direct/toggle'; on: boolean }
-  | { type: 'direct/move'; world: Matrix }
+  /** `hand` 1: the second hand turns A (default 0: B moves). */
+  | { type: 'direct/move'; world: Matrix; hand?: 0 | 1 }
   | { type: 'direct/clutch'; engaged: boolean }
   | { type: 'direct/release' }
   | { type: 'direct/snapped'; seq: number; objects: string; outcome: { transform: Matrix; rms: number; support: number; snapped: boolean } }
@@ -170,7 +171,7 @@ function reduceInner(state: ReassemblyState, cmd: ReassemblyCommand): Reassembly
     case 'direct/toggle':
       return toggleDirect(state, cmd.on);
     case 'direct/move':
-      return moveHand(state, cmd.world);
+      return moveHand(state, cmd.world, cmd.hand ?? 0);
     case 'direct/clutch':
       return cmd.engaged === state.direct.clutch || !state.direct.on ? state : { ...state, direct: { ...state.direct, clutch: cmd.engaged } };
     case 'direct/release':

@@ -7,7 +7,7 @@
 // (the hand re-grips). Plain data and pure functions, reduced by commands.ts.
 import { membersOf, objectsKey, type Doc } from './doc';
 import { record } from './history';
-import { invert, multiply, type Matrix } from './math';
+import { IDENTITY, invert, multiply, type Matrix } from './math';
 import type { ReassemblyState } from './state';
 
 /** The magnet's answer for one hand pose, when it snapped. */
@@ -38,10 +38,13 @@ export interface DirectState {
   releasing: boolean;
   /** Moves made while the clutch was released (they did not move B). */
   ignored: number;
+  /** A world rotation of the result pane's content: the second hand turns A (and B with it
+   * stays where the first hand holds it), like turning the camera; the record does not change. */
+  aTurn: Matrix;
 }
 
 export function initialDirect(): DirectState {
-  return { on: false, clutch: true, handPose: null, objects: null, seq: 0, answered: 0, preview: null, releasing: false, ignored: 0 };
+  return { on: false, clutch: true, handPose: null, objects: null, seq: 0, answered: 0, preview: null, releasing: false, ignored: 0, aTurn: IDENTITY };
 }
 
 /** B's pose into A's frame in the record (the panes' fragments' frames), or null. */
@@ -71,14 +74,28 @@ export function toggleDirect(state: ReassemblyState, on: boolean): ReassemblySta
   return { ...state, direct: { ...initialDirect(), on: true, handPose, objects } };
 }
 
-/** Applies a rigid motion given in world coordinates to B's hand pose (clutch engaged). */
-export function moveHand(state: ReassemblyState, world: Matrix): ReassemblyState {
-  const d = state.direct;
+/** A's frame as the result pane shows it (A's pose, turned by the second hand). */
+function frameA(state: ReassemblyState): Matrix | null {
   const left = state.doc.panes.left;
-  if (!d.on || d.handPose === null || left === null || !world.every(Number.isFinite)) return state;
+  return left === null ? null : multiply(state.direct.aTurn, state.doc.poses[left]);
+}
+
+/**
+ * Applies a rigid motion given in world coordinates (as the result pane shows it) to B's hand
+ * pose (`hand` 0), or turns A by it (`hand` 1: B stays where it is in the pane, so its pose
+ * relative to A changes by the inverse); with the clutch released nothing moves.
+ */
+export function moveHand(state: ReassemblyState, world: Matrix, hand: 0 | 1 = 0): ReassemblyState {
+  const d = state.direct;
+  const fa = frameA(state);
+  if (!d.on || d.handPose === null || fa === null || !world.every(Number.isFinite)) return state;
   if (!d.clutch) return { ...state, direct: { ...d, ignored: d.ignored + 1 } };
-  const pa = state.doc.poses[left];
-  const motion = multiply(multiply(invert(pa), world), pa);
+  if (hand === 1) {
+    // B fixed in the pane: (W F_a)⁻¹ (F_a H)
+    const handPose = multiply(multiply(invert(multiply(world, fa)), fa), d.handPose);
+    return { ...state, direct: { ...d, aTurn: multiply(world, d.aTurn), handPose, seq: d.seq + 1, releasing: false } };
+  }
+  const motion = multiply(multiply(invert(fa), world), fa);
   return { ...state, direct: { ...d, handPose: multiply(motion, d.handPose), seq: d.seq + 1, releasing: false } };
 }
 
@@ -130,8 +147,19 @@ export function handCentre(state: ReassemblyState): [number, number, number] | n
   const { left, right } = state.doc.panes;
   const h = state.direct.handPose;
   const meta = state.fragments.find((f) => f.id === right);
-  if (left === null || h === null || !meta) return null;
-  const m = multiply(state.doc.poses[left], h);
+  const fa = frameA(state);
+  if (left === null || h === null || !meta || fa === null) return null;
+  const m = multiply(fa, h);
   const c = meta.centroid;
   return [0, 1, 2].map((i) => m[4 * i] * c[0] + m[4 * i + 1] * c[1] + m[4 * i + 2] * c[2] + m[4 * i + 3]) as [number, number, number];
+}
+
+/** A's centre in the world as the result pane shows it (what the second hand turns A about). */
+export function frameCentre(state: ReassemblyState): [number, number, number] | null {
+  const left = state.doc.panes.left;
+  const meta = state.fragments.find((f) => f.id === left);
+  const fa = frameA(state);
+  if (!meta || fa === null) return null;
+  const c = meta.centroid;
+  return [0, 1, 2].map((i) => fa[4 * i] * c[0] + fa[4 * i + 1] * c[1] + fa[4 * i + 2] * c[2] + fa[4 * i + 3]) as [number, number, number];
 }

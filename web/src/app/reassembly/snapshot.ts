@@ -60,6 +60,8 @@ export interface ReassemblySnapshot {
     moves: number;
     answered: number;
     ignored: number;
+    /** The world turn of the result pane's content by the second hand (row-major 4×4). */
+    aTurn: Matrix;
   };
   latencies: number[];
   superseded: number;
@@ -129,6 +131,7 @@ export function reassemblySnapshot(state: ReassemblyState): ReassemblySnapshot {
       moves: state.direct.seq,
       answered: state.direct.answered,
       ignored: state.direct.ignored,
+      aTurn: state.direct.aTurn,
     },
     latencies: state.latencies,
     superseded: state.superseded,

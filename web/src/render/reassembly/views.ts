@@ -10,7 +10,7 @@ import * as THREE from 'three';
 import { FOV_DEG, viewRadius } from '../../app/reassembly/camera';
 import type { ReassemblyStore } from '../../app/reassembly/commands';
 import { type Anchor, membersOf } from '../../app/reassembly/doc';
-import type { Matrix, Vec3 } from '../../app/reassembly/math';
+import { multiply, type Matrix, type Vec3 } from '../../app/reassembly/math';
 import { posesAt } from '../../app/reassembly/direct';
 import { resultPoses } from '../../app/reassembly/result';
 import type { PaneView, ReassemblyState, Side } from '../../app/reassembly/state';
@@ -93,13 +93,14 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
     } else {
       const opacity = s.transparent ? 0.45 : 1;
       const a = s.doc.panes.left;
-      if (a !== null) for (const m of membersOf(s.doc, a)) show(m, 'a', s.doc.poses[m], opacity);
-      // Direct: B where the hand holds it, and the snap preview semi-transparent
+      // Direct: B where the hand holds it, the snap preview semi-transparent, all turned by the second hand
       const hand = s.direct.on ? s.direct.handPose : null;
+      const turn = (pose: Matrix) => (hand ? multiply(s.direct.aTurn, pose) : pose);
+      if (a !== null) for (const m of membersOf(s.doc, a)) show(m, 'a', turn(s.doc.poses[m]), opacity);
       const posed = hand ? posesAt(s.doc, hand) : resultPoses(s);
-      if (posed) for (const [m, pose] of Object.entries(posed)) show(m, 'b', pose, opacity);
+      if (posed) for (const [m, pose] of Object.entries(posed)) show(m, 'b', turn(pose), opacity);
       const preview = hand && s.direct.preview ? posesAt(s.doc, s.direct.preview.transform) : null;
-      if (preview) for (const [m, pose] of Object.entries(preview)) show(m, 'ghost', pose, PREVIEW_OPACITY);
+      if (preview) for (const [m, pose] of Object.entries(preview)) show(m, 'ghost', turn(pose), PREVIEW_OPACITY);
       result.syncGround(view);
       result.syncContact(posed !== null && hand === null, a !== null ? s.doc.poses[a] : null);
     }
