@@ -120,7 +120,7 @@ test('a phone turns B on the tablet, a second phone turns A', async ({ page, bro
   await orient(p2, 20, 0, 0);
   s = await app.until((x) => angleAxis(x.direct.aTurn).deg > 19, 'A turned by the second phone');
   expect(angleAxis(s.direct.aTurn).deg).toBeCloseTo(20, 1);
-  world(s).forEach((v, k) => expect(v).toBeCloseTo(bWorld[k], 6));
+  for (const [k, v] of world(s).entries()) expect(v).toBeCloseTo(bWorld[k], 6);
   await p2.mouse.up();
   expect(app.errors).toEqual([]);
 });

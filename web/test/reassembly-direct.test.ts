@@ -10,6 +10,7 @@ import { apply, IDENTITY, invert, multiply, rotationAngleDeg, type Matrix, type 
 import { reassemblySnapshot } from '../src/app/reassembly/snapshot';
 import { defaultCamera } from '../src/app/reassembly/camera';
 import { initialReassembly, type FragmentMeta, type ReassemblyState } from '../src/app/reassembly/state';
+import { angleDeg, orientationQuaternion, qconj, qmul, rotationOf, turnInView, type Quaternion } from '../src/app/orientation';
 
 const meta = (i: number): FragmentMeta => ({
   id: `f${i}`,
@@ -36,7 +37,9 @@ function twoPanes(): ReassemblyState {
   ]);
 }
 
-const close = (a: Matrix, b: Matrix) => a.forEach((v, k) => expect(v).toBeCloseTo(b[k], 9));
+const close = (a: Matrix, b: Matrix) => {
+  for (const [k, v] of a.entries()) expect(v).toBeCloseTo(b[k], 9);
+};
 const shift = (x: number, y: number, z: number): Matrix => [1, 0, 0, x, 0, 1, 0, y, 0, 0, 1, z, 0, 0, 0, 1];
 
 describe('Direct', () => {
@@ -110,7 +113,7 @@ describe('hand motions', () => {
   it('turns about the centre, which stays put', () => {
     const c: Vec3 = [1, -2, 0.5];
     const m = rotationAbout(b.up, 0.7, c);
-    apply(m, c).forEach((v, k) => expect(v).toBeCloseTo(c[k], 12));
+    for (const [k, v] of apply(m, c).entries()) expect(v).toBeCloseTo(c[k], 12);
     expect(rotationAngleDeg(m, IDENTITY)).toBeCloseTo((0.7 * 180) / Math.PI, 9);
   });
   it('moves the front of B the way the fingers go', () => {
@@ -123,5 +126,45 @@ describe('hand motions', () => {
     expect(dot(apply(tumbleInView(b, 0, 0.05, c), front), b.up)).toBeLessThan(-0.1);
     // a clockwise twist on the screen (right goes down) turns B's right side down
     expect(dot(apply(twistInView(b, 0.2, c), b.right), b.up)).toBeLessThan(-0.1);
+  });
+});
+
+describe('the second hand', () => {
+  it('turns A in the pane while B stays where it is in the world', () => {
+    let s = run([{ type: 'direct/toggle', on: true }], twoPanes());
+    const worldB = (x: ReassemblyState) => multiply(multiply(x.direct.aTurn, x.doc.poses.f1), x.direct.handPose as Matrix);
+    const before = worldB(s);
+    const turn = rotationAbout([0, 0, 1], 0.4, [5, 1, 0]);
+    s = run([{ type: 'direct/move', world: turn, hand: 1 }], s);
+    close(worldB(s), before);
+    expect(rotationAngleDeg(s.direct.aTurn, IDENTITY)).toBeCloseTo((0.4 * 180) / Math.PI, 9);
+    // the record does not change, B's pose relative to A does
+    expect(s.past).toHaveLength(twoPanes().past.length);
+    expect(rotationAngleDeg(s.direct.handPose as Matrix, multiply(invert(s.doc.poses.f1), s.doc.poses.f2))).toBeCloseTo((0.4 * 180) / Math.PI, 9);
+  });
+});
+
+describe('phone orientation', () => {
+  it('follows the W3C Z-X′-Y″ convention', () => {
+    // alpha 90°: the device's y (its top) points west
+    const top = (q: Quaternion) => {
+      const r = rotationOf(q);
+      return [r[1], r[4], r[7]];
+    };
+    for (const [k, v] of top(orientationQuaternion(90, 0, 0) as Quaternion).entries()) expect(v).toBeCloseTo([-1, 0, 0][k], 12);
+    // beta 90°: the device stands upright, its top towards the sky
+    for (const [k, v] of top(orientationQuaternion(0, 90, 0) as Quaternion).entries()) expect(v).toBeCloseTo([0, 0, 1][k], 12);
+    expect(orientationQuaternion(Number.NaN, 0, 0)).toBeNull();
+    expect(angleDeg(orientationQuaternion(0, 0, 35) as Quaternion)).toBeCloseTo(35, 9);
+  });
+  it('turns the view about its up axis for a turn about the earth’s vertical, by the same angle', () => {
+    const cam = { ...defaultCamera([0, 0, 0]), yaw: -1.1, pitch: 0.5 };
+    const b = viewBasis(cam, 1);
+    const c: Vec3 = [2, 0, 1];
+    const m = turnInView(orientationQuaternion(10, 20, 5) as Quaternion, qmul(orientationQuaternion(40, 0, 0) as Quaternion, qmul(qconj(orientationQuaternion(10, 0, 0) as Quaternion), orientationQuaternion(10, 20, 5) as Quaternion)), b, c);
+    expect(rotationAngleDeg(m, IDENTITY)).toBeCloseTo(30, 9);
+    // the axis is the view's up, and the centre stays
+    for (const [k, v] of apply(m, [c[0] + b.up[0], c[1] + b.up[1], c[2] + b.up[2]]).entries()) expect(v).toBeCloseTo(c[k] + b.up[k], 9);
+    for (const [k, v] of apply(m, c).entries()) expect(v).toBeCloseTo(c[k], 9);
   });
 });

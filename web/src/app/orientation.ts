@@ -8,7 +8,9 @@
 // the screen with its top towards the screen has earth x to the right, y into the screen and z
 // up, so D is carried into the view as C D Cᵀ with C = [right, −back, up] (columns: where
 // earth x, y, z go). Quaternions are [x, y, z, w].
-import type { Matrix, Vec3 } from './reassembly/math';
+/** Row-major 4×4 and 3-vectors, as app/reassembly/math.ts (shared code imports no page's). */
+type Matrix = number[];
+type Vec3 = [number, number, number];
 
 export type Quaternion = [number, number, number, number];
 

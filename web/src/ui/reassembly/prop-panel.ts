@@ -34,13 +34,17 @@ export function createPropPanel(parent: HTMLElement): PropPanel {
   const close = document.createElement('button');
   close.type = 'button';
   close.textContent = 'Close';
-  close.addEventListener('click', () => (section.hidden = true));
+  close.addEventListener('click', () => {
+    section.hidden = true;
+  });
   section.append(heading, code, qr, link, hint, status, close);
   parent.append(section);
   let shownUrl: string | null = null;
 
   return {
-    open: () => void (section.hidden = false),
+    open() {
+      section.hidden = false;
+    },
     isOpen: () => !section.hidden,
     show(session, url, phones, latency, connected) {
       code.textContent = session ? `Code ${session}` : '';
