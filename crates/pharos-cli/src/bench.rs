@@ -1,5 +1,5 @@
 //! `pharos bench gls [--cloud FILE] [--check N]`: the GLS benchmark program (not a test).
-//! `pharos bench serve` is [`crate::bench_serve`]'s.
+//! `pharos bench serve` is [`crate::bench_serve`]'s, `pharos bench snap` [`crate::bench_snap`]'s.
 //!
 //! On `../shared/oracle/clouds/perf_bumpy_noisy_170k.txt`, all points, 20 geometric scales from
 //! 0.0101 to 33% (run A) and 10% (run B) of the diagonal: wall and process CPU time, neighbour
@@ -38,6 +38,8 @@ pub enum Which {
     },
     /// Load on `pharos serve` from many concurrent clients (fragment ranges, scene GETs and PUTs).
     Serve(crate::bench_serve::Args),
+    /// The tangible mode's magnet from random hand poses near the solution.
+    Snap(crate::bench_snap::Args),
 }
 
 /// Ponca's recorded process CPU seconds (PERF.md) for runs A and B.
@@ -57,6 +59,7 @@ pub fn run(a: Args) -> CliResult {
     let (cloud, check, run, subset) = match a.which {
         Which::Gls { cloud, check, run, subset } => (cloud, check, run, subset),
         Which::Serve(args) => return crate::bench_serve::run(args),
+        Which::Snap(args) => return crate::bench_snap::run(args),
     };
     let t0 = Instant::now();
     let (set, _) = read_point_set::<3>(&cloud)?;

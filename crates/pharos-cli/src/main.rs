@@ -7,6 +7,7 @@ mod analyze;
 mod backend;
 mod bench;
 mod bench_serve;
+mod bench_snap;
 mod demo;
 mod demo_analysis;
 mod demo_reassembly;
@@ -32,7 +33,7 @@ struct Cli {
 enum Command {
     /// GLS descriptor and scale derivatives of a point set at many scales (CSV or PLY out).
     Analyze(analyze::Args),
-    /// Benchmark programs (not tests): `pharos bench gls`, `pharos bench serve`.
+    /// Benchmark programs (not tests): `pharos bench gls`, `pharos bench serve`, `pharos bench snap`.
     Bench(bench::Args),
     /// Serve the built web app (and the API) over HTTP.
     Serve(serve::Args),

@@ -19,7 +19,7 @@ use super::rigid::Rigid;
 use super::verify::{verify, Verification};
 
 /// Least share of B's points in contact for a snap.
-pub const MIN_SUPPORT: f64 = 0.05;
+pub const MIN_SUPPORT: f64 = 0.02;
 /// Largest turn from the hand pose to the snapped pose.
 pub const REACH_DEG: f64 = 25.0;
 /// Largest move of B's centre, as a share of the larger diagonal.
