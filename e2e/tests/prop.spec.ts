@@ -77,11 +77,11 @@ test('a phone turns B on the tablet, a second phone turns A', async ({ page, bro
   await orient(p1, 10, 0, 0);
   s = await app.until((x) => x.direct.on && x.direct.handPose !== null, 'Direct on at the first reading');
   const before = s.direct.handPose as Matrix;
-  for (let k = 1; k <= 6; k++) {
-    await orient(p1, 10 + 5 * k, 0, 0);
+  for (let k = 1; k <= 12; k++) {
+    await orient(p1, 10 + 2.5 * k, 0, 0);
     await app.until((x) => x.prop.readings >= k, `reading ${k} applied`);
   }
-  s = await app.until((x) => x.prop.samples >= 6, 'the readings drawn');
+  s = await app.until((x) => x.prop.samples >= 12, 'the readings drawn');
   expect((await propState(p1)).sensor).toBe('active');
   // the relative turn in A's frame: 30° about the view's up axis (seen in A's frame)
   const turn = angleAxis(multiply(s.direct.handPose as Matrix, invert(before)));
