@@ -1,10 +1,11 @@
 // The phone prop of the tangible mode, with three browser contexts on one server: the tablet
 // page pairs ("Pair a phone": a code, the phone page's address and its QR code); a phone page
-// at /prop/{code} connects, and while its screen is held, orientation readings (dispatched as
-// DeviceOrientationEvents, the same handler a real sensor's events reach) turn B on the tablet
-// by the sent rotation, about the result view's up axis for a turn about the earth's vertical;
-// the latency from reading to drawn frame is reported; a second phone turns A, B staying where
-// it is; a page without a sensor says so.
+// at /prop/{code} connects, and its orientation readings (dispatched as DeviceOrientationEvents,
+// the same handler a real sensor's events reach) turn B on the tablet by the sent rotation,
+// about the result view's up axis for a turn about the earth's vertical; the latency from
+// reading to drawn frame is reported; holding the phone's screen (the clutch) lets go and
+// turning it then does nothing; a second phone turns A, B staying where it is; a page without
+// a sensor says so.
 import { expect, test, type Browser, type Page } from '@playwright/test';
 import { invert, multiply, ReassemblyPage, type Matrix, type Vec3 } from '../pages/reassembly-page';
 
@@ -70,10 +71,7 @@ test('a phone turns B on the tablet, a second phone turns A', async ({ page, bro
   await app.until((x) => x.prop.phones === 1, 'the tablet sees the phone');
   expect((await propState(p1)).sensor).not.toBe('active');
 
-  // hold the phone's screen, then turn it 30° about the vertical
-  const box = (await p1.locator('.prop-hold').boundingBox())!;
-  await p1.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
-  await p1.mouse.down();
+  // turn the phone 30° about the vertical
   await orient(p1, 10, 0, 0);
   s = await app.until((x) => x.direct.on && x.direct.handPose !== null, 'Direct on at the first reading');
   const before = s.direct.handPose as Matrix;
@@ -96,32 +94,32 @@ test('a phone turns B on the tablet, a second phone turns A', async ({ page, bro
   expect(s.prop.latencyMs.p50 as number).toBeGreaterThan(0);
   await expect(page.locator('.prop-phones')).toContainText('latency p50');
 
-  // lifting the finger lets go: B stays turned, and turning the phone now does nothing
-  await p1.mouse.up();
+  // holding the phone's screen lets go: B stays turned (recorded), and turning the phone then
+  // sends nothing; lifting the finger grips again from where the phone is
+  const box = (await p1.locator('.prop-hold').boundingBox())!;
+  await p1.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await p1.mouse.down();
   s = await app.until((x) => x.canUndo, 'let go: the pose recorded');
   const held = s.direct.handPose;
   const readings = s.prop.readings;
+  const sent = (await propState(p1)).sent;
   await orient(p1, 80, 0, 0);
-  await expect.poll(async () => (await propState(p1)).sent).toBeGreaterThan(0);
-  await app.frames(4);
-  s = await app.state();
-  expect(s.direct.handPose).toEqual(held);
-  expect(s.prop.readings).toBe(readings);
+  expect((await propState(p1)).sent, 'nothing sent while held').toBe(sent);
+  await p1.mouse.up();
+  await orient(p1, 85, 0, 0);
+  s = await app.until((x) => x.prop.readings === readings + 1, 'gripped again: the next reading turns B');
+  expect(angleAxis(multiply(s.direct.handPose as Matrix, invert(held as Matrix))).deg).toBeCloseTo(5, 1);
 
   // a second phone turns A: 20° about the vertical; B stays where it is in the pane
   const p2 = await phone(browser, baseURL as string, code, 1);
   await app.until((x) => x.prop.phones === 2, 'two phones');
   const world = (x: typeof s) => multiply(multiply(x.direct.aTurn, x.fragments.find((f) => f.id === 'fragment-01')!.pose), x.direct.handPose as Matrix);
   const bWorld = world(s);
-  const b2 = (await p2.locator('.prop-hold').boundingBox())!;
-  await p2.mouse.move(b2.x + b2.width / 2, b2.y + b2.height / 2);
-  await p2.mouse.down();
   await orient(p2, 0, 0, 0);
   await orient(p2, 20, 0, 0);
   s = await app.until((x) => angleAxis(x.direct.aTurn).deg > 19, 'A turned by the second phone');
   expect(angleAxis(s.direct.aTurn).deg).toBeCloseTo(20, 1);
   for (const [k, v] of world(s).entries()) expect(v).toBeCloseTo(bWorld[k], 6);
-  await p2.mouse.up();
   expect(app.errors).toEqual([]);
 });
 

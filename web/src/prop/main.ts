@@ -1,9 +1,11 @@
 // The phone page of the tangible mode (`/prop/{session}`): the phone is the fragment in the
 // user's hand. It reads the phone's orientation (DeviceOrientation, asking for permission where
-// the browser requires it, as iOS does) and, while the screen is touched and held (the clutch),
-// sends each reading to the tablet through the server's relay (share/prop-link.ts); the tablet
-// turns B (the first phone) or A (the second) by the turn between readings. Lifting the finger
-// lets go (the tablet accepts the snap, as when the fingers leave its screen).
+// the browser requires it, as iOS does) and sends each reading to the tablet through the
+// server's relay (share/prop-link.ts); the tablet turns B (the first phone) or A (the second)
+// by the turn between readings. Touching and holding the screen is the clutch, as a hold on
+// the tablet's pane margin: while held, turning the phone does nothing (the hand re-grips), and
+// the press lets go of the fragment (the tablet accepts the snap, as when fingers leave its
+// screen); lifting the finger engages again from the phone's orientation then.
 //
 // `window.pharosProp.state()`: {connected, sensor, hand, held, sent, session, error}. The
 // sensor: 'waiting' (no reading yet), 'active', 'needs-permission' (no reading, and the browser
@@ -57,8 +59,7 @@ enable.hidden = true;
 const hold = document.createElement('div');
 hold.className = 'prop-hold';
 hold.setAttribute('role', 'button');
-hold.setAttribute('aria-label', 'Hold to move');
-hold.textContent = 'Hold here and turn the phone';
+hold.setAttribute('aria-label', 'Hold to let go');
 root.append(title, lines, sensorLine, enable, hold);
 document.body.append(root);
 
@@ -85,7 +86,7 @@ function paint(): void {
   // asking for a permission helps only while no reading said there is no sensor
   if (state.sensor === 'missing' || state.sensor === 'active') enable.hidden = true;
   hold.classList.toggle('held', state.held);
-  hold.textContent = state.held ? 'Turning…  lift to let go' : 'Hold here and turn the phone';
+  hold.textContent = state.held ? 'Let go · turn the phone freely, lift to grip again' : 'Turn the phone: the fragment turns with it · hold here to let go';
 }
 
 const link = session
@@ -123,7 +124,7 @@ function onOrientation(e: DeviceOrientationEvent): void {
     state.sensor = 'active';
     paint();
   }
-  if (state.held) send(true);
+  if (!state.held) send(true);
 }
 
 /** Listens from the start (where no permission is needed, readings simply come); waits
@@ -167,18 +168,19 @@ else {
   } else waitForReadings('missing');
 }
 
-// the clutch: touching and holding the screen
+// the clutch: touching and holding the screen releases it
 const press = (e: PointerEvent) => {
   e.preventDefault();
   hold.setPointerCapture?.(e.pointerId);
+  if (state.held) return;
   state.held = true;
-  send(true);
+  send(false);
   paint();
 };
 const lift = () => {
   if (!state.held) return;
   state.held = false;
-  send(false);
+  send(true);
   paint();
 };
 hold.addEventListener('pointerdown', press);

@@ -1,9 +1,10 @@
 // The tablet's side of the phone prop (tangible mode): "Pair a phone" opens a session on the
 // server's relay (a short code; the panel shows it, the phone page's address and its QR code)
-// and joins it as the tablet. Each reading a phone sends while its screen is held turns B (the
+// and joins it as the tablet. Each reading a phone sends with its clutch engaged turns B (the
 // first phone) or A (the second) by the turn since its previous reading, mapped into the result
-// pane's view (app/orientation.ts); Direct turns on at the first one; letting go of the phone
-// lets go of the fragment (the snap is accepted). The latency from a reading (the phone's time,
+// pane's view (app/orientation.ts); Direct turns on at the first one; a reading with the clutch
+// released (the phone's screen held) lets go of the fragment (the snap is accepted) and the
+// next engaged reading is a new start. The latency from a reading (the phone's time,
 // on the server's clock) to the result pane's frame that drew it (the tablet's time, on the
 // server's clock) is measured per reading.
 import type { ReassemblyStore } from '../app/reassembly/commands';

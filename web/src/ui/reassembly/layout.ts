@@ -288,8 +288,6 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
     buttons.clutch.setAttribute('aria-pressed', String(d.on && d.clutch));
     buttons.clutch.disabled = !d.on;
     buttons.acceptSnap.disabled = !d.on || d.preview === null;
-    buttons.acceptSnap.hidden = !d.on;
-    buttons.clutch.hidden = !d.on;
     for (const m of margins) m.hidden = !d.on;
     snapLine.hidden = !d.on;
     if (d.on) {
