@@ -50,6 +50,9 @@ test('Direct: B moved by hand snaps into place, far away it does not, the clutch
   expect(snap.translationPct).toBeLessThan(1);
   expect(s.direct.preview!.behind).toBe(0);
   await expect(page.getByRole('button', { name: 'Accept snap' })).toBeEnabled();
+  // the RMS gauge shows the snap's
+  await expect(page.locator('.gauge-text')).toContainText(`contact ${(100 * s.direct.preview!.support).toFixed(1)} %`);
+  await expect(page.locator('.gauge-text')).toContainText('snap · RMS');
   const poses = s.fragments.length;
   await app.lift();
   s = await app.until((x) => x.direct.preview === null && errorOf(x.direct.handPose!).translationPct < 1, 'B takes the snapped pose at the lift');

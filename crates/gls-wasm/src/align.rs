@@ -188,8 +188,10 @@ impl Aligner {
             self.objects.get(b).ok_or_else(|| JsError::new(&format!("no prepared object {b}")))?;
         let hand =
             Rigid::from_row_major(hand).map_err(|e| JsError::new(&format!("hand pose: {e}")))?;
-        let s = snap(&oa.fragment, &ob.fragment, &hand, None);
+        let params = IcpParams::defaults_for(&oa.fragment, &ob.fragment);
+        let s = snap(&oa.fragment, &ob.fragment, &hand, Some(&params));
         Ok(SnapResult {
+            d_t: params.d_t,
             transform: s.pose.to_row_major().to_vec(),
             rms: if s.rms.is_finite() { s.rms } else { -1.0 },
             iterations: s.iterations,
@@ -203,6 +205,7 @@ impl Aligner {
 /// The answer of [`Aligner::snap`].
 #[wasm_bindgen]
 pub struct SnapResult {
+    d_t: f64,
     transform: Vec<f64>,
     rms: f64,
     iterations: usize,
@@ -241,6 +244,11 @@ impl SnapResult {
     #[wasm_bindgen(getter)]
     pub fn snapped(&self) -> bool {
         self.snapped
+    }
+    /// The ICP's final distance threshold `d_T` (the gauge's scale).
+    #[wasm_bindgen(getter)]
+    pub fn d_t(&self) -> f64 {
+        self.d_t
     }
 }
 

@@ -201,7 +201,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
     () => store.dispatch({ type: 'engine/superseded' }),
     (d) => {
       if (d.result) store.dispatch({ type: 'direct/snapped', seq: d.request.seq, objects: d.request.objects, outcome: d.result });
-      else store.dispatch({ type: 'direct/snapped', seq: d.request.seq, objects: d.request.objects, outcome: { transform: d.request.hand, rms: -1, support: 0, snapped: false } });
+      else store.dispatch({ type: 'direct/snapped', seq: d.request.seq, objects: d.request.objects, outcome: { transform: d.request.hand, rms: -1, support: 0, snapped: false, dT: 0 } });
     },
   );
   // Direct: every move of the hand goes to the magnet (coalesced like the alignments)

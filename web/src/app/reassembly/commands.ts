@@ -58,7 +58,7 @@ export type ReassemblyCommand =
   | { type: 'direct/move'; world: Matrix; hand?: 0 | 1 }
   | { type: 'direct/clutch'; engaged: boolean }
   | { type: 'direct/release' }
-  | { type: 'direct/snapped'; seq: number; objects: string; outcome: { transform: Matrix; rms: number; support: number; snapped: boolean } }
+  | { type: 'direct/snapped'; seq: number; objects: string; outcome: { transform: Matrix; rms: number; support: number; snapped: boolean; dT?: number } }
   | { type: 'direct/accept' };
 
 function reduceInner(state: ReassemblyState, cmd: ReassemblyCommand): ReassemblyState {

@@ -17,6 +17,8 @@ export interface SnapPreview {
   rms: number;
   /** Share of B's points touching A there. */
   support: number;
+  /** The ICP's final threshold (the gauge's scale; 0 when unknown). */
+  dT: number;
   /** The hand pose (its `seq`) it answers. */
   seq: number;
 }
@@ -125,10 +127,10 @@ export function releaseHand(state: ReassemblyState): ReassemblyState {
 }
 
 /** The magnet's answer for hand pose `seq`: the preview (or none), then a pending release. */
-export function snapArrived(state: ReassemblyState, seq: number, objects: string, outcome: { transform: Matrix; rms: number; support: number; snapped: boolean }): ReassemblyState {
+export function snapArrived(state: ReassemblyState, seq: number, objects: string, outcome: { transform: Matrix; rms: number; support: number; snapped: boolean; dT?: number }): ReassemblyState {
   const d = state.direct;
   if (!d.on || objects !== d.objects || seq < d.answered) return { ...state, stale: state.stale + 1 };
-  const preview = outcome.snapped ? { transform: outcome.transform, rms: outcome.rms, support: outcome.support, seq } : null;
+  const preview = outcome.snapped ? { transform: outcome.transform, rms: outcome.rms, support: outcome.support, dT: outcome.dT ?? 0, seq } : null;
   const next = { ...state, direct: { ...d, answered: seq, preview } };
   return d.releasing && seq === d.seq ? releaseHand({ ...next, direct: { ...next.direct, releasing: false } }) : next;
 }

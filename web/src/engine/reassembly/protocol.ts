@@ -77,6 +77,8 @@ export interface SnapOutcome {
   penetration: number;
   /** Offered as the snap (enough support, within reach of the hand). */
   snapped: boolean;
+  /** The ICP's final distance threshold (the gauge's scale). */
+  dT: number;
   ms: number;
 }
 

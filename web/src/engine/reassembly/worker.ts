@@ -134,7 +134,7 @@ function handle(req: ReassemblyRequest): ReassemblyReply {
       prepare(req.right);
       const t0 = performance.now();
       const r = aligner.snap(req.left.key, req.right.key, new Float64Array(req.hand));
-      const outcome = { transform: Array.from(r.transform), rms: r.rms, support: r.support, penetration: r.penetration, snapped: r.snapped, ms: performance.now() - t0 };
+      const outcome = { transform: Array.from(r.transform), rms: r.rms, support: r.support, penetration: r.penetration, snapped: r.snapped, dT: r.d_t, ms: performance.now() - t0 };
       r.free();
       return { id: req.id, type: 'snapped', outcome };
     }

@@ -252,7 +252,18 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
     const r = s.result;
     const snap = r ? reassemblySnapshot(s).result : null;
     labels.result.textContent = s.direct.on ? 'Result · Direct: B in your hand' : r ? `Result · ${r.method === 'horn' ? 'Horn' : 'normals'} + ICP` : 'Result';
-    if (r) {
+    // Direct with a snap: the gauge shows the snap's RMS (the thesis's indicator of the magnet)
+    const p = s.direct.on ? s.direct.preview : null;
+    if (p && p.dT > 0) {
+      const frac = p.rms < 0 ? 1 : Math.min(1, p.rms / (2 * p.dT));
+      gauge.hidden = false;
+      gauge.setAttribute('aria-valuemax', (2 * p.dT).toPrecision(3));
+      gauge.setAttribute('aria-valuenow', Math.max(p.rms, 0).toPrecision(3));
+      gauge.setAttribute('aria-valuetext', `snap RMS ${p.rms < 0 ? 'none' : `${rmsText(p.rms)} ${unit(s)}`}`);
+      gaugeFill.style.width = `${(100 * frac).toFixed(1)}%`;
+      gaugeFill.style.background = `hsl(${Math.round(120 * (1 - frac))}, 75%, 48%)`;
+      gaugeText.textContent = `snap · RMS ${p.rms < 0 ? '—' : `${rmsText(p.rms)} ${unit(s)}`} · contact ${(100 * p.support).toFixed(1)} %`;
+    } else if (r) {
       const scale = 2 * r.dT;
       const frac = r.rms < 0 ? 1 : Math.min(1, r.rms / scale);
       gauge.hidden = false;
@@ -292,7 +303,7 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
     snapLine.hidden = !d.on;
     if (d.on) {
       const p = d.preview;
-      snapLine.textContent = d.handPose === null ? 'Direct · put fragments in both panes' : !d.clutch ? 'Direct · clutch released: moves do not move B' : p ? `Snap · RMS ${p.rms < 0 ? '—' : `${rmsText(p.rms)} ${unit(s)}`} · contact ${(100 * p.support).toFixed(1)} %` : 'Direct · no snap here';
+      snapLine.textContent = d.handPose === null ? 'Direct · put fragments in both panes' : !d.clutch ? 'Direct · clutch released: moves do not move B' : p ? 'Snap found: let go (or Accept snap) to put B there' : 'Direct · no snap here';
       snapLine.classList.toggle('snapped', p !== null);
     }
     curvatureBox.hidden = !s.curvature.on;
