@@ -110,6 +110,28 @@ test('Direct: B moved by hand snaps into place, far away it does not, the clutch
   s = await app.until((x) => x.direct.ignored > ignored + 3, 'moves during the hold ignored');
   expect(s.direct.handPose).toEqual(away.direct.handPose);
   await app.lift();
-  await app.until((x) => x.direct.clutch, 'the clutch engaged again at the lift');
+  s = await app.until((x) => x.direct.clutch, 'the clutch engaged again at the lift');
+
+  // the mouse: the wheel moves B in depth, towards the viewer for a wheel up; a pause lets go
+  const depthFrom = s.direct.handPose as Matrix;
+  const moved = s.direct.moves;
+  await page.mouse.move(c.x, c.y);
+  await page.mouse.wheel(0, -240);
+  s = await app.until((x) => x.direct.moves > moved, 'the wheel moved B');
+  const pa = s.fragments.find((f) => f.id === 'fragment-01')!.pose;
+  const cam = s.cameras.result;
+  const back = [Math.cos(cam.pitch) * Math.cos(cam.yaw), Math.cos(cam.pitch) * Math.sin(cam.yaw), Math.sin(cam.pitch)];
+  const centre = (m: Matrix) => {
+    const w = multiply(pa, m);
+    return [0, 1, 2].map((i) => w[4 * i] * b.centroid[0] + w[4 * i + 1] * b.centroid[1] + w[4 * i + 2] * b.centroid[2] + w[4 * i + 3]);
+  };
+  const d = [0, 1, 2].map((i) => centre(s.direct.handPose as Matrix)[i] - centre(depthFrom)[i]);
+  const along = d[0] * back[0] + d[1] * back[1] + d[2] * back[2];
+  expect(along, 'towards the viewer').toBeGreaterThan(0);
+  expect(Math.abs(along), 'along the view axis only').toBeCloseTo(Math.hypot(...d), 6);
+  // let go after the pause: the record holds B where the wheel put it (or at its snap)
+  const recordedAt = (x: ReassemblyState) => multiply(invert(x.fragments.find((f) => f.id === 'fragment-01')!.pose), x.fragments.find((f) => f.id === 'fragment-02')!.pose);
+  s = await app.until((x) => x.direct.handPose !== null && recordedAt(x).every((v, k) => Math.abs(v - (x.direct.handPose as Matrix)[k]) < 1e-6), 'the wheel pause lets go');
+  expect(s.canUndo).toBe(true);
   expect(app.errors).toEqual([]);
 });
