@@ -42,12 +42,20 @@ export interface ReassemblyState {
     rms: number;
     iterations: number;
     ms: number;
+    /** How the start pose came from the pairs: horn, line-and-normals, one-pair-and-normal. */
+    method: string;
     /** Shares of B's points touching A (normals opposed) and inside A's solid. */
     contact: number;
     penetration: number;
     current: boolean;
     latencyMs: number | null;
     error: PoseError | null;
+    /** The alternatives (several starts, verified once the input settles). */
+    verified: boolean;
+    score: number | null;
+    uncertain: boolean;
+    alternatives: { transform: Matrix; contact: number; penetration: number; score: number }[];
+    alternative: number;
   } | null;
   groups: { id: string; fragments: string[] }[];
   fragments: { id: string; name: string; count: number; placed: boolean; group: string | null; pose: Matrix; referencePose: Matrix | null; error: (PoseError & { relativeTo: string }) | null }[];

@@ -94,6 +94,27 @@ test('reassembling the demo statue with touch alone', async ({ page }, info) => 
   expect(s.result?.penetration, 'B is not inside A').toBeLessThan(0.01);
   await expect(page.locator('.gauge-text')).toContainText(`contact ${(100 * (s.result?.contact ?? 0)).toFixed(1)} %`);
 
+  // once the input settles, the alternatives: 7 starts refined and verified; the winner shown
+  // (here the taps' pose, within 2° and 1 %), the score on the gauge; "Next alternative" cycles
+  s = await app.until((x) => x.result?.verified === true, 'the alternatives verified');
+  const v = s.result!;
+  console.log(`alternatives: ${v.alternatives.length} distinct poses, scores ${v.alternatives.map((h) => h.score.toFixed(3)).join(', ')}; uncertain ${v.uncertain}`);
+  expect(v.alternative).toBe(0);
+  expect(v.score).toBe(v.alternatives[0].score);
+  expect(v.transform).toEqual(v.alternatives[0].transform);
+  expect(referenceError(s, demo).rotationDeg).toBeLessThan(2);
+  await expect(page.locator('.gauge-text')).toContainText(`score ${v.alternatives[0].score.toFixed(3)}`);
+  await expect(page.locator('.uncertain-badge')).toBeHidden();
+  const next = page.getByRole('button', { name: 'Next alternative' });
+  if (v.alternatives.length > 1) {
+    await next.click();
+    s = await app.until((x) => x.result?.alternative === 1, 'the next alternative shown');
+    expect(s.result!.transform).toEqual(v.alternatives[1].transform);
+    for (let k = 2; k <= v.alternatives.length; k++) await next.click();
+    s = await app.until((x) => x.result?.alternative === 0, 'back to the winner');
+    expect(s.result!.transform).toEqual(v.alternatives[0].transform);
+  } else await expect(next).toBeDisabled();
+
   // a tap on the background (a corner of the pane) adds no marker: it deselects the pair (a tap
   // is held back DOUBLE_TAP_MS for a second one; the deselection says it has been handled)
   const lr = await app.rect('left');

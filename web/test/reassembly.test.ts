@@ -177,6 +177,42 @@ describe('results and validation', () => {
     );
   }
 
+  it('takes the alternatives of the current result only, shows the winner, and cycles through them', () => {
+    let s = arrive(paired(), truth(1, 2));
+    const ticket = { input: s.input, objects: objectsKey(s.doc) };
+    const other = multiply(rotX(0.5), truth(1, 2));
+    const poses = [
+      { transform: truth(1, 2), contact: 0.2, penetration: 0, score: 0.19 },
+      { transform: other, contact: 0.18, penetration: 0.01, score: 0.18 },
+    ];
+    // for an older input: stale
+    const stale = reduceReassembly(s, { type: 'result/hypotheses', ticket: { ...ticket, input: ticket.input - 1 }, hypotheses: { poses, uncertain: true, starts: 7, ms: 40 } });
+    expect(stale.result?.hypotheses).toBeNull();
+    expect(stale.stale).toBe(s.stale + 1);
+    s = reduceReassembly(s, { type: 'result/hypotheses', ticket, hypotheses: { poses, uncertain: true, starts: 7, ms: 40 } });
+    let snap = reassemblySnapshot(s).result;
+    expect(snap?.verified).toBe(true);
+    expect(snap?.uncertain).toBe(true);
+    expect(snap?.score).toBe(0.19);
+    expect(snap?.alternatives).toHaveLength(2);
+    expect(snap?.alternative).toBe(0);
+    s = reduceReassembly(s, { type: 'result/next-alternative' });
+    snap = reassemblySnapshot(s).result;
+    expect(snap?.alternative).toBe(1);
+    expect(snap?.transform).toEqual(other);
+    expect(snap?.contact).toBe(0.18);
+    expect(canValidate(s)).toBe(true);
+    // validating takes the pose shown
+    const v = reduceReassembly(s, { type: 'assembly/validate' });
+    expect(rotationAngleDeg(multiply(invert(v.doc.poses.f1), v.doc.poses.f2), other)).toBeCloseTo(0, 9);
+    s = reduceReassembly(s, { type: 'result/next-alternative' });
+    expect(reassemblySnapshot(s).result?.alternative).toBe(0);
+    // a new result has none yet
+    s = arrive(run([{ type: 'marker/tap', side: 'left', anchor: anchor('f1', 2) }, { type: 'marker/tap', side: 'right', anchor: anchor('f2', 2) }], s), truth(1, 2));
+    expect(reassemblySnapshot(s).result?.verified).toBe(false);
+    expect(reassemblySnapshot(s).result?.alternatives).toEqual([]);
+  });
+
   it('shows results for the current objects, drops stale ones, and reports the error against the reference', () => {
     let s = paired();
     const ticket = { input: s.input, objects: objectsKey(s.doc) };

@@ -130,29 +130,8 @@ impl Aligner {
     /// pair (`a` point, `a` normal, `b` point, `b` normal, each in its object's frame; a zero
     /// normal means none). The pose maps `b`'s coordinates into `a`'s frame.
     pub fn align(&self, a: &str, b: &str, taps: &[f64]) -> Result<AlignResult, JsError> {
-        let oa =
-            self.objects.get(a).ok_or_else(|| JsError::new(&format!("no prepared object {a}")))?;
-        let ob =
-            self.objects.get(b).ok_or_else(|| JsError::new(&format!("no prepared object {b}")))?;
-        if taps.is_empty() || !taps.len().is_multiple_of(TAP_STRIDE) {
-            return Err(JsError::new(&format!(
-                "taps: {} numbers are not whole pairs of {TAP_STRIDE}",
-                taps.len()
-            )));
-        }
-        let normal = |c: &[f64]| -> Option<V3> {
-            let n = [c[0], c[1], c[2]];
-            (dot(&n, &n) > 0.0).then_some(n)
-        };
-        let taps: Vec<Tap> = taps
-            .chunks_exact(TAP_STRIDE)
-            .map(|c| Tap {
-                a: [c[0], c[1], c[2]],
-                normal_a: normal(&c[3..6]),
-                b: [c[6], c[7], c[8]],
-                normal_b: normal(&c[9..12]),
-            })
-            .collect();
+        let (oa, ob) = self.pair(a, b)?;
+        let taps = parse_taps(taps)?;
         let params = IcpParams::defaults_for(&oa.fragment, &ob.fragment);
         // One start (the taps' pose), verified: the same pose as `pharos align`, with its
         // contact and penetration (pharos_registration::verify) for the result pane.
@@ -178,14 +157,43 @@ impl Aligner {
             penetration: v.verification.penetration,
         })
     }
+    /// Several starts around the taps' pose, each refined and verified
+    /// (pharos_registration::align_verified with `starts`, at most 7): the winner first, then
+    /// the distinct alternatives, with the flag that says the choice is uncertain.
+    pub fn hypotheses(
+        &self,
+        a: &str,
+        b: &str,
+        taps: &[f64],
+        starts: usize,
+    ) -> Result<Hypotheses, JsError> {
+        let (oa, ob) = self.pair(a, b)?;
+        let taps = parse_taps(taps)?;
+        let v =
+            align_verified(&oa.fragment, &ob.fragment, &taps, None, starts.max(1)).map_err(js)?;
+        let mut h = Hypotheses { uncertain: v.uncertain, starts: v.starts, ..Default::default() };
+        let poses = std::iter::once((v.best.pose, v.verification, v.score)).chain(v.alternatives);
+        for (pose, ver, score) in poses {
+            h.transforms.extend(pose.to_row_major());
+            h.contact.push(ver.contact);
+            h.penetration.push(ver.penetration);
+            h.score.push(score);
+        }
+        Ok(h)
+    }
+
+    fn pair(&self, a: &str, b: &str) -> Result<(&Object, &Object), JsError> {
+        let get = |k: &str| {
+            self.objects.get(k).ok_or_else(|| JsError::new(&format!("no prepared object {k}")))
+        };
+        Ok((get(a)?, get(b)?))
+    }
+
     /// The tangible mode's magnet (pharos_registration::snap): the ICP from the hand pose
     /// `hand` (row-major 4×4, `b`'s coordinates into `a`'s frame) and whether the pose it
     /// reaches is offered as the snap (enough contact, within reach of the hand).
     pub fn snap(&self, a: &str, b: &str, hand: &[f64]) -> Result<SnapResult, JsError> {
-        let oa =
-            self.objects.get(a).ok_or_else(|| JsError::new(&format!("no prepared object {a}")))?;
-        let ob =
-            self.objects.get(b).ok_or_else(|| JsError::new(&format!("no prepared object {b}")))?;
+        let (oa, ob) = self.pair(a, b)?;
         let hand =
             Rigid::from_row_major(hand).map_err(|e| JsError::new(&format!("hand pose: {e}")))?;
         let params = IcpParams::defaults_for(&oa.fragment, &ob.fragment);
@@ -249,6 +257,72 @@ impl SnapResult {
     #[wasm_bindgen(getter)]
     pub fn d_t(&self) -> f64 {
         self.d_t
+    }
+}
+
+/// Tap pairs from [`TAP_STRIDE`] numbers each (a zero normal means none).
+fn parse_taps(taps: &[f64]) -> Result<Vec<Tap>, JsError> {
+    if taps.is_empty() || !taps.len().is_multiple_of(TAP_STRIDE) {
+        return Err(JsError::new(&format!(
+            "taps: {} numbers are not whole pairs of {TAP_STRIDE}",
+            taps.len()
+        )));
+    }
+    let normal = |c: &[f64]| -> Option<V3> {
+        let n = [c[0], c[1], c[2]];
+        (dot(&n, &n) > 0.0).then_some(n)
+    };
+    Ok(taps
+        .chunks_exact(TAP_STRIDE)
+        .map(|c| Tap {
+            a: [c[0], c[1], c[2]],
+            normal_a: normal(&c[3..6]),
+            b: [c[6], c[7], c[8]],
+            normal_b: normal(&c[9..12]),
+        })
+        .collect())
+}
+
+/// The answer of [`Aligner::hypotheses`]: per pose (the winner first) its row-major 4×4 (16
+/// numbers each in `transforms`), contact and penetration shares, and choice score.
+#[wasm_bindgen]
+#[derive(Default)]
+pub struct Hypotheses {
+    transforms: Vec<f64>,
+    contact: Vec<f64>,
+    penetration: Vec<f64>,
+    score: Vec<f64>,
+    uncertain: bool,
+    starts: usize,
+}
+
+#[wasm_bindgen]
+impl Hypotheses {
+    #[wasm_bindgen(getter)]
+    pub fn transforms(&self) -> Vec<f64> {
+        self.transforms.clone()
+    }
+    #[wasm_bindgen(getter)]
+    pub fn contact(&self) -> Vec<f64> {
+        self.contact.clone()
+    }
+    #[wasm_bindgen(getter)]
+    pub fn penetration(&self) -> Vec<f64> {
+        self.penetration.clone()
+    }
+    #[wasm_bindgen(getter)]
+    pub fn score(&self) -> Vec<f64> {
+        self.score.clone()
+    }
+    /// A distinct alternative scores nearly as well as the winner (or better).
+    #[wasm_bindgen(getter)]
+    pub fn uncertain(&self) -> bool {
+        self.uncertain
+    }
+    /// Starts refined.
+    #[wasm_bindgen(getter)]
+    pub fn starts(&self) -> usize {
+        self.starts
     }
 }
 

@@ -27,6 +27,10 @@ import { removalTarget } from '../app/reassembly/assembly';
 import { createPropHost, type PropState } from './prop-host';
 import './reassembly.css';
 
+/** The alternatives: starts refined and verified once the input settles, and the settling time. */
+const HYPOTHESIS_STARTS = 7;
+const VERIFY_AFTER_MS = 250;
+
 /** Points per demo fragment: `pharos demo reassembly`'s default, so point indices match it. */
 export const DEMO_POINTS = 60_000;
 
@@ -195,6 +199,23 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
     changedAt.set(ticket.input, { changedAt: d.changedAt, sentAt: d.result.sentAt, repliedAt: d.result.repliedAt, alignMs: d.result.outcome.ms });
     store.dispatch({ type: 'result/arrived', ticket, outcome: d.result.outcome });
     if (store.getState().result?.input === ticket.input) views.setContact(ticket.input, d.result.contactA, d.result.contactB);
+    verifySoon(d.request);
+  }
+  // The alternatives (several starts around the taps' pose, each refined and verified,
+  // pharos_registration::hypotheses): computed once the input has settled for VERIFY_AFTER_MS,
+  // so they never delay the live result of a drag (they take several alignments' time).
+  let verifyTimer: ReturnType<typeof setTimeout> | null = null;
+  function verifySoon(req: AlignRequest): void {
+    if (verifyTimer !== null) clearTimeout(verifyTimer);
+    verifyTimer = setTimeout(() => {
+      verifyTimer = null;
+      const s = store.getState();
+      if (s.input !== req.ticket.input || s.result?.input !== req.ticket.input || s.result.hypotheses) return;
+      engine.hypotheses(req, HYPOTHESIS_STARTS).then(
+        (h) => store.dispatch({ type: 'result/hypotheses', ticket: req.ticket, hypotheses: h }),
+        () => undefined,
+      );
+    }, VERIFY_AFTER_MS);
   }
   const engine = startReassemblyEngine(
     onAnswer,

@@ -10,7 +10,7 @@ import { clamp, type Matrix, type Vec3 } from './math';
 import { deleteMarker, moveMarker, tap } from './pairs';
 import { assign, freePane } from './panes';
 import { restore, type RestoredView } from './restore';
-import type { AlignOutcome, AlignTicket, ResultState } from './result';
+import { showHypothesis, withHypotheses, type AlignOutcome, type AlignTicket, type ResultHypotheses, type ResultState } from './result';
 import type { SimilarQuery } from './similar';
 import { reassemblySnapshot, type ReassemblySnapshot } from './snapshot';
 import { curvatureBounds, fitCurvature, initialReassembly, LATENCY_SAMPLES, type FragmentMeta, type PaneView, type ReassemblyState, type Side } from './state';
@@ -47,6 +47,10 @@ export type ReassemblyCommand =
   | { type: 'result/arrived'; ticket: AlignTicket; outcome: AlignOutcome }
   | { type: 'result/failed'; ticket: AlignTicket; error: string }
   | { type: 'result/shown'; input: number; latencyMs: number }
+  /** The alternatives of the result for `ticket` (several starts, verified). */
+  | { type: 'result/hypotheses'; ticket: AlignTicket; hypotheses: Omit<ResultHypotheses, 'shown'> }
+  /** "Next alternative": the result shows the next of its alternatives. */
+  | { type: 'result/next-alternative' }
   | { type: 'engine/superseded' }
   | { type: 'view/transparent'; on: boolean }
   | { type: 'view/training'; on: boolean }
@@ -141,6 +145,8 @@ function reduceInner(state: ReassemblyState, cmd: ReassemblyCommand): Reassembly
         objects: cmd.ticket.objects,
         input: cmd.ticket.input,
         latencyMs: null,
+        aligned: cmd.outcome.transform,
+        hypotheses: null,
       };
       return { ...state, result, resultError: null };
     }
@@ -151,6 +157,16 @@ function reduceInner(state: ReassemblyState, cmd: ReassemblyCommand): Reassembly
       const r = state.result;
       if (!r || r.input !== cmd.input || r.latencyMs !== null) return state;
       return { ...state, result: { ...r, latencyMs: cmd.latencyMs }, latencies: [...state.latencies, cmd.latencyMs].slice(-LATENCY_SAMPLES) };
+    }
+    case 'result/hypotheses': {
+      const r = state.result;
+      if (!r || r.input !== cmd.ticket.input || r.objects !== cmd.ticket.objects || cmd.ticket.input !== state.input) return { ...state, stale: state.stale + 1 };
+      return { ...state, result: withHypotheses(r, cmd.hypotheses) };
+    }
+    case 'result/next-alternative': {
+      const r = state.result;
+      if (!r?.hypotheses || r.hypotheses.poses.length < 2) return state;
+      return { ...state, result: showHypothesis(r, r.hypotheses.shown + 1) };
     }
     case 'engine/superseded':
       return { ...state, superseded: state.superseded + 1 };

@@ -28,6 +28,26 @@ export interface AlignTicket {
   objects: string;
 }
 
+/** One refined, verified pose among the alternatives (several starts). */
+export interface AlignHypothesis {
+  transform: Matrix;
+  contact: number;
+  penetration: number;
+  /** The choice score (pharos_registration::hypotheses): contact weighted by the taps' agreement, minus penetration. */
+  score: number;
+}
+
+/** The alternatives of a result, computed once its input has settled: the winner first. */
+export interface ResultHypotheses {
+  poses: AlignHypothesis[];
+  /** A distinct alternative scores nearly as well as the winner, or better. */
+  uncertain: boolean;
+  starts: number;
+  ms: number;
+  /** The pose shown (an index in `poses`). */
+  shown: number;
+}
+
 export interface ResultState extends AlignOutcome {
   left: string;
   right: string;
@@ -35,6 +55,25 @@ export interface ResultState extends AlignOutcome {
   input: number;
   /** From the change to the frame that showed this result (set once it is drawn). */
   latencyMs: number | null;
+  /** The transform the alignment answered (the contact surface is drawn for it). */
+  aligned: Matrix;
+  /** Null until the alternatives are computed. */
+  hypotheses: ResultHypotheses | null;
+}
+
+/** The result with the alternatives of its input: the winner shown (it may replace the tap pose). */
+export function withHypotheses(r: ResultState, h: Omit<ResultHypotheses, 'shown'>): ResultState {
+  if (h.poses.length === 0) return r;
+  return showHypothesis({ ...r, hypotheses: { ...h, shown: 0 } }, 0);
+}
+
+/** The result showing alternative `k` (wrapping around). */
+export function showHypothesis(r: ResultState, k: number): ResultState {
+  const h = r.hypotheses;
+  if (!h || h.poses.length === 0) return r;
+  const shown = ((k % h.poses.length) + h.poses.length) % h.poses.length;
+  const p = h.poses[shown];
+  return { ...r, transform: p.transform, contact: p.contact, penetration: p.penetration, hypotheses: { ...h, shown } };
 }
 
 /** The pose at which the result pane shows member `m` of B's group: `P_a T P_b⁻¹ P_m`. */

@@ -4,7 +4,7 @@ import { jsonCopy } from '../store';
 import type { CameraState } from './camera';
 import { groupOf, type Doc, type Group, type Pair } from './doc';
 import type { Matrix, PoseError } from './math';
-import { canValidate, fragmentErrors, resultError, type FragmentError, type ResultState } from './result';
+import { canValidate, fragmentErrors, resultError, type AlignHypothesis, type FragmentError, type ResultState } from './result';
 import type { SimilarQuery } from './similar';
 import { hasReference, shownFragments, type PaneView, type ReassemblyState } from './state';
 
@@ -18,11 +18,20 @@ export interface ReassemblySnapshot {
   selectedPair: number | null;
   /** The transform of B (the right pane's fragment) into A's frame, row-major 4×4. */
   result:
-    | (Omit<ResultState, 'objects' | 'input'> & {
+    | (Omit<ResultState, 'objects' | 'input' | 'aligned' | 'hypotheses'> & {
         /** False while newer input is being aligned. */
         current: boolean;
         /** Against the reference assembly (training scenes). */
         error: PoseError | null;
+        /** The alternatives are computed (several starts, verified, once the input settles). */
+        verified: boolean;
+        /** The shown pose's choice score, null before the verification. */
+        score: number | null;
+        /** A distinct alternative scores nearly as well (or better): the pose may be wrong. */
+        uncertain: boolean;
+        /** Every verified pose, the winner first, and the index of the one shown ("Next alternative"). */
+        alternatives: AlignHypothesis[];
+        alternative: number;
       })
     | null;
   resultError: string | null;
@@ -95,6 +104,11 @@ export function reassemblySnapshot(state: ReassemblyState): ReassemblySnapshot {
           latencyMs: r.latencyMs,
           current: r.input === state.input,
           error: resultError(state),
+          verified: r.hypotheses !== null,
+          score: r.hypotheses ? r.hypotheses.poses[r.hypotheses.shown].score : null,
+          uncertain: r.hypotheses?.uncertain ?? false,
+          alternatives: r.hypotheses?.poses ?? [],
+          alternative: r.hypotheses?.shown ?? 0,
         }
       : null,
     resultError: state.resultError,

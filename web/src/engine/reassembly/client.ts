@@ -1,6 +1,6 @@
 // The main-thread side of the reassembly workers: promises for their requests, and the
 // coalesced alignment (at most one in flight, the latest input wins; coalesce.ts).
-import { reassemblyTransferables, type GeneratedFragment, type ReassemblyReply, type ReassemblyRequest, type SnapOutcome } from './protocol';
+import { reassemblyTransferables, type GeneratedFragment, type Hypothesis, type ReassemblyReply, type ReassemblyRequest, type SnapOutcome } from './protocol';
 import { latestWins, type Coalescer, type Delivery } from '../coalesce';
 import type { AlignObject, AlignRequest } from '../../app/reassembly/align';
 import type { AlignOutcome } from '../../app/reassembly/result';
@@ -95,6 +95,8 @@ export interface ReassemblyEngine {
   prepare(object: AlignObject): Promise<number>;
   /** Submits an alignment; answers come to `onAnswer`, coalesced (see coalesce.ts). */
   align(request: AlignRequest, changedAt: number): void;
+  /** The alignment's alternatives: `starts` starts around the taps' pose, refined and verified. */
+  hypotheses(request: AlignRequest, starts: number): Promise<{ poses: Hypothesis[]; uncertain: boolean; starts: number; ms: number }>;
   /** Submits a hand pose for the magnet; answers come to `onSnap`, coalesced like alignments. */
   snap(request: SnapRequest, changedAt: number): void;
   terminate(): void;
@@ -191,6 +193,11 @@ export function startReassemblyEngine(
       return r.ms;
     },
     align: (request, changedAt) => coalescer.submit(request, changedAt),
+    async hypotheses(request, starts) {
+      const r = await main.call({ type: 'hypotheses', left: request.left, right: request.right, taps: request.taps.slice(), starts });
+      if (r.type !== 'hypotheses') throw new Error(`unexpected reply ${r.type}`);
+      return { poses: r.poses, uncertain: r.uncertain, starts: r.starts, ms: r.ms };
+    },
     snap: (request, changedAt) => snaps.submit(request, changedAt),
     terminate: () => main.terminate(),
   };

@@ -19,6 +19,8 @@ export type ReassemblyRequest =
   /** A point file (a shared scene's PLY): its points and normals (estimated when it has none). */
   | { id: number; type: 'parse'; name: string; bytes: Uint8Array }
   | { id: number; type: 'align'; left: AlignObject; right: AlignObject; taps: Float64Array }
+  /** Several starts around the taps' pose, refined and verified (the alternatives). */
+  | { id: number; type: 'hypotheses'; left: AlignObject; right: AlignObject; taps: Float64Array; starts: number }
   /** The tangible mode's magnet: the ICP from a hand pose (B into A, row-major 4×4). */
   | { id: number; type: 'snap'; left: AlignObject; right: AlignObject; hand: number[] }
   /** κ·t of every point of a fragment at scale t (GLS, gls-wasm's Analyzer). */
@@ -64,7 +66,17 @@ export type ReassemblyReply =
       prepareMs: number;
     }
   | { id: number; type: 'snapped'; outcome: SnapOutcome }
+  | { id: number; type: 'hypotheses'; poses: Hypothesis[]; uncertain: boolean; starts: number; ms: number }
   | { id: number; type: 'error'; error: string };
+
+/** One refined, verified pose of the alternatives (gls-wasm's Hypotheses), the winner first. */
+export interface Hypothesis {
+  transform: number[];
+  contact: number;
+  penetration: number;
+  /** The choice score: contact weighted by the taps' agreement, minus penetration. */
+  score: number;
+}
 
 /** What the worker answers for a hand pose (gls-wasm's SnapResult). */
 export interface SnapOutcome {

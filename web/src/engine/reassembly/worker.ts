@@ -128,6 +128,18 @@ function handle(req: ReassemblyRequest): ReassemblyReply {
     case 'prepare':
       if (!aligner) throw new Error('no fragments were added');
       return { id: req.id, type: 'prepared', ms: prepare(req.object) };
+    case 'hypotheses': {
+      if (!aligner) throw new Error('no fragments were added');
+      prepare(req.left);
+      prepare(req.right);
+      const t0 = performance.now();
+      const h = aligner.hypotheses(req.left.key, req.right.key, req.taps, req.starts);
+      const [t, contact, penetration, score] = [h.transforms, h.contact, h.penetration, h.score];
+      const poses = Array.from(score, (sc, k) => ({ transform: Array.from(t.subarray(16 * k, 16 * k + 16)), contact: contact[k], penetration: penetration[k], score: sc }));
+      const reply: ReassemblyReply = { id: req.id, type: 'hypotheses', poses, uncertain: h.uncertain, starts: h.starts, ms: performance.now() - t0 };
+      h.free();
+      return reply;
+    }
     case 'snap': {
       if (!aligner) throw new Error('no fragments were added');
       prepare(req.left);

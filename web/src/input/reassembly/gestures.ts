@@ -351,6 +351,7 @@ export function attachToolbar(buttons: Record<string, HTMLButtonElement>, store:
     ['training', () => d({ type: 'view/training', on: !store.getState().training })],
     ['curvature', () => d({ type: 'view/curvature', on: !store.getState().curvature.on })],
     ['clearSimilar', () => d({ type: 'view/similar', similar: null })],
+    ['nextAlternative', () => d({ type: 'result/next-alternative' })],
     ['direct', () => d({ type: 'direct/toggle', on: !store.getState().direct.on })],
     ['acceptSnap', () => d({ type: 'direct/accept' })],
     ['clutch', () => d({ type: 'direct/clutch', engaged: !store.getState().direct.clutch })],

@@ -102,7 +102,9 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       const preview = hand && s.direct.preview ? posesAt(s.doc, s.direct.preview.transform) : null;
       if (preview) for (const [m, pose] of Object.entries(preview)) show(m, 'ghost', turn(pose), PREVIEW_OPACITY);
       result.syncGround(view);
-      result.syncContact(posed !== null && hand === null, a !== null ? s.doc.poses[a] : null);
+      // the contact surface is the aligned pose's: not drawn for another alternative
+      const aligned = s.result !== null && s.result.transform === s.result.aligned;
+      result.syncContact(posed !== null && hand === null && aligned, a !== null ? s.doc.poses[a] : null);
     }
     placeCamera(view, s.cameras[view.name], viewRadius(s, view.name));
     view.scene.updateMatrixWorld();

@@ -59,7 +59,7 @@ export interface ReassemblyLayout {
   dispose(): void;
 }
 
-export type ButtonName = 'open' | 'demo' | 'undo' | 'redo' | 'validate' | 'deletePair' | 'ungroup' | 'remove' | 'transparent' | 'training' | 'curvature' | 'clearSimilar' | 'export' | 'direct' | 'acceptSnap' | 'clutch' | 'pairPhone';
+export type ButtonName = 'open' | 'demo' | 'undo' | 'redo' | 'validate' | 'deletePair' | 'ungroup' | 'remove' | 'transparent' | 'training' | 'curvature' | 'clearSimilar' | 'export' | 'direct' | 'acceptSnap' | 'clutch' | 'pairPhone' | 'nextAlternative';
 
 /** The files the page opens (the file input's accept list). */
 export const FRAGMENT_FILES = '.ply,.obj,.stl,.xyz,.txt,.pts,.asc,.xyzn,.xyzrgb,.csv';
@@ -81,6 +81,7 @@ const BUTTONS: { name: ButtonName; label: string; title: string; toggle?: boolea
   { name: 'training', label: 'Training', title: 'Show the error against the reference assembly', toggle: true },
   { name: 'curvature', label: 'Curvature', title: 'Colour the fragments by curvature (GLS κ·t) at the chosen scale', toggle: true },
   { name: 'clearSimilar', label: 'Clear similar', title: 'Clear the points highlighted by the similarity query (long-press a fragment’s surface to run one)' },
+  { name: 'nextAlternative', label: 'Next alternative', title: 'Show the next of the verified alternative poses (when the match is uncertain, look at each)' },
   { name: 'direct', label: 'Direct', title: 'Move B by hand in the result pane (drag, twist, two-finger drag, pinch; mouse: drag, shift-drag, wheel); it snaps where it fits', toggle: true },
   { name: 'acceptSnap', label: 'Accept snap', title: 'Put B at the snapped pose shown semi-transparent (Undo takes it back)' },
   { name: 'clutch', label: 'Clutch', title: 'Engaged: moves drive B; released: re-grip without moving it (or hold a pane margin with the other hand)', toggle: true },
@@ -162,6 +163,9 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
   const snapLine = el('div', 'snap-line', { role: 'status', 'aria-label': 'Snap' });
   const margins = [el('div', 'clutch-margin clutch-margin-left', { 'aria-hidden': 'true' }), el('div', 'clutch-margin clutch-margin-right', { 'aria-hidden': 'true' })];
   panes.result.append(snapLine, ...margins);
+  // the verification's word on the result: "uncertain" when an alternative scores alike
+  const badge = el('div', 'uncertain-badge', { role: 'status', 'aria-label': 'Match certainty' });
+  panes.result.append(badge);
 
   const toolbar = el('div', 'toolbar', { role: 'toolbar', 'aria-label': 'Reassembly controls' });
   for (const b of BUTTONS) {
@@ -275,12 +279,18 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
       const err = s.training && snap?.error ? ` · vs reference ${snap.error.rotationDeg.toFixed(2)}° ${snap.error.translationPct.toFixed(2)}%` : '';
       const diag = s.fragments.find((f) => f.id === r.left)?.diag ?? 0;
       const pct = r.rms >= 0 && diag > 0 ? ` (${((100 * r.rms) / diag).toPrecision(2)} % of A)` : '';
-      gaugeText.textContent = `RMS ${r.rms < 0 ? '—' : `${rmsText(r.rms)} ${unit(s)}${pct}`} · ${r.iterations} it · ${r.ms.toFixed(0)} ms · contact ${(100 * r.contact).toFixed(1)} %${r.penetration > 0.005 ? `, ${(100 * r.penetration).toFixed(1)} % inside A` : ''}${r.input === s.input ? '' : ' …'}${err}`;
+      const h = r.hypotheses;
+      const score = h ? ` · score ${h.poses[h.shown].score.toFixed(3)}${h.poses.length > 1 ? ` (${h.shown + 1} of ${h.poses.length})` : ''}` : '';
+      gaugeText.textContent = `RMS ${r.rms < 0 ? '—' : `${rmsText(r.rms)} ${unit(s)}${pct}`} · ${r.iterations} it · ${r.ms.toFixed(0)} ms · contact ${(100 * r.contact).toFixed(1)} %${r.penetration > 0.005 ? `, ${(100 * r.penetration).toFixed(1)} % inside A` : ''}${score}${r.input === s.input ? '' : ' …'}${err}`;
     } else {
       gauge.hidden = s.resultError === null;
       gaugeFill.style.width = '0%';
       gaugeText.textContent = s.resultError ?? '';
     }
+    const h = r?.hypotheses ?? null;
+    badge.hidden = !h?.uncertain || s.direct.on;
+    badge.textContent = h?.uncertain ? `Uncertain: ${h.poses.length - 1} other pose${h.poses.length > 2 ? 's' : ''} fit about as well — check them with “Next alternative”` : '';
+    buttons.nextAlternative.disabled = !h || h.poses.length < 2;
     buttons.undo.disabled = s.past.length === 0;
     buttons.redo.disabled = s.future.length === 0;
     buttons.validate.disabled = !canValidate(s);
