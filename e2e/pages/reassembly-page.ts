@@ -56,6 +56,7 @@ export interface ReassemblyState {
     uncertain: boolean;
     alternatives: { transform: Matrix; contact: number; penetration: number; score: number }[];
     alternative: number;
+    verifyMs: number | null;
   } | null;
   groups: { id: string; fragments: string[] }[];
   fragments: { id: string; name: string; count: number; placed: boolean; group: string | null; pose: Matrix; referencePose: Matrix | null; error: (PoseError & { relativeTo: string }) | null }[];

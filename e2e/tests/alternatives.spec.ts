@@ -31,7 +31,7 @@ test('a one-pair match shows its verified alternatives and cycles through them',
   const r = s.result!;
   const truth = multiply(invert(a.referencePose), b.referencePose);
   const err = poseError(r.transform, truth, b.centroid, Math.max(a.diag, b.diag));
-  console.log(`one pair 03-05: ${r.method}; ${r.alternatives.length} poses, scores ${r.alternatives.map((h) => h.score.toFixed(3)).join(', ')}; winner ${err.rotationDeg.toFixed(2)}° ${err.translationPct.toFixed(2)} %; uncertain ${r.uncertain}`);
+  console.log(`one pair 03-05: ${r.method}; ${r.alternatives.length} poses, scores ${r.alternatives.map((h) => h.score.toFixed(3)).join(', ')}; winner ${err.rotationDeg.toFixed(2)}° ${err.translationPct.toFixed(2)} %; uncertain ${r.uncertain}; alignment ${r.ms.toFixed(1)} ms, verification of 7 starts ${r.verifyMs?.toFixed(1)} ms in the worker`);
   expect(r.method).toBe('one-pair-and-normal');
   expect(r.alternatives.length).toBeGreaterThan(2);
   expect(err.rotationDeg).toBeLessThan(2);

@@ -32,6 +32,8 @@ export interface ReassemblySnapshot {
         /** Every verified pose, the winner first, and the index of the one shown ("Next alternative"). */
         alternatives: AlignHypothesis[];
         alternative: number;
+        /** Time of the verification in the worker (ms), null before. */
+        verifyMs: number | null;
       })
     | null;
   resultError: string | null;
@@ -109,6 +111,7 @@ export function reassemblySnapshot(state: ReassemblyState): ReassemblySnapshot {
           uncertain: r.hypotheses?.uncertain ?? false,
           alternatives: r.hypotheses?.poses ?? [],
           alternative: r.hypotheses?.shown ?? 0,
+          verifyMs: r.hypotheses?.ms ?? null,
         }
       : null,
     resultError: state.resultError,
