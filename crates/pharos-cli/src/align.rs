@@ -18,6 +18,10 @@ pub struct Tuning {
     /// bounding-box diagonal, 2 point spacings)).
     #[arg(long = "dT")]
     pub d_t: Option<f64>,
+    /// d_T as a share of the larger bounding-box diagonal (instead of --dT), as the benchmark's
+    /// baselines give it (e.g. 0.05 for the thesis's ICP in its RESULTS.md).
+    #[arg(long = "dT-frac", conflicts_with = "d_t")]
+    pub d_t_frac: Option<f64>,
     /// First threshold of the coarse-to-fine schedule (default: 8 % of the diagonal; set it
     /// equal to --dT for the thesis's single stage).
     #[arg(long = "dT-start")]
@@ -108,6 +112,7 @@ impl Tuning {
         };
         pos(self.d_t, "dT")?;
         pos(self.d_t_start, "dT-start")?;
+        pos(self.d_t_frac, "dT-frac")?;
         pos(self.tolerance, "tolerance")?;
         if let Some(o) = self.o_t {
             if !(o.is_finite() && (-1.0..1.0).contains(&o)) {
@@ -143,7 +148,7 @@ impl Tuning {
 
     fn params(&self, a: &Fragment, b: &Fragment) -> IcpParams {
         let mut p = IcpParams::defaults_for(a, b);
-        if let Some(d) = self.d_t {
+        if let Some(d) = self.d_t.or(self.d_t_frac.map(|f| f * a.diag.max(b.diag))) {
             p.d_t = d;
             p.d_t_start = p.d_t_start.max(d);
         }
