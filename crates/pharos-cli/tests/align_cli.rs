@@ -237,4 +237,56 @@ fn bad_input_is_a_one_line_error_with_exit_2() {
         "alpha out of range",
     );
     assert_input_error(&pharos(&["align-cases", s(&d), "--out", s(&out)]), "no cases");
+    assert_input_error(
+        &pharos(&["align", s(&a), s(&b), "--pairs", s(&good), "--dT-frac", "0", "--out", s(&out)]),
+        "dT-frac not positive",
+    );
+    // --dT-frac and --dT say the same thing: one of them
+    let both = pharos(&[
+        "align",
+        s(&a),
+        s(&b),
+        "--pairs",
+        s(&good),
+        "--dT",
+        "0.1",
+        "--dT-frac",
+        "0.05",
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(both.status.code(), Some(2), "{}", String::from_utf8_lossy(&both.stderr));
+}
+
+#[test]
+fn d_t_as_a_share_of_the_diagonal_is_the_same_threshold_in_units() {
+    // the thesis baseline's setting given both ways gives the same pose
+    let case_dir = sample().join("medium_head_00");
+    let d = tmp("dtfrac");
+    let (a, b) = (case_dir.join("fragA.ply"), case_dir.join("fragB.ply"));
+    let pairs = case_dir.join("case.json");
+    let run = |extra: &[&str], name: &str| -> Value {
+        let out = d.join(name);
+        let mut args = vec!["align", s(&a), s(&b), "--pairs", s(&pairs), "--out", s(&out)];
+        args.extend_from_slice(extra);
+        let o = pharos(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap()
+    };
+    // the larger bounding-box diagonal of the two fragments, as IcpParams measures it
+    let diag = |p: &Path| {
+        let c = pharos_formats::parse_ply(&std::fs::read(p).unwrap()).unwrap();
+        let (mut lo, mut hi) = ([f64::MAX; 3], [f64::MIN; 3]);
+        for q in c.positions.chunks_exact(3) {
+            for k in 0..3 {
+                lo[k] = lo[k].min(q[k]);
+                hi[k] = hi[k].max(q[k]);
+            }
+        }
+        ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2) + (hi[2] - lo[2]).powi(2)).sqrt()
+    };
+    let dt = 0.05 * diag(&a).max(diag(&b));
+    let frac = run(&["--dT-frac", "0.05", "--minimizer", "point"], "frac.json");
+    let units = run(&["--dT", &format!("{dt}"), "--minimizer", "point"], "units.json");
+    assert_eq!(frac["transform"], units["transform"]);
 }
