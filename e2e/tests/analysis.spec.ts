@@ -275,17 +275,27 @@ test.describe('level of detail (?mode=lod)', () => {
 test.describe('WebGPU (SwiftShader)', () => {  /** Small: WebGPU on SwiftShader costs about 2 ms per point here (20 scales). */
   const N = 10000;
 
-  test('the default run picks WebGPU, says so, and its rows of a tapped point agree with pharos analyze', async ({ page }, info) => {
-    test.setTimeout(180_000);
-    const app = await open(page, `/analyze?demo=${N}`, 150_000);
+  test('the default run passes over the software adapter and says why; ?backend=gpu runs on it and its rows of a tapped point agree with pharos analyze', async ({ page }, info) => {
+    test.setTimeout(240_000);
+    // SwiftShader is a software renderer: by default the CPU workers run, and the panel says why
+    let app = await open(page, `/analyze?demo=${N}`, 150_000);
+    const auto = await app.state();
+    expect(auto.analysis.backend).toMatchObject({ kind: 'cpu', adapter: null, requested: 'auto' });
+    expect(auto.analysis.backend!.fallback).toMatch(/software renderer \(.*swiftshader.*\).*CPU workers are faster/i);
+    expect(auto.analysis.workers).toBeGreaterThan(0);
+    expect(auto.notice).toBeNull();
+    await expect(page.locator('#analysis-fallback')).toContainText('software renderer');
+    const cpuS = auto.analysis.elapsedMs! / 1000;
+
+    app = await open(page, `/analyze?demo=${N}&backend=gpu`, 150_000);
     const s = await app.state();
     expect(s.analysis).toMatchObject({ status: 'done', done: N, total: N, workers: 0 });
-    expect(s.analysis.backend).toEqual({ kind: 'webgpu', adapter: expect.stringMatching(/swiftshader/i), fallback: null, requested: 'auto' });
+    expect(s.analysis.backend).toEqual({ kind: 'webgpu', adapter: expect.stringMatching(/swiftshader/i), fallback: null, requested: 'gpu' });
     expect(s.notice).toBeNull();
     await expect(page.locator('#analysis-backend')).toHaveText(`GLS on WebGPU (${s.analysis.backend!.adapter})`);
     await expect(page.locator('#analysis-fallback')).toHaveCount(0);
     const gpuS = s.analysis.elapsedMs! / 1000;
-    console.log(`demo (${N} points) analysis on WebGPU: ${gpuS.toFixed(1)} s, adapter ${s.analysis.backend!.adapter}`);
+    console.log(`demo (${N} points) analysis on WebGPU: ${gpuS.toFixed(1)} s, adapter ${s.analysis.backend!.adapter}; by default on the CPU workers: ${cpuS.toFixed(1)} s`);
     info.annotations.push({ type: 'WebGPU analysis time', description: `${gpuS.toFixed(1)} s for ${N} points on ${s.analysis.backend!.adapter}` });
 
     // A tapped point: its profile (the f64 evaluation of that point) and the stored WebGPU rows
@@ -312,7 +322,7 @@ test.describe('WebGPU (SwiftShader)', () => {  /** Small: WebGPU on SwiftShader 
     const M = 8192; // the smallest demo the CPU pool takes (4 ranges of 2,048)
     const sample = Array.from({ length: 30 }, (_, k) => (k * 2719 + 11) % M);
 
-    let app = await open(page, `/analyze?demo=${M}`, 150_000);
+    let app = await open(page, `/analyze?demo=${M}&backend=gpu`, 150_000);
     const g = await app.state();
     expect(g.analysis.backend?.kind).toBe('webgpu');
     const gpuRows = await app.storedRows(sample);
@@ -347,7 +357,7 @@ test.describe('WebGPU (SwiftShader)', () => {  /** Small: WebGPU on SwiftShader 
   test('a WebGPU analysis shows progress and stops at once when cancelled', async ({ page }) => {
     test.setTimeout(120_000);
     const app = new AppPage(page);
-    await app.goto(`/analyze?demo=${N}`);
+    await app.goto(`/analyze?demo=${N}&backend=gpu`);
     const first = await app.waitForState((s) => s.analysis.status === 'running' && s.analysis.backend?.kind === 'webgpu' && s.analysis.done > 0, 60_000);
     await app.waitForState((s) => s.analysis.done > first.analysis.done);
     await expect(page.locator('#progress')).toBeVisible();

@@ -15,9 +15,27 @@ import {
   GPU_TARGET_MS,
   nextGpuChunk,
   planBackend,
+  softwareAdapter,
+  softwareSkipped,
 } from '../src/engine/analysis/backend';
 
 describe('the choice of evaluator', () => {
+  it('passes over a software or fallback WebGPU adapter, and says why', () => {
+    // what headless Chromium's SwiftShader reports, and what wgpu's names carry
+    expect(softwareAdapter({ vendor: 'google', architecture: 'swiftshader', device: '', description: '' })).toMatch(/software renderer \(google swiftshader\)/);
+    expect(softwareAdapter({ description: 'llvmpipe (LLVM 15.0.6, 256 bits)' })).toMatch(/software renderer/);
+    expect(softwareAdapter({ vendor: 'intel', architecture: 'gen-12lp', isFallbackAdapter: true })).toMatch(/fallback adapter \(intel gen-12lp\)/);
+    // a real GPU is used
+    expect(softwareAdapter({ vendor: 'apple', architecture: 'metal-3', isFallbackAdapter: false })).toBeNull();
+    expect(softwareAdapter({ vendor: 'nvidia', architecture: 'ada', description: 'NVIDIA GeForce RTX 4060' })).toBeNull();
+    expect(softwareAdapter({})).toBeNull();
+    const b = softwareSkipped('auto', 'the only WebGPU adapter is a software renderer (google swiftshader)');
+    expect(b).toMatchObject({ kind: 'cpu', adapter: null, requested: 'auto' });
+    expect(b.fallback).toMatch(/CPU workers are faster/);
+    // the info panel says it; no alert for the default choice
+    expect(backendNotice(b)).toBeNull();
+  });
+
   it('tries WebGPU by default when the browser has navigator.gpu, else the CPU says why', () => {
     expect(planBackend('auto', true)).toEqual({ tryGpu: true, cpu: { kind: 'cpu', adapter: null, fallback: null, requested: 'auto' } });
     const none = planBackend('auto', false);

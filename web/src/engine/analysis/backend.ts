@@ -23,6 +23,36 @@ export function gpuBackend(requested: BackendRequest, adapter: string): Analysis
   return { kind: 'webgpu', adapter, fallback: null, requested };
 }
 
+/** What identifies an adapter: its info (GPUAdapterInfo) and whether the browser calls it a fallback adapter. */
+export interface AdapterIdentity {
+  vendor?: string;
+  architecture?: string;
+  device?: string;
+  description?: string;
+  isFallbackAdapter?: boolean;
+}
+
+/**
+ * Why `adapter` is not worth using by default, or null: a fallback adapter (the browser's
+ * word: `isFallbackAdapter`), or a software renderer by name (SwiftShader, llvmpipe, lavapipe,
+ * WARP). On those the WGSL kernels run on the CPU through an emulation, far slower than the
+ * wasm workers (the 200k demo: about 245 s against 14 s on this 2-core machine).
+ */
+export function softwareAdapter(adapter: AdapterIdentity): string | null {
+  const name = [adapter.description, adapter.vendor, adapter.architecture, adapter.device]
+    .map((x) => (x ?? '').trim())
+    .filter((x, i, all) => x !== '' && all.indexOf(x) === i)
+    .join(' ');
+  if (/swiftshader|llvmpipe|lavapipe|softpipe|\bwarp\b|software/i.test(name)) return `the only WebGPU adapter is a software renderer (${name})`;
+  if (adapter.isFallbackAdapter === true) return `the only WebGPU adapter is the browser's fallback adapter${name ? ` (${name})` : ''}`;
+  return null;
+}
+
+/** The CPU by choice: the adapter is a software one (`?backend=gpu` uses it anyway). */
+export function softwareSkipped(requested: BackendRequest, reason: string): AnalysisBackend {
+  return { kind: 'cpu', adapter: null, fallback: `${reason}: the CPU workers are faster (?backend=gpu uses it anyway)`, requested };
+}
+
 /** The CPU after `GpuAnalyzer.create` rejected (typically: the browser has no WebGPU adapter). */
 export function gpuUnavailable(requested: BackendRequest, reason: string): AnalysisBackend {
   return { kind: 'cpu', adapter: null, fallback: `WebGPU could not start: ${reason}`, requested };

@@ -16,7 +16,7 @@
 // computes the tapped point's profile, `evaluate_full`, so that in LOD mode the profile is the LOD
 // fit that the colours show, in f64), each evaluation worker's and the GpuAnalyzer's.
 import type { AnalysisBackend, AnalysisMode } from '../../app/analysis/state';
-import { adapterName, gpuBackend, gpuFailed, gpuUnavailable, GPU_FIRST_CHUNK, nextGpuChunk, planBackend } from './backend';
+import { adapterName, gpuBackend, gpuFailed, gpuUnavailable, GPU_FIRST_CHUNK, nextGpuChunk, planBackend, softwareAdapter, softwareSkipped, type AdapterIdentity } from './backend';
 import init, * as wasm from '../pkg/gls_wasm.js';
 import wasmUrl from '../pkg/gls_wasm_bg.wasm?url';
 import { transferables, type EngineReply, type EngineRequest, type PoolReply, type PoolRequest } from './protocol';
@@ -173,17 +173,21 @@ function runPool(
 
 /** `navigator.gpu` of this worker (WebGPU is exposed to dedicated workers), with the adapter
  * info that names it; the types are local (the DOM lib of TypeScript has no WebGPU). */
-type AdapterInfo = { vendor?: string; architecture?: string; device?: string; description?: string };
-function webGpu(): { requestAdapter(): Promise<{ info?: AdapterInfo } | null> } | null {
-  const gpu = (navigator as unknown as { gpu?: { requestAdapter(): Promise<{ info?: AdapterInfo } | null> } }).gpu;
+type AdapterInfo = { vendor?: string; architecture?: string; device?: string; description?: string; isFallbackAdapter?: boolean };
+type Adapter = { info?: AdapterInfo; isFallbackAdapter?: boolean };
+function webGpu(): { requestAdapter(): Promise<Adapter | null> } | null {
+  const gpu = (navigator as unknown as { gpu?: { requestAdapter(): Promise<Adapter | null> } }).gpu;
   return gpu ?? null;
 }
 
-/** The adapter's info, or why there is none (`requestAdapter` resolves to null without one). */
-async function probeAdapter(): Promise<{ info: AdapterInfo } | { error: string }> {
+/** The adapter's info (with `isFallbackAdapter`, on the info in newer browsers, on the adapter
+ * in older ones), or why there is none (`requestAdapter` resolves to null without one). */
+async function probeAdapter(): Promise<{ info: AdapterIdentity } | { error: string }> {
   try {
     const adapter = await webGpu()?.requestAdapter();
-    return adapter ? { info: adapter.info ?? {} } : { error: 'the browser offers no WebGPU adapter' };
+    if (!adapter) return { error: 'the browser offers no WebGPU adapter' };
+    const info = adapter.info ?? {};
+    return { info: { vendor: info.vendor, architecture: info.architecture, device: info.device, description: info.description, isFallbackAdapter: info.isFallbackAdapter ?? adapter.isFallbackAdapter } };
   } catch (e) {
     return { error: `requestAdapter failed: ${message(e)}` };
   }
@@ -228,8 +232,11 @@ async function analyze(req: Extract<EngineRequest, { type: 'analyze' }>): Promis
   let gpu: wasm.GpuAnalyzer | null = null;
   if (plan.tryGpu) {
     const probe = await probeAdapter();
+    const software = 'info' in probe && req.backend !== 'gpu' ? softwareAdapter(probe.info) : null;
     if ('error' in probe) {
       backend = gpuUnavailable(req.backend, probe.error);
+    } else if (software !== null) {
+      backend = softwareSkipped(req.backend, software);
     } else if (!token.cancelled) {
       try {
         gpu = await wasm.GpuAnalyzer.create(c.positions, c.normals, scales, lod);
