@@ -100,10 +100,16 @@ export function openPropLink(url: string, onMessage: (m: PropMessage) => void, o
       }
       onMessage(m);
     };
+    let opened = false;
+    ws.addEventListener('open', () => {
+      opened = true;
+    });
     ws.onclose = (e) => {
       status.connected = false;
-      // 1008: the relay refused what this page sent; other codes: a drop, try again
-      status.error = e.code === 1008 ? `refused: ${e.reason}` : closed ? null : 'connection lost, reconnecting…';
+      // 1008: the relay refused what this page sent; never opened: the relay refused the join
+      // (a session with two phones already) or the server is out of reach; else a drop
+      status.error =
+        e.code === 1008 ? `refused: ${e.reason}` : closed ? null : opened ? 'connection lost, reconnecting…' : 'cannot join the session (it may have two phones already, or the server is out of reach); trying again…';
       changed();
       if (closed || e.code === 1008) return;
       timers.push(setTimeout(connect, retry));
