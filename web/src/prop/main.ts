@@ -24,7 +24,7 @@ export interface PropPageState {
   /** 0: this phone drives B, 1: A; null until the relay says. */
   hand: number | null;
   held: boolean;
-  /** Readings sent to the tablet. */
+  /** Messages that reached the relay (readings, and the clutch's). */
   sent: number;
   error: string | null;
 }
@@ -105,8 +105,7 @@ if (!session) state.error = 'no session in the address (/prop/{session})';
 
 function send(clutch: boolean): void {
   if (!link || last === null) return;
-  link.send({ type: 'orientation', q: last, at: link.serverNow(), seq: ++seq, clutch });
-  state.sent++;
+  if (link.send({ type: 'orientation', q: last, at: link.serverNow(), seq: ++seq, clutch })) state.sent++;
 }
 
 /** Every orientation reading, from the sensor or dispatched by a test, comes here. */

@@ -27,7 +27,8 @@ export interface PropMessage {
 
 export interface PropLink {
   readonly status: PropLinkStatus;
-  send(message: { type: string; [key: string]: unknown }): void;
+  /** Sends when connected; false when the message could not go (not connected). */
+  send(message: { type: string; [key: string]: unknown }): boolean;
   /** The server's clock now (ms since the UNIX epoch), from the estimated offset. */
   serverNow(): number;
   close(): void;
@@ -123,7 +124,9 @@ export function openPropLink(url: string, onMessage: (m: PropMessage) => void, o
       return { ...status };
     },
     send(message) {
-      if (socket?.readyState === WebSocket.OPEN) socket.send(JSON.stringify(message));
+      if (socket?.readyState !== WebSocket.OPEN) return false;
+      socket.send(JSON.stringify(message));
+      return true;
     },
     serverNow: () => localNow() + offset,
     close() {
