@@ -133,5 +133,24 @@ test('Direct: B moved by hand snaps into place, far away it does not, the clutch
   const recordedAt = (x: ReassemblyState) => multiply(invert(x.fragments.find((f) => f.id === 'fragment-01')!.pose), x.fragments.find((f) => f.id === 'fragment-02')!.pose);
   s = await app.until((x) => x.direct.handPose !== null && recordedAt(x).every((v, k) => Math.abs(v - (x.direct.handPose as Matrix)[k]) < 1e-6), 'the wheel pause lets go');
   expect(s.canUndo).toBe(true);
+
+  // an alt-drag twists B about the view axis (the mouse's sixth degree of freedom)
+  const twistFrom = s.direct.handPose as Matrix;
+  const twistMoves = s.direct.moves;
+  await page.keyboard.down('Alt');
+  await page.mouse.move(c.x, c.y);
+  await page.mouse.down();
+  await page.mouse.move(c.x + 40, c.y, { steps: 8 });
+  // measured while the button is down (the release may snap)
+  s = await app.until((x) => x.direct.moves > twistMoves + 2, 'the alt-drag twisted B');
+  await page.mouse.up();
+  await page.keyboard.up('Alt');
+  const twistR = multiply(s.direct.handPose as Matrix, invert(twistFrom));
+  const axis = [twistR[9] - twistR[6], twistR[2] - twistR[8], twistR[4] - twistR[1]];
+  const backA = [0, 1, 2].map((i) => pa[i] * back[0] + pa[4 + i] * back[1] + pa[8 + i] * back[2]);
+  expect(Math.abs(axis[0] * backA[0] + axis[1] * backA[1] + axis[2] * backA[2]) / Math.hypot(...axis), 'about the view axis').toBeGreaterThan(0.999);
+  const twistDeg = (Math.atan2(Math.hypot(...axis) / 2, (twistR[0] + twistR[5] + twistR[10] - 1) / 2) * 180) / Math.PI;
+  expect(twistDeg, 'half a turn per pane height').toBeGreaterThan(5);
+
   expect(app.errors).toEqual([]);
 });

@@ -1,8 +1,8 @@
 // The tangible mode's gestures in the result pane (Direct on), turned into `direct/move`
 // commands with the motions of app/reassembly/hand-motion.ts: one finger or a mouse drag
 // translates B in the view plane; a two-finger drag or a shift-drag tumbles it about the
-// view's horizontal axes; a two-finger twist turns it about the view axis; a pinch or the
-// wheel moves it in depth. Lifting the last finger (or the mouse button) lets go
+// view's horizontal axes; a two-finger twist (alt- or ctrl-drag sideways) turns it about the
+// view axis; a pinch or the wheel moves it in depth. Lifting the last finger (or the mouse button) lets go
 // (`direct/release`: the preview, if any, is accepted). The pane gestures (gestures.ts) call
 // these instead of the camera's while Direct is on.
 //

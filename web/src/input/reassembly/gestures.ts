@@ -100,7 +100,7 @@ export function attachPaneGestures(
   mc.on('panstart twopanstart pinchstart', () => {
     if (held) held.far = true;
   });
-  let mode: 'orbit' | 'pan' | 'marker' | 'hand' | 'tumble' | null = null;
+  let mode: 'orbit' | 'pan' | 'marker' | 'hand' | 'tumble' | 'twist' | null = null;
   let dragPair: number | null = null;
   let dragStarted = false;
   let last = { x: 0, y: 0 };
@@ -120,7 +120,8 @@ export function attachPaneGestures(
     } else {
       const src = e.srcEvent as PointerEvent | MouseEvent;
       const shift = 'shiftKey' in src && src.shiftKey;
-      if (direct?.active()) mode = shift ? 'tumble' : 'hand';
+      const twist = 'altKey' in src && (src.altKey || src.ctrlKey);
+      if (direct?.active()) mode = twist ? 'twist' : shift ? 'tumble' : 'hand';
       else mode = shift ? 'pan' : 'orbit';
     }
   });
@@ -139,7 +140,11 @@ export function attachPaneGestures(
     const dx = e.deltaX - last.x;
     const dy = e.deltaY - last.y;
     last = { x: e.deltaX, y: e.deltaY };
-    if ((mode === 'hand' || mode === 'tumble') && direct) {
+    if (mode === 'twist' && direct) {
+      // the mouse's twist: half a turn per pane height dragged sideways, clockwise to the right
+      handMoved = true;
+      direct.twist((Math.PI * dx) / heightOf());
+    } else if ((mode === 'hand' || mode === 'tumble') && direct) {
       handMoved = true;
       direct.drag(dx, dy, mode === 'tumble');
     } else if (mode === 'pan') dispatch({ type: 'camera/pan', view, fx: dx / heightOf(), fy: dy / heightOf() });
