@@ -329,6 +329,19 @@ export class ReassemblyPage {
     await this.fingers.send('touchEnd', []);
   }
 
+  /** Puts `left` and `right` in their panes by tapping their thumbnails (the free pane takes each). */
+  async assignByTap(left: string, right: string): Promise<void> {
+    for (const [id, side] of [
+      [left, 'left'],
+      [right, 'right'],
+    ] as const) {
+      const t = await this.screenPosition('selection', id, 0);
+      if (!t) throw new Error(`no thumbnail of ${id} in view`);
+      await this.tap(t.x, t.y);
+      await this.until((x) => x.panes[side] === id, `${id} in the ${side} pane`);
+    }
+  }
+
   /** Fingers down at `points` (finger k at points[k]), and kept down. */
   async press(points: { x: number; y: number }[]): Promise<void> {
     await this.fingers.send('touchStart', points);

@@ -17,14 +17,7 @@ test('a one-pair match shows its verified alternatives and cycles through them',
   const app = new ReassemblyPage(page);
   await app.goto();
   await app.ready();
-  for (const [id, side] of [
-    ['fragment-03', 'left'],
-    ['fragment-05', 'right'],
-  ] as const) {
-    const t = await app.screenPosition('selection', id, 0);
-    await app.tap(t!.x, t!.y);
-    await app.until((x) => x.panes[side] === id, `${id} in the ${side} pane`);
-  }
+  await app.assignByTap('fragment-03', 'fragment-05');
   const cands = await visiblePairs(app, demo, correspondences(a, b), 2);
   await tapPairs(app, cands.slice(0, 1), noise(7));
   let s = await app.until((x) => x.result?.verified === true && x.result.current, 'the alternatives verified');

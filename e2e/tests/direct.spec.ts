@@ -18,14 +18,7 @@ test('Direct: B moved by hand snaps into place, far away it does not, the clutch
   const app = new ReassemblyPage(page);
   await app.goto();
   await app.ready();
-  for (const [id, side] of [
-    ['fragment-01', 'left'],
-    ['fragment-02', 'right'],
-  ] as const) {
-    const t = await app.screenPosition('selection', id, 0);
-    await app.tap(t!.x, t!.y);
-    await app.until((x) => x.panes[side] === id, `${id} in the ${side} pane`);
-  }
+  await app.assignByTap('fragment-01', 'fragment-02');
   let s = await tapPairs(app, await visiblePairs(app, demo, correspondences(a, b), 3), noise(0xd1ec7));
   expect(errorOf(s.result!.transform).rotationDeg).toBeLessThan(2);
 
