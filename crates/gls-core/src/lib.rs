@@ -14,6 +14,7 @@
 //! - [`fit`]: the oriented algebraic sphere fit, its status and the GLS descriptor with exact
 //!   scale derivatives.
 //! - [`multiscale`]: many points × many scales from one traversal at the largest scale.
+//! - [`node_moments`]: the exact far field of kd-tree nodes (their polynomial moments).
 //! - [`lod`]: the level-of-detail pyramid (points merged per cell) and its multi-scale
 //!   evaluator for coarse scales.
 //! - [`evaluator`]: the one interface of the exact and the level-of-detail evaluators, and the
@@ -31,6 +32,7 @@ pub mod linalg;
 pub mod lod;
 pub mod math;
 pub mod multiscale;
+pub mod node_moments;
 pub mod normals;
 pub mod pertinence;
 pub mod point_set;

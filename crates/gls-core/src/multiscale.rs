@@ -8,22 +8,26 @@
 //! `Σ s^j·{1, d², x·n, x, n}` (j = 0, 1, 2, `s = t_b² − d²`). The sums at scale t_k are then the
 //! combination over bins 0..=k of those moments with polynomials in t_k² − t_b² — exactly the
 //! sums of [`Sums::add_local`] up to rounding (the tests hold it to the plain twin, and both to
-//! Ponca). Leaves of the kd-tree that lie wholly inside one bin are accumulated in fixed-width
-//! lanes that vectorise; the others point by point.
+//! Ponca). A kd-tree node that lies wholly inside one bin gives that bin's moments exactly from
+//! the node's own polynomial moments ([`crate::node_moments`]) when it is large enough to have
+//! them; smaller ones are accumulated in fixed-width lanes that vectorise, and the leaves that
+//! straddle bins point by point under a mask.
 //!
-//! Cost: one visit per (point, neighbour within t_max), instead of one per (point, scale,
-//! neighbour within t) for independent per-scale queries.
+//! Cost: one visit per (point, neighbour within t_max) near the bins' edges, and one per
+//! (query, node) inside them, instead of one per (point, scale, neighbour within t) for
+//! independent per-scale queries.
 
 use crate::dual::Dual;
 use crate::fit::{descriptor, Descriptor};
-use crate::kdtree::{KdTree, Visit};
+use crate::kdtree::KdTree;
 use crate::math::{mul_add, Real, Vector};
+use crate::node_moments::{BinMoments, NodeMoments};
 use crate::point_set::PointSet;
 use crate::sums::Sums;
 
 /// Leaf size of the multi-scale tree. Nodes wholly inside one bin are taken whole whatever
 /// their size, so small leaves only matter where a node straddles bins (masked passes).
-pub const MULTISCALE_LEAF_SIZE: usize = 32;
+pub const MULTISCALE_LEAF_SIZE: usize = 16;
 
 /// Lanes of the vectorised leaf loop.
 const LANES: usize = 4;
@@ -48,6 +52,19 @@ struct Moments<const D: usize> {
 impl<const D: usize> Moments<D> {
     const ZERO: Self =
         Moments { scalar: [[0.0; 3]; 3], x: [[0.0; D]; 3], n: [[0.0; D]; 3], count: 0 };
+
+    /// Adds the bin moments of nodes taken whole (their counts are added by the caller).
+    fn add(&mut self, far: &BinMoments<D>) {
+        for j in 0..3 {
+            for f in 0..3 {
+                self.scalar[j][f] += far.scalar[j][f];
+            }
+            for k in 0..D {
+                self.x[j][k] += far.x[j][k];
+                self.n[j][k] += far.n[j][k];
+            }
+        }
+    }
 
     /// Adds to `sums` this bin's contribution at scale `t` (`t ≥ t_b`; `tb2 = t_b²`).
     fn add_to(&self, sums: &mut Sums<D>, tb2: Real, t: Real) {
@@ -184,7 +201,11 @@ where
 #[derive(Default)]
 struct Scratch<const D: usize> {
     ranges: Vec<Vec<Range>>,
+    /// Per bin, the nodes taken by their moments.
+    nodes: Vec<Vec<u32>>,
     bins: Vec<Moments<D>>,
+    /// The squared scales.
+    t2: Vec<Real>,
 }
 
 /// Per-axis arrays (structure of arrays) of positions and normals in kd-tree order.
@@ -216,6 +237,7 @@ struct Soa<const D: usize> {
 pub struct MultiScale<const D: usize> {
     tree: KdTree<D>,
     soa: Soa<D>,
+    moments: NodeMoments<D>,
     /// `slot_of[i]` = tree slot of the caller's point i.
     slot_of: Vec<u32>,
 }
@@ -233,7 +255,14 @@ impl<const D: usize> MultiScale<D> {
                 nrm[k].push(set.normals[i as usize][k]);
             }
         }
-        MultiScale { tree, soa: Soa { pos, nrm }, slot_of }
+        let normals: Vec<Vector<D>> = tree.order.iter().map(|&i| set.normals[i as usize]).collect();
+        let moments = NodeMoments::new(&tree, &normals);
+        MultiScale { tree, soa: Soa { pos, nrm }, moments, slot_of }
+    }
+
+    /// Bytes held by the node moments (the far-field cache).
+    pub fn moment_bytes(&self) -> usize {
+        self.moments.bytes()
     }
 
     pub fn tree(&self) -> &KdTree<D> {
@@ -312,31 +341,72 @@ impl<const D: usize> MultiScale<D> {
         scratch.bins.clear();
         scratch.ranges.resize_with(s, Vec::new);
         scratch.ranges.iter_mut().for_each(Vec::clear);
+        scratch.nodes.resize_with(s, Vec::new);
+        scratch.nodes.iter_mut().for_each(Vec::clear);
         if s == 0 {
             return;
         }
-        let t2: Vec<Real> = scales.iter().map(|t| t * t).collect();
-        let bin_of = |d2: Real| t2.partition_point(|&x| x <= d2);
-        let ranges = &mut scratch.ranges;
-        self.tree.walk(p, scales[s - 1], |node, dmin2, dmax2| {
-            // The bins this node's points can fall in (margins cover rounding of the box bounds).
-            let lo = bin_of(dmin2 * (1.0 - 1e-10));
-            let hi = bin_of(dmax2 * (1.0 + 1e-10));
-            if lo == hi && hi < s {
-                ranges[lo].push(Range { start: node.start, end: node.end, masked: false });
-                Visit::Take
-            } else if node.is_leaf() {
-                for b in lo..=hi.min(s - 1) {
-                    ranges[b].push(Range { start: node.start, end: node.end, masked: true });
-                }
-                Visit::Take
-            } else {
-                Visit::Descend
+        scratch.t2.clear();
+        scratch.t2.extend(scales.iter().map(|t| t * t));
+        let t2 = &scratch.t2;
+        let (ranges, nodes) = (&mut scratch.ranges, &mut scratch.nodes);
+        let tree = &self.tree;
+        if tree.nodes.is_empty() {
+            scratch.bins.resize(s, Moments::ZERO);
+            return;
+        }
+        // Depth-first, each node with the bins its parent's points could fall in: a child's
+        // bins are a sub-range, found by a short linear scan (margins cover rounding of the
+        // box bounds). Bin s stands for "beyond the largest scale".
+        let r2 = t2[s - 1];
+        let mut stack: [(u32, u32, u32); 64] = [(0, 0, 0); 64];
+        stack[0] = (0, 0, s as u32);
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let (id, plo, phi) = stack[top];
+            let node = &tree.nodes[id as usize];
+            let dmin2 = node.min_distance_squared(p);
+            if dmin2 >= r2 {
+                continue;
             }
-        });
+            let dmax2 = node.max_distance_squared(p);
+            let (a, b) = (dmin2 * (1.0 - 1e-10), dmax2 * (1.0 + 1e-10));
+            let mut lo = plo as usize;
+            while lo < s && t2[lo] <= a {
+                lo += 1;
+            }
+            let mut hi = lo;
+            while hi < phi as usize && t2[hi] <= b {
+                hi += 1;
+            }
+            if lo == hi && hi < s {
+                if self.moments.has(id as usize) {
+                    nodes[lo].push(id);
+                } else {
+                    ranges[lo].push(Range { start: node.start, end: node.end, masked: false });
+                }
+            } else if node.is_leaf() {
+                for bin in &mut ranges[lo..=hi.min(s - 1)] {
+                    bin.push(Range { start: node.start, end: node.end, masked: true });
+                }
+            } else {
+                stack[top] = (node.right, lo as u32, hi as u32);
+                stack[top + 1] = (node.left, lo as u32, hi as u32);
+                top += 2;
+            }
+        }
         for b in 0..s {
             let lower = if b == 0 { Real::NEG_INFINITY } else { t2[b - 1] };
-            scratch.bins.push(self.accumulate_bin(&scratch.ranges[b], p, lower, t2[b]).reduce());
+            let mut m = self.accumulate_bin(&scratch.ranges[b], p, lower, t2[b]).reduce();
+            if !scratch.nodes[b].is_empty() {
+                let mut far = BinMoments::ZERO;
+                for &id in &scratch.nodes[b] {
+                    m.count += self.moments.add_bin(id as usize, p, t2[b], &mut far);
+                }
+                m.add(&far);
+            }
+            scratch.bins.push(m);
         }
     }
 

@@ -71,7 +71,12 @@ pub fn run(a: Args) -> CliResult {
     );
     let t1 = Instant::now();
     let ms = MultiScale::new(&set);
-    println!("kd-tree + layout: {:.3} s; threads: {}", t1.elapsed().as_secs_f64(), threads());
+    println!(
+        "kd-tree, layout and node moments ({:.1} MiB): {:.3} s; threads: {}",
+        ms.moment_bytes() as f64 / (1 << 20) as f64,
+        t1.elapsed().as_secs_f64(),
+        threads()
+    );
     let stride = subset.map_or(1, |k| (set.len() / k.max(1)).max(1));
     let points: Vec<usize> =
         (0..set.len()).step_by(stride).take(subset.unwrap_or(usize::MAX)).collect();
