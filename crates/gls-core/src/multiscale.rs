@@ -26,8 +26,9 @@ use crate::point_set::PointSet;
 use crate::sums::Sums;
 
 /// Leaf size of the multi-scale tree. Nodes wholly inside one bin are taken whole whatever
-/// their size, so small leaves only matter where a node straddles bins (masked passes).
-pub const MULTISCALE_LEAF_SIZE: usize = 16;
+/// their size, so small leaves only matter where a node straddles bins (scattered point by
+/// point). Chosen by `pharos bench gls` (runs A, B and C).
+pub const MULTISCALE_LEAF_SIZE: usize = 32;
 
 /// Lanes of the vectorised leaf loop.
 const LANES: usize = 4;
@@ -200,12 +201,16 @@ where
 /// Per-query working memory, reused across the queries of one thread.
 #[derive(Default)]
 struct Scratch<const D: usize> {
-    ranges: Vec<Vec<Range>>,
+    ranges: Vec<Vec<SlotRange>>,
     /// Per bin, the nodes taken by their moments.
     nodes: Vec<Vec<u32>>,
     bins: Vec<Moments<D>>,
     /// The squared scales.
     t2: Vec<Real>,
+    /// Leaves summed point by point into their bins: (start, end, lowest bin, highest bin).
+    scattered: Vec<(u32, u32, u32, u32)>,
+    /// Per bin, the moments and count of the scattered points.
+    spread: Vec<(BinMoments<D>, u32)>,
 }
 
 /// Per-axis arrays (structure of arrays) of positions and normals in kd-tree order.
@@ -332,10 +337,11 @@ impl<const D: usize> MultiScale<D> {
     }
 
     /// Fills `scratch.bins[k]` with the moments of the points whose smallest enclosing scale is
-    /// t_k. First the walk lists, per bin, the slot ranges that can hold its points (a node wholly
-    /// inside one bin is listed whole, however large; a leaf that straddles bins is listed under
-    /// each, to be masked); then each bin's ranges are summed in one pass whose lane sums stay
-    /// in registers.
+    /// t_k. First the walk sorts the nodes: a node wholly inside one bin is listed under it
+    /// whole, however large (by its moments when it has them, else as a slot range), and a leaf
+    /// that straddles bins is listed for scattering; then each bin's ranges are summed in one
+    /// pass whose lane sums stay in registers, the scattered leaves point by point, and the
+    /// nodes from their moments.
     fn traverse(&self, p: &Vector<D>, scales: &[Real], scratch: &mut Scratch<D>) {
         let s = scales.len();
         scratch.bins.clear();
@@ -349,7 +355,9 @@ impl<const D: usize> MultiScale<D> {
         scratch.t2.clear();
         scratch.t2.extend(scales.iter().map(|t| t * t));
         let t2 = &scratch.t2;
-        let (ranges, nodes) = (&mut scratch.ranges, &mut scratch.nodes);
+        let (ranges, nodes, scattered) =
+            (&mut scratch.ranges, &mut scratch.nodes, &mut scratch.scattered);
+        scattered.clear();
         let tree = &self.tree;
         if tree.nodes.is_empty() {
             scratch.bins.resize(s, Moments::ZERO);
@@ -384,47 +392,85 @@ impl<const D: usize> MultiScale<D> {
                 if self.moments.has(id as usize) {
                     nodes[lo].push(id);
                 } else {
-                    ranges[lo].push(Range { start: node.start, end: node.end, masked: false });
+                    ranges[lo].push(node.start..node.end);
                 }
             } else if node.is_leaf() {
-                for bin in &mut ranges[lo..=hi.min(s - 1)] {
-                    bin.push(Range { start: node.start, end: node.end, masked: true });
-                }
+                scattered.push((node.start, node.end, lo as u32, hi as u32));
             } else {
                 stack[top] = (node.right, lo as u32, hi as u32);
                 stack[top + 1] = (node.left, lo as u32, hi as u32);
                 top += 2;
             }
         }
+        let spread = &mut scratch.spread;
+        spread.clear();
+        spread.resize(s, (BinMoments::ZERO, 0));
+        for &(start, end, lo, hi) in scattered.iter() {
+            self.scatter(start as usize..end as usize, lo as usize..hi as usize, p, t2, spread);
+        }
         for b in 0..s {
-            let lower = if b == 0 { Real::NEG_INFINITY } else { t2[b - 1] };
-            let mut m = self.accumulate_bin(&scratch.ranges[b], p, lower, t2[b]).reduce();
-            if !scratch.nodes[b].is_empty() {
-                let mut far = BinMoments::ZERO;
-                for &id in &scratch.nodes[b] {
-                    m.count += self.moments.add_bin(id as usize, p, t2[b], &mut far);
-                }
-                m.add(&far);
+            let mut m = self.accumulate_bin(&scratch.ranges[b], p, t2[b]).reduce();
+            let (mut far, count) = spread[b];
+            m.count += count;
+            for &id in &scratch.nodes[b] {
+                m.count += self.moments.add_bin(id as usize, p, t2[b], &mut far);
             }
+            m.add(&far);
             scratch.bins.push(m);
         }
     }
 
-    /// The moments of bin b (`lower ≤ d² < upper = t_b²`) over its slot ranges, in `LANES`
+    /// Point by point, each point of the slots `range` (a leaf that straddles bins) into its
+    /// own bin, one of `bins.start ..= bins.end` counted without branches (bin s is outside the
+    /// largest scale). Measured faster than one masked vector pass per bin from two bins on
+    /// (`pharos bench gls`), and much faster where the bins are thin.
+    fn scatter(
+        &self,
+        range: std::ops::Range<usize>,
+        bins: std::ops::Range<usize>,
+        p: &Vector<D>,
+        t2: &[Real],
+        spread: &mut [(BinMoments<D>, u32)],
+    ) {
+        let s = t2.len();
+        for i in range {
+            let x: Vector<D> = std::array::from_fn(|k| self.soa.pos[k][i] - p[k]);
+            let n: Vector<D> = std::array::from_fn(|k| self.soa.nrm[k][i]);
+            let mut d2 = 0.0;
+            let mut xn = 0.0;
+            for k in 0..D {
+                d2 = mul_add(x[k], x[k], d2);
+                xn = mul_add(x[k], n[k], xn);
+            }
+            let b =
+                bins.start + t2[bins.clone()].iter().map(|&e| (e <= d2) as usize).sum::<usize>();
+            if b == s {
+                continue;
+            }
+            let sv = t2[b] - d2;
+            let (acc, count) = &mut spread[b];
+            *count += 1;
+            for (j, pw) in [1.0, sv, sv * sv].into_iter().enumerate() {
+                let sc = &mut acc.scalar[j];
+                sc[0] += pw;
+                sc[1] = mul_add(pw, d2, sc[1]);
+                sc[2] = mul_add(pw, xn, sc[2]);
+                for k in 0..D {
+                    acc.x[j][k] = mul_add(pw, x[k], acc.x[j][k]);
+                    acc.n[j][k] = mul_add(pw, n[k], acc.n[j][k]);
+                }
+            }
+        }
+    }
+
+    /// The moments of bin b (`d² < upper = t_b²`) over its slot ranges, in `LANES`
     /// independent lanes that the compiler maps to vector registers. Two passes over the same
     /// ranges (the scalar and position moments, then the normal moments) keep every partial
-    /// sum in a register. Masked ranges keep only the points of the bin by a 0/1 mask; the
-    /// last block of a range is padded with masked lanes.
-    fn accumulate_bin(
-        &self,
-        ranges: &[Range],
-        p: &Vector<D>,
-        lower: Real,
-        upper: Real,
-    ) -> LaneSums<D> {
+    /// sum in a register. The last block of a range is padded with masked lanes.
+    fn accumulate_bin(&self, ranges: &[SlotRange], p: &Vector<D>, upper: Real) -> LaneSums<D> {
         let mut acc = LaneSums::<D>::ZERO;
-        let (scalar, x) = self.pass::<false>(ranges, p, lower, upper);
-        let (_, n) = self.pass::<true>(ranges, p, lower, upper);
+        let (scalar, x) = self.pass::<false>(ranges, p, upper);
+        let (_, n) = self.pass::<true>(ranges, p, upper);
         acc.scalar = scalar;
         acc.x = x;
         acc.n = n;
@@ -437,9 +483,8 @@ impl<const D: usize> MultiScale<D> {
     #[allow(clippy::type_complexity)]
     fn pass<const NORMALS: bool>(
         &self,
-        ranges: &[Range],
+        ranges: &[SlotRange],
         p: &Vector<D>,
-        lower: Real,
         upper: Real,
     ) -> ([[[Real; LANES]; 3]; 3], [[[Real; LANES]; D]; 3]) {
         let mut sc = [[[0.0; LANES]; 3]; 3];
@@ -475,10 +520,9 @@ impl<const D: usize> MultiScale<D> {
                     }
                 }
                 let mut mask = [1.0; LANES];
-                if r.masked || valid < LANES {
-                    for l in 0..LANES {
-                        mask[l] = (l < valid && (!r.masked || (d2[l] >= lower && d2[l] < upper)))
-                            as u8 as Real;
+                if valid < LANES {
+                    for (l, m) in mask.iter_mut().enumerate() {
+                        *m = (l < valid) as u8 as Real;
                     }
                 }
                 let mut pw = [[0.0; LANES]; 3];
@@ -523,13 +567,8 @@ impl<const D: usize> MultiScale<D> {
     }
 }
 
-/// A run of tree slots listed for one bin; `masked` when its points may belong to other bins.
-#[derive(Clone, Copy, Debug)]
-struct Range {
-    start: u32,
-    end: u32,
-    masked: bool,
-}
+/// A run of tree slots listed for one bin.
+type SlotRange = std::ops::Range<u32>;
 
 /// The moments of one bin (see [`Moments`]) kept in `LANES` partial sums while a query runs.
 #[derive(Clone, Copy, Debug)]

@@ -118,6 +118,24 @@ pub fn default_scales<const D: usize>(set: &PointSet<D>) -> Result<Vec<Real>, St
     scale_set(tmin, tmax.max(tmin * 1.5), DEFAULT_COUNT, Spacing::Geometric)
 }
 
+/// The browser's default scale set (README "Scales in the browser"): the count and t_min of
+/// [`default_scales`], with t_max capped at `t_min · √(neighbour_budget / 15)` (on a surface
+/// the neighbour count grows as t², so the largest scale holds about `neighbour_budget`
+/// neighbours) when that is below 33% of the diagonal.
+pub fn budget_scales<const D: usize>(
+    set: &PointSet<D>,
+    neighbour_budget: Real,
+) -> Result<Vec<Real>, String> {
+    let full = default_scales(set)?;
+    let (tmin, tmax) = (full[0], full[full.len() - 1]);
+    let base = DEFAULT_NEIGHBORS as Real;
+    let capped = tmin * (neighbour_budget.max(base) / base).sqrt();
+    if capped >= tmax {
+        return Ok(full);
+    }
+    scale_set(tmin, capped.max(tmin * 1.5), full.len(), Spacing::Geometric)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

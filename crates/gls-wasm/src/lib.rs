@@ -11,7 +11,7 @@ use gls_core::evaluator::{evaluator, Evaluator, Mode};
 use gls_core::fit::Descriptor;
 use gls_core::math::to_points;
 use gls_core::point_set::PointSet;
-use gls_core::scales::{default_scales, scale_set, validate, Spacing, DEFAULT_NEIGHBORS};
+use gls_core::scales::{default_scales, validate};
 use gls_core::similarity::{box_prior_indices, DescriptorTable, Field};
 use wasm_bindgen::prelude::*;
 
@@ -446,7 +446,7 @@ pub fn browser_default_scales(
     budget_scales(positions, neighbour_budget).map_err(|e| JsError::new(&e))
 }
 
-/// [`browser_default_scales`] with a plain error.
+/// [`browser_default_scales`] with a plain error (gls_core::scales::budget_scales).
 pub fn budget_scales(positions: &[f64], neighbour_budget: f64) -> Result<Vec<f64>, String> {
     if !positions.len().is_multiple_of(3) {
         return Err(format!("{} coordinates are not a multiple of 3", positions.len()));
@@ -454,14 +454,7 @@ pub fn budget_scales(positions: &[f64], neighbour_budget: f64) -> Result<Vec<f64
     let pts = to_points::<3>(positions);
     let normals = vec![[0.0, 0.0, 1.0]; pts.len()];
     let set = PointSet::new(pts, normals).map_err(|e| e.to_string())?;
-    let full = default_scales(&set)?;
-    let (tmin, tmax) = (full[0], full[full.len() - 1]);
-    let capped =
-        tmin * (neighbour_budget.max(DEFAULT_NEIGHBORS as f64) / DEFAULT_NEIGHBORS as f64).sqrt();
-    if capped >= tmax {
-        return Ok(full);
-    }
-    scale_set(tmin, capped.max(tmin * 1.5), full.len(), Spacing::Geometric)
+    gls_core::scales::budget_scales(&set, neighbour_budget)
 }
 
 /// The pertinence of one profile (gls_core::pertinence): f_v, μ per scale, ranked pertinent scales.

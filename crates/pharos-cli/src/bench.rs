@@ -5,12 +5,15 @@
 //! 0.0101 to 33% (run A) and 10% (run B) of the diagonal: wall and process CPU time, neighbour
 //! visits, and the ratio to Ponca's CPU time recorded in `../shared/oracle/PERF.md`
 //! (692.3 s and 92.0 s, same machine kind). The results of `--check` points (fixed stride) are
-//! compared with the plain brute-force twin and the largest difference is printed.
+//! compared with the plain brute-force twin and the largest difference is printed. Run C is the
+//! browser's default analysis (the 200k-point analysis demo, its neighbour-budget scales) natively,
+//! beside the thesis's GPU time for it.
 
 use crate::error::{CliError, CliResult};
 use crate::input::read_point_set;
 use gls_core::multiscale::{evaluate_brute_force, MultiScale};
-use gls_core::scales::{scale_set, Spacing};
+use gls_core::point_set::PointSet;
+use gls_core::scales::{budget_scales, scale_set, Spacing};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -29,7 +32,7 @@ pub enum Which {
         /// Points checked against the brute-force twin.
         #[arg(long, default_value_t = 20)]
         check: usize,
-        /// Only run A (33%) or B (10%).
+        /// Only run A (33%), B (10%) or C (the browser's default on the analysis demo).
         #[arg(long)]
         run: Option<String>,
         /// Evaluate only this many points (fixed stride), for quick comparisons.
@@ -61,51 +64,113 @@ pub fn run(a: Args) -> CliResult {
         Which::Serve(args) => return crate::bench_serve::run(args),
         Which::Snap(args) => return crate::bench_snap::run(args),
     };
-    let t0 = Instant::now();
-    let (set, _) = read_point_set::<3>(&cloud)?;
-    println!(
-        "cloud {}: {} points, read in {:.2} s",
-        cloud.display(),
-        set.len(),
-        t0.elapsed().as_secs_f64()
-    );
-    let t1 = Instant::now();
-    let ms = MultiScale::new(&set);
-    println!(
-        "kd-tree, layout and node moments ({:.1} MiB): {:.3} s; threads: {}",
-        ms.moment_bytes() as f64 / (1 << 20) as f64,
-        t1.elapsed().as_secs_f64(),
-        threads()
-    );
-    let stride = subset.map_or(1, |k| (set.len() / k.max(1)).max(1));
-    let points: Vec<usize> =
-        (0..set.len()).step_by(stride).take(subset.unwrap_or(usize::MAX)).collect();
-    if subset.is_some() {
-        println!(
-            "subset: {} points (stride {stride}); Ponca ratios scaled by the subset's share",
-            points.len()
-        );
-    }
-    let share = points.len() as f64 / set.len() as f64;
+    let wants = |name: &str| run.as_deref().is_none_or(|r| name.starts_with(r));
     println!("| run | wall s | CPU s | neighbour visits (ours) | Ponca's visits | CPU ratio Ponca/ours | max |Δ| vs brute force (τ/t, tκ, φ, v) |");
     println!("|---|---|---|---|---|---|---|");
-    for (name, tmax, ponca_cpu, ponca_visits) in PONCA_CPU_S {
-        if let Some(r) = &run {
-            if !name.starts_with(r.as_str()) {
-                continue;
+    if PONCA_CPU_S.iter().any(|r| wants(r.0)) {
+        let t0 = Instant::now();
+        let (set, _) = read_point_set::<3>(&cloud)?;
+        eprintln!(
+            "cloud {}: {} points, read in {:.2} s",
+            cloud.display(),
+            set.len(),
+            t0.elapsed().as_secs_f64()
+        );
+        let bench = Bench::new(&set, subset, check);
+        for (name, tmax, ponca_cpu, ponca_visits) in PONCA_CPU_S {
+            if wants(name) {
+                let scales =
+                    scale_set(0.0101, tmax, 20, Spacing::Geometric).map_err(CliError::input)?;
+                let r = bench.run(&set, &scales)?;
+                println!(
+                    "| {name} | {:.1} | {:.1} | {:.3e} | {:.3e} | {:.1}× | {:.1e} |",
+                    r.wall,
+                    r.cpu,
+                    r.visits,
+                    ponca_visits * bench.share,
+                    ponca_cpu * bench.share / r.cpu,
+                    r.worst
+                );
             }
         }
-        let scales = scale_set(0.0101, tmax, 20, Spacing::Geometric).map_err(CliError::input)?;
+    }
+    if wants(BROWSER_RUN) {
+        let set = pharos_demo::analysis_object::analysis_object(DEMO_POINTS);
+        let scales = budget_scales(&set, BROWSER_BUDGET).map_err(CliError::input)?;
+        let bench = Bench::new(&set, subset, check);
+        let r = bench.run(&set, &scales)?;
+        println!(
+            "| {BROWSER_RUN}, t {:.4} – {:.4} | {:.1} | {:.1} | {:.3e} | | (thesis, GTX 580: 6.3 s for 173k points) | {:.1e} |",
+            scales[0],
+            scales[scales.len() - 1],
+            r.wall,
+            r.cpu,
+            r.visits,
+            r.worst
+        );
+    }
+    Ok(())
+}
+
+/// The browser's default run: the analysis demo object and its neighbour budget
+/// (web/src/app/analysis/params.ts).
+const BROWSER_RUN: &str = "C (browser default, demo 200k, budget 1500)";
+const DEMO_POINTS: usize = 200_000;
+const BROWSER_BUDGET: f64 = 1500.0;
+
+/// One cloud's evaluator and the points evaluated.
+struct Bench {
+    ms: MultiScale<3>,
+    points: Vec<usize>,
+    share: f64,
+    check: usize,
+}
+
+/// One run's figures.
+struct RunResult {
+    wall: f64,
+    cpu: f64,
+    visits: f64,
+    worst: f64,
+}
+
+impl Bench {
+    fn new(set: &PointSet<3>, subset: Option<usize>, check: usize) -> Self {
+        let t1 = Instant::now();
+        let ms = MultiScale::new(set);
+        eprintln!(
+            "kd-tree, layout and node moments ({:.1} MiB): {:.3} s; threads: {}",
+            ms.moment_bytes() as f64 / (1 << 20) as f64,
+            t1.elapsed().as_secs_f64(),
+            threads()
+        );
+        let stride = subset.map_or(1, |k| (set.len() / k.max(1)).max(1));
+        let points: Vec<usize> =
+            (0..set.len()).step_by(stride).take(subset.unwrap_or(usize::MAX)).collect();
+        if subset.is_some() {
+            eprintln!(
+                "subset: {} points (stride {stride}); Ponca ratios scaled by the subset's share",
+                points.len()
+            );
+        }
+        let share = points.len() as f64 / set.len() as f64;
+        Bench { ms, points, share, check }
+    }
+
+    /// Evaluates every point at `scales`, timed, and compares `check` of them with the
+    /// brute-force twin.
+    fn run(&self, set: &PointSet<3>, scales: &[f64]) -> Result<RunResult, CliError> {
+        let points = &self.points;
         let (w0, c0) = (Instant::now(), cpu_seconds());
-        let rows = ms.evaluate_points(&points, &scales);
+        let rows = self.ms.evaluate_points(points, scales);
         let (wall, cpu) = (w0.elapsed().as_secs_f64(), cpu_seconds() - c0);
         let s = scales.len();
         let visits: usize = rows.chunks(s).map(|r| r[s - 1].n_neighbors).sum();
         let mut worst = 0.0f64;
-        let cstride = (points.len() / check.max(1)).max(1);
-        for r in (0..points.len()).step_by(cstride).take(check) {
+        let cstride = (points.len() / self.check.max(1)).max(1);
+        for r in (0..points.len()).step_by(cstride).take(self.check) {
             let i = points[r];
-            let plain = evaluate_brute_force(&set, &set.positions[i], &scales);
+            let plain = evaluate_brute_force(set, &set.positions[i], scales);
             for (d, p) in rows[r * s..(r + 1) * s].iter().zip(&plain) {
                 if d.n_neighbors != p.n_neighbors || d.status != p.status {
                     return Err(CliError::internal(format!("point {i} t {}: neighbour count or status differs from the brute-force twin", d.t)));
@@ -122,13 +187,8 @@ pub fn run(a: Args) -> CliResult {
                 }
             }
         }
-        println!(
-            "| {name} | {wall:.1} | {cpu:.1} | {visits:.3e} | {:.3e} | {:.1}× | {worst:.1e} |",
-            ponca_visits * share,
-            ponca_cpu * share / cpu
-        );
+        Ok(RunResult { wall, cpu, visits: visits as f64, worst })
     }
-    Ok(())
 }
 
 fn threads() -> usize {
