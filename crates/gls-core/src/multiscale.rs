@@ -30,6 +30,9 @@ use crate::sums::Sums;
 /// point). Chosen by `pharos bench gls` (runs A, B and C).
 pub const MULTISCALE_LEAF_SIZE: usize = 32;
 
+/// Batches of at least this many queries use (and build) the node moments.
+pub const MOMENT_BATCH: usize = 64;
+
 /// Lanes of the vectorised leaf loop.
 const LANES: usize = 4;
 
@@ -200,7 +203,9 @@ where
 
 /// Per-query working memory, reused across the queries of one thread.
 #[derive(Default)]
-struct Scratch<const D: usize> {
+struct Scratch<'a, const D: usize> {
+    /// The node moments, where this batch uses them.
+    moments: Option<&'a NodeMoments<D>>,
     ranges: Vec<Vec<SlotRange>>,
     /// Per bin, the nodes taken by their moments.
     nodes: Vec<Vec<u32>>,
@@ -242,7 +247,9 @@ struct Soa<const D: usize> {
 pub struct MultiScale<const D: usize> {
     tree: KdTree<D>,
     soa: Soa<D>,
-    moments: NodeMoments<D>,
+    /// Built on the first batch of at least [`MOMENT_BATCH`] queries (they pay for themselves
+    /// over many queries, not over one).
+    moments: std::sync::OnceLock<NodeMoments<D>>,
     /// `slot_of[i]` = tree slot of the caller's point i.
     slot_of: Vec<u32>,
 }
@@ -260,14 +267,22 @@ impl<const D: usize> MultiScale<D> {
                 nrm[k].push(set.normals[i as usize][k]);
             }
         }
-        let normals: Vec<Vector<D>> = tree.order.iter().map(|&i| set.normals[i as usize]).collect();
-        let moments = NodeMoments::new(&tree, &normals);
-        MultiScale { tree, soa: Soa { pos, nrm }, moments, slot_of }
+        MultiScale { tree, soa: Soa { pos, nrm }, moments: std::sync::OnceLock::new(), slot_of }
     }
 
-    /// Bytes held by the node moments (the far-field cache).
+    /// The node moments, built on first use.
+    fn moments(&self) -> &NodeMoments<D> {
+        self.moments.get_or_init(|| {
+            let normals: Vec<Vector<D>> = (0..self.len())
+                .map(|slot| std::array::from_fn(|k| self.soa.nrm[k][slot]))
+                .collect();
+            NodeMoments::new(&self.tree, &normals)
+        })
+    }
+
+    /// Bytes held by the node moments (the far-field cache; builds them).
     pub fn moment_bytes(&self) -> usize {
-        self.moments.bytes()
+        self.moments().bytes()
     }
 
     pub fn tree(&self) -> &KdTree<D> {
@@ -299,8 +314,9 @@ impl<const D: usize> MultiScale<D> {
         let mut queue: Vec<(u32, u32)> =
             points.iter().enumerate().map(|(row, &i)| (self.slot_of[i], row as u32)).collect();
         queue.sort_unstable();
+        let moments = (points.len() >= MOMENT_BATCH).then(|| self.moments());
         let work = |chunk: &[(u32, u32)]| -> Vec<(u32, Vec<Descriptor<D>>)> {
-            let mut scratch = Scratch::default();
+            let mut scratch = Scratch { moments, ..Scratch::default() };
             chunk
                 .iter()
                 .map(|&(slot, row)| {
@@ -327,7 +343,7 @@ impl<const D: usize> MultiScale<D> {
         &self,
         p: &Vector<D>,
         scales: &[Real],
-        scratch: &mut Scratch<D>,
+        scratch: &mut Scratch<'_, D>,
         out: &mut Vec<Descriptor<D>>,
     ) {
         self.traverse(p, scales, scratch);
@@ -342,7 +358,7 @@ impl<const D: usize> MultiScale<D> {
     /// that straddles bins is listed for scattering; then each bin's ranges are summed in one
     /// pass whose lane sums stay in registers, the scattered leaves point by point, and the
     /// nodes from their moments.
-    fn traverse(&self, p: &Vector<D>, scales: &[Real], scratch: &mut Scratch<D>) {
+    fn traverse(&self, p: &Vector<D>, scales: &[Real], scratch: &mut Scratch<'_, D>) {
         let s = scales.len();
         scratch.bins.clear();
         scratch.ranges.resize_with(s, Vec::new);
@@ -355,6 +371,7 @@ impl<const D: usize> MultiScale<D> {
         scratch.t2.clear();
         scratch.t2.extend(scales.iter().map(|t| t * t));
         let t2 = &scratch.t2;
+        let moments = scratch.moments;
         let (ranges, nodes, scattered) =
             (&mut scratch.ranges, &mut scratch.nodes, &mut scratch.scattered);
         scattered.clear();
@@ -389,7 +406,7 @@ impl<const D: usize> MultiScale<D> {
                 hi += 1;
             }
             if lo == hi && hi < s {
-                if self.moments.has(id as usize) {
+                if moments.is_some_and(|m| m.has(id as usize)) {
                     nodes[lo].push(id);
                 } else {
                     ranges[lo].push(node.start..node.end);
@@ -413,7 +430,7 @@ impl<const D: usize> MultiScale<D> {
             let (mut far, count) = spread[b];
             m.count += count;
             for &id in &scratch.nodes[b] {
-                m.count += self.moments.add_bin(id as usize, p, t2[b], &mut far);
+                m.count += moments.map_or(0, |nm| nm.add_bin(id as usize, p, t2[b], &mut far));
             }
             m.add(&far);
             scratch.bins.push(m);
