@@ -198,3 +198,18 @@ fn bad_input_gets_one_line_and_exit_code_2() {
         ".csv or .ply",
     );
 }
+
+/// `pharos bench gls --run C`: the browser's default analysis of the demo, on a subset, held to
+/// the brute-force twin (the program fails when a count or status differs).
+#[test]
+fn bench_run_c_evaluates_the_browser_default_and_checks_the_twin() {
+    let o = pharos(&["bench", "gls", "--run", "C", "--subset", "300", "--check", "4"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}\n{}", String::from_utf8_lossy(&o.stderr));
+    let row = out.lines().find(|l| l.starts_with("| C (browser default")).expect("run C's row");
+    // t range of the demo's budget scales, then the worst difference from the twin.
+    assert!(row.contains("t 0.0073 – 0.0732"), "{row}");
+    let worst: f64 = row.trim_end_matches(" |").rsplit("| ").next().unwrap().parse().unwrap();
+    assert!(worst < 1e-9, "{row}");
+    assert!(!out.contains("| A ("), "only run C: {out}");
+}
