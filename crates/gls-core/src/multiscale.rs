@@ -10,8 +10,8 @@
 //! sums of [`Sums::add_local`] up to rounding (the tests hold it to the plain twin, and both to
 //! Ponca). A kd-tree node that lies wholly inside one bin gives that bin's moments exactly from
 //! the node's own polynomial moments ([`crate::node_moments`]) when it is large enough to have
-//! them; smaller ones are accumulated in fixed-width lanes that vectorise, and the leaves that
-//! straddle bins point by point under a mask.
+//! them; smaller ones are accumulated in fixed-width lanes that vectorise, and each point of a
+//! leaf that straddles bins goes into its own bin.
 //!
 //! Cost: one visit per (point, neighbour within t_max) near the bins' edges, and one per
 //! (query, node) inside them, instead of one per (point, scale, neighbour within t) for
