@@ -138,7 +138,9 @@ test('the colour control and the scale slider recolour the view with a matching 
 test('the view stays responsive during the analysis, which can be cancelled and run again', async ({ page }) => {
   test.setTimeout(120_000);
   const app = new AppPage(page);
-  await app.goto('/analyze?demo=60000');
+  // Long enough an analysis to drag and cancel during it (about 10 s here; 60k points at the
+  // default budget now finish in under 2 s).
+  await app.goto('/analyze?demo=200000&budget=3000');
   const running = await app.waitForState((s) => s.analysis.status === 'running' && s.analysis.done > 0);
   await expect(page.locator('#progress')).toBeVisible();
   // The main thread answers gestures while the workers compute.
