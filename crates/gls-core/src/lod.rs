@@ -39,6 +39,7 @@ use crate::fit::{descriptor, Descriptor};
 use crate::kdtree::KdTree;
 use crate::math::{mul_add, Real, Vector};
 use crate::multiscale::answer_in_row_order;
+use crate::node_moments::BinMoments;
 use crate::point_set::PointSet;
 use crate::sums::Sums;
 
@@ -703,29 +704,11 @@ impl<const D: usize> LaneMoments<D> {
     }
 }
 
-/// The moments of a set of samples, with `s = T² − d²` for the segment's top T.
-#[derive(Clone, Copy, Debug)]
-struct Moments<const D: usize> {
-    scalar: [[Real; 3]; 3],
-    x: [[Real; D]; 3],
-    n: [[Real; D]; 3],
-}
+/// The moments of a set of samples, with `s = T² − d²` for the segment's top T (the bin
+/// moments of the exact driver and of node moments).
+type Moments<const D: usize> = BinMoments<D>;
 
-impl<const D: usize> Moments<D> {
-    const ZERO: Self = Moments { scalar: [[0.0; 3]; 3], x: [[0.0; D]; 3], n: [[0.0; D]; 3] };
-
-    fn add(&mut self, o: &Self) {
-        for j in 0..3 {
-            for f in 0..3 {
-                self.scalar[j][f] += o.scalar[j][f];
-            }
-            for k in 0..D {
-                self.x[j][k] += o.x[j][k];
-                self.n[j][k] += o.n[j][k];
-            }
-        }
-    }
-
+impl<const D: usize> BinMoments<D> {
     /// The sums at scale `t ≤ T` (`top2 = T²`) of the samples with d < t:
     /// `w = (s − Δ)²/t⁴`, `∂w/∂t = 4 (T² − s)(s − Δ)/t⁵`, `Δ = T² − t²`.
     fn sums(&self, top2: Real, t: Real) -> Sums<D> {

@@ -46,28 +46,18 @@ const LANES: usize = 4;
 /// few-neighbour fits.
 #[derive(Clone, Copy, Debug)]
 struct Moments<const D: usize> {
-    /// `[j] = (Σ s^j, Σ s^j d², Σ s^j x·n)`.
-    scalar: [[Real; 3]; 3],
-    x: [[Real; D]; 3],
-    n: [[Real; D]; 3],
+    /// `scalar[j] = (Σ s^j, Σ s^j d², Σ s^j x·n)`, `x[j] = Σ s^j x`, `n[j] = Σ s^j n`.
+    sums: BinMoments<D>,
     count: u32,
 }
 
 impl<const D: usize> Moments<D> {
-    const ZERO: Self =
-        Moments { scalar: [[0.0; 3]; 3], x: [[0.0; D]; 3], n: [[0.0; D]; 3], count: 0 };
+    const ZERO: Self = Moments { sums: BinMoments::ZERO, count: 0 };
 
-    /// Adds the bin moments of nodes taken whole (their counts are added by the caller).
-    fn add(&mut self, far: &BinMoments<D>) {
-        for j in 0..3 {
-            for f in 0..3 {
-                self.scalar[j][f] += far.scalar[j][f];
-            }
-            for k in 0..D {
-                self.x[j][k] += far.x[j][k];
-                self.n[j][k] += far.n[j][k];
-            }
-        }
+    /// Adds another set of points of the same bin.
+    fn add(&mut self, o: &Self) {
+        self.sums.add(&o.sums);
+        self.count += o.count;
     }
 
     /// Adds to `sums` this bin's contribution at scale `t` (`t ≥ t_b`; `tb2 = t_b²`).
@@ -84,13 +74,14 @@ impl<const D: usize> Moments<D> {
         let comb = |m0: Real, m1: Real, m2: Real| {
             Dual::new(cw0 * m0 + cw1 * m1 + cw2 * m2, cd0 * m0 + cd1 * m1 + cd2 * m2)
         };
-        let m = &self.scalar;
+        let m = &self.sums.scalar;
         sums.w = sums.w + comb(m[0][0], m[1][0], m[2][0]);
         sums.sxx = sums.sxx + comb(m[0][1], m[1][1], m[2][1]);
         sums.sxn = sums.sxn + comb(m[0][2], m[1][2], m[2][2]);
         for k in 0..D {
-            sums.sx[k] = sums.sx[k] + comb(self.x[0][k], self.x[1][k], self.x[2][k]);
-            sums.sn[k] = sums.sn[k] + comb(self.n[0][k], self.n[1][k], self.n[2][k]);
+            let (x, n) = (&self.sums.x, &self.sums.n);
+            sums.sx[k] = sums.sx[k] + comb(x[0][k], x[1][k], x[2][k]);
+            sums.sn[k] = sums.sn[k] + comb(n[0][k], n[1][k], n[2][k]);
         }
         sums.count += self.count as usize;
     }
@@ -116,7 +107,7 @@ impl<const D: usize> RawMoments<D> {
         let raw = |s0: Real, s1: Real, s2: Real| {
             [s0, tb2 * s0 - s1, tb2 * tb2 * s0 - 2.0 * tb2 * s1 + s2]
         };
-        let sc = &m.scalar;
+        let sc = &m.sums.scalar;
         let r = raw(sc[0][0], sc[1][0], sc[2][0]);
         let r_d2 = raw(sc[0][1], sc[1][1], sc[2][1]);
         self.p[0] += r[0];
@@ -128,8 +119,9 @@ impl<const D: usize> RawMoments<D> {
             self.xn[j] += r[j];
         }
         for k in 0..D {
-            let rx = raw(m.x[0][k], m.x[1][k], m.x[2][k]);
-            let rn = raw(m.n[0][k], m.n[1][k], m.n[2][k]);
+            let (mx, mn) = (&m.sums.x, &m.sums.n);
+            let rx = raw(mx[0][k], mx[1][k], mx[2][k]);
+            let rn = raw(mn[0][k], mn[1][k], mn[2][k]);
             for j in 0..3 {
                 self.x[j][k] += rx[j];
                 self.n[j][k] += rn[j];
@@ -215,7 +207,7 @@ struct Scratch<'a, const D: usize> {
     /// Leaves summed point by point into their bins: (start, end, lowest bin, highest bin).
     scattered: Vec<(u32, u32, u32, u32)>,
     /// Per bin, the moments and count of the scattered points.
-    spread: Vec<(BinMoments<D>, u32)>,
+    spread: Vec<Moments<D>>,
 }
 
 /// Per-axis arrays (structure of arrays) of positions and normals in kd-tree order.
@@ -421,18 +413,16 @@ impl<const D: usize> MultiScale<D> {
         }
         let spread = &mut scratch.spread;
         spread.clear();
-        spread.resize(s, (BinMoments::ZERO, 0));
+        spread.resize(s, Moments::ZERO);
         for &(start, end, lo, hi) in scattered.iter() {
             self.scatter(start as usize..end as usize, lo as usize..hi as usize, p, t2, spread);
         }
         for b in 0..s {
             let mut m = self.accumulate_bin(&scratch.ranges[b], p, t2[b]).reduce();
-            let (mut far, count) = spread[b];
-            m.count += count;
+            m.add(&spread[b]);
             for &id in &scratch.nodes[b] {
-                m.count += moments.map_or(0, |nm| nm.add_bin(id as usize, p, t2[b], &mut far));
+                m.count += moments.map_or(0, |nm| nm.add_bin(id as usize, p, t2[b], &mut m.sums));
             }
-            m.add(&far);
             scratch.bins.push(m);
         }
     }
@@ -447,7 +437,7 @@ impl<const D: usize> MultiScale<D> {
         bins: std::ops::Range<usize>,
         p: &Vector<D>,
         t2: &[Real],
-        spread: &mut [(BinMoments<D>, u32)],
+        spread: &mut [Moments<D>],
     ) {
         let s = t2.len();
         for i in range {
@@ -465,7 +455,7 @@ impl<const D: usize> MultiScale<D> {
                 continue;
             }
             let sv = t2[b] - d2;
-            let (acc, count) = &mut spread[b];
+            let Moments { sums: acc, count } = &mut spread[b];
             *count += 1;
             for (j, pw) in [1.0, sv, sv * sv].into_iter().enumerate() {
                 let sc = &mut acc.scalar[j];
@@ -604,7 +594,7 @@ impl<const D: usize> LaneSums<D> {
 
     /// The horizontal sum: the bin's moments.
     fn reduce(&self) -> Moments<D> {
-        let mut m = Moments::ZERO;
+        let mut m = BinMoments::ZERO;
         for j in 0..3 {
             for f in 0..3 {
                 m.scalar[j][f] = self.scalar[j][f].iter().sum();
@@ -614,8 +604,7 @@ impl<const D: usize> LaneSums<D> {
                 m.n[j][k] = self.n[j][k].iter().sum();
             }
         }
-        m.count = m.scalar[0][0].round() as u32;
-        m
+        Moments { count: m.scalar[0][0].round() as u32, sums: m }
     }
 }
 

@@ -159,6 +159,19 @@ pub struct BinMoments<const D: usize> {
 
 impl<const D: usize> BinMoments<D> {
     pub const ZERO: Self = BinMoments { scalar: [[0.0; 3]; 3], x: [[0.0; D]; 3], n: [[0.0; D]; 3] };
+
+    /// Adds another set's moments (same bin, same query).
+    pub fn add(&mut self, o: &Self) {
+        for j in 0..3 {
+            for f in 0..3 {
+                self.scalar[j][f] += o.scalar[j][f];
+            }
+            for k in 0..D {
+                self.x[j][k] += o.x[j][k];
+                self.n[j][k] += o.n[j][k];
+            }
+        }
+    }
 }
 
 impl<const D: usize> NodeMoments<D> {
