@@ -207,18 +207,29 @@ impl DescriptorTable {
             .collect()
     }
 
-    /// `f_v` of every point ([`crate::pertinence::feature_value`]).
+    /// `f_v` of every point ([`crate::pertinence::feature_value`], the same sum in the same
+    /// order), streamed scale by scale: each tanh and each ln(t_k/t_{k−1}) is taken once (the
+    /// browser computes this for 200k points × 20 scales when an analysis ends).
     pub fn feature_values(&self) -> Vec<f32> {
-        let s = self.scales.len();
-        let mut out = vec![0.0f32; self.n];
-        let mut v = vec![0.0; s];
-        for (i, o) in out.iter_mut().enumerate() {
-            for (k, x) in v.iter_mut().enumerate() {
-                *x = self.field(Field::V, k)[i] as Real;
+        let tanh_of = |k: usize| -> Vec<Real> {
+            self.field(Field::V, k)
+                .iter()
+                .map(|&v| if v.is_finite() { (v as Real).tanh() } else { Real::NAN })
+                .collect()
+        };
+        let mut sum = vec![0.0; self.n];
+        let mut prev = if self.scales.is_empty() { Vec::new() } else { tanh_of(0) };
+        for k in 1..self.scales.len() {
+            let step = (self.scales[k] / self.scales[k - 1]).ln();
+            let cur = tanh_of(k);
+            for ((o, &a), &b) in sum.iter_mut().zip(&prev).zip(&cur) {
+                if a.is_finite() && b.is_finite() {
+                    *o += 0.5 * (a + b) * step;
+                }
             }
-            *o = crate::pertinence::feature_value(&self.scales, &v) as f32;
+            prev = cur;
         }
-        out
+        sum.into_iter().map(|f| f as f32).collect()
     }
 
     /// `D` from the query point `p` to every point, with the prior `h` (one weight per scale),

@@ -143,3 +143,29 @@ fn the_table_keeps_fields_per_scale_and_feature_values() {
     assert_eq!(Field::from_index(3), Some(Field::V));
     assert_eq!(Field::from_index(4), None);
 }
+
+#[test]
+fn feature_values_equal_the_feature_value_of_each_profile() {
+    // 400 points × 12 geometric scales, v in (−3, 3) with undefined rows here and there: the
+    // streamed table sum is the per-profile sum, to the bit.
+    let scales: Vec<Real> = (0..12).map(|k| 0.01 * 1.3f64.powi(k)).collect();
+    let mut rng = SplitMix64::new(11);
+    let mut table = DescriptorTable::new(400, &scales);
+    let mut profiles = vec![vec![0.0; scales.len()]; 400];
+    let mut rows = Vec::new();
+    for profile in profiles.iter_mut() {
+        for (k, &t) in scales.iter().enumerate() {
+            let undefined = rng.next_f64() < 0.1;
+            let v = 6.0 * rng.next_f64() - 3.0;
+            let d = descriptor(t, if undefined { Real::NAN } else { 0.01 }, 1.0, 0.5, v);
+            profile[k] = d.v as f32 as Real;
+            rows.push(d);
+        }
+    }
+    table.set_rows(0, &rows);
+    let f = table.feature_values();
+    for (i, profile) in profiles.iter().enumerate() {
+        let want = gls_core::pertinence::feature_value(&scales, profile) as f32;
+        assert_eq!(f[i].to_bits(), want.to_bits(), "point {i}: {} vs {want}", f[i]);
+    }
+}

@@ -13,6 +13,7 @@ use gls_core::math::to_points;
 use gls_core::point_set::PointSet;
 use gls_core::scales::{default_scales, validate};
 use gls_core::similarity::{box_prior_indices, DescriptorTable, Field};
+use std::cell::OnceCell;
 use wasm_bindgen::prelude::*;
 
 pub mod align;
@@ -54,9 +55,15 @@ pub const FULL_FIELDS: [&str; 14] = [
 /// neighbour at every scale; the default) or level of detail (gls_core::lod: the pyramid is built
 /// once, with `gls_core::lod::DEFAULT_FRACTION`, and each scale is fitted on the level its plan gives, as
 /// `pharos analyze --mode lod` and `GpuAnalyzer.create(…, lod = true)` do).
+///
+/// The evaluator (kd-tree, node moments or pyramid) is built on the first evaluation, not at
+/// construction: the engine worker, whose evaluation workers compute the rows, then pays for it
+/// only when a profile is asked for (or [`Analyzer::prepare`]), off the analysis's critical path.
 #[wasm_bindgen]
 pub struct Analyzer {
-    engine: Box<dyn Evaluator<3>>,
+    set: PointSet<3>,
+    mode: Mode,
+    engine: OnceCell<Box<dyn Evaluator<3>>>,
     scales: Vec<f64>,
     n: usize,
     /// Compact descriptors stored by [`Analyzer::store_range`] (allocated on first use).
@@ -98,20 +105,28 @@ impl Analyzer {
         };
         validate(&scales).map_err(|e| JsError::new(&e))?;
         let n = set.len();
-        let engine = evaluator(&set, if lod { Mode::LOD } else { Mode::Exact });
-        Ok(Analyzer { n, engine, scales, table: None })
+        let mode = if lod { Mode::LOD } else { Mode::Exact };
+        Ok(Analyzer { n, set, mode, engine: OnceCell::new(), scales, table: None })
+    }
+
+    /// Builds the evaluator now (every evaluation builds it on first use otherwise).
+    pub fn prepare(&self) {
+        self.engine();
     }
 
     /// "exact" or "lod".
     #[wasm_bindgen(getter)]
     pub fn mode(&self) -> String {
-        self.engine.mode().name().into()
+        self.mode.name().into()
     }
 
     /// The pyramid level each scale is evaluated on (0: the points themselves; all 0 in exact mode).
     #[wasm_bindgen(getter)]
     pub fn levels(&self) -> Vec<u32> {
-        self.engine.levels(&self.scales).iter().map(|&l| l as u32).collect()
+        if self.mode == Mode::Exact {
+            return vec![0; self.scales.len()];
+        }
+        self.engine().levels(&self.scales).iter().map(|&l| l as u32).collect()
     }
 
     #[wasm_bindgen(getter)]
@@ -135,7 +150,7 @@ impl Analyzer {
         let end = end.min(self.n);
         let start = start.min(end);
         let points: Vec<usize> = (start..end).collect();
-        let rows = self.engine.evaluate_points(&points, &self.scales);
+        let rows = self.engine().evaluate_points(&points, &self.scales);
         rows.iter().flat_map(|d| [d.tau as f32, d.kappa as f32, d.phi as f32, d.v as f32]).collect()
     }
 
@@ -148,7 +163,7 @@ impl Analyzer {
                 self.n
             )));
         }
-        let rows = self.engine.evaluate_points(&[index], &self.scales);
+        let rows = self.engine().evaluate_points(&[index], &self.scales);
         Ok(rows.iter().flat_map(full_row).collect())
     }
 }
@@ -184,7 +199,7 @@ impl Analyzer {
         let end = end.min(self.n);
         let start = start.min(end);
         let points: Vec<usize> = (start..end).collect();
-        let rows = self.engine.evaluate_points(&points, &self.scales);
+        let rows = self.engine().evaluate_points(&points, &self.scales);
         let (n, scales) = (self.n, &self.scales);
         self.table.get_or_insert_with(|| DescriptorTable::new(n, scales)).set_rows(start, &rows);
         end - start
@@ -287,6 +302,13 @@ impl Analyzer {
             return Err(JsError::new("no descriptors are stored yet (run store_range first)"));
         };
         Ok(t.dissimilarity_from(point, &box_prior_indices(self.scales.len(), lo, hi)))
+    }
+}
+
+impl Analyzer {
+    /// The evaluator, built on first use.
+    fn engine(&self) -> &dyn Evaluator<3> {
+        self.engine.get_or_init(|| evaluator(&self.set, self.mode)).as_ref()
     }
 }
 

@@ -307,6 +307,8 @@ async function analyze(req: Extract<EngineRequest, { type: 'analyze' }>): Promis
   if (!cancelled && current === c && c.analyzer === a) {
     c.analysed = true;
     c.featureValues = a.feature_values();
+    // The engine's own evaluator (profiles) is built once the rows are in, after this reply.
+    if (workers > 0) setTimeout(() => c.analyzer === a && a.prepare(), 0);
   }
   return reply(backend, workers);
 }
