@@ -1,11 +1,15 @@
 #!/usr/bin/env bash
-# Builds everything `npm start` serves and `npm test` tests: the pharos binary, the wasm
-# engine (gls-wasm + wasm-bindgen into web/src/engine/pkg) and the web app (web/dist).
+# Builds everything `npm start` serves and `npm test` tests: the pharos binary, the demo
+# statue's fragment files (web/public/demo/reassembly), the wasm engine (gls-wasm +
+# wasm-bindgen into web/src/engine/pkg) and the web app (web/dist).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 step "cargo build --release -p pharos-cli   (the pharos binary)"
 cargo build --release -p pharos-cli
+
+step "pharos demo reassembly --out web/public/demo/reassembly   (the demo statue, served static)"
+"$PHAROS_BIN" demo reassembly --out web/public/demo/reassembly
 
 step "cargo build --target wasm32-unknown-unknown --release -p gls-wasm"
 cargo build --target wasm32-unknown-unknown --release -p gls-wasm

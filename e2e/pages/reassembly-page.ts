@@ -82,6 +82,8 @@ export interface ReassemblyState {
     ignored: number;
     aTurn: Matrix;
   };
+  /** How the demo was loaded (from the files built with the app, or generated) and when it was ready. */
+  demo: { from: 'files' | 'generated'; readyMs: number } | null;
   prop: { session: string | null; phones: number; latencyMs: { p50: number | null; p95: number | null }; parts: { relayMs: number | null; drawMs: number | null }; readings: number; samples: number };
   similar: { pane: 'left' | 'right'; fragment: string; point: number; status: 'computing' | 'done' | 'failed'; count: { left: number; right: number } | null; threshold: number | null; ms: number | null } | null;
 }

@@ -24,6 +24,7 @@ import { createReassemblyLayout, sliderToScale } from '../ui/reassembly/layout';
 import { mountFragmentImport } from '../ui/reassembly/import';
 import { DEFAULT_POINT_BUDGET, drawOrder, seedOf } from '../app/reassembly/decimate';
 import { removalTarget } from '../app/reassembly/assembly';
+import { fetchBuiltDemo } from './built-demo';
 import { createPropHost, type PropState } from './prop-host';
 import './reassembly.css';
 
@@ -45,6 +46,11 @@ export interface ReassemblyPageState extends ReassemblySnapshot {
   device?: { state: 'off' | 'saved' | 'error'; saves: number; fragments: number; groups: number; error: string | null } | null;
   /** The point budget per pane (`?budget=N`). */
   budget: number;
+  /** How the demo statue was last loaded: from the files built with the app (`pharos demo
+   * reassembly`) or generated in the browser, and when it was ready (ms since the page's
+   * navigation started, the first frame drawn); null before it is ready and once another
+   * session replaces it. */
+  demo: { from: 'files' | 'generated'; readyMs: number } | null;
   /** Every file opened on this page: its fragment (null when it failed), points, and the time
    * from the start of reading it to its fragment prepared for matching (ms). */
   imports: { file: string; fragment: string | null; points: number; normals: 'file' | 'estimated' | null; ms: number; error: string | null }[];
@@ -178,6 +184,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
   const imports: ReassemblyPageState['imports'] = [];
   /** Bumped when the session is replaced: work for an older session is dropped. */
   let epoch = 0;
+  let demoLoad: ReassemblyPageState['demo'] = null;
 
   for (const view of ['left', 'right', 'result'] as PaneView[]) attachPaneGestures(layout.panes[view], view, store, views, (side, anchor) => similarQuery(side, anchor));
   layout.onThumbnail((fragment, button) => attachThumbnail(button, fragment, store, layout.strip));
@@ -407,6 +414,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
   /** Forgets every fragment shown (views, buffers, the aligner's): the session is replaced. */
   function clearSession(): void {
     epoch++;
+    demoLoad = null;
     for (const f of store.getState().fragments) {
       views.removeFragment(f.id);
       buffers.delete(f.id);
@@ -422,18 +430,36 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
     const points = options.points ?? DEMO_POINTS;
     const workers = options.workers ?? Math.max(1, Math.min(3, navigator.hardwareConcurrency || 2));
     const session = epoch;
+    // The files built with the app at the default size (fetched while the engine starts);
+    // generated here otherwise.
+    const fetched = points === DEMO_POINTS ? fetchBuiltDemo().catch((e: unknown) => {
+      console.warn(`the built demo's scene.json: ${e instanceof Error ? e.message : String(e)}; generating the demo instead`);
+      return null;
+    }) : Promise.resolve(null);
     started
       .then(async (count) => {
+        const built = await fetched;
         if (session !== epoch) return;
-        store.dispatch({ type: 'scene/loading', total: count });
+        store.dispatch({ type: 'scene/loading', total: built?.fragments.length ?? count });
         const thumbnailer = createThumbnailer();
         const added: Promise<void>[] = [];
-        await engine.generateDemo(count, points, workers, (f: GeneratedFragment) => {
-          added.push(addFragment({ id: f.id, name: f.id, positions: f.positions, normals: f.normals, pose: f.pose, referencePose: f.referencePose, source: 'demo', normalsSource: 'exact' }, thumbnailer, session));
-        });
+        const add = (f: GeneratedFragment) => added.push(addFragment({ id: f.id, name: f.id, positions: f.positions, normals: f.normals, pose: f.pose, referencePose: f.referencePose, source: 'demo', normalsSource: 'exact' }, thumbnailer, session));
+        if (built) {
+          for (const [k, f] of built.fragments.entries()) {
+            const { positions, normals } = await engine.parse(f.file, await built.files[k]);
+            if (positions.length !== 3 * points) throw new Error(`the built demo's ${f.file} has ${positions.length / 3} points, not ${points}`);
+            add({ id: f.id, positions, normals, pose: f.pose, referencePose: f.referencePose });
+          }
+          engine.releaseParser();
+        } else {
+          await engine.generateDemo(count, points, workers, add);
+        }
         await Promise.all(added);
         thumbnailer.dispose();
-        if (session === epoch) store.dispatch({ type: 'scene/ready' });
+        if (session !== epoch) return;
+        store.dispatch({ type: 'scene/ready' });
+        await views.firstFrame;
+        if (session === epoch) demoLoad = { from: built ? 'files' : 'generated', readyMs: performance.now() };
       })
       .catch((e: unknown) => {
         if (session === epoch) failed(e);
@@ -580,6 +606,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
         engine: { ...engineState },
         ...snap,
         budget,
+        demo: demoLoad && { ...demoLoad },
         imports: imports.map((x) => ({ ...x })),
         prop: prop.state(),
         latency: {
