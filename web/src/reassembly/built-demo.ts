@@ -1,8 +1,8 @@
 // The demo statue as files built with the app: `pharos demo reassembly` writes one PLY per
 // fragment and scene.json at build time (scripts/build.sh, into web/public/demo/reassembly/, so
 // that dist/ serves them and the service worker precaches them), and the page fetches and parses
-// them instead of generating the fragments in the browser (about 2.5 s of wasm per fragment on a
-// 2-core machine, against a few tens of milliseconds to parse one).
+// them instead of generating the fragments in the browser (seconds of wasm per fragment, against
+// milliseconds to parse one: BENCHMARKS.md "The demo statue's start").
 //
 // scene.json: `{"fragments": [{"id", "file", "pose", "referencePose"}, ...]}`, poses 4×4
 // row-major (crates/pharos-cli/src/demo_reassembly.rs).
