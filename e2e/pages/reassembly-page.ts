@@ -82,6 +82,8 @@ export interface ReassemblyState {
     ignored: number;
     aTurn: Matrix;
   };
+  /** Fragments drawn with each point's own splat radius. */
+  splatRadii: string[];
   /** How the demo was loaded (from the files built with the app, or generated) and when it was ready. */
   demo: { from: 'files' | 'generated'; readyMs: number } | null;
   prop: { session: string | null; phones: number; latencyMs: { p50: number | null; p95: number | null }; parts: { relayMs: number | null; drawMs: number | null }; readings: number; samples: number };

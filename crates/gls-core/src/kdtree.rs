@@ -215,14 +215,29 @@ impl<const D: usize> KdTree<D> {
     /// The `k` nearest points to `p` (fewer if the tree has fewer), sorted by distance;
     /// ties broken by index.
     pub fn nearest_k(&self, p: &Vector<D>, k: usize) -> Vec<Neighbor> {
+        let mut best = Vec::new();
+        self.nearest_k_into(p, k, &mut best, &mut Vec::new());
+        best
+    }
+
+    /// [`KdTree::nearest_k`] into `best`, with `stack` as working memory: no allocation once both
+    /// have grown, for callers that query every point.
+    pub fn nearest_k_into(
+        &self,
+        p: &Vector<D>,
+        k: usize,
+        best: &mut Vec<Neighbor>,
+        stack: &mut Vec<(u32, Real)>,
+    ) {
+        best.clear();
+        stack.clear();
         let k = k.min(self.len());
         if k == 0 {
-            return Vec::new();
+            return;
         }
         // Sorted list of the best k so far (k is small in practice).
-        let mut best: Vec<Neighbor> = Vec::with_capacity(k + 1);
         let mut worst = Real::INFINITY;
-        let mut stack: Vec<(u32, Real)> = vec![(0, self.nodes[0].min_distance_squared(p))];
+        stack.push((0, self.nodes[0].min_distance_squared(p)));
         while let Some((id, dmin)) = stack.pop() {
             if best.len() == k && dmin > worst {
                 continue;
@@ -255,7 +270,6 @@ impl<const D: usize> KdTree<D> {
                 }
             }
         }
-        best
     }
 
     /// The nearest point to `p`, if any.

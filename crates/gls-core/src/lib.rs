@@ -22,6 +22,7 @@
 //! - [`scales`]: scale sets (geometric, quadratic, linear).
 //! - [`normals`]: normal estimation (PCA) and orientation (MST propagation).
 //! - [`pertinence`]: the feature function f_v and the pertinent scales of a v profile.
+//! - [`splat_radius`]: the radius of each point's splat (the distance to its k-th neighbour).
 //! - [`similarity`]: per-scale and multi-scale dissimilarity, compact descriptor tables for
 //!   queries.
 pub mod dual;
@@ -39,5 +40,6 @@ pub mod point_set;
 pub mod rng;
 pub mod scales;
 pub mod similarity;
+pub mod splat_radius;
 pub mod sums;
 pub mod weight;

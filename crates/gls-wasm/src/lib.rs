@@ -312,6 +312,17 @@ impl Analyzer {
     }
 }
 
+/// The splat radius of each point of the flat xyz `positions` (gls_core::splat_radius: the
+/// distance to its `k`-th nearest other point), for drawing a fragment as a closed surface.
+#[wasm_bindgen]
+pub fn splat_radii(positions: &[f32], k: usize) -> Vec<f32> {
+    let points: Vec<[f64; 3]> = positions
+        .chunks_exact(3)
+        .map(|c| [f64::from(c[0]), f64::from(c[1]), f64::from(c[2])])
+        .collect();
+    gls_core::splat_radius::splat_radii(&points, k).into_iter().map(|r| r as f32).collect()
+}
+
 /// A 3D point cloud in the engine: positions, unit normals when known (from the file, estimated,
 /// or exact for the demo) and the file's colours.
 #[wasm_bindgen]

@@ -22,7 +22,8 @@ import { createReassemblyViews } from '../render/reassembly/views';
 import { createThumbnailer, type Thumbnailer } from '../render/reassembly/thumbnails';
 import { createReassemblyLayout, sliderToScale } from '../ui/reassembly/layout';
 import { mountFragmentImport } from '../ui/reassembly/import';
-import { DEFAULT_POINT_BUDGET, drawOrder, seedOf } from '../app/reassembly/decimate';
+import { DEFAULT_POINT_BUDGET, drawOrder, gather, seedOf } from '../app/reassembly/decimate';
+import { SPLAT_NEIGHBOURS } from '../render/reassembly/points-material';
 import { removalTarget } from '../app/reassembly/assembly';
 import { fetchBuiltDemo } from './built-demo';
 import { createPropHost, type PropState } from './prop-host';
@@ -46,6 +47,9 @@ export interface ReassemblyPageState extends ReassemblySnapshot {
   device?: { state: 'off' | 'saved' | 'error'; saves: number; fragments: number; groups: number; error: string | null } | null;
   /** The point budget per pane (`?budget=N`). */
   budget: number;
+  /** The fragments drawn with each point's own splat radius (computed after they open; until
+   * then their splats take the fragment's typical spacing). */
+  splatRadii: string[];
   /** How the demo statue was last loaded: from the files built with the app (`pharos demo
    * reassembly`) or generated in the browser, and when it was ready (ms since the page's
    * navigation started, the first frame drawn); null before it is ready and once another
@@ -185,6 +189,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
   /** Bumped when the session is replaced: work for an older session is dropped. */
   let epoch = 0;
   let demoLoad: ReassemblyPageState['demo'] = null;
+  const withRadii = new Set<string>();
 
   for (const view of ['left', 'right', 'result'] as PaneView[]) attachPaneGestures(layout.panes[view], view, store, views, (side, anchor) => similarQuery(side, anchor));
   layout.onThumbnail((fragment, button) => attachThumbnail(button, fragment, store, layout.strip));
@@ -374,6 +379,18 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
     },
   }, layout.curvatureScale);
 
+  /** Resolves once the scene is not loading any more (now, or when it is loaded or failed). */
+  function whenLoaded(): Promise<void> {
+    return new Promise((resolve) => {
+      if (store.getState().status !== 'loading') return resolve();
+      const off = store.subscribe((s) => {
+        if (s.status === 'loading') return;
+        off();
+        resolve();
+      });
+    });
+  }
+
   /** A fragment into the views, the aligner and the strip (the f64 buffers go to the worker). */
   function addFragment(f: LoadedFragment, thumbnailer: Thumbnailer, session = epoch): Promise<void> {
     if (session !== epoch) return Promise.resolve();
@@ -384,7 +401,20 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
     const count = positions.length / 3;
     const meta: FragmentMeta = { id: f.id, name: f.name, count, centroid, diag, startPose: f.pose, referencePose: f.referencePose, source: f.source, normals: f.normalsSource, format: f.format };
     // a pane draws at most `budget` points (imported files in random order: a prefix is uniform)
-    views.addFragment({ id: f.id, positions, normals, drawn: drawOrder(count, budget, f.source === 'file', seedOf(f.id)) });
+    const drawn = drawOrder(count, budget, f.source === 'file', seedOf(f.id));
+    views.addFragment({ id: f.id, positions, normals, drawn });
+    // each drawn point's splat radius, in a worker of its own once the scene has loaded (it would
+    // slow the loading down); the views redraw when it comes
+    whenLoaded()
+      .then(() => (session === epoch ? engine.splatRadii(gather(positions, drawn, 3), SPLAT_NEIGHBOURS) : null))
+      .then(
+        (radii) => {
+          if (radii === null || session !== epoch) return;
+          views.setSplatRadii(f.id, radii);
+          withRadii.add(f.id);
+        },
+        (e: unknown) => console.warn(`splat radii of ${f.id}: ${e instanceof Error ? e.message : String(e)}`),
+      );
     return engine.addFragment(f.id, f.positions, f.normals).then(() => {
       if (session !== epoch) return;
       store.dispatch({ type: 'scene/fragment', fragment: meta });
@@ -415,6 +445,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
   function clearSession(): void {
     epoch++;
     demoLoad = null;
+    withRadii.clear();
     for (const f of store.getState().fragments) {
       views.removeFragment(f.id);
       buffers.delete(f.id);
@@ -606,6 +637,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
         engine: { ...engineState },
         ...snap,
         budget,
+        splatRadii: [...withRadii].filter((id) => snap.fragments.some((f) => f.id === id)),
         demo: demoLoad && { ...demoLoad },
         imports: imports.map((x) => ({ ...x })),
         prop: prop.state(),

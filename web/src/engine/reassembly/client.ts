@@ -87,6 +87,9 @@ export interface ReassemblyEngine {
   reset(): Promise<void>;
   /** Prepares a fragment for matching (the buffers are transferred). */
   addFragment(id: string, positions: Float64Array, normals: Float64Array): Promise<number>;
+  /** The splat radius of each of `positions` (flat xyz, float32: the points a pane draws), in a
+   * worker of its own (the aligner stays free), ended after a few idle seconds. */
+  splatRadii(positions: Float32Array, k: number): Promise<Float32Array>;
   /** κ·t of every point of a fragment at scale `t` (NaN where the fit is undefined). */
   curvature(fragment: string, t: number): Promise<{ values: Float32Array; ms: number }>;
   /** The similarity query: D from a point of `fragment` to every point of each of `fragments`. */
@@ -110,6 +113,9 @@ export interface SnapRequest {
   right: AlignObject;
   hand: number[];
 }
+
+/** How long the splat worker waits for more work before it ends (its wasm memory never shrinks). */
+const SPLAT_WORKER_IDLE_MS = 5000;
 
 export function startReassemblyEngine(
   onAnswer: (d: Delivery<AlignRequest, AlignAnswer>) => void,
@@ -136,6 +142,7 @@ export function startReassemblyEngine(
     onSnap,
   );
   let parser: Channel | null = null;
+  let splats: { channel: Channel; calls: number; idle: ReturnType<typeof setTimeout> | null } | null = null;
   return {
     ready: main.ready,
     async generateDemo(count, points, workers, onFragment) {
@@ -177,6 +184,27 @@ export function startReassemblyEngine(
       if (r.type !== 'added') throw new Error(`unexpected reply ${r.type}`);
       return r.kept;
     },
+    async splatRadii(positions, k) {
+      splats ??= { channel: channel('pharos-splats'), calls: 0, idle: null };
+      const s = splats;
+      if (s.idle !== null) clearTimeout(s.idle);
+      s.calls++;
+      try {
+        await s.channel.ready;
+        const r = await s.channel.call({ type: 'splat-radii', positions, k });
+        if (r.type !== 'splat-radii') throw new Error(`unexpected reply ${r.type}`);
+        return r.radii;
+      } finally {
+        if (--s.calls === 0) {
+          s.idle = setTimeout(() => {
+            if (splats === s && s.calls === 0) {
+              s.channel.terminate();
+              splats = null;
+            }
+          }, SPLAT_WORKER_IDLE_MS);
+        }
+      }
+    },
     async curvature(fragment, t) {
       const r = await main.call({ type: 'curvature', fragment, t });
       if (r.type !== 'curvature') throw new Error(`unexpected reply ${r.type}`);
@@ -199,6 +227,9 @@ export function startReassemblyEngine(
       return { poses: r.poses, uncertain: r.uncertain, starts: r.starts, ms: r.ms };
     },
     snap: (request, changedAt) => snaps.submit(request, changedAt),
-    terminate: () => main.terminate(),
+    terminate: () => {
+      main.terminate();
+      splats?.channel.terminate();
+    },
   };
 }

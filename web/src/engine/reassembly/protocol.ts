@@ -30,13 +30,16 @@ export type ReassemblyRequest =
   /** Prepares a group ahead of its first alignment (a new group in a pane). */
   | { id: number; type: 'prepare'; object: AlignObject }
   /** Forgets every fragment (the session was replaced). */
-  | { id: number; type: 'reset' };
+  | { id: number; type: 'reset' }
+  /** The splat radius of each of `positions` (flat xyz, the points a pane draws): gls-wasm `splat_radii`. */
+  | { id: number; type: 'splat-radii'; positions: Float32Array; k: number };
 
 export type ReassemblyReply =
   | { type: 'ready'; version: string; fragments: number }
   | { type: 'failed'; error: string }
   | { id: number; type: 'generated'; fragment: GeneratedFragment; ms: number }
   | { id: number; type: 'added'; kept: number; ms: number }
+  | { id: number; type: 'splat-radii'; radii: Float32Array; ms: number }
   | {
       id: number;
       type: 'parsed';

@@ -108,6 +108,11 @@ function handle(req: ReassemblyRequest): ReassemblyReply {
       sources.set(req.fragment, { positions: Float32Array.from(req.positions), normals: Float32Array.from(req.normals) });
       return { id: req.id, type: 'added', kept, ms: performance.now() - t0 };
     }
+    case 'splat-radii': {
+      const t0 = performance.now();
+      const radii = wasm.splat_radii(req.positions, req.k);
+      return { id: req.id, type: 'splat-radii', radii, ms: performance.now() - t0 };
+    }
     case 'curvature': {
       const t0 = performance.now();
       const an = analyzer(req.fragment, [req.t]);

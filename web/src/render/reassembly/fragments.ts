@@ -20,6 +20,8 @@ export interface FragmentData {
   derived: THREE.BufferGeometry[];
   /** κ·t is attached (the curvature colouring can show). */
   hasKt: boolean;
+  /** Each drawn point's splat radius is attached (`radius`); the global spacing sizes them until then. */
+  hasRadius: boolean;
   /** Every point of the file (file order): where a file index is. */
   positions: Float32Array;
   /** The file index of each drawn point (null: every point, in file order). */
@@ -67,7 +69,17 @@ export function createFragmentData(b: FragmentBuffers): FragmentData {
   geometry.setAttribute('normal', new THREE.BufferAttribute(normals, 3));
   geometry.computeBoundingSphere();
   geometry.computeBoundingBox();
-  return { id: b.id, geometry, derived: [], hasKt: false, positions: b.positions, drawn, drawnCount: positions.length / 3, spacing: estimateSpacing(positions) };
+  return { id: b.id, geometry, derived: [], hasKt: false, hasRadius: false, positions: b.positions, drawn, drawnCount: positions.length / 3, spacing: estimateSpacing(positions) };
+}
+
+/** Attaches each drawn point's splat radius (drawn order: gls-wasm `splat_radii` of the drawn
+ * points); false when they do not match the drawn points. */
+export function setSplatRadii(data: FragmentData, radii: Float32Array): boolean {
+  if (radii.length !== data.drawnCount) return false;
+  const attr = new THREE.BufferAttribute(radii, 1);
+  for (const g of [data.geometry, ...data.derived]) g.setAttribute('radius', attr);
+  data.hasRadius = true;
+  return true;
 }
 
 /** Attaches per point κ·t (NaN where undefined) to the fragment's geometries, or drops it (null). */

@@ -74,6 +74,7 @@ export function objectFor(view: Pane, data: FragmentData, role: Role): THREE.Poi
   if (!o) {
     let geometry = data.geometry;
     let spacing = data.spacing;
+    let sparser = 1;
     const count = data.drawnCount;
     if (view.name === 'result' && count > RESULT_POINTS) {
       geometry = new THREE.BufferGeometry();
@@ -83,11 +84,15 @@ export function objectFor(view: Pane, data: FragmentData, role: Role): THREE.Poi
       if (kt) geometry.setAttribute('kt', kt);
       const hl = data.geometry.getAttribute('hl');
       if (hl) geometry.setAttribute('hl', hl);
+      const radius = data.geometry.getAttribute('radius');
+      if (radius) geometry.setAttribute('radius', radius);
       geometry.setDrawRange(0, RESULT_POINTS);
-      spacing *= Math.sqrt(count / RESULT_POINTS);
+      // A uniform prefix of the drawn points: its spacing, and each point's, grow as √(n / m).
+      sparser = Math.sqrt(count / RESULT_POINTS);
+      spacing *= sparser;
       data.derived.push(geometry);
     }
-    o = new THREE.Points(geometry, splatMaterial({ tint: TINT[role], spacing }));
+    o = new THREE.Points(geometry, splatMaterial({ tint: TINT[role], spacing, radiusScale: sparser }));
     o.userData.fragment = fragment;
     o.frustumCulled = false;
     view.objects.set(key, o);

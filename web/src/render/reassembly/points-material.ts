@@ -1,7 +1,9 @@
-// The point material of the reassembly views: splats (round, or square where speed matters)
-// shaded by a head light from the per-point normals (two-sided), tinted per role, sized so the
-// surface stays closed at any zoom (a splat covers about one point spacing, never less than
-// `minSize` pixels). The curvature colouring is app/colormap.ts's diverging map, as the
+// The point material of the reassembly views: splats (discs in each point's tangent plane, or
+// squares where speed matters) shaded by a head light from the per-point normals (two-sided),
+// tinted per role, sized so the surface stays closed at any zoom: a disc's radius is its point's
+// distance to its SPLAT_NEIGHBOURS-th neighbour once the engine has it (gls_core::splat_radius;
+// the sampling of a scan varies too much over a fragment for one size), about one typical point
+// spacing until then, never less than `minSize` pixels. The curvature colouring is app/colormap.ts's diverging map, as the
 // analysis view's legend shows it (render/colormap-glsl.ts).
 import * as THREE from 'three';
 import { GLSL_DIVERGING } from '../colormap-glsl';
@@ -13,11 +15,15 @@ uniform float minSize;
 uniform float maxSize;
 uniform float useKt;
 uniform float ktRange;
+uniform float useRadius;
+uniform float radiusScale;
 attribute float kt;
+attribute float radius;
 attribute float hl;
 varying float vShade;
 varying vec3 vColor;
 varying float vUseColor;
+varying vec3 vNormal;
 ${GLSL_DIVERGING}
 void main() {
   // GLS aid: κ·t on the diverging map (blue convex, orange concave), ±ktRange at its ends,
@@ -37,10 +43,14 @@ void main() {
   }
   vec4 mv = modelViewMatrix * vec4(position, 1.0);
   vec3 n = normalize(normalMatrix * normal);
+  vNormal = n;
   float d = dot(n, normalize(-mv.xyz));
   vShade = d >= 0.0 ? 0.35 + 0.65 * d : 0.22 + 0.25 * (-d);
   gl_Position = projectionMatrix * mv;
-  gl_PointSize = clamp(SPLAT * spacing * pxScale / max(-mv.z, 1e-6), minSize, maxSize);
+  // a disc of the point's own radius (its k-th neighbour's distance) once known, else of the
+  // fragment's typical spacing
+  float size = useRadius > 0.5 ? 2.0 * RADIUS_FACTOR * radius * radiusScale : SPLAT * spacing;
+  gl_PointSize = clamp(size * pxScale / max(-mv.z, 1e-6), minSize, maxSize);
 }
 `;
 
@@ -50,10 +60,16 @@ uniform float opacity;
 varying float vShade;
 varying vec3 vColor;
 varying float vUseColor;
+varying vec3 vNormal;
 void main() {
   vec2 c = 2.0 * gl_PointCoord - 1.0;
   #ifdef ROUND
-  if (dot(c, c) > 1.0) discard;
+  // The disc lies in the point's tangent plane: the sprite's pixel at c (view x right, y up)
+  // sits at depth offset -(n.x c.x + n.y c.y) / n.z on it, and is kept while inside the disc
+  // (an ellipse on screen, flattened as the surface turns away; at most 4:1).
+  c.y = -c.y;
+  float along = (vNormal.x * c.x + vNormal.y * c.y) / max(abs(vNormal.z), 0.25);
+  if (dot(c, c) + along * along > 1.0) discard;
   #endif
   gl_FragColor = vec4((vUseColor > 0.5 ? vColor : tint) * vShade, opacity);
 }
@@ -84,6 +100,11 @@ void main() {
 /** |κ·t| at which the curvature colours saturate. */
 export const KT_RANGE = 0.3;
 
+/** Neighbours whose farthest sets a point's splat radius (gls_core::splat_radius). */
+export const SPLAT_NEIGHBOURS = 6;
+/** A splat's radius over its point's radius: a little more than its k-th neighbour's distance. */
+const RADIUS_FACTOR = 1.0;
+
 export interface SplatOptions {
   tint: THREE.ColorRepresentation;
   spacing: number;
@@ -91,6 +112,8 @@ export interface SplatOptions {
   minSize?: number;
   /** Round splats (a discard per fragment outside the disc); squares are cheaper. Default true. */
   round?: boolean;
+  /** Per-point radii are scaled by this (a pane drawing a uniform subset of the drawn points). */
+  radiusScale?: number;
 }
 
 export function splatMaterial(o: SplatOptions): THREE.ShaderMaterial {
@@ -105,10 +128,12 @@ export function splatMaterial(o: SplatOptions): THREE.ShaderMaterial {
       maxSize: { value: 24 },
       useKt: { value: 0 },
       ktRange: { value: KT_RANGE },
+      useRadius: { value: 0 },
+      radiusScale: { value: o.radiusScale ?? 1 },
     },
     vertexShader,
     fragmentShader,
-    defines: { ...(o.round === false ? {} : { ROUND: 1 }), SPLAT: (o.round === false ? 1.2 : 1.5).toFixed(2) },
+    defines: { ...(o.round === false ? {} : { ROUND: 1 }), SPLAT: (o.round === false ? 1.2 : 1.5).toFixed(2), RADIUS_FACTOR: RADIUS_FACTOR.toFixed(2) },
     transparent: opacity < 1,
     depthWrite: opacity >= 1,
   });

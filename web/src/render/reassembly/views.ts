@@ -14,7 +14,7 @@ import { multiply, type Matrix, type Vec3 } from '../../app/reassembly/math';
 import { posesAt } from '../../app/reassembly/direct';
 import { resultPoses } from '../../app/reassembly/result';
 import type { PaneView, ReassemblyState, Side } from '../../app/reassembly/state';
-import { createFragmentData, type FragmentBuffers, type FragmentData, fileIndexOf, setCurvature, setSimilar } from './fragments';
+import { createFragmentData, type FragmentBuffers, type FragmentData, fileIndexOf, setCurvature, setSimilar, setSplatRadii } from './fragments';
 import { createMarkers } from './markers';
 import { createPane, objectFor, type Pane, placeCamera, project, type Role, resize, type ScreenPoint, setMatrix, worldOf } from './pane';
 import { rayHit } from './picking';
@@ -53,6 +53,8 @@ export interface ReassemblyViews {
   setCurvature(fragment: string, values: Float32Array | null): void;
   /** The similarity query: 1 per highlighted point of a fragment, or null to clear. */
   setSimilar(fragment: string, mask: Uint8Array | null): void;
+  /** Each drawn point's splat radius (drawn order), once computed: the surface closes where sparse. */
+  setSplatRadii(fragment: string, radii: Float32Array): void;
   dispose(): void;
 }
 
@@ -83,6 +85,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       const m = o.material as THREE.ShaderMaterial;
       m.uniforms.pxScale.value = px;
       m.uniforms.useKt.value = s.curvature.on && data.hasKt ? 1 : 0;
+      m.uniforms.useRadius.value = data.hasRadius ? 1 : 0;
       setOpacity(m, opacity);
       // the snap preview is drawn, not placed: picking and screen positions see B where the hand is
       if (role !== 'ghost') view.placed.set(fragment, pose);
@@ -249,6 +252,10 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       if (!data) return;
       setCurvature(data, values);
       request('left', 'right', 'result');
+    },
+    setSplatRadii(fragment, radii) {
+      const data = fragments.get(fragment);
+      if (data && setSplatRadii(data, radii)) request('left', 'right', 'result');
     },
     setSimilar(fragment, mask) {
       const data = fragments.get(fragment);
