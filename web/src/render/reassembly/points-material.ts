@@ -125,7 +125,7 @@ export function splatMaterial(o: SplatOptions): THREE.ShaderMaterial {
       spacing: { value: o.spacing },
       pxScale: { value: 500 },
       minSize: { value: o.minSize ?? 2 },
-      maxSize: { value: 24 },
+      maxSize: { value: 64 },
       useKt: { value: 0 },
       ktRange: { value: KT_RANGE },
       useRadius: { value: 0 },
