@@ -2,6 +2,7 @@
 // (touch through the Chrome DevTools Protocol, mouse, keyboard), and canvas pixels.
 import { expect, type Page } from '@playwright/test';
 import { PNG } from 'pngjs';
+import { nearColour } from './silhouette';
 import { collectErrors, Fingers, gesturePace } from './touch';
 
 /** Must match web/src/render/analysis/colors.ts (BACKGROUND). */
@@ -212,10 +213,7 @@ export class AppPage {
   async canvasCoverage(): Promise<{ nonBackground: number; total: number }> {
     const png = await this.pixels();
     let nonBackground = 0;
-    for (let i = 0; i < png.data.length; i += 4) {
-      const d = Math.abs(png.data[i] - BACKGROUND.r) + Math.abs(png.data[i + 1] - BACKGROUND.g) + Math.abs(png.data[i + 2] - BACKGROUND.b);
-      if (d > 24) nonBackground++;
-    }
+    for (let i = 0; i < png.width * png.height; i++) if (!nearColour(png, i, BACKGROUND, 24)) nonBackground++;
     return { nonBackground, total: png.width * png.height };
   }
 
@@ -223,10 +221,7 @@ export class AppPage {
   async highlightPixels(): Promise<number> {
     const png = await this.pixels();
     let n = 0;
-    for (let i = 0; i < png.data.length; i += 4) {
-      const d = Math.abs(png.data[i] - HIGHLIGHT.r) + Math.abs(png.data[i + 1] - HIGHLIGHT.g) + Math.abs(png.data[i + 2] - HIGHLIGHT.b);
-      if (d < 30) n++;
-    }
+    for (let i = 0; i < png.width * png.height; i++) if (nearColour(png, i, HIGHLIGHT, 29)) n++;
     return n;
   }
 }

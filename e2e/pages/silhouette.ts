@@ -3,6 +3,12 @@
 // is the silhouette, and its background pixels are the holes (the speckle between splats).
 import type { PNG } from 'pngjs';
 
+/** Pixel `i` of `png` is within `tolerance` of colour `c` (absolute differences summed over RGB). */
+export function nearColour(png: PNG, i: number, c: { r: number; g: number; b: number }, tolerance: number): boolean {
+  const d = png.data;
+  return Math.abs(d[4 * i] - c.r) + Math.abs(d[4 * i + 1] - c.g) + Math.abs(d[4 * i + 2] - c.b) <= tolerance;
+}
+
 export interface Holes {
   /** Background pixels inside the silhouette. */
   holes: number;
@@ -12,12 +18,9 @@ export interface Holes {
 
 /** The holes of `png` whose background is `bg` (a pixel within `tolerance`, summed over RGB). */
 export function silhouetteHoles(png: PNG, bg: { r: number; g: number; b: number }, tolerance = 24): Holes {
-  const { width: w, height: h, data } = png;
+  const { width: w, height: h } = png;
   const background = new Uint8Array(w * h);
-  for (let i = 0; i < w * h; i++) {
-    const d = Math.abs(data[4 * i] - bg.r) + Math.abs(data[4 * i + 1] - bg.g) + Math.abs(data[4 * i + 2] - bg.b);
-    background[i] = d <= tolerance ? 1 : 0;
-  }
+  for (let i = 0; i < w * h; i++) background[i] = nearColour(png, i, bg, tolerance) ? 1 : 0;
   const outside = new Uint8Array(w * h);
   const stack: number[] = [];
   const push = (i: number) => {

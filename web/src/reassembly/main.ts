@@ -189,7 +189,6 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
   /** Bumped when the session is replaced: work for an older session is dropped. */
   let epoch = 0;
   let demoLoad: ReassemblyPageState['demo'] = null;
-  const withRadii = new Set<string>();
 
   for (const view of ['left', 'right', 'result'] as PaneView[]) attachPaneGestures(layout.panes[view], view, store, views, (side, anchor) => similarQuery(side, anchor));
   layout.onThumbnail((fragment, button) => attachThumbnail(button, fragment, store, layout.strip));
@@ -409,9 +408,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
       .then(() => (session === epoch ? engine.splatRadii(gather(positions, drawn, 3), SPLAT_NEIGHBOURS) : null))
       .then(
         (radii) => {
-          if (radii === null || session !== epoch) return;
-          views.setSplatRadii(f.id, radii);
-          withRadii.add(f.id);
+          if (radii !== null && session === epoch) views.setSplatRadii(f.id, radii);
         },
         (e: unknown) => console.warn(`splat radii of ${f.id}: ${e instanceof Error ? e.message : String(e)}`),
       );
@@ -445,7 +442,6 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
   function clearSession(): void {
     epoch++;
     demoLoad = null;
-    withRadii.clear();
     for (const f of store.getState().fragments) {
       views.removeFragment(f.id);
       buffers.delete(f.id);
@@ -637,7 +633,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
         engine: { ...engineState },
         ...snap,
         budget,
-        splatRadii: [...withRadii].filter((id) => snap.fragments.some((f) => f.id === id)),
+        splatRadii: snap.fragments.filter((f) => views.hasSplatRadii(f.id)).map((f) => f.id),
         demo: demoLoad && { ...demoLoad },
         imports: imports.map((x) => ({ ...x })),
         prop: prop.state(),

@@ -78,14 +78,7 @@ export function objectFor(view: Pane, data: FragmentData, role: Role): THREE.Poi
     const count = data.drawnCount;
     if (view.name === 'result' && count > RESULT_POINTS) {
       geometry = new THREE.BufferGeometry();
-      geometry.setAttribute('position', data.geometry.getAttribute('position'));
-      geometry.setAttribute('normal', data.geometry.getAttribute('normal'));
-      const kt = data.geometry.getAttribute('kt');
-      if (kt) geometry.setAttribute('kt', kt);
-      const hl = data.geometry.getAttribute('hl');
-      if (hl) geometry.setAttribute('hl', hl);
-      const radius = data.geometry.getAttribute('radius');
-      if (radius) geometry.setAttribute('radius', radius);
+      for (const [name, attribute] of Object.entries(data.geometry.attributes)) geometry.setAttribute(name, attribute);
       geometry.setDrawRange(0, RESULT_POINTS);
       // A uniform prefix of the drawn points: its spacing, and each point's, grow as √(n / m).
       sparser = Math.sqrt(count / RESULT_POINTS);

@@ -55,6 +55,8 @@ export interface ReassemblyViews {
   setSimilar(fragment: string, mask: Uint8Array | null): void;
   /** Each drawn point's splat radius (drawn order), once computed: the surface closes where sparse. */
   setSplatRadii(fragment: string, radii: Float32Array): void;
+  /** The fragment is drawn with its points' own splat radii. */
+  hasSplatRadii(fragment: string): boolean;
   dispose(): void;
 }
 
@@ -257,6 +259,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       const data = fragments.get(fragment);
       if (data && setSplatRadii(data, radii)) request('left', 'right', 'result');
     },
+    hasSplatRadii: (fragment) => fragments.get(fragment)?.hasRadius ?? false,
     setSimilar(fragment, mask) {
       const data = fragments.get(fragment);
       if (!data) return;
