@@ -84,6 +84,7 @@ export function createController(store: AnalysisStore, scene: Scene, engine: Eng
     scene.add({ info, positions: c.positions, normals: c.normals, colors: c.colors });
     scene.keepOnly(id);
     scene.field = null;
+    scene.radiance = null;
     scene.query = null;
     store.dispatch({ type: 'content/loaded', fragment: info });
     await runAnalysis();
@@ -160,6 +161,29 @@ export function createController(store: AnalysisStore, scene: Scene, engine: Eng
     if (fieldKey(now.view.colorBy, now.view.scaleIndex) !== key) void refreshField();
   }
 
+  // --- κ·t at the view's scale for object-space Radiance Scaling -----------------------------
+  let radianceWanted: string | null = null;
+  async function refreshRadiance(): Promise<void> {
+    const s = store.getState();
+    const f = currentFragment(s);
+    const rs = s.radianceScaling;
+    if (!f || !isAnalysed(s) || !rs.on || rs.mode !== 'object') return;
+    const key = fieldKey('kappa_t', s.view.scaleIndex);
+    const wanted = `${f.id}/${key}`;
+    if ((scene.radiance?.fragmentId === f.id && scene.radiance.key === key) || radianceWanted === wanted) return;
+    radianceWanted = wanted;
+    try {
+      const { values } = await engine.field(1, s.view.scaleIndex);
+      if (radianceWanted !== wanted || currentFragment(store.getState())?.id !== f.id) return;
+      scene.radiance = { fragmentId: f.id, key, values };
+      await view.nextFrame();
+    } catch (e) {
+      store.dispatch({ type: 'notice/show', kind: 'error', message: `Could not read κ·t for Radiance Scaling: ${message(e)}` });
+    } finally {
+      if (radianceWanted === wanted) radianceWanted = null;
+    }
+  }
+
   // --- The picked point's profile ------------------------------------------------------------
   async function fetchProfile(fragmentId: string, index: number): Promise<void> {
     try {
@@ -217,6 +241,9 @@ export function createController(store: AnalysisStore, scene: Scene, engine: Eng
   store.subscribe((s: AppState, prev: AppState) => {
     if (s.view.colorBy !== prev.view.colorBy || s.view.scaleIndex !== prev.view.scaleIndex || s.analysis.status !== prev.analysis.status || s.fragments !== prev.fragments) {
       void refreshField();
+    }
+    if (s.radianceScaling !== prev.radianceScaling || s.view.scaleIndex !== prev.view.scaleIndex || s.analysis.status !== prev.analysis.status || s.fragments !== prev.fragments) {
+      void refreshRadiance();
     }
     const p = s.picked;
     if (p && p.status === 'loading' && (p !== prev.picked || s.analysis.scales !== prev.analysis.scales) && s.analysis.scales.length > 0) {

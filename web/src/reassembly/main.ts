@@ -18,7 +18,7 @@ import { startReassemblyEngine, type AlignAnswer } from '../engine/reassembly/cl
 import type { Delivery } from '../engine/coalesce';
 import type { AlignRequest } from '../app/reassembly/align';
 import { attachClutchMargins, attachPaneGestures, attachStripWheel, attachThumbnail, attachToolbar } from '../input/reassembly/gestures';
-import { createReassemblyViews } from '../render/reassembly/views';
+import { createReassemblyViews, type FrameStats } from '../render/reassembly/views';
 import { createThumbnailer, type Thumbnailer } from '../render/reassembly/thumbnails';
 import { createReassemblyLayout, sliderToScale } from '../ui/reassembly/layout';
 import { mountFragmentImport } from '../ui/reassembly/import';
@@ -55,6 +55,12 @@ export interface ReassemblyPageState extends ReassemblySnapshot {
    * navigation started, the first frame drawn); null before it is ready and once another
    * session replaces it. */
   demo: { from: 'files' | 'generated'; readyMs: number } | null;
+  /** The fragments whose κ·t at the curvature scale is attached (the curvature colouring and
+   * object-space Radiance Scaling show it). */
+  curvatureReady: string[];
+  /** The frames drawn lately (render/reassembly/views.ts FrameStats): frame times p50 / p95 of
+   * the last seconds, points drawn per view, frames drawn. */
+  frame: FrameStats;
   /** Every file opened on this page: its fragment (null when it failed), points, and the time
    * from the start of reading it to its fragment prepared for matching (ms). */
   imports: { file: string; fragment: string | null; points: number; normals: 'file' | 'estimated' | null; ms: number; error: string | null }[];
@@ -283,7 +289,8 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
   let curvatureBusy = false;
   function updateCurvature(): void {
     const s = store.getState();
-    if (curvatureBusy || !s.curvature.on || s.status !== 'ready') return;
+    const needed = s.curvature.on || (s.radianceScaling.on && s.radianceScaling.mode === 'object');
+    if (curvatureBusy || !needed || s.status !== 'ready') return;
     const shown = (['left', 'right'] as const).flatMap((side) => (s.doc.panes[side] === null ? [] : membersOf(s.doc, s.doc.panes[side] as string)));
     const next = shown.find((f) => curvatureOf.get(f) !== s.curvature.scale);
     if (next === undefined) {
@@ -307,7 +314,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
     );
   }
   store.subscribe((s, prev) => {
-    if (s.curvature !== prev.curvature || s.doc.panes !== prev.doc.panes || s.doc.groups !== prev.doc.groups) updateCurvature();
+    if (s.curvature !== prev.curvature || s.radianceScaling !== prev.radianceScaling || s.doc.panes !== prev.doc.panes || s.doc.groups !== prev.doc.groups) updateCurvature();
   });
 
   // GLS aid: the similarity query across fragments. D (gls_core::similarity, box prior over the
@@ -634,6 +641,8 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
         ...snap,
         budget,
         splatRadii: snap.fragments.filter((f) => views.hasSplatRadii(f.id)).map((f) => f.id),
+        curvatureReady: snap.fragments.filter((f) => curvatureOf.get(f.id) === snap.curvature.scale).map((f) => f.id),
+        frame: views.frameStats(),
         demo: demoLoad && { ...demoLoad },
         imports: imports.map((x) => ({ ...x })),
         prop: prop.state(),

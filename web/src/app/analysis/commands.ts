@@ -1,5 +1,6 @@
 // Every change of state is a command: a plain object reduced by `reduce` (a pure function),
 // so that undo/redo and replay can be added without touching the callers.
+import { changeRadiance, type RadianceScaling } from '../radiance';
 import { createStore, jsonCopy, type Store } from '../store';
 import { orbitFrame } from './geometry';
 import type {
@@ -47,6 +48,8 @@ export type Command =
   | { type: 'view/color-by'; colorBy: ColorBy }
   | { type: 'view/scale'; index: number }
   | { type: 'view/sphere'; show: boolean }
+  /** Radiance Scaling: fields left out keep their value. */
+  | ({ type: 'view/radiance' } & Partial<RadianceScaling>)
   | { type: 'legend/set'; legend: LegendState }
   | { type: 'pick/set'; fragmentId: string; index: number; position: Vec3 }
   | {
@@ -178,6 +181,10 @@ export function reduce(state: AppState, cmd: Command): AppState {
     }
     case 'view/sphere':
       return { ...state, view: { ...state.view, showSphere: cmd.show } };
+    case 'view/radiance': {
+      const radianceScaling = changeRadiance(state.radianceScaling, cmd);
+      return radianceScaling === state.radianceScaling ? state : { ...state, radianceScaling };
+    }
     case 'legend/set':
       return { ...state, legend: cmd.legend };
     case 'pick/set':

@@ -29,6 +29,8 @@ export class Scene {
   private readonly fragments = new Map<string, Fragment>();
   /** The values the view is coloured by (one field at a time). */
   field: FieldValues | null = null;
+  /** κ·t at the view's scale for object-space Radiance Scaling (key as fieldKey('kappa_t', i)). */
+  radiance: FieldValues | null = null;
   query: QueryValues | null = null;
 
   add(f: Fragment): void {
@@ -39,6 +41,7 @@ export class Scene {
   keepOnly(id: string): void {
     for (const k of [...this.fragments.keys()]) if (k !== id) this.fragments.delete(k);
     if (this.field && this.field.fragmentId !== id) this.field = null;
+    if (this.radiance && this.radiance.fragmentId !== id) this.radiance = null;
     if (this.query && this.query.fragmentId !== id) this.query = null;
   }
 

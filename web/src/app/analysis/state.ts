@@ -3,6 +3,8 @@
 // (positions, descriptor fields, dissimilarities) live in the scene model (scene.ts), by id.
 // Numbers that may be undefined (a fit that does not exist) are `null`, never NaN.
 
+import { initialRadiance, type RadianceScaling } from '../radiance';
+
 export type Route = 'analyze';
 
 export type EngineStatus = 'starting' | 'ready' | 'error';
@@ -182,6 +184,9 @@ export interface AppState {
   query: QueryState | null;
   /** The message shown in the page's alert region (role="alert"). */
   notice: Notice | null;
+  /** Detail enhancement of the shading (app/radiance.ts); 'object' mode reads κ·t at the view's
+   * scale. */
+  radianceScaling: RadianceScaling;
   /** Frames drawn by the renderer. */
   frames: number;
 }
@@ -217,6 +222,7 @@ export function initialState(route: Route = 'analyze'): AppState {
     picked: null,
     query: null,
     notice: null,
+    radianceScaling: initialRadiance(),
     frames: 0,
   };
 }

@@ -1,5 +1,6 @@
 // Every change of the reassembly state is a command: a plain object reduced by
 // `reduceReassembly` (a pure function), and the page's store that dispatches them.
+import { changeRadiance, type RadianceScaling } from '../radiance';
 import { createStore, type Store } from '../store';
 import { removeFragment, ungroup, validate } from './assembly';
 import { frameView, PITCH_LIMIT, pan, withCamera } from './camera';
@@ -56,6 +57,8 @@ export type ReassemblyCommand =
   | { type: 'view/training'; on: boolean }
   | { type: 'view/curvature'; on?: boolean; scale?: number }
   | { type: 'view/similar'; similar: SimilarQuery | null }
+  /** Radiance Scaling: fields left out keep their value. */
+  | ({ type: 'view/radiance' } & Partial<RadianceScaling>)
   /** The tangible mode (direct.ts): on or off; a move of B by a world rigid motion; the clutch; let go; the magnet's answer; "Accept snap". */
   | { type: 'direct/toggle'; on: boolean }
   /** `hand` 1: the second hand turns A (default 0: B moves). */
@@ -184,6 +187,10 @@ function reduceInner(state: ReassemblyState, cmd: ReassemblyCommand): Reassembly
     }
     case 'view/similar':
       return cmd.similar === state.similar ? state : { ...state, similar: cmd.similar };
+    case 'view/radiance': {
+      const radianceScaling = changeRadiance(state.radianceScaling, cmd);
+      return radianceScaling === state.radianceScaling ? state : { ...state, radianceScaling };
+    }
     case 'direct/toggle':
       return toggleDirect(state, cmd.on);
     case 'direct/move':

@@ -1,5 +1,6 @@
 // The snapshot of the reassembly state that the test interface's `state()` returns (test-api.ts):
 // a detached JSON copy, with what the tests read derived (current, errors, undo).
+import type { RadianceScaling } from '../radiance';
 import { jsonCopy } from '../store';
 import type { CameraState } from './camera';
 import { groupOf, type Doc, type Group, type Pair } from './doc';
@@ -59,6 +60,7 @@ export interface ReassemblySnapshot {
   hasReference: boolean;
   curvature: { on: boolean; scale: number };
   similar: SimilarQuery | null;
+  radianceScaling: RadianceScaling;
   cameras: Record<PaneView, CameraState>;
   /** The tangible mode: `handPose` and the preview's `transform` are B into A's frame (row-major
    * 4×4); `clutch` true while engaged; `behind`: hand poses moved since the preview's. */
@@ -139,6 +141,7 @@ export function reassemblySnapshot(state: ReassemblyState): ReassemblySnapshot {
     hasReference: hasReference(state),
     curvature: { on: state.curvature.on, scale: state.curvature.scale },
     similar: state.similar,
+    radianceScaling: state.radianceScaling,
     cameras: state.cameras,
     direct: {
       on: state.direct.on,

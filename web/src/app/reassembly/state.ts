@@ -8,6 +8,7 @@ import { defaultCamera, type CameraState } from './camera';
 import { initialDirect, type DirectState } from './direct';
 import type { Doc } from './doc';
 import type { Matrix, Vec3 } from './math';
+import { initialRadiance, type RadianceScaling } from '../radiance';
 import type { ResultState } from './result';
 import type { SimilarQuery } from './similar';
 
@@ -68,6 +69,9 @@ export interface ReassemblyState {
   curvature: { on: boolean; scale: number; chosen?: boolean };
   /** GLS aid: the similarity query across the panes' fragments (a long-press on a surface), or null. */
   similar: SimilarQuery | null;
+  /** Detail enhancement of the shading (app/radiance.ts); 'object' mode reads κ·t at the
+   * curvature scale. */
+  radianceScaling: RadianceScaling;
   /** The tangible mode in the result pane (direct.ts). */
   direct: DirectState;
   /** Result latencies (ms) measured so far, the latest last (at most LATENCY_SAMPLES). */
@@ -132,6 +136,7 @@ export function initialReassembly(): ReassemblyState {
     training: true,
     curvature: { on: false, scale: DEFAULT_CURVATURE_SCALE },
     similar: null,
+    radianceScaling: initialRadiance(),
     direct: initialDirect(),
     latencies: [],
     superseded: 0,

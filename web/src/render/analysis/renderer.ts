@@ -14,6 +14,8 @@ import { currentFragment } from '../../app/analysis/state';
 import type { AnalysisStore } from '../../app/analysis/commands';
 import { BACKGROUND, MARKER_PICKED, MARKER_QUERY, NEIGHBOURHOOD, POINT_BASE, SPHERE } from './colors';
 import { cameraDistance, orbitCamera, FOV_Y_DEGREES } from './camera';
+import { analysisPointsMaterial, HEAD_LIGHT } from './points-material';
+import { RadiancePass } from '../radiance-pass';
 
 export interface View extends Picker {
   /** Resolves after the first frame has been drawn. */
@@ -39,6 +41,8 @@ interface Shown {
   colors: Float32Array;
   /** The state objects the colours were computed from (identity comparison). */
   colouredFrom: unknown[];
+  /** The κ·t values attached for object-space Radiance Scaling (scene.radiance's), or null. */
+  kt: Float32Array | null;
 }
 
 export function createView(canvas: HTMLCanvasElement, store: AnalysisStore, scene: Scene): View {
@@ -86,11 +90,12 @@ export function createView(canvas: HTMLCanvasElement, store: AnalysisStore, scen
     geometry.setAttribute('position', new THREE.BufferAttribute(fragment.positions, 3));
     const colors = new Float32Array(fragment.positions.length);
     geometry.setAttribute('color', new THREE.BufferAttribute(colors, 3));
+    geometry.setAttribute('normal', new THREE.BufferAttribute(fragment.normals, 3));
     geometry.boundingSphere = new THREE.Sphere(new THREE.Vector3(...info.center), info.radius);
     const size = (info.count > 100_000 ? 2 : info.count > 20_000 ? 3 : 4) * pixelRatio;
-    const points = new THREE.Points(geometry, new THREE.PointsMaterial({ size, sizeAttenuation: false, vertexColors: true }));
+    const points = new THREE.Points(geometry, analysisPointsMaterial(size));
     root.add(points);
-    shown = { fragment, points, colors, colouredFrom: [] };
+    shown = { fragment, points, colors, colouredFrom: [], kt: null };
   }
 
   /** The colours of the current state, written into the shown geometry (when anything changed). */
@@ -149,6 +154,34 @@ export function createView(canvas: HTMLCanvasElement, store: AnalysisStore, scen
     attr.needsUpdate = true;
   }
 
+  /** Radiance Scaling's uniforms, and κ·t attached when object space has it for this scale. */
+  function syncRadiance(state: AppState): void {
+    if (!shown) return;
+    const rs = state.radianceScaling;
+    const m = shown.points.material as THREE.ShaderMaterial;
+    const r = scene.radiance;
+    const usable = rs.on && rs.mode === 'object' && r !== null && r.fragmentId === shown.fragment.info.id && r.key === fieldKey('kappa_t', state.view.scaleIndex);
+    if (usable && shown.kt !== r.values) {
+      // undefined κ (no fit at that scale) travels as a large sentinel: no scaling there
+      const kt = Float32Array.from(r.values, (v) => (Number.isFinite(v) ? v : 1e9));
+      shown.points.geometry.setAttribute('kt', new THREE.BufferAttribute(kt, 1));
+      shown.kt = r.values;
+    }
+    m.uniforms.rsMode.value = usable ? 1 : 0;
+    m.uniforms.rsGamma.value = rs.strength;
+  }
+
+  let radiance: RadiancePass | null = null;
+  function draw(state: AppState): void {
+    const rs = state.radianceScaling;
+    if (!rs.on || rs.mode !== 'screen') {
+      renderer.render(root, camera);
+      return;
+    }
+    radiance ??= new RadiancePass(renderer);
+    radiance.render(root, camera, rs.strength);
+  }
+
   function syncOverlay(state: AppState): void {
     const p = state.picked;
     const from = [p, state.view.scaleIndex, state.view.showSphere, state.query?.position];
@@ -192,10 +225,11 @@ export function createView(canvas: HTMLCanvasElement, store: AnalysisStore, scen
     const state = store.getState();
     syncFragment(state);
     colour(state);
+    syncRadiance(state);
     syncOverlay(state);
     resize();
     placeCamera(state);
-    renderer.render(root, camera);
+    draw(state);
     if (!drawnOnce) {
       drawnOnce = true;
       resolveFirst();
@@ -215,7 +249,7 @@ export function createView(canvas: HTMLCanvasElement, store: AnalysisStore, scen
 
   const unsubscribe = store.subscribe((s, prev) => {
     // A frame counter change alone needs no new frame.
-    if (s.fragments !== prev.fragments || s.view !== prev.view || s.legend !== prev.legend || s.picked !== prev.picked || s.query !== prev.query) {
+    if (s.fragments !== prev.fragments || s.view !== prev.view || s.legend !== prev.legend || s.picked !== prev.picked || s.query !== prev.query || s.radianceScaling !== prev.radianceScaling) {
       request();
     }
   });
@@ -324,6 +358,7 @@ export function createView(canvas: HTMLCanvasElement, store: AnalysisStore, scen
     dispose() {
       unsubscribe();
       observer.disconnect();
+      radiance?.dispose();
       renderer.dispose();
     },
   };
@@ -421,7 +456,7 @@ function ballObject(p: Vec3, normal: Vec3, t: number): THREE.Object3D {
 
 /** Per-point colours from normals: a fixed head light, so the shape reads without lighting. */
 function shade(normals: Float32Array, out: Float32Array): void {
-  const l = [0.3, 0.55, 0.78];
+  const l = HEAD_LIGHT;
   for (let i = 0; i < normals.length; i += 3) {
     const k = 0.3 + 0.7 * Math.abs(normals[i] * l[0] + normals[i + 1] * l[1] + normals[i + 2] * l[2]);
     out[i] = POINT_BASE[0] * k;

@@ -3,10 +3,14 @@
 // tinted per role, sized so the surface stays closed at any zoom: a disc's radius is its point's
 // distance to its SPLAT_NEIGHBOURS-th neighbour once the engine has it (gls_core::splat_radius;
 // the sampling of a scan varies too much over a fragment for one size), about one typical point
-// spacing until then, never less than `minSize` pixels. The curvature colouring is app/colormap.ts's diverging map, as the
+// spacing until then, never less than `minSize` pixels; the shading optionally scaled by
+// Radiance Scaling (render/radiance-glsl.ts: object space from κ·t here, screen space through
+// radiance-pass.ts's normal pass). The curvature colouring is app/colormap.ts's diverging map, as the
 // analysis view's legend shows it (render/colormap-glsl.ts).
 import * as THREE from 'three';
 import { GLSL_DIVERGING } from '../colormap-glsl';
+import { GLSL_RADIANCE } from '../radiance-glsl';
+import { GLSL_NORMAL_PASS_OUTPUT, radianceUniforms } from '../radiance-pass';
 
 const vertexShader = /* glsl */ `
 uniform float spacing;
@@ -20,11 +24,16 @@ uniform float radiusScale;
 attribute float kt;
 attribute float radius;
 attribute float hl;
+uniform float rsMode;
+uniform float rsGamma;
 varying float vShade;
 varying vec3 vColor;
 varying float vUseColor;
 varying vec3 vNormal;
+varying float vDepth;
+varying float vScale;
 ${GLSL_DIVERGING}
+${GLSL_RADIANCE}
 void main() {
   // GLS aid: κ·t on the diverging map (blue convex, orange concave), ±ktRange at its ends,
   // the undefined colour where there is no fit
@@ -46,6 +55,9 @@ void main() {
   vNormal = n;
   float d = dot(n, normalize(-mv.xyz));
   vShade = d >= 0.0 ? 0.35 + 0.65 * d : 0.22 + 0.25 * (-d);
+  // Radiance Scaling in object space: κ·t of the fragment's descriptors at the curvature scale
+  vScale = rsMode > 0.5 && abs(kt) < 1e6 ? radianceScale(kt, vShade, rsGamma) : 1.0;
+  vDepth = -mv.z;
   gl_Position = projectionMatrix * mv;
   // a disc of the point's own radius (its k-th neighbour's distance) once known, else of the
   // fragment's typical spacing
@@ -57,10 +69,14 @@ void main() {
 const fragmentShader = /* glsl */ `
 uniform vec3 tint;
 uniform float opacity;
+uniform float rsPass;
 varying float vShade;
 varying vec3 vColor;
 varying float vUseColor;
 varying vec3 vNormal;
+varying float vDepth;
+varying float vScale;
+${GLSL_NORMAL_PASS_OUTPUT}
 void main() {
   vec2 c = 2.0 * gl_PointCoord - 1.0;
   #ifdef ROUND
@@ -71,7 +87,12 @@ void main() {
   float along = (vNormal.x * c.x + vNormal.y * c.y) / max(abs(vNormal.z), 0.25);
   if (dot(c, c) + along * along > 1.0) discard;
   #endif
-  gl_FragColor = vec4((vUseColor > 0.5 ? vColor : tint) * vShade, opacity);
+  // the screen-space Radiance Scaling's normal pass (render/radiance-pass.ts)
+  if (rsPass > 0.5) {
+    gl_FragColor = rsNormalOutput(vNormal, vShade, vDepth);
+    return;
+  }
+  gl_FragColor = vec4((vUseColor > 0.5 ? vColor : tint) * vShade * vScale, opacity);
 }
 `;
 
@@ -130,6 +151,7 @@ export function splatMaterial(o: SplatOptions): THREE.ShaderMaterial {
       ktRange: { value: KT_RANGE },
       useRadius: { value: 0 },
       radiusScale: { value: o.radiusScale ?? 1 },
+      ...radianceUniforms(),
     },
     vertexShader,
     fragmentShader,

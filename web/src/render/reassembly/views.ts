@@ -19,6 +19,7 @@ import { createMarkers } from './markers';
 import { createPane, objectFor, type Pane, placeCamera, project, type Role, resize, type ScreenPoint, setMatrix, worldOf } from './pane';
 import { rayHit } from './picking';
 import { pixelScale, setOpacity } from './points-material';
+import { RadiancePass } from '../radiance-pass';
 import { createResultScenery } from './result-view';
 
 export type { FragmentBuffers } from './fragments';
@@ -57,8 +58,22 @@ export interface ReassemblyViews {
   setSplatRadii(fragment: string, radii: Float32Array): void;
   /** The fragment is drawn with its points' own splat radii. */
   hasSplatRadii(fragment: string): boolean;
+  /** The frames of the last FRAME_WINDOW_MS (state().frame). */
+  frameStats(): FrameStats;
   dispose(): void;
 }
+
+/** The frames drawn lately: p50 / p95 of the intervals between consecutive frames (those less
+ * than FRAME_GAP_MS apart: a longer gap is the page at rest, not a slow frame; null when none),
+ * the points each view drew in its latest frame, and the frames drawn since the page opened. */
+export interface FrameStats {
+  p50Ms: number | null;
+  p95Ms: number | null;
+  drawn: Record<PaneView, number>;
+  count: number;
+}
+const FRAME_WINDOW_MS = 5000;
+const FRAME_GAP_MS = 1000;
 
 export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, store: ReassemblyStore): ReassemblyViews {
   const fragments = new Map<string, FragmentData>();
@@ -78,6 +93,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
     for (const o of view.shadows.values()) o.visible = false;
     view.placed.clear();
     const px = pixelScale(view.height * pixelRatio, FOV_DEG);
+    const rs = s.radianceScaling;
     const show = (fragment: string, role: Role, pose: Matrix, opacity: number) => {
       const data = fragments.get(fragment);
       if (!data) return;
@@ -88,6 +104,8 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       m.uniforms.pxScale.value = px;
       m.uniforms.useKt.value = s.curvature.on && data.hasKt ? 1 : 0;
       m.uniforms.useRadius.value = data.hasRadius ? 1 : 0;
+      m.uniforms.rsMode.value = rs.on && rs.mode === 'object' ? 1 : 0;
+      m.uniforms.rsGamma.value = rs.strength;
       setOpacity(m, opacity);
       // the snap preview is drawn, not placed: picking and screen positions see B where the hand is
       if (role !== 'ghost') view.placed.set(fragment, pose);
@@ -115,6 +133,43 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
     view.scene.updateMatrixWorld();
   }
 
+  /** Each pane's screen-space Radiance Scaling, made on first use. */
+  const radiance = new Map<PaneView, RadiancePass>();
+  function drawView(view: Pane, s: ReassemblyState): void {
+    const rs = s.radianceScaling;
+    if (!rs.on || rs.mode !== 'screen') {
+      view.renderer.render(view.scene, view.camera);
+      return;
+    }
+    let pass = radiance.get(view.name);
+    if (!pass) {
+      pass = new RadiancePass(view.renderer);
+      radiance.set(view.name, pass);
+    }
+    pass.render(view.scene, view.camera, rs.strength);
+  }
+
+  const intervals: { at: number; ms: number }[] = [];
+  let lastFrameAt: number | null = null;
+  let frameCount = 0;
+  const drawnPoints: Record<PaneView, number> = { left: 0, result: 0, right: 0 };
+  /** Notes a frame that drew something, at `now`. */
+  function countFrame(now: number): void {
+    frameCount++;
+    if (lastFrameAt !== null && now - lastFrameAt < FRAME_GAP_MS) intervals.push({ at: now, ms: now - lastFrameAt });
+    lastFrameAt = now;
+    while (intervals.length > 0 && intervals[0].at < now - FRAME_WINDOW_MS) intervals.shift();
+  }
+  function pointsDrawn(view: Pane): number {
+    let n = 0;
+    for (const o of view.objects.values()) {
+      if (!o.visible) continue;
+      const count = o.geometry.getAttribute('position').count;
+      n += Math.min(count, o.geometry.drawRange.count);
+    }
+    return n;
+  }
+
   let frameScheduled = false;
   let resolveFirst!: () => void;
   const firstFrame = new Promise<void>((r) => {
@@ -124,6 +179,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
   function frame(): void {
     frameScheduled = false;
     const s = store.getState();
+    let drew = false;
     // The result first: it is what the latency is measured to.
     for (const view of [views.result, views.left, views.right]) {
       if (!view.dirty && !view.markersDirty) continue;
@@ -132,13 +188,16 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       view.markersDirty = false;
       sync(view, s);
       if (draw) {
-        view.renderer.render(view.scene, view.camera);
+        drawView(view, s);
         view.drawn = true;
+        drew = true;
+        drawnPoints[view.name] = pointsDrawn(view);
       }
       if (view.name !== 'result') markers.sync(view, view.name, s);
       else if (draw && s.result && s.result.latencyMs === null) for (const l of resultListeners) l(s.result.input);
       if (view.name === 'result' && draw && s.direct.on) for (const l of handListeners) l(s.direct.seq);
     }
+    if (drew) countFrame(performance.now());
     if (Object.values(views).every((v) => v.drawn)) resolveFirst();
   }
 
@@ -169,7 +228,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
     // (recording a result's latency changes nothing drawn)
     const resultChanged = s.result !== prev.result && !(s.result && prev.result && s.result.input === prev.result.input && s.result.transform === prev.result.transform);
     if (shared || s.doc.panes !== prev.doc.panes || resultChanged || s.cameras.result !== prev.cameras.result || s.transparent !== prev.transparent) request('result');
-    if (s.curvature.on !== prev.curvature.on) request('left', 'right', 'result');
+    if (s.curvature.on !== prev.curvature.on || s.radianceScaling !== prev.radianceScaling) request('left', 'right', 'result');
     if (s.direct !== prev.direct) request('result');
   });
   const observer = new ResizeObserver(() => request('left', 'right', 'result'));
@@ -260,6 +319,11 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       if (data && setSplatRadii(data, radii)) request('left', 'right', 'result');
     },
     hasSplatRadii: (fragment) => fragments.get(fragment)?.hasRadius ?? false,
+    frameStats() {
+      const ms = intervals.map((i) => i.ms).sort((a, b) => a - b);
+      const q = (p: number) => (ms.length > 0 ? ms[Math.min(ms.length - 1, Math.floor(p * ms.length))] : null);
+      return { p50Ms: q(0.5), p95Ms: q(0.95), drawn: { ...drawnPoints }, count: frameCount };
+    },
     setSimilar(fragment, mask) {
       const data = fragments.get(fragment);
       if (!data) return;
@@ -268,6 +332,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
     dispose() {
       unsubscribe();
       observer.disconnect();
+      for (const p of radiance.values()) p.dispose();
       for (const v of Object.values(views)) v.renderer.dispose();
     },
   };

@@ -1,11 +1,13 @@
 // The display controls: what the points are coloured by, the scale slider over the analysed
-// scales, the legend with the value range, and the fitted-sphere toggle.
+// scales, the legend with the value range, the fitted-sphere toggle, and Radiance Scaling
+// (object space at the slider's scale, or screen space).
 import { cssGradient } from '../../app/colormap';
 import { FIELDS, fieldSpec } from '../../app/analysis/fields';
 import type { ColorBy } from '../../app/analysis/state';
 import { currentFragment } from '../../app/analysis/state';
 import type { AnalysisStore } from '../../app/analysis/commands';
 import { fmt, h } from '../dom';
+import { createRadianceControls } from '../radiance-controls';
 
 export function mountDisplay(el: HTMLElement, store: AnalysisStore): () => void {
   const select = h('select', { id: 'color-by', 'aria-label': 'Colour by' });
@@ -26,12 +28,14 @@ export function mountDisplay(el: HTMLElement, store: AnalysisStore): () => void 
   const legendMax = h('span', { id: 'legend-max' });
   const legend = h('div', { id: 'legend' }, legendTitle, legendBar, h('div', { class: 'legend-labels' }, legendMin, legendMid, legendMax));
 
+  const radiance = createRadianceControls((c) => store.dispatch({ type: 'view/radiance', ...c }));
   el.append(
     h('label', { for: 'color-by' }, 'Colour by'),
     select,
     h('label', { for: 'scale-slider' }, 'Scale ', scaleLabel),
     slider,
     h('label', {}, sphere, ' show the picked point’s fitted sphere and neighbourhood'),
+    h('div', { class: 'radiance-row' }, ...radiance.elements),
     legend,
   );
 
@@ -63,7 +67,9 @@ export function mountDisplay(el: HTMLElement, store: AnalysisStore): () => void 
     legendMax.textContent = fmt(l.max);
   };
   paint();
+  radiance.paint(store.getState().radianceScaling);
   return store.subscribe((s, prev) => {
+    if (s.radianceScaling !== prev.radianceScaling) radiance.paint(s.radianceScaling);
     if (s.view !== prev.view || s.legend !== prev.legend || s.analysis.scales !== prev.analysis.scales || s.analysis.status !== prev.analysis.status || s.fragments !== prev.fragments) paint();
   });
 }

@@ -3,6 +3,7 @@
 // pane, the result pane and the right manipulation pane, the toolbar (buttons with accessible
 // names), the RMS gauge and the training panel. Builds the DOM and keeps it in step with the
 // store; the input layer attaches the handlers. Each view's element carries `data-view`.
+import { createRadianceControls } from '../radiance-controls';
 import { groupOf, membersOf } from '../../app/reassembly/doc';
 import { canValidate } from '../../app/reassembly/result';
 import { reassemblySnapshot } from '../../app/reassembly/snapshot';
@@ -180,6 +181,8 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
   const curvatureText = el('span', 'curvature-text');
   curvatureBox.append(curvatureScale, curvatureText);
   toolbar.insertBefore(curvatureBox, buttons.export);
+  const radiance = createRadianceControls((c) => store.dispatch({ type: 'view/radiance', ...c }));
+  for (const e of radiance.elements) toolbar.insertBefore(e, buttons.export);
   let curvatureStatus = '';
   const training = el('div', 'training-panel', { 'aria-live': 'polite', 'aria-label': 'Error against the reference' });
 
@@ -316,7 +319,10 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
       snapLine.textContent = d.handPose === null ? 'Direct · put fragments in both panes' : !d.clutch ? 'Direct · clutch released: moves do not move B' : p ? 'Snap found: let go (or Accept snap) to put B there' : 'Direct · no snap here';
       snapLine.classList.toggle('snapped', p !== null);
     }
-    curvatureBox.hidden = !s.curvature.on;
+    // the scale is the curvature colouring's and object-space Radiance Scaling's
+    const rs = s.radianceScaling;
+    radiance.paint(rs);
+    curvatureBox.hidden = !s.curvature.on && !(rs.on && rs.mode === 'object');
     const size = curvatureSize(s);
     if (document.activeElement !== curvatureScale) curvatureScale.value = String(scaleToSlider(s.curvature.scale, size));
     const pct = (100 * s.curvature.scale) / size;
@@ -359,6 +365,7 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
       s.transparent !== prev.transparent ||
       s.training !== prev.training ||
       s.curvature !== prev.curvature ||
+      s.radianceScaling !== prev.radianceScaling ||
       s.similar !== prev.similar ||
       s.direct !== prev.direct ||
       s.past !== prev.past
