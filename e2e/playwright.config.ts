@@ -48,7 +48,7 @@ export default defineConfig({
     },
   ],
   webServer: {
-    command: `${process.env.PHAROS_BIN ?? './target/release/pharos'} serve --port ${port} --dist web/dist --data ${data} --quiet`,
+    command: `${process.env.PHAROS_BIN ?? './target/release/pharos'} serve --port ${port} --dist ${process.env.PHAROS_E2E_DIST ?? 'web/dist'} --data ${data} --quiet`,
     cwd: root,
     url: `http://127.0.0.1:${port}/`,
     reuseExistingServer: false,

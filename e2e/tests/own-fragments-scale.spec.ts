@@ -153,6 +153,11 @@ test('a fragment of 2,000,000 points opens and orbits; its frame time and memory
   console.log(`2M points: opened in ${opened.toFixed(1)} s (${s.imports.map((i) => `${i.file} ${(i.ms / 1000).toFixed(1)} s`).join(', ')}); budget ${s.budget} points drawn per pane`);
   console.log(`memory: ${show(before)} with one 1000-point fragment, ${show(after)} with the 2M-point one too: the 2M-point fragment costs ${mib(after.total - before.total)}`);
 
+  // at rest the pane draws its budget of the fragment's points, no more
+  s = await app.untilOwn((x) => x.frame.drawn.left > 0, 'the 2M-point fragment drawn');
+  expect(s.frame.drawn.left).toBe(Math.min(s.budget, 2_000_000));
+  const lighterBefore = s.frame.lighter;
+
   // orbit: four one-finger drags across the pane
   const r = await app.rect('left');
   const cam0 = s.cameras.left;
@@ -170,6 +175,11 @@ test('a fragment of 2,000,000 points opens and orbits; its frame time and memory
   console.log(
     `orbit of the 2M-point fragment (${Math.min(s.budget, 2_000_000).toLocaleString('en')} points drawn, SwiftShader on 2 CPU cores): ${times.length} frames in ${(total / 1000).toFixed(1)} s, frame time mean ${(total / times.length).toFixed(1)} ms, median ${quantile(times, 0.5).toFixed(1)} ms, p95 ${quantile(times, 0.95).toFixed(1)} ms, max ${Math.max(...times).toFixed(0)} ms; ${drawn.length} frames over 34 ms, median ${drawn.length ? quantile(drawn, 0.5).toFixed(0) : '-'} ms`,
   );
+  // while it moved, the pane drew lighter frames (a uniform prefix of 60,000 points); once it
+  // stopped, one at its whole budget again
+  expect(s.frame.lighter).toBeGreaterThan(lighterBefore);
+  s = await app.untilOwn((x) => x.frame.drawn.left === Math.min(x.budget, 2_000_000), 'the still frame at the whole budget');
+  console.log(`orbit frames (state().frame, frame times of the last 5 s): p50 ${s.frame.p50Ms?.toFixed(1)} ms, p95 ${s.frame.p95Ms?.toFixed(1)} ms; ${s.frame.lighter - lighterBefore} lighter draws`);
   expect(app.errors).toEqual([]);
 });
 

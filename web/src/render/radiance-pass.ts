@@ -106,12 +106,13 @@ export class RadiancePass {
     this.quadScene.add(this.quad);
   }
 
-  /** Draws `scene` through `camera` on the canvas with screen-space Radiance Scaling of
-   * enhancement `gamma`. */
-  render(scene: THREE.Scene, camera: THREE.Camera, gamma: number): void {
+  /** Draws `scene` through `camera` on the canvas, in the renderer's viewport (and scissor),
+   * with screen-space Radiance Scaling of enhancement `gamma`; `width` × `height` is the
+   * viewport's size in device pixels (default: the whole drawing buffer). */
+  render(scene: THREE.Scene, camera: THREE.Camera, gamma: number, width?: number, height?: number): void {
     const r = this.renderer;
     const size = r.getDrawingBufferSize(new THREE.Vector2());
-    const w = Math.max(1, size.x), h = Math.max(1, size.y);
+    const w = Math.max(1, width ?? size.x), h = Math.max(1, height ?? size.y);
     if (this.colour.width !== w || this.colour.height !== h) {
       this.colour.setSize(w, h);
       this.normals.setSize(w, h);

@@ -1,12 +1,14 @@
-// One pane of the reassembly page (left, right or result): its own WebGL canvas, camera and
-// scene, the splats of each fragment it shows (per role: A's tint or B's), where each is placed,
-// and the projections between its world and the page.
+// One pane of the reassembly page (left, right or result): its camera and scene, the splats of
+// each fragment it shows (per role: A's tint or B's), where each is placed, and the projections
+// between its world and the page. The panes share one WebGL context (views.ts): each draws into
+// the page's canvas within its `canvas` element's rectangle (that element, kept for the layout
+// and for pictures of the pane, has no context of its own).
 import * as THREE from 'three';
 import { FOV_DEG, type CameraState } from '../../app/reassembly/camera';
 import type { Anchor } from '../../app/reassembly/doc';
 import type { Matrix, Vec3 } from '../../app/reassembly/math';
 import type { PaneView } from '../../app/reassembly/state';
-import { REASSEMBLY_BACKGROUND, TINT } from './colors';
+import { TINT } from './colors';
 import type { FragmentData } from './fragments';
 import { splatMaterial } from './points-material';
 
@@ -21,7 +23,9 @@ export type Role = 'a' | 'b' | 'ghost';
 export interface Pane {
   name: PaneView;
   element: HTMLElement;
+  /** Where the pane is drawn on the page (the shared canvas behind it shows through). */
   canvas: HTMLCanvasElement;
+  /** The renderer every pane shares. */
   renderer: THREE.WebGLRenderer;
   camera: THREE.PerspectiveCamera;
   scene: THREE.Scene;
@@ -36,6 +40,17 @@ export interface Pane {
   height: number;
   /** Where each shown fragment is drawn (its coordinates to the world). */
   placed: Map<string, Matrix>;
+  /** Until when (performance.now() ms) the pane's camera counts as moving: its frames draw at
+   * most MOVING_POINTS (views.ts), the full budget once it stops. */
+  movingUntil: number;
+}
+
+/** What a fragment's splats in a pane draw at rest: a prefix of the drawn points, and the
+ * spacing and radius scale that go with it. */
+export interface SplatRest {
+  count: number;
+  spacing: number;
+  radiusScale: number;
 }
 
 /**
@@ -46,18 +61,15 @@ export interface Pane {
  */
 const RESULT_POINTS = 12000;
 
-export function createPane(name: PaneView, element: HTMLElement, pixelRatio: number): Pane {
+export function createPane(name: PaneView, element: HTMLElement, renderer: THREE.WebGLRenderer): Pane {
   const canvas = document.createElement('canvas');
   canvas.className = 'pane-canvas';
   canvas.setAttribute('aria-hidden', 'true');
   element.prepend(canvas);
-  const renderer = new THREE.WebGLRenderer({ canvas, antialias: false, powerPreference: 'high-performance' });
-  renderer.setPixelRatio(pixelRatio);
-  renderer.setClearColor(REASSEMBLY_BACKGROUND, 1);
   const camera = new THREE.PerspectiveCamera(FOV_DEG, 1, 0.01, 1000);
   camera.up.set(0, 0, 1);
   const scene = new THREE.Scene();
-  return { name, element, canvas, renderer, camera, scene, objects: new Map(), shadows: new Map(), dirty: true, markersDirty: false, drawn: false, width: 1, height: 1, placed: new Map() };
+  return { name, element, canvas, renderer, camera, scene, objects: new Map(), shadows: new Map(), dirty: true, markersDirty: false, drawn: false, width: 1, height: 1, placed: new Map(), movingUntil: 0 };
 }
 
 export function setMatrix(o: THREE.Object3D, m: Matrix): void {
@@ -66,26 +78,26 @@ export function setMatrix(o: THREE.Object3D, m: Matrix): void {
   o.matrixWorldNeedsUpdate = true;
 }
 
-/** The splats of a fragment in a pane for a role, made on first use (a subset in the result pane). */
+/** The splats of a fragment in a pane for a role, made on first use (a subset in the result
+ * pane); each pane has its own geometry over the fragment's attributes, so each can draw its own
+ * prefix. */
 export function objectFor(view: Pane, data: FragmentData, role: Role): THREE.Points {
   const fragment = data.id;
   const key = `${fragment}:${role}`;
   let o = view.objects.get(key);
   if (!o) {
-    let geometry = data.geometry;
-    let spacing = data.spacing;
-    let sparser = 1;
-    const count = data.drawnCount;
-    if (view.name === 'result' && count > RESULT_POINTS) {
-      geometry = new THREE.BufferGeometry();
-      for (const [name, attribute] of Object.entries(data.geometry.attributes)) geometry.setAttribute(name, attribute);
-      geometry.setDrawRange(0, RESULT_POINTS);
-      // A uniform prefix of the drawn points: its spacing, and each point's, grow as √(n / m).
-      sparser = Math.sqrt(count / RESULT_POINTS);
-      spacing *= sparser;
-      data.derived.push(geometry);
-    }
-    o = new THREE.Points(geometry, splatMaterial({ tint: TINT[role], spacing, radiusScale: sparser }));
+    const geometry = new THREE.BufferGeometry();
+    for (const [name, attribute] of Object.entries(data.geometry.attributes)) geometry.setAttribute(name, attribute);
+    geometry.boundingSphere = data.geometry.boundingSphere;
+    geometry.boundingBox = data.geometry.boundingBox;
+    data.derived.push(geometry);
+    const count = view.name === 'result' ? Math.min(data.drawnCount, RESULT_POINTS) : data.drawnCount;
+    geometry.setDrawRange(0, count);
+    // A uniform prefix of the drawn points: its spacing, and each point's, grow as √(n / m).
+    const sparser = Math.sqrt(data.drawnCount / count);
+    const rest: SplatRest = { count, spacing: data.spacing * sparser, radiusScale: sparser };
+    o = new THREE.Points(geometry, splatMaterial({ tint: TINT[role], spacing: rest.spacing, radiusScale: rest.radiusScale }));
+    o.userData.rest = rest;
     o.userData.fragment = fragment;
     o.frustumCulled = false;
     view.objects.set(key, o);
@@ -113,10 +125,27 @@ export function resize(view: Pane): void {
   if (w !== view.width || h !== view.height) {
     view.width = w;
     view.height = h;
-    view.renderer.setSize(w, h, false);
     view.camera.aspect = w / h;
     view.camera.updateProjectionMatrix();
   }
+}
+
+/** Points the shared renderer at the pane's rectangle of the page canvas (which covers the
+ * viewport), in whole CSS pixels; its size in device pixels, or null when the pane is not on
+ * the page (nothing to draw). */
+export function targetPane(view: Pane): { width: number; height: number } | null {
+  const r = view.canvas.getBoundingClientRect();
+  const left = Math.round(r.left);
+  const top = Math.round(r.top);
+  const width = Math.round(r.right) - left;
+  const height = Math.round(r.bottom) - top;
+  if (width < 1 || height < 1) return null;
+  const bottom = window.innerHeight - top - height;
+  view.renderer.setViewport(left, bottom, width, height);
+  view.renderer.setScissor(left, bottom, width, height);
+  view.renderer.setScissorTest(true);
+  const ratio = view.renderer.getPixelRatio();
+  return { width: Math.round(width * ratio), height: Math.round(height * ratio) };
 }
 
 /** The world position of a fragment's point as the pane places it (null when not shown). */

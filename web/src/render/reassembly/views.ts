@@ -1,11 +1,17 @@
 // The reassembly workflow's three.js views: the left and right manipulation panes (pane.ts: each
-// its own WebGL canvas, camera and scene, showing the pane's fragment or group at its current
-// poses, with numbered markers as an HTML overlay, markers.ts) and the result pane between them
+// its own camera and scene, showing the pane's fragment or group at its current poses, with
+// numbered markers as an HTML overlay, markers.ts) and the result pane between them
 // (A fixed, B at the computed pose, semi-transparent on demand, with the contact surface, a
 // ground plane and the points' drop shadows: result-view.ts). Drawn on demand, per view, when
 // what the view shows changes. Reads the store; dispatches nothing. Picking (picking.ts: the
 // point under a finger) and the test interface's screen positions are answered here because
 // they need the cameras.
+//
+// One WebGL context draws every pane (as three.js's multiple-elements example): a canvas fixed
+// over the viewport behind the page, each pane drawn within its rectangle (viewport and
+// scissor), so each fragment's points are uploaded to the GPU once, not once per pane, and a
+// page start creates one context instead of three. The canvas keeps its pixels between frames
+// (preserveDrawingBuffer): a frame redraws only the panes whose content changed.
 import * as THREE from 'three';
 import { FOV_DEG, viewRadius } from '../../app/reassembly/camera';
 import type { ReassemblyStore } from '../../app/reassembly/commands';
@@ -16,13 +22,20 @@ import { resultPoses } from '../../app/reassembly/result';
 import type { PaneView, ReassemblyState, Side } from '../../app/reassembly/state';
 import { createFragmentData, type FragmentBuffers, type FragmentData, fileIndexOf, setCurvature, setSimilar, setSplatRadii } from './fragments';
 import { createMarkers } from './markers';
-import { createPane, objectFor, type Pane, placeCamera, project, type Role, resize, type ScreenPoint, setMatrix, worldOf } from './pane';
+import { REASSEMBLY_BACKGROUND } from './colors';
+import { createPane, objectFor, type Pane, placeCamera, project, type Role, resize, type ScreenPoint, setMatrix, type SplatRest, targetPane, worldOf } from './pane';
 import { rayHit } from './picking';
 import { pixelScale, setOpacity } from './points-material';
 import { RadiancePass } from '../radiance-pass';
 import { createResultScenery } from './result-view';
 
 export type { FragmentBuffers } from './fragments';
+
+/** Points a pane draws, all its fragments together, while its camera moves (Potree's idea: a
+ * uniform prefix of each, splats grown to keep the surface closed); the whole budget once the
+ * camera has stood still for MOVING_SETTLE_MS. */
+const MOVING_POINTS = 60_000;
+const MOVING_SETTLE_MS = 180;
 
 /** Opacity of the snap preview (Direct). */
 const PREVIEW_OPACITY = 0.4;
@@ -63,17 +76,20 @@ export interface ReassemblyViews {
   dispose(): void;
 }
 
-/** The frames drawn lately: p50 / p95 of the intervals between consecutive frames (those less
- * than FRAME_GAP_MS apart: a longer gap is the page at rest, not a slow frame; null when none),
- * the points each view drew in its latest frame, and the frames drawn since the page opened. */
+/** The frames drawn lately: p50 / p95 of the frame times of the last FRAME_WINDOW_MS (the
+ * intervals between the browser's animation frames while the panes draw, until FRAME_IDLE_MS
+ * after the last drawn frame: what an orbit feels like, the GPU work a frame waits for
+ * included; null when none), the points each view drew in its latest frame, the frames drawn since the page opened, and of
+ * the panes' draws those made lighter because their camera was moving (MOVING_POINTS). */
 export interface FrameStats {
   p50Ms: number | null;
   p95Ms: number | null;
   drawn: Record<PaneView, number>;
   count: number;
+  lighter: number;
 }
 const FRAME_WINDOW_MS = 5000;
-const FRAME_GAP_MS = 1000;
+const FRAME_IDLE_MS = 250;
 
 export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, store: ReassemblyStore): ReassemblyViews {
   const fragments = new Map<string, FragmentData>();
@@ -81,8 +97,24 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
   const handListeners: ((seq: number) => void)[] = [];
   const pixelRatio = Math.min(window.devicePixelRatio || 1, 1.5);
 
+  const canvas = document.createElement('canvas');
+  canvas.className = 'panes-canvas';
+  canvas.setAttribute('aria-hidden', 'true');
+  document.body.prepend(canvas);
+  const renderer = new THREE.WebGLRenderer({ canvas, antialias: false, alpha: true, preserveDrawingBuffer: true, powerPreference: 'high-performance' });
+  renderer.setPixelRatio(pixelRatio);
+  renderer.setClearColor(REASSEMBLY_BACKGROUND, 1);
+  /** Follows the viewport; a resized canvas loses its pixels: every pane is drawn again. */
+  function fitCanvas(): boolean {
+    const size = renderer.getSize(new THREE.Vector2());
+    if (size.x === window.innerWidth && size.y === window.innerHeight) return false;
+    renderer.setSize(window.innerWidth, window.innerHeight);
+    return true;
+  }
+  fitCanvas();
+
   const views = {} as Record<PaneView, Pane>;
-  for (const name of ['left', 'result', 'right'] as PaneView[]) views[name] = createPane(name, elements[name], pixelRatio);
+  for (const name of ['left', 'result', 'right'] as PaneView[]) views[name] = createPane(name, elements[name], renderer);
   const result = createResultScenery(views.result, fragments, pixelRatio);
   const markers = createMarkers(views, fragments);
 
@@ -136,29 +168,83 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
   /** Each pane's screen-space Radiance Scaling, made on first use. */
   const radiance = new Map<PaneView, RadiancePass>();
   function drawView(view: Pane, s: ReassemblyState): void {
+    const target = targetPane(view);
+    if (!target) return;
+    const lighter = view.movingUntil > performance.now() ? moving(view) : [];
+    if (lighter.length > 0) lighterDraws++;
     const rs = s.radianceScaling;
-    if (!rs.on || rs.mode !== 'screen') {
-      view.renderer.render(view.scene, view.camera);
-      return;
+    if (!rs.on || rs.mode !== 'screen') renderer.render(view.scene, view.camera);
+    else {
+      let pass = radiance.get(view.name);
+      if (!pass) {
+        pass = new RadiancePass(renderer);
+        radiance.set(view.name, pass);
+      }
+      pass.render(view.scene, view.camera, rs.strength, target.width, target.height);
     }
-    let pass = radiance.get(view.name);
-    if (!pass) {
-      pass = new RadiancePass(view.renderer);
-      radiance.set(view.name, pass);
-    }
-    pass.render(view.scene, view.camera, rs.strength);
+    drawnPoints[view.name] = pointsDrawn(view);
+    // back to rest: picking and the next still frame see every drawn point
+    for (const o of lighter) atRest(o);
   }
 
-  const intervals: { at: number; ms: number }[] = [];
-  let lastFrameAt: number | null = null;
+  /** Shrinks the pane's splats to MOVING_POINTS together (each a uniform prefix, its splats
+   * grown by √ of the reduction); the objects changed. */
+  function moving(view: Pane): THREE.Points[] {
+    const shown = [...view.objects.values()].filter((o) => o.visible);
+    const total = shown.reduce((n, o) => n + (o.userData.rest as SplatRest).count, 0);
+    if (total <= MOVING_POINTS) return [];
+    const f = MOVING_POINTS / total;
+    for (const o of shown) {
+      const rest = o.userData.rest as SplatRest;
+      const count = Math.max(1, Math.floor(rest.count * f));
+      const grow = Math.sqrt(rest.count / count);
+      o.geometry.setDrawRange(0, count);
+      const m = o.material as THREE.ShaderMaterial;
+      m.uniforms.spacing.value = rest.spacing * grow;
+      m.uniforms.radiusScale.value = rest.radiusScale * grow;
+    }
+    return shown;
+  }
+  function atRest(o: THREE.Points): void {
+    const rest = o.userData.rest as SplatRest;
+    o.geometry.setDrawRange(0, rest.count);
+    const m = o.material as THREE.ShaderMaterial;
+    m.uniforms.spacing.value = rest.spacing;
+    m.uniforms.radiusScale.value = rest.radiusScale;
+  }
+  /** The pane's camera moved: lighter frames until it stops, then one at rest. */
+  function cameraMoved(name: PaneView): void {
+    const view = views[name];
+    view.movingUntil = performance.now() + MOVING_SETTLE_MS;
+    clearTimeout(settleTimers.get(name));
+    settleTimers.set(
+      name,
+      setTimeout(() => request(name), MOVING_SETTLE_MS + 5),
+    );
+  }
+  const settleTimers = new Map<PaneView, ReturnType<typeof setTimeout>>();
+
+  const frameTimes: { at: number; ms: number }[] = [];
   let frameCount = 0;
+  let lighterDraws = 0;
   const drawnPoints: Record<PaneView, number> = { left: 0, result: 0, right: 0 };
-  /** Notes a frame that drew something, at `now`. */
-  function countFrame(now: number): void {
+  let lastDrawn = 0;
+  let watching = false;
+  /** Notes a frame that drew at `start`, and times the animation frames until the panes rest. */
+  function countFrame(start: number): void {
     frameCount++;
-    if (lastFrameAt !== null && now - lastFrameAt < FRAME_GAP_MS) intervals.push({ at: now, ms: now - lastFrameAt });
-    lastFrameAt = now;
-    while (intervals.length > 0 && intervals[0].at < now - FRAME_WINDOW_MS) intervals.shift();
+    lastDrawn = start;
+    if (watching) return;
+    watching = true;
+    let previous = start;
+    const tick = (now: number) => {
+      frameTimes.push({ at: now, ms: now - previous });
+      previous = now;
+      while (frameTimes.length > 0 && frameTimes[0].at < now - FRAME_WINDOW_MS) frameTimes.shift();
+      if (now - lastDrawn < FRAME_IDLE_MS) requestAnimationFrame(tick);
+      else watching = false;
+    };
+    requestAnimationFrame(tick);
   }
   function pointsDrawn(view: Pane): number {
     let n = 0;
@@ -171,6 +257,8 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
   }
 
   let frameScheduled = false;
+  /** The panes moved or changed size since the last frame. */
+  let relayout = false;
   let resolveFirst!: () => void;
   const firstFrame = new Promise<void>((r) => {
     resolveFirst = r;
@@ -178,7 +266,17 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
 
   function frame(): void {
     frameScheduled = false;
+    const start = performance.now();
     const s = store.getState();
+    if (fitCanvas() || relayout) {
+      // what was drawn where a pane no longer is would cover the page: clear it all
+      relayout = false;
+      renderer.setScissorTest(false);
+      renderer.setClearColor(0x000000, 0);
+      renderer.clear();
+      renderer.setClearColor(REASSEMBLY_BACKGROUND, 1);
+      for (const v of Object.values(views)) v.dirty = true;
+    }
     let drew = false;
     // The result first: it is what the latency is measured to.
     for (const view of [views.result, views.left, views.right]) {
@@ -191,13 +289,12 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
         drawView(view, s);
         view.drawn = true;
         drew = true;
-        drawnPoints[view.name] = pointsDrawn(view);
       }
       if (view.name !== 'result') markers.sync(view, view.name, s);
       else if (draw && s.result && s.result.latencyMs === null) for (const l of resultListeners) l(s.result.input);
       if (view.name === 'result' && draw && s.direct.on) for (const l of handListeners) l(s.direct.seq);
     }
-    if (drew) countFrame(performance.now());
+    if (drew) countFrame(start);
     if (Object.values(views).every((v) => v.drawn)) resolveFirst();
   }
 
@@ -221,6 +318,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
   const unsubscribe = store.subscribe((s, prev) => {
     const shared = s.doc.poses !== prev.doc.poses || s.doc.groups !== prev.doc.groups || s.fragments !== prev.fragments;
     const pairs = s.doc.pairs !== prev.doc.pairs || s.selectedPair !== prev.selectedPair;
+    for (const name of ['left', 'right', 'result'] as const) if (s.cameras[name] !== prev.cameras[name]) cameraMoved(name);
     if (shared || s.doc.panes.left !== prev.doc.panes.left || s.cameras.left !== prev.cameras.left) request('left');
     else if (pairs) requestMarkers('left');
     if (shared || s.doc.panes.right !== prev.doc.panes.right || s.cameras.right !== prev.cameras.right) request('right');
@@ -231,8 +329,15 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
     if (s.curvature.on !== prev.curvature.on || s.radianceScaling !== prev.radianceScaling) request('left', 'right', 'result');
     if (s.direct !== prev.direct) request('result');
   });
-  const observer = new ResizeObserver(() => request('left', 'right', 'result'));
+  const moved = () => {
+    relayout = true;
+    request('left', 'right', 'result');
+  };
+  const observer = new ResizeObserver(moved);
   for (const v of Object.values(views)) observer.observe(v.element);
+  // the panes can move on the page without changing size (a layout change above them, a scroll)
+  window.addEventListener('resize', moved);
+  window.addEventListener('scroll', moved, true);
   request('left', 'right', 'result');
 
   const tmp = new THREE.Vector3();
@@ -320,9 +425,10 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
     },
     hasSplatRadii: (fragment) => fragments.get(fragment)?.hasRadius ?? false,
     frameStats() {
-      const ms = intervals.map((i) => i.ms).sort((a, b) => a - b);
+      const now = performance.now();
+      const ms = frameTimes.filter((f) => f.at >= now - FRAME_WINDOW_MS).map((f) => f.ms).sort((a, b) => a - b);
       const q = (p: number) => (ms.length > 0 ? ms[Math.min(ms.length - 1, Math.floor(p * ms.length))] : null);
-      return { p50Ms: q(0.5), p95Ms: q(0.95), drawn: { ...drawnPoints }, count: frameCount };
+      return { p50Ms: q(0.5), p95Ms: q(0.95), drawn: { ...drawnPoints }, count: frameCount, lighter: lighterDraws };
     },
     setSimilar(fragment, mask) {
       const data = fragments.get(fragment);
@@ -332,8 +438,12 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
     dispose() {
       unsubscribe();
       observer.disconnect();
+      for (const t of settleTimers.values()) clearTimeout(t);
+      window.removeEventListener('resize', moved);
+      window.removeEventListener('scroll', moved, true);
       for (const p of radiance.values()) p.dispose();
-      for (const v of Object.values(views)) v.renderer.dispose();
+      renderer.dispose();
+      canvas.remove();
     },
   };
 }
