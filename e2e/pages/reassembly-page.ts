@@ -84,6 +84,8 @@ export interface ReassemblyState {
   };
   /** Fragments drawn with each point's own splat radius. */
   splatRadii: string[];
+  /** Fragments drawn as their mesh's triangles. */
+  meshes: string[];
   /** Fragments whose κ·t at the curvature scale is attached. */
   curvatureReady: string[];
   radianceScaling: { on: boolean; strength: number; mode: 'object' | 'screen' };

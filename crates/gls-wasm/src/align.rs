@@ -460,6 +460,7 @@ pub fn demo_reassembly_cloud(index: usize, points: usize) -> Result<crate::Point
         positions: f.positions.into_iter().flatten().collect(),
         normals: Some(f.normals.into_iter().flatten().collect()),
         colors: None,
+        triangles: None,
         format: "demo".into(),
         normals_source: "exact".into(),
         note: String::new(),

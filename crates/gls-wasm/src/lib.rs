@@ -324,12 +324,17 @@ pub fn splat_radii(positions: &[f32], k: usize) -> Vec<f32> {
 }
 
 /// A 3D point cloud in the engine: positions, unit normals when known (from the file, estimated,
-/// or exact for the demo) and the file's colours.
+/// or exact for the demo), the file's colours and the mesh's triangles.
+///
+/// The points are never reordered or removed once built (estimating normals replaces only the
+/// normals), so the triangles' indices stay valid for the cloud's whole life.
 #[wasm_bindgen]
 pub struct PointCloud {
     positions: Vec<f64>,
     normals: Option<Vec<f64>>,
     colors: Option<Vec<u8>>,
+    /// 3 indices per triangle into the points, when the file had faces (until taken).
+    triangles: Option<Vec<u32>>,
     format: String,
     normals_source: String,
     note: String,
@@ -363,6 +368,20 @@ impl PointCloud {
     #[wasm_bindgen(getter)]
     pub fn colors(&self) -> Vec<u8> {
         self.colors.clone().unwrap_or_default()
+    }
+
+    /// The mesh's triangles (3 indices per triangle into the points), moved out; empty when the
+    /// file had no faces, and on every call after the first (moving avoids copying a large index
+    /// buffer: the caller keeps the one it gets).
+    pub fn take_triangles(&mut self) -> Vec<u32> {
+        self.triangles.take().unwrap_or_default()
+    }
+
+    /// How many triangles the cloud holds (0 when the file had no faces, or once
+    /// [`PointCloud::take_triangles`] has moved them out).
+    #[wasm_bindgen(getter)]
+    pub fn triangle_count(&self) -> usize {
+        self.triangles.as_ref().map_or(0, |t| t.len() / 3)
     }
 
     /// "ply", "obj", "stl", "text" or "demo".
@@ -401,6 +420,7 @@ pub fn demo_cloud(n: usize) -> PointCloud {
         positions: set.positions.into_iter().flatten().collect(),
         normals: Some(set.normals.into_iter().flatten().collect()),
         colors: None,
+        triangles: None,
         format: "demo".into(),
         normals_source: "exact".into(),
         note: String::new(),
@@ -417,7 +437,8 @@ pub fn demo_analysis_object(n: usize) -> PointCloud {
 /// STL (`.stl`, binary or ascii: the welded vertices, area-weighted face normals) or whitespace text (`.xyz .txt .pts .asc .xyzn .xyzrgb .csv`: `x y z [nx ny nz] [r g b]`). Normals
 /// read from the file are renormalised; when the file has none, or one of them is zero or not
 /// finite, the cloud comes back without normals and [`PointCloud::note`] says why, for the caller
-/// to run [`PointCloud::estimate_normals`]. Errors are one line, naming the file.
+/// to run [`PointCloud::estimate_normals`]. A mesh's faces (PLY faces, OBJ `f`, STL facets) come
+/// as triangles ([`PointCloud::take_triangles`]). Errors are one line, naming the file.
 #[wasm_bindgen]
 pub fn parse_point_cloud(bytes: &[u8], file_name: &str) -> Result<PointCloud, JsError> {
     parse_cloud(bytes, file_name).map_err(|e| JsError::new(&e))
@@ -440,6 +461,7 @@ pub fn parse_cloud(bytes: &[u8], file_name: &str) -> Result<PointCloud, String> 
         positions: cloud.positions,
         normals: None,
         colors: cloud.colors,
+        triangles: cloud.triangles,
         format: format.into(),
         normals_source: "none".into(),
         note: "the file has no normals".into(),
@@ -787,5 +809,19 @@ mod tests {
         assert!(e.starts_with("t.ply: "), "{e}");
         let e = super::parse_cloud(b"hello", "x.ply").err().unwrap_or_default();
         assert!(e.contains("not a PLY file"), "{e}");
+    }
+
+    #[test]
+    fn a_mesh_keeps_its_triangles_until_they_are_taken() {
+        let obj = b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
+        let mut c = super::parse_cloud(obj, "quad.obj").unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(c.triangle_count(), 2);
+        c.estimate_normals(3).unwrap_or_else(|_| panic!("normals"));
+        assert_eq!(c.take_triangles(), vec![0, 1, 2, 0, 2, 3]);
+        assert_eq!((c.triangle_count(), c.take_triangles()), (0, vec![]), "moved out");
+        let mut c =
+            super::parse_cloud(b"0 0 0\n1 0 0\n0 1 0\n", "a.xyz").unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!((c.triangle_count(), c.take_triangles()), (0, vec![]), "no faces");
+        assert_eq!(super::demo_cloud(100).triangle_count(), 0);
     }
 }

@@ -18,6 +18,7 @@ pub fn write(out: &std::path::Path, points: Option<usize>) -> CliResult {
         positions: positions.iter().flatten().copied().collect(),
         normals: Some(normals.iter().flatten().copied().collect()),
         colors: None,
+        triangles: None,
     };
     let letter: Vec<f32> = letters.iter().map(|&l| l as f32).collect();
     let bytes = write_ply(&cloud, &[("letter", &letter)]);

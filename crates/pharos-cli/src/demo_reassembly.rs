@@ -22,6 +22,7 @@ pub fn write(out: &std::path::Path) -> CliResult {
             positions: f.positions.iter().flatten().copied().collect(),
             normals: Some(f.normals.iter().flatten().copied().collect()),
             colors: None,
+            triangles: None,
         };
         let path = out.join(&file);
         std::fs::write(&path, write_ply(&cloud, &[]))

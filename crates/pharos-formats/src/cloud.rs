@@ -1,4 +1,4 @@
-//! The neutral result of every parser: positions, optional normals and colours.
+//! The neutral result of every parser: positions, optional normals, colours and triangles.
 
 /// A point cloud as read from a file, before it becomes a `gls_core::point_set::PointSet`.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -11,6 +11,9 @@ pub struct Cloud {
     pub normals: Option<Vec<f64>>,
     /// 3 bytes (r, g, b) per point, when the file has them.
     pub colors: Option<Vec<u8>>,
+    /// Flat vertex indices, 3 per triangle, into the points (file order), when the file has
+    /// faces (PLY `face`, OBJ `f`, STL facets); `None` when it has none, or none with 3 corners.
+    pub triangles: Option<Vec<u32>>,
 }
 
 impl Cloud {

@@ -117,7 +117,7 @@ pub fn read_any_with_dim(
     }
 }
 
-/// A 3D cloud as 2D: x and y (and nx, ny) kept, colours unchanged.
+/// A 3D cloud as 2D: x and y (and nx, ny) kept, colours and triangles unchanged.
 pub fn flatten_to_2d(c: Cloud) -> Cloud {
     if c.dim != 3 {
         return c;
@@ -128,6 +128,7 @@ pub fn flatten_to_2d(c: Cloud) -> Cloud {
         positions: keep(&c.positions),
         normals: c.normals.as_deref().map(keep),
         colors: c.colors,
+        triangles: c.triangles,
     }
 }
 

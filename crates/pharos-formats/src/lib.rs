@@ -4,16 +4,21 @@
 //!
 //! CONTRACT (implemented in the submodules):
 //! - `parse_ply(bytes) -> Result<Cloud, FormatError>`: ascii, binary_little_endian, binary_big_endian;
-//!   the `vertex` element's x y z [nx ny nz] [red green blue] properties, any scalar type; other
-//!   properties and elements (faces, list properties, tristrips, custom elements) skipped correctly.
+//!   the `vertex` element's x y z [nx ny nz] [red green blue] properties, any scalar type, and the
+//!   `face` element's `vertex_indices` lists as triangles (polygons fan-triangulated); other
+//!   properties and elements (list properties, tristrips, custom elements) skipped correctly.
 //! - `parse_text(bytes, dim) -> Result<Cloud, FormatError>`: whitespace text, one point a line:
 //!   `x y z [nx ny nz] [r g b]` (dim 3) or `x y [nx ny]` (dim 2); `#` comments and blank lines skipped.
-//! - `parse_obj(bytes) -> Result<Cloud, FormatError>`: `v`, `vn`, `f` (normals per vertex from `f v//vn`).
+//! - `parse_obj(bytes) -> Result<Cloud, FormatError>`: `v`, `vn`, `f` (normals per vertex from `f v//vn`;
+//!   faces fan-triangulated as triangles).
 //! - `parse_stl(bytes) -> Result<Cloud, FormatError>`: binary and ascii STL; welded vertices as points,
-//!   area-weighted face normals as their normals.
+//!   area-weighted face normals as their normals, facets as triangles over the welded points.
 //! - `read_any(bytes, file_name) -> Result<(Cloud, Format), ReadError>`: the format chosen by
 //!   content and name (see [`dispatch`]).
 //! - `write_ply(cloud, extra) -> Vec<u8>`: binary little-endian PLY with extra float scalar properties.
+//!
+//! Triangles ([`Cloud::triangles`]: 3 point indices each, in file order) are kept for PLY faces,
+//! OBJ `f` and STL facets, and are `None` for text and for meshes without any triangle.
 //!
 //! Errors say where (line, element, byte offset) and what is wrong, on one line.
 //!

@@ -1,4 +1,5 @@
-//! Wavefront OBJ, parsed from bytes, as a point cloud (the mesh connectivity only serves normals).
+//! Wavefront OBJ, parsed from bytes, as a point cloud: its vertices, their normals, and the faces
+//! as triangles over them.
 //!
 //! Read:
 //! - `v x y z [w]` and `v x y z r g b` (the vertex-colour extension). Colours are kept only when
@@ -7,6 +8,11 @@
 //! - `vn x y z`.
 //! - `f` corners in the forms `v`, `v/vt`, `v//vn`, `v/vt/vn`; negative indices count back from the
 //!   last `v` (or `vn`) defined before that face line. Indices are checked once the whole file is read.
+//!   A face needs at least 3 corners (fewer is an error naming the line).
+//!
+//! Triangles: each face of n corners becomes the fan (0, i, i+1) for i in 1..n-1 over its vertex
+//! indices (0-based, relative ones resolved), in file order, as [`Cloud::triangles`]; `None`
+//! when the file has no `f` line.
 //!
 //! Normals: when some face corner references a `vn`, each vertex's normal is the average direction
 //! of all the `vn` its corners reference (their normalised sum; the plain sum when that vanishes).
@@ -75,6 +81,9 @@ pub fn parse_obj(bytes: &[u8]) -> Result<Cloud, FormatError> {
     let mut corners: Vec<(usize, usize, usize)> = Vec::new();
     // Largest vertex index referenced by any face, with its line, for the final range check.
     let mut max_v: Option<(usize, usize)> = None;
+    // The faces' fans (3 vertex indices per triangle), and the corners of the current face.
+    let mut triangles: Vec<u32> = Vec::new();
+    let mut face: Vec<u32> = Vec::new();
 
     for line in text_lines(bytes) {
         let (line_no, text) = line?;
@@ -123,6 +132,7 @@ pub fn parse_obj(bytes: &[u8]) -> Result<Cloud, FormatError> {
                 let nv = positions.len() / 3;
                 let nn = vn.len() / 3;
                 let mut n_corners = 0usize;
+                face.clear();
                 for corner in tokens {
                     n_corners += 1;
                     let mut parts = corner.split('/');
@@ -131,6 +141,8 @@ pub fn parse_obj(bytes: &[u8]) -> Result<Cloud, FormatError> {
                     if max_v.is_none_or(|(m, _)| v > m) {
                         max_v = Some((v, line_no));
                     }
+                    // An index beyond u32 is beyond the vertex count too: refused below.
+                    face.push(u32::try_from(v).unwrap_or(u32::MAX));
                     let _vt = parts.next();
                     if let Some(ntok) = parts.next() {
                         if !ntok.is_empty() {
@@ -155,6 +167,9 @@ pub fn parse_obj(bytes: &[u8]) -> Result<Cloud, FormatError> {
                     return Err(err(format!(
                         "line {line_no}: a face needs at least 3 corners, found {n_corners}"
                     )));
+                }
+                for i in 1..face.len() - 1 {
+                    triangles.extend_from_slice(&[face[0], face[i], face[i + 1]]);
                 }
             }
             _ => {}
@@ -219,7 +234,8 @@ pub fn parse_obj(bytes: &[u8]) -> Result<Cloud, FormatError> {
     } else {
         None
     };
-    Ok(Cloud { dim: 3, positions, normals, colors })
+    let triangles = (!triangles.is_empty()).then_some(triangles);
+    Ok(Cloud { dim: 3, positions, normals, colors, triangles })
 }
 
 #[cfg(test)]
@@ -236,6 +252,16 @@ mod tests {
         assert!((n[0] - h).abs() < 1e-12 && n[1].abs() < 1e-12 && (n[2] - h).abs() < 1e-12);
         // vertices 2 and 3 get vn1 twice.
         assert_eq!(&n[3..6], &[0.0, 0.0, 1.0]);
+        assert_eq!(c.triangles.unwrap(), [0, 1, 2, 0, 1, 2]);
+    }
+
+    #[test]
+    fn faces_are_fan_triangulated_with_relative_indices_resolved() {
+        let src = b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nf -4/1 -2/2 -1/3\nv 2 2 0\nf 2/1/ -1 3\n";
+        let c = parse_obj(src).unwrap();
+        assert_eq!(c.triangles.unwrap(), [0, 1, 2, 0, 2, 3, 0, 2, 3, 1, 4, 2]);
+        let c = parse_obj(b"v 0 0 0\nv 1 0 0\n").unwrap();
+        assert_eq!(c.triangles, None, "no f line");
     }
 
     #[test]

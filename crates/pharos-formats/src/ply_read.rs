@@ -1,10 +1,20 @@
 //! PLY reader: `ascii`, `binary_little_endian` and `binary_big_endian`, parsed from bytes.
 //!
 //! What is read: the `vertex` element's `x y z` (required), `nx ny nz` (optional, all three or
-//! none) and `red green blue` (optional, all three or none; `diffuse_red …` accepted as aliases).
-//! Every other vertex property is ignored; every other element (faces, `range_grid`, `tristrips`,
-//! custom elements, before or after `vertex`) is skipped, its list properties included, but it is
-//! still checked: a file whose data does not match its header is refused, with the place.
+//! none) and `red green blue` (optional, all three or none; `diffuse_red …` accepted as aliases),
+//! and the first `face` element's `vertex_indices` list (alias `vertex_index`; any integer count
+//! type, any item type: integer, or float holding whole numbers), as [`Cloud::triangles`]. Every other vertex and face property is ignored;
+//! every other element (`range_grid`, `tristrips`, custom elements, before or after `vertex`) is
+//! skipped, its list properties included, but it is still checked: a file whose data does not
+//! match its header is refused, with the place.
+//!
+//! Faces: a polygon of n ≥ 3 corners becomes the fan of triangles (0, i, i+1) for i in 1..n-1, in
+//! file order; a face of fewer than 3 corners is skipped. A corner index that is negative, not an
+//! integer, or not below the vertex count is refused, naming the face (0-based, like vertices) and
+//! the index. `triangles` is `None` when the file has no `face` element, when that element has no
+//! `vertex_indices` list, and when its faces give no triangle (`element face 0`, or only faces of
+//! fewer than 3 corners). A `vertex_indices` that is a scalar, or two properties giving it, are
+//! refused.
 //!
 //! Scalar types: `char uchar short ushort int uint float double` and the aliases
 //! `int8 uint8 int16 uint16 int32 uint32 float32 float64`. List counts must be an integer type.
@@ -15,7 +25,8 @@
 //! is above 1, in which case the file's float colours are read as 0..255 (rounded, clamped).
 //!
 //! Robustness: no count read from the header is trusted for an allocation: buffers are sized by
-//! `min(declared count, what the remaining bytes can hold)`, and every read is bounds-checked.
+//! `min(declared count, what the remaining bytes can hold)` (vertices and faces alike; a face's
+//! list is read only once its bytes are known to be there), and every read is bounds-checked.
 //! NaN or infinite positions and normals are refused, naming the vertex and the coordinate.
 //! A file without points (`element vertex 0`) is refused, as every parser here does.
 //! ASCII bodies are read one element instance per line (blank lines skipped), which is how every
@@ -399,6 +410,87 @@ fn vertex_layout(el: &Element) -> Result<VertexLayout, FormatError> {
     Ok(VertexLayout { slots, has_normals, has_colors, color_type: found[6].unwrap_or(Scalar::U8) })
 }
 
+/// Where the triangles come from: element `element`'s list property number `prop`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct FaceLayout {
+    element: usize,
+    prop: usize,
+}
+
+/// The first `face` element's `vertex_indices` (or `vertex_index`) list, if the file has one.
+fn face_layout(elements: &[Element]) -> Result<Option<FaceLayout>, FormatError> {
+    let Some(element) = elements.iter().position(|e| e.name == "face") else {
+        return Ok(None);
+    };
+    let mut found: Option<usize> = None;
+    for (pi, p) in elements[element].props.iter().enumerate() {
+        if !matches!(p.name(), "vertex_indices" | "vertex_index") {
+            continue;
+        }
+        if let Property::Scalar { name, .. } = p {
+            return Err(err(format!("face: property {name} is a scalar, expected a list")));
+        }
+        if found.is_some() {
+            return Err(err("face: two properties give vertex_indices"));
+        }
+        found = Some(pi);
+    }
+    Ok(found.map(|prop| FaceLayout { element, prop }))
+}
+
+/// Accumulates the faces as fan-triangulated vertex indices.
+struct FaceSink {
+    /// The vertex element's declared count (the data must then hold that many).
+    vertices: usize,
+    triangles: Vec<u32>,
+    /// The corners of the face being read.
+    corners: Vec<u32>,
+}
+
+impl FaceSink {
+    /// `capacity`: triangles to reserve (already bounded by the bytes available).
+    fn new(vertices: usize, capacity: usize) -> Self {
+        FaceSink {
+            vertices,
+            triangles: Vec::with_capacity(capacity.saturating_mul(3)),
+            corners: Vec::new(),
+        }
+    }
+
+    /// Starts a face.
+    fn begin(&mut self) {
+        self.corners.clear();
+    }
+
+    /// One corner; `where_` prefixes the error (e.g. "face 7" or "line 20: face 7").
+    fn corner(&mut self, index: f64, where_: impl Fn() -> String) -> Result<(), FormatError> {
+        if index.fract() != 0.0 {
+            return Err(err(format!("{}: vertex index {index} is not an integer", where_())));
+        }
+        if !(index >= 0.0 && index < self.vertices as f64 && index <= u32::MAX as f64) {
+            return Err(err(format!(
+                "{}: vertex index {index} is out of range ({} vertices)",
+                where_(),
+                self.vertices
+            )));
+        }
+        self.corners.push(index as u32);
+        Ok(())
+    }
+
+    /// Ends a face: its fan of triangles (none when it has fewer than 3 corners).
+    fn end(&mut self) {
+        let c = &self.corners;
+        for i in 1..c.len().saturating_sub(1) {
+            self.triangles.extend_from_slice(&[c[0], c[i], c[i + 1]]);
+        }
+    }
+
+    fn finish(self) -> Option<Vec<u32>> {
+        (!self.triangles.is_empty()).then_some(self.triangles)
+    }
+}
+
 /// Accumulates the vertices and turns them into a [`Cloud`].
 struct VertexSink {
     positions: Vec<f64>,
@@ -462,7 +554,7 @@ impl VertexSink {
         Ok(())
     }
 
-    fn finish(self) -> Result<Cloud, FormatError> {
+    fn finish(self, triangles: Option<Vec<u32>>) -> Result<Cloud, FormatError> {
         if self.positions.is_empty() {
             return Err(err("no points (element vertex 0)"));
         }
@@ -496,6 +588,7 @@ impl VertexSink {
             positions: self.positions,
             normals: if self.has_normals { Some(self.normals) } else { None },
             colors,
+            triangles,
         })
     }
 }
@@ -507,10 +600,11 @@ pub fn parse_ply(bytes: &[u8]) -> Result<Cloud, FormatError> {
         return Err(err("no vertex element"));
     };
     let layout = vertex_layout(&header.elements[vi])?;
+    let faces = face_layout(&header.elements)?;
     match header.encoding {
-        Encoding::Ascii => read_ascii(bytes, &header, vi, &layout),
-        Encoding::BinaryLittle => read_binary(bytes, &header, vi, &layout, false),
-        Encoding::BinaryBig => read_binary(bytes, &header, vi, &layout, true),
+        Encoding::Ascii => read_ascii(bytes, &header, vi, &layout, faces),
+        Encoding::BinaryLittle => read_binary(bytes, &header, vi, &layout, faces, false),
+        Encoding::BinaryBig => read_binary(bytes, &header, vi, &layout, faces, true),
     }
 }
 
@@ -526,11 +620,13 @@ fn read_binary(
     header: &Header,
     vi: usize,
     layout: &VertexLayout,
+    faces: Option<FaceLayout>,
     big: bool,
 ) -> Result<Cloud, FormatError> {
     let len = bytes.len();
     let mut pos = header.body_start;
     let mut sink: Option<VertexSink> = None;
+    let mut face_sink: Option<FaceSink> = None;
     for (ei, el) in header.elements.iter().enumerate() {
         if el.props.is_empty() || el.count == 0 {
             if ei == vi {
@@ -553,53 +649,66 @@ fn read_binary(
         } else if let Some(fixed) = el.fixed_size() {
             return Err(truncated(remaining / fixed));
         }
-        if ei == vi {
+        let is_vertex = ei == vi;
+        // The list property read as face corners, when this is the face element.
+        let face_prop = faces.filter(|f| f.element == ei).map(|f| f.prop);
+        if is_vertex {
             let capacity = el.count.min(remaining / min.max(1));
-            let mut s = VertexSink::new(layout, capacity);
-            let mut v = [0.0f64; 9];
-            for i in 0..el.count {
-                for (p, slot) in el.props.iter().zip(&layout.slots) {
-                    match p {
-                        Property::Scalar { ty, .. } => {
-                            let n = ty.size();
-                            if len - pos < n {
-                                return Err(truncated(i));
-                            }
-                            if let Slot::Value(k) = slot {
-                                v[*k] = ty.decode(&bytes[pos..], big);
-                            }
-                            pos += n;
-                        }
-                        Property::List { name, count, item } => {
-                            pos = skip_binary_list(bytes, pos, *count, *item, big, || {
-                                format!("{} {}: list {}", el.name, i, name)
-                            })?;
-                        }
-                    }
-                }
-                s.push(&v, || format!("vertex {i}"))?;
-            }
-            sink = Some(s);
+            sink = Some(VertexSink::new(layout, capacity));
+        } else if let Some(prop) = face_prop {
+            // A triangle takes at least the instance's minimum plus 3 items.
+            let item = match el.props[prop] {
+                Property::List { item, .. } => item.size(),
+                Property::Scalar { .. } => 0,
+            };
+            let capacity = el.count.min(remaining / (min + 3 * item).max(1));
+            face_sink = Some(FaceSink::new(header.elements[vi].count, capacity));
         } else if let Some(fixed) = el.fixed_size() {
             // Checked above: count * fixed <= remaining.
             pos += el.count * fixed;
-        } else {
-            for i in 0..el.count {
-                for p in &el.props {
-                    match p {
-                        Property::Scalar { ty, .. } => {
-                            if len - pos < ty.size() {
-                                return Err(truncated(i));
+            continue;
+        }
+        // (face property, sink) while reading the face element.
+        let mut face = face_prop.zip(face_sink.as_mut());
+        let mut v = [0.0f64; 9];
+        for i in 0..el.count {
+            if let Some((_, f)) = face.as_mut() {
+                f.begin();
+            }
+            for (pi, p) in el.props.iter().enumerate() {
+                match p {
+                    Property::Scalar { ty, .. } => {
+                        let n = ty.size();
+                        if len - pos < n {
+                            return Err(truncated(i));
+                        }
+                        if is_vertex {
+                            if let Slot::Value(k) = layout.slots[pi] {
+                                v[k] = ty.decode(&bytes[pos..], big);
                             }
-                            pos += ty.size();
                         }
-                        Property::List { name, count, item } => {
-                            pos = skip_binary_list(bytes, pos, *count, *item, big, || {
-                                format!("{} {}: list {}", el.name, i, name)
-                            })?;
+                        pos += n;
+                    }
+                    Property::List { name, count, item } => {
+                        let end = skip_binary_list(bytes, pos, *count, *item, big, || {
+                            format!("{} {}: list {}", el.name, i, name)
+                        })?;
+                        if let Some((_, f)) = face.as_mut().filter(|(prop, _)| *prop == pi) {
+                            // skip_binary_list checked that the items are all there.
+                            for b in bytes[pos + count.size()..end].chunks_exact(item.size()) {
+                                f.corner(item.decode(b, big), || format!("face {i}"))?;
+                            }
                         }
+                        pos = end;
                     }
                 }
+            }
+            if is_vertex {
+                if let Some(s) = sink.as_mut() {
+                    s.push(&v, || format!("vertex {i}"))?;
+                }
+            } else if let Some((_, f)) = face.as_mut() {
+                f.end();
             }
         }
     }
@@ -611,7 +720,7 @@ fn read_binary(
         )));
     }
     match sink {
-        Some(s) => s.finish(),
+        Some(s) => s.finish(face_sink.and_then(FaceSink::finish)),
         None => Err(err("no vertex element")),
     }
 }
@@ -687,9 +796,11 @@ fn read_ascii(
     header: &Header,
     vi: usize,
     layout: &VertexLayout,
+    faces: Option<FaceLayout>,
 ) -> Result<Cloud, FormatError> {
     let mut lines = AsciiLines { bytes, pos: header.body_start, line_no: header.lines };
     let mut sink: Option<VertexSink> = None;
+    let mut face_sink: Option<FaceSink> = None;
     let mut tokens: Vec<&str> = Vec::new();
     for (ei, el) in header.elements.iter().enumerate() {
         if el.props.is_empty() || el.count == 0 {
@@ -700,11 +811,19 @@ fn read_ascii(
         }
         let fixed = el.fixed_size().map(|_| el.props.len());
         let is_vertex = ei == vi;
+        // The list property read as face corners, when this is the face element.
+        let face_prop = faces.filter(|f| f.element == ei).map(|f| f.prop);
         if is_vertex {
             // Each vertex line holds at least 3 numbers, i.e. at least 6 bytes with separators.
             let capacity = el.count.min((bytes.len() - header.body_start) / 6 + 1);
             sink = Some(VertexSink::new(layout, capacity));
+        } else if face_prop.is_some() {
+            // A triangle's line holds at least 4 numbers ("3 a b c"), i.e. at least 8 bytes.
+            let capacity = el.count.min((bytes.len() - header.body_start) / 8 + 1);
+            face_sink = Some(FaceSink::new(header.elements[vi].count, capacity));
         }
+        // (face property, sink) while reading the face element.
+        let mut face = face_prop.zip(face_sink.as_mut());
         let mut v = [0.0f64; 9];
         for i in 0..el.count {
             let Some((line, text)) = lines.next_line()? else {
@@ -764,10 +883,21 @@ fn read_ascii(
                                 tokens.len() - t
                             )));
                         }
-                        for tok in &tokens[t..t + n] {
-                            parse_number(tok, line, || {
-                                format!("item of {} in {} {i}", name, el.name)
-                            })?;
+                        if let Some((_, f)) = face.as_mut().filter(|(prop, _)| *prop == pi) {
+                            f.begin();
+                            for tok in &tokens[t..t + n] {
+                                let index = parse_number(tok, line, || {
+                                    format!("item of {} in {} {i}", name, el.name)
+                                })?;
+                                f.corner(index, || format!("line {line}: face {i}"))?;
+                            }
+                            f.end();
+                        } else {
+                            for tok in &tokens[t..t + n] {
+                                parse_number(tok, line, || {
+                                    format!("item of {} in {} {i}", name, el.name)
+                                })?;
+                            }
                         }
                         t += n;
                     }
@@ -793,7 +923,7 @@ fn read_ascii(
         )));
     }
     match sink {
-        Some(s) => s.finish(),
+        Some(s) => s.finish(face_sink.and_then(FaceSink::finish)),
         None => Err(err("no vertex element")),
     }
 }
@@ -817,6 +947,7 @@ mod tests {
         assert_eq!(c.dim, 3);
         assert_eq!(c.positions, vec![0.0, 0.0, 0.0, 1.0, 2.0, 3.0]);
         assert!(c.normals.is_none() && c.colors.is_none());
+        assert!(c.triangles.is_none(), "no face element: no triangles");
     }
 
     #[test]
@@ -850,5 +981,166 @@ mod tests {
         assert_eq!(Scalar::I16.decode(&(-2i16).to_be_bytes(), true), -2.0);
         assert_eq!(Scalar::I8.decode(&[0xFF], false), -1.0);
         assert_eq!(Scalar::F64.decode(&1.5f64.to_be_bytes(), true), 1.5);
+    }
+
+    /// A unit square's corners.
+    const SQUARE: [[f32; 3]; 4] =
+        [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+
+    /// The header of [`SQUARE`]'s 4 vertices (float x y z) and `faces` faces whose
+    /// `vertex_indices` list has the given count and item types, with a `uchar flags` after it.
+    fn mesh_header(
+        format: &str,
+        faces: usize,
+        count: &str,
+        item: &str,
+        faces_first: bool,
+    ) -> String {
+        let v = "element vertex 4\nproperty float x\nproperty float y\nproperty float z\n";
+        let f = format!(
+            "element face {faces}\nproperty list {count} {item} vertex_indices\nproperty uchar flags\n"
+        );
+        let (a, b) = if faces_first { (f, v.to_string()) } else { (v.to_string(), f) };
+        format!("ply\nformat {format} 1.0\n{a}{b}end_header\n")
+    }
+
+    /// A quad, a triangle and a 2-corner face (skipped) over [`SQUARE`].
+    const FACES: [&[i64]; 3] = [&[0, 1, 2, 3], &[0, 2, 3], &[1, 2]];
+    /// Their fans.
+    const TRIANGLES: [u32; 9] = [0, 1, 2, 0, 2, 3, 0, 2, 3];
+
+    fn binary_mesh(
+        big: bool,
+        count: &str,
+        item: &str,
+        faces: &[&[i64]],
+        faces_first: bool,
+    ) -> Vec<u8> {
+        let format = if big { "binary_big_endian" } else { "binary_little_endian" };
+        let mut out = mesh_header(format, faces.len(), count, item, faces_first).into_bytes();
+        let mut vertices = Vec::new();
+        for p in SQUARE {
+            for x in p {
+                vertices.extend(if big { x.to_be_bytes() } else { x.to_le_bytes() });
+            }
+        }
+        let mut face_bytes = Vec::new();
+        for f in faces {
+            let n = f.len() as i32;
+            match count {
+                "uchar" => face_bytes.push(n as u8),
+                _ => face_bytes.extend(if big { n.to_be_bytes() } else { n.to_le_bytes() }),
+            }
+            for &i in *f {
+                let i = match item {
+                    "uint" => (i as u32).to_le_bytes(),
+                    _ => (i as i32).to_le_bytes(),
+                };
+                let i = if big { [i[3], i[2], i[1], i[0]] } else { i };
+                face_bytes.extend(i);
+            }
+            face_bytes.push(7); // flags
+        }
+        if faces_first {
+            out.extend(face_bytes);
+            out.extend(vertices);
+        } else {
+            out.extend(vertices);
+            out.extend(face_bytes);
+        }
+        out
+    }
+
+    #[test]
+    fn ascii_faces_are_fan_triangulated() {
+        let h = mesh_header("ascii", 3, "uchar", "int", false);
+        let b = format!("{h}0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3 7\n3 0 2 3 7\n2 1 2 7\n");
+        let c = parse_ply(b.as_bytes()).unwrap();
+        assert_eq!(c.len(), 4);
+        assert_eq!(c.triangles.unwrap(), TRIANGLES);
+        // The alias vertex_index, and faces before the vertices.
+        let h =
+            mesh_header("ascii", 1, "int", "uint", true).replace("vertex_indices", "vertex_index");
+        let b = format!("{h}3 2 1 0 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n");
+        assert_eq!(parse_ply(b.as_bytes()).unwrap().triangles.unwrap(), [2, 1, 0]);
+    }
+
+    #[test]
+    fn binary_faces_both_endians_and_all_index_types() {
+        for big in [false, true] {
+            for count in ["uchar", "int"] {
+                for item in ["uint", "int"] {
+                    for faces_first in [false, true] {
+                        let what =
+                            format!("big {big}, list {count} {item}, faces first {faces_first}");
+                        let c = parse_ply(&binary_mesh(big, count, item, &FACES, faces_first))
+                            .unwrap_or_else(|e| panic!("{what}: {e}"));
+                        assert_eq!(c.positions[3..6], [1.0, 0.0, 0.0], "{what}");
+                        assert_eq!(c.triangles.unwrap(), TRIANGLES, "{what}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn an_out_of_range_index_names_the_face() {
+        let h = mesh_header("ascii", 2, "uchar", "int", false);
+        let b = format!("{h}0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2 0\n3 0 4 2 0\n");
+        let e = parse_ply(b.as_bytes()).unwrap_err().message;
+        assert_eq!(e, "line 16: face 1: vertex index 4 is out of range (4 vertices)");
+        for big in [false, true] {
+            let e = parse_ply(&binary_mesh(big, "uchar", "int", &[&[0, 1, 2], &[3, -1, 2]], false))
+                .unwrap_err()
+                .message;
+            assert_eq!(e, "face 1: vertex index -1 is out of range (4 vertices)");
+        }
+        // As uint, -1 is 4294967295.
+        let e = parse_ply(&binary_mesh(false, "int", "uint", &[&[0, -1, 2]], false))
+            .unwrap_err()
+            .message;
+        assert_eq!(e, "face 0: vertex index 4294967295 is out of range (4 vertices)");
+    }
+
+    #[test]
+    fn files_without_triangles_have_none() {
+        let h = mesh_header("ascii", 0, "uchar", "int", false);
+        let c = parse_ply(format!("{h}0 0 0\n1 0 0\n1 1 0\n0 1 0\n").as_bytes()).unwrap();
+        assert_eq!((c.len(), c.triangles), (4, None), "element face 0");
+        let c = parse_ply(&binary_mesh(false, "uchar", "int", &[&[1, 2]], false)).unwrap();
+        assert_eq!(c.triangles, None, "only a 2-corner face");
+        let c = parse_ply(&binary_mesh(true, "uchar", "int", &[], false)).unwrap();
+        assert_eq!(c.triangles, None, "element face 0, binary");
+        // A face element without vertex_indices is skipped as any element.
+        let h = mesh_header("ascii", 1, "uchar", "int", false).replace("vertex_indices", "other");
+        let c =
+            parse_ply(format!("{h}0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2 0\n").as_bytes()).unwrap();
+        assert_eq!(c.triangles, None);
+    }
+
+    #[test]
+    fn a_huge_face_count_is_refused_without_allocating_for_it() {
+        let mut b = binary_mesh(false, "uchar", "int", &FACES, false);
+        let at = b.windows(12).position(|w| w == b"element face").unwrap();
+        b.splice(at..at + 14, b"element face 4000000000".iter().copied());
+        let e = parse_ply(&b).unwrap_err().message;
+        assert!(e.starts_with("face 3: list vertex_indices: truncated binary data"), "{e}");
+    }
+
+    #[test]
+    fn bunny_zipper_res3_has_its_3851_triangles() {
+        // The scan of ../shared (see pharos_test_support::shared_dir); skipped when it is absent.
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../../shared/data/stanford_bunny/reconstruction/bun_zipper_res3.ply");
+        if !path.exists() {
+            eprintln!("skipped: {} is not there", path.display());
+            return;
+        }
+        let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let c = parse_ply(&bytes).unwrap();
+        assert_eq!(c.len(), 1889);
+        let t = c.triangles.unwrap();
+        assert_eq!(t.len(), 3 * 3851);
+        assert!(t.iter().all(|&i| i < 1889));
     }
 }

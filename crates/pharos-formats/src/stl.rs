@@ -1,5 +1,6 @@
 //! STL (stereolithography) meshes, binary and ascii, parsed from bytes as a point cloud: the
-//! mesh's vertices become the points and their normals the area-weighted face normals.
+//! mesh's vertices become the points, their normals the area-weighted face normals, and the
+//! facets the triangles over them.
 //!
 //! Read:
 //! - Binary: an 80-byte header, a little-endian `u32` triangle count, then 50 bytes per triangle
@@ -18,6 +19,11 @@
 //! the same point (exporters write every triangle's corners anew; files that already share
 //! vertices, such as meshes converted from indexed formats, weld the same way). Points come in
 //! the order of their first appearance.
+//!
+//! Triangles: each facet is kept as the 3 indices of its welded corners, in file order, as
+//! [`Cloud::triangles`]; a facet whose corners weld to fewer than 3 distinct points is dropped
+//! (it still counts as a triangle read, and still adds its zero area to its points' normals).
+//! `None` when every facet is dropped.
 //!
 //! Normals: each point's normal is the sum of the cross products `(b − a) × (c − a)` of its
 //! triangles (twice their area times their unit normal: area-weighted), orientated by the
@@ -195,7 +201,10 @@ struct Mesh {
     index: HashMap<[u64; 3], usize>,
     positions: Vec<f64>,
     normals: Vec<f64>,
+    /// Facets read (degenerate ones included).
     triangles: usize,
+    /// 3 welded point indices per facet with 3 distinct corners.
+    indices: Vec<u32>,
 }
 
 impl Mesh {
@@ -203,6 +212,7 @@ impl Mesh {
         // Welded meshes have about half as many vertices as triangles.
         self.positions.reserve(3 * (triangles / 2 + 3));
         self.normals.reserve(3 * (triangles / 2 + 3));
+        self.indices.reserve(3 * triangles);
     }
 
     fn point(&mut self, p: [f64; 3]) -> usize {
@@ -226,11 +236,18 @@ impl Mesh {
         if n[0] * stored[0] + n[1] * stored[1] + n[2] * stored[2] < 0.0 {
             n = n.map(|x| -x);
         }
-        for p in [a, b, c] {
+        let mut corners = [0u32; 3];
+        for (corner, p) in corners.iter_mut().zip([a, b, c]) {
             let i = self.point(p);
             for k in 0..3 {
                 self.normals[3 * i + k] += n[k];
             }
+            // A point index fits u32 (2^32 points would be 100 GB of positions).
+            *corner = u32::try_from(i).unwrap_or(u32::MAX);
+        }
+        let [i, j, k] = corners;
+        if i != j && j != k && i != k {
+            self.indices.extend_from_slice(&corners);
         }
     }
 
@@ -238,7 +255,13 @@ impl Mesh {
         if self.triangles == 0 {
             return Err(err("no triangles"));
         }
-        Ok(Cloud { dim: 3, positions: self.positions, normals: Some(self.normals), colors: None })
+        Ok(Cloud {
+            dim: 3,
+            positions: self.positions,
+            normals: Some(self.normals),
+            colors: None,
+            triangles: (!self.indices.is_empty()).then_some(self.indices),
+        })
     }
 }
 
@@ -273,6 +296,20 @@ mod tests {
         // vertex 0 is in both triangles (area 1/2 each: cross products of length 1)
         assert_eq!(&n[..3], &[0.0, 0.0, 2.0]);
         assert!(n.chunks(3).all(|v| v[0] == 0.0 && v[1] == 0.0 && v[2] > 0.0));
+    }
+
+    #[test]
+    fn triangles_index_the_welded_points() {
+        let c = parse_stl(&binary(&SQUARE)).unwrap();
+        assert_eq!(c.len(), 4);
+        assert_eq!(c.triangles.unwrap(), [0, 1, 2, 0, 2, 3]);
+        // A facet whose corners weld to 2 points is dropped; all dropped: None.
+        let mut t = SQUARE.to_vec();
+        t.push([0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        let c = parse_stl(&binary(&t)).unwrap();
+        assert_eq!(c.triangles.unwrap(), [0, 1, 2, 0, 2, 3]);
+        let c = parse_stl(&binary(&t[2..])).unwrap();
+        assert_eq!((c.len(), c.triangles), (2, None));
     }
 
     #[test]

@@ -191,7 +191,7 @@ pub fn parse_text(bytes: &[u8], dim: usize) -> Result<Cloud, FormatError> {
             }
         }
     }
-    Ok(Cloud { dim, positions, normals, colors })
+    Ok(Cloud { dim, positions, normals, colors, triangles: None })
 }
 
 #[cfg(test)]

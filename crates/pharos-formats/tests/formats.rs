@@ -365,6 +365,7 @@ fn sample_cloud(n: usize, normals: bool, colors: bool) -> Cloud {
         positions: (0..3 * n).map(|_| s.next_f64() * 10.0 - 5.0).collect(),
         normals: normals.then(|| (0..3 * n).map(|_| s.next_f64() - 0.5).collect()),
         colors: colors.then(|| (0..3 * n).map(|_| (s.next_u64() >> 56) as u8).collect()),
+        triangles: None,
     }
 }
 
@@ -396,9 +397,13 @@ fn write_extra_properties_then_read() {
 
 #[test]
 fn real_cloud_round_trip() {
+    // write_ply writes the points only (no faces): the triangles the meshes have are not compared.
     let c = ply("real_fracture_pairs_aafr/FrescoRepair/fracture_2_3/objects/obj1_challenge.ply");
+    let c = Cloud { triangles: None, ..c };
     assert_eq!(parse_ply(&write_ply(&c, &[])).unwrap(), c);
     let o = parse_obj(&read("libigl_scans/armadillo.obj")).unwrap();
+    assert!(o.triangles.is_some(), "the armadillo is a mesh");
+    let o = Cloud { triangles: None, ..o };
     assert_eq!(parse_ply(&write_ply(&o, &[])).unwrap(), o);
 }
 

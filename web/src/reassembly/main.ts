@@ -55,6 +55,8 @@ export interface ReassemblyPageState extends ReassemblySnapshot {
    * navigation started, the first frame drawn); null before it is ready and once another
    * session replaces it. */
   demo: { from: 'files' | 'generated'; readyMs: number } | null;
+  /** The fragments drawn as their mesh's triangles (files with faces whose points fit the budget). */
+  meshes: string[];
   /** The fragments whose κ·t at the curvature scale is attached (the curvature colouring and
    * object-space Radiance Scaling show it). */
   curvatureReady: string[];
@@ -88,6 +90,8 @@ interface LoadedFragment {
   source: 'demo' | 'file';
   normalsSource: 'exact' | 'file' | 'estimated';
   format?: string;
+  /** A mesh's triangles (3 point indices each), when the file has faces. */
+  triangles?: Uint32Array;
 }
 
 /** Files larger than this are refused before they are read (the tab must not run out of memory). */
@@ -406,12 +410,14 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
     const { centroid, diag } = centroidAndDiag(f.positions);
     const count = positions.length / 3;
     const meta: FragmentMeta = { id: f.id, name: f.name, count, centroid, diag, startPose: f.pose, referencePose: f.referencePose, source: f.source, normals: f.normalsSource, format: f.format };
-    // a pane draws at most `budget` points (imported files in random order: a prefix is uniform)
-    const drawn = drawOrder(count, budget, f.source === 'file', seedOf(f.id));
-    views.addFragment({ id: f.id, positions, normals, drawn });
+    // a mesh whose points fit the budget is drawn as its triangles (every point, in file order);
+    // else a pane draws at most `budget` points (imported files in random order: a prefix is uniform)
+    const mesh = f.triangles !== undefined && f.triangles.length >= 3 && count <= budget;
+    const drawn = drawOrder(count, budget, f.source === 'file' && !mesh, seedOf(f.id));
+    views.addFragment({ id: f.id, positions, normals, drawn, triangles: mesh ? f.triangles : undefined });
     // each drawn point's splat radius, in a worker of its own once the scene has loaded (it would
     // slow the loading down); the views redraw when it comes
-    whenLoaded()
+    if (!mesh) whenLoaded()
       .then(() => (session === epoch ? engine.splatRadii(gather(positions, drawn, 3), SPLAT_NEIGHBOURS) : null))
       .then(
         (radii) => {
@@ -549,7 +555,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
         layout.setProgress(key, `${file.name}: ${n.toLocaleString('en')} points, preparing for matching`);
         const id = fragmentId(fragmentName(file.name), (x) => store.getState().fragments.some((f) => f.id === x));
         await addFragment(
-          { id, name: fragmentName(file.name), positions: parsed.positions, normals: parsed.normals, pose: IDENTITY_POSE, referencePose: null, source: 'file', normalsSource: parsed.normalsSource, format: parsed.format },
+          { id, name: fragmentName(file.name), positions: parsed.positions, normals: parsed.normals, pose: IDENTITY_POSE, referencePose: null, source: 'file', normalsSource: parsed.normalsSource, format: parsed.format, triangles: parsed.triangles },
           thumbnailer,
           session,
         );
@@ -641,6 +647,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
         ...snap,
         budget,
         splatRadii: snap.fragments.filter((f) => views.hasSplatRadii(f.id)).map((f) => f.id),
+        meshes: snap.fragments.filter((f) => views.isMesh(f.id)).map((f) => f.id),
         curvatureReady: snap.fragments.filter((f) => curvatureOf.get(f.id) === snap.curvature.scale).map((f) => f.id),
         frame: views.frameStats(),
         demo: demoLoad && { ...demoLoad },

@@ -253,7 +253,13 @@ pub fn ply(points: usize, seed: u64) -> Vec<u8> {
         }
         normals.extend_from_slice(&[0.0, 0.0, 1.0]);
     }
-    let cloud = pharos_formats::Cloud { dim: 3, positions, normals: Some(normals), colors: None };
+    let cloud = pharos_formats::Cloud {
+        dim: 3,
+        positions,
+        normals: Some(normals),
+        colors: None,
+        triangles: None,
+    };
     pharos_formats::write_ply(&cloud, &[])
 }
 

@@ -22,6 +22,8 @@ export interface ParsedFile {
   normals: Float64Array;
   normalsSource: 'file' | 'estimated';
   format: string;
+  /** A mesh's triangles (3 point indices each); empty when the file has no faces. */
+  triangles: Uint32Array;
   ms: number;
 }
 
@@ -170,7 +172,7 @@ export function startReassemblyEngine(
       await p.ready;
       const r = await p.call({ type: 'parse', name, bytes }, onProgress);
       if (r.type !== 'parsed') throw new Error(`unexpected reply ${r.type}`);
-      return { positions: r.positions, normals: r.normals, normalsSource: r.normalsSource, format: r.format, ms: r.ms };
+      return { positions: r.positions, normals: r.normals, normalsSource: r.normalsSource, format: r.format, triangles: r.triangles, ms: r.ms };
     },
     releaseParser() {
       parser?.terminate();

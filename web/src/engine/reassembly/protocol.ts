@@ -49,6 +49,8 @@ export type ReassemblyReply =
       normalsSource: 'file' | 'estimated';
       /** ply, obj, stl or text. */
       format: string;
+      /** A mesh's triangles (3 point indices each); empty when the file has no faces. */
+      triangles: Uint32Array;
       ms: number;
     }
   /** A long request's stage (a file being parsed: "estimating normals"). */

@@ -88,6 +88,7 @@ function handle(req: ReassemblyRequest): ReassemblyReply {
           normals: new Float64Array(cloud.normals),
           normalsSource: estimated ? 'estimated' : 'file',
           format: cloud.format,
+          triangles: cloud.take_triangles(),
           ms: performance.now() - t0,
         };
       } finally {

@@ -1,6 +1,7 @@
 // The fragments' point data on the GPU side: one geometry per fragment (positions, normals, and
 // the GLS aid's per-point attributes: κ·t `kt`, the similarity highlight `hl`), shared by every
-// pane that shows the fragment, and its typical point spacing.
+// pane that shows the fragment, its typical point spacing, and a mesh's triangles when it is
+// drawn as one.
 import * as THREE from 'three';
 import { gather } from '../../app/reassembly/decimate';
 
@@ -11,6 +12,8 @@ export interface FragmentBuffers {
   normals: Float32Array;
   /** The file indices of the points drawn, in drawing order (app/reassembly/decimate.ts); all, in order, when absent. */
   drawn?: Uint32Array;
+  /** A mesh's triangles (3 file indices each): drawn as triangles when every point is drawn in file order. */
+  triangles?: Uint32Array;
 }
 
 export interface FragmentData {
@@ -30,6 +33,8 @@ export interface FragmentData {
   drawnCount: number;
   /** Typical distance between the drawn points. */
   spacing: number;
+  /** The triangles when the fragment is drawn as a mesh (null: as splats). */
+  index: THREE.BufferAttribute | null;
 }
 
 /** The file index of a drawn point (what a pick reports). */
@@ -69,7 +74,9 @@ export function createFragmentData(b: FragmentBuffers): FragmentData {
   geometry.setAttribute('normal', new THREE.BufferAttribute(normals, 3));
   geometry.computeBoundingSphere();
   geometry.computeBoundingBox();
-  return { id: b.id, geometry, derived: [], hasKt: false, hasRadius: false, positions: b.positions, drawn, drawnCount: positions.length / 3, spacing: estimateSpacing(positions) };
+  // a mesh is drawn as one only with every point, in file order (the triangles index the file)
+  const index = drawn === null && b.triangles && b.triangles.length >= 3 ? new THREE.BufferAttribute(b.triangles, 1) : null;
+  return { id: b.id, geometry, derived: [], hasKt: false, hasRadius: false, positions: b.positions, drawn, drawnCount: positions.length / 3, spacing: estimateSpacing(positions), index };
 }
 
 /** Attaches each drawn point's splat radius (drawn order: gls-wasm `splat_radii` of the drawn

@@ -10,7 +10,7 @@ import type { Matrix, Vec3 } from '../../app/reassembly/math';
 import type { PaneView } from '../../app/reassembly/state';
 import { TINT } from './colors';
 import type { FragmentData } from './fragments';
-import { splatMaterial } from './points-material';
+import { meshMaterial, splatMaterial } from './points-material';
 
 export interface ScreenPoint {
   x: number;
@@ -19,6 +19,9 @@ export interface ScreenPoint {
 
 /** A, the left pane's object (fixed in the result), B, the right pane's (moved onto A), or B's snap preview (Direct). */
 export type Role = 'a' | 'b' | 'ghost';
+
+/** How a pane draws a fragment: splats, or a mesh's triangles. */
+export type Surface = THREE.Points | THREE.Mesh;
 
 export interface Pane {
   name: PaneView;
@@ -29,8 +32,8 @@ export interface Pane {
   renderer: THREE.WebGLRenderer;
   camera: THREE.PerspectiveCamera;
   scene: THREE.Scene;
-  /** Per fragment and role, the splats of it in this view. */
-  objects: Map<string, THREE.Points>;
+  /** Per fragment and role, its splats (or its mesh's triangles) in this view. */
+  objects: Map<string, Surface>;
   shadows: Map<string, THREE.Points>;
   dirty: boolean;
   /** Only the marker overlay needs updating (the pairs changed, nothing drawn in WebGL did). */
@@ -81,7 +84,7 @@ export function setMatrix(o: THREE.Object3D, m: Matrix): void {
 /** The splats of a fragment in a pane for a role, made on first use (a subset in the result
  * pane); each pane has its own geometry over the fragment's attributes, so each can draw its own
  * prefix. */
-export function objectFor(view: Pane, data: FragmentData, role: Role): THREE.Points {
+export function objectFor(view: Pane, data: FragmentData, role: Role): Surface {
   const fragment = data.id;
   const key = `${fragment}:${role}`;
   let o = view.objects.get(key);
@@ -91,6 +94,16 @@ export function objectFor(view: Pane, data: FragmentData, role: Role): THREE.Poi
     geometry.boundingSphere = data.geometry.boundingSphere;
     geometry.boundingBox = data.geometry.boundingBox;
     data.derived.push(geometry);
+    if (data.index) {
+      // a mesh: its triangles, every one in every pane
+      geometry.setIndex(data.index);
+      o = new THREE.Mesh(geometry, meshMaterial({ tint: TINT[role] }));
+      o.userData.fragment = fragment;
+      o.frustumCulled = false;
+      view.objects.set(key, o);
+      view.scene.add(o);
+      return o;
+    }
     const count = view.name === 'result' ? Math.min(data.drawnCount, RESULT_POINTS) : data.drawnCount;
     geometry.setDrawRange(0, count);
     // A uniform prefix of the drawn points: its spacing, and each point's, grow as √(n / m).

@@ -1,4 +1,5 @@
-// The point material of the reassembly views: splats (discs in each point's tangent plane, or
+// The surface materials of the reassembly views: a mesh's triangles (meshMaterial: a fragment
+// opened from a file with faces, drawn when all its points fit the budget) and splats (discs in each point's tangent plane, or
 // squares where speed matters) shaded by a head light from the per-point normals (two-sided),
 // tinted per role, sized so the surface stays closed at any zoom: a disc's radius is its point's
 // distance to its SPLAT_NEIGHBOURS-th neighbour once the engine has it (gls_core::splat_radius;
@@ -59,10 +60,12 @@ void main() {
   vScale = rsMode > 0.5 && abs(kt) < 1e6 ? radianceScale(kt, vShade, rsGamma) : 1.0;
   vDepth = -mv.z;
   gl_Position = projectionMatrix * mv;
+  #ifndef MESH
   // a disc of the point's own radius (its k-th neighbour's distance) once known, else of the
   // fragment's typical spacing
   float size = useRadius > 0.5 ? 2.0 * RADIUS_FACTOR * radius * radiusScale : SPLAT * spacing;
   gl_PointSize = clamp(size * pxScale / max(-mv.z, 1e-6), minSize, maxSize);
+  #endif
 }
 `;
 
@@ -78,8 +81,8 @@ varying float vDepth;
 varying float vScale;
 ${GLSL_NORMAL_PASS_OUTPUT}
 void main() {
-  vec2 c = 2.0 * gl_PointCoord - 1.0;
   #ifdef ROUND
+  vec2 c = 2.0 * gl_PointCoord - 1.0;
   // The disc lies in the point's tangent plane: the sprite's pixel at c (view x right, y up)
   // sits at depth offset -(n.x c.x + n.y c.y) / n.z on it, and is kept while inside the disc
   // (an ellipse on screen, flattened as the surface turns away; at most 4:1).
@@ -159,6 +162,15 @@ export function splatMaterial(o: SplatOptions): THREE.ShaderMaterial {
     transparent: opacity < 1,
     depthWrite: opacity >= 1,
   });
+}
+
+/** A mesh's triangles, shaded and coloured as the splats are (per vertex, both sides); it
+ * takes the splat material's uniforms, so a pane sets both alike. */
+export function meshMaterial(o: { tint: THREE.ColorRepresentation; opacity?: number }): THREE.ShaderMaterial {
+  const m = splatMaterial({ tint: o.tint, spacing: 1, opacity: o.opacity, round: false });
+  m.defines = { MESH: 1 };
+  m.side = THREE.DoubleSide;
+  return m;
 }
 
 /** Sets a splat material's opacity (and the blending that goes with it). */

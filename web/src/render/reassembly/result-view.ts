@@ -39,7 +39,13 @@ export function createResultScenery(view: Pane, fragments: Map<string, FragmentD
     if (!o) {
       const g = new THREE.BufferGeometry();
       g.setAttribute('position', data.geometry.getAttribute('position'));
-      g.setDrawRange(0, SHADOW_POINTS);
+      if (data.index) {
+        // a mesh's points are in file order: a stride over them, not a prefix, is spread evenly
+        const step = Math.max(1, Math.ceil(data.drawnCount / SHADOW_POINTS));
+        const every = new Uint32Array(Math.ceil(data.drawnCount / step));
+        for (let k = 0; k < every.length; k++) every[k] = k * step;
+        g.setIndex(new THREE.BufferAttribute(every, 1));
+      } else g.setDrawRange(0, SHADOW_POINTS);
       o = new THREE.Points(g, shadowMaterial());
       o.frustumCulled = false;
       o.renderOrder = -1;

@@ -71,6 +71,8 @@ export interface ReassemblyViews {
   setSplatRadii(fragment: string, radii: Float32Array): void;
   /** The fragment is drawn with its points' own splat radii. */
   hasSplatRadii(fragment: string): boolean;
+  /** The fragment is drawn as its mesh's triangles. */
+  isMesh(fragment: string): boolean;
   /** The frames of the last FRAME_WINDOW_MS (state().frame). */
   frameStats(): FrameStats;
   dispose(): void;
@@ -190,7 +192,8 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
   /** Shrinks the pane's splats to MOVING_POINTS together (each a uniform prefix, its splats
    * grown by √ of the reduction); the objects changed. */
   function moving(view: Pane): THREE.Points[] {
-    const shown = [...view.objects.values()].filter((o) => o.visible);
+    // splats only: a mesh draws all its triangles
+    const shown = [...view.objects.values()].filter((o): o is THREE.Points => o.visible && o.userData.rest !== undefined);
     const total = shown.reduce((n, o) => n + (o.userData.rest as SplatRest).count, 0);
     if (total <= MOVING_POINTS) return [];
     const f = MOVING_POINTS / total;
@@ -246,12 +249,13 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
     };
     requestAnimationFrame(tick);
   }
+  /** Points (splats or mesh vertices) the pane's shown objects draw. */
   function pointsDrawn(view: Pane): number {
     let n = 0;
     for (const o of view.objects.values()) {
       if (!o.visible) continue;
       const count = o.geometry.getAttribute('position').count;
-      n += Math.min(count, o.geometry.drawRange.count);
+      n += o.userData.rest === undefined ? count : Math.min(count, o.geometry.drawRange.count);
     }
     return n;
   }
@@ -424,6 +428,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       if (data && setSplatRadii(data, radii)) request('left', 'right', 'result');
     },
     hasSplatRadii: (fragment) => fragments.get(fragment)?.hasRadius ?? false,
+    isMesh: (fragment) => (fragments.get(fragment)?.index ?? null) !== null,
     frameStats() {
       const now = performance.now();
       const ms = frameTimes.filter((f) => f.at >= now - FRAME_WINDOW_MS).map((f) => f.ms).sort((a, b) => a - b);
