@@ -73,7 +73,7 @@ export interface ReassemblyPageState extends ReassemblySnapshot {
     count: number;
     p50: number | null;
     p95: number | null;
-    parts: { queueMs: number | null; roundTripMs: number | null; alignMs: number | null; drawMs: number | null };
+    parts: { queueMs: number | null; roundTripMs: number | null; alignMs: number | null; drawMs: number | null; workerWaitMs: number | null };
   };
 }
 
@@ -205,8 +205,8 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
   attachStripWheel(layout.strip);
 
   // alignment: every change of the input is sent (coalesced); answers are shown if still valid
-  const changedAt = new Map<number, { changedAt: number; sentAt: number; repliedAt: number; alignMs: number }>();
-  const parts: { queueMs: number[]; roundTripMs: number[]; alignMs: number[]; drawMs: number[] } = { queueMs: [], roundTripMs: [], alignMs: [], drawMs: [] };
+  const changedAt = new Map<number, { changedAt: number; sentAt: number; repliedAt: number; alignMs: number; waitMs: number }>();
+  const parts: { queueMs: number[]; roundTripMs: number[]; alignMs: number[]; drawMs: number[]; workerWaitMs: number[] } = { queueMs: [], roundTripMs: [], alignMs: [], drawMs: [], workerWaitMs: [] };
   const keep = (list: number[], v: number) => {
     list.push(v);
     if (list.length > 1000) list.shift();
@@ -217,7 +217,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
       store.dispatch({ type: 'result/failed', ticket, error: d.error?.message ?? 'no answer' });
       return;
     }
-    changedAt.set(ticket.input, { changedAt: d.changedAt, sentAt: d.result.sentAt, repliedAt: d.result.repliedAt, alignMs: d.result.outcome.ms });
+    changedAt.set(ticket.input, { changedAt: d.changedAt, sentAt: d.result.sentAt, repliedAt: d.result.repliedAt, alignMs: d.result.outcome.ms, waitMs: d.result.waitMs });
     store.dispatch({ type: 'result/arrived', ticket, outcome: d.result.outcome });
     if (store.getState().result?.input === ticket.input) views.setContact(ticket.input, d.result.contactA, d.result.contactB);
     verifySoon(d.request);
@@ -267,6 +267,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
     keep(parts.roundTripMs, t.repliedAt - t.sentAt);
     keep(parts.alignMs, t.alignMs);
     keep(parts.drawMs, now - t.repliedAt);
+    keep(parts.workerWaitMs, t.waitMs);
     store.dispatch({ type: 'result/shown', input, latencyMs: now - t.changedAt });
   });
   // A group that appears in a pane is prepared for matching at once (merging and downsampling
@@ -657,7 +658,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
           count: snap.latencies.length,
           p50: Number.isFinite(p50) ? p50 : null,
           p95: Number.isFinite(p95) ? p95 : null,
-          parts: { queueMs: median(parts.queueMs), roundTripMs: median(parts.roundTripMs), alignMs: median(parts.alignMs), drawMs: median(parts.drawMs) },
+          parts: { queueMs: median(parts.queueMs), roundTripMs: median(parts.roundTripMs), alignMs: median(parts.alignMs), drawMs: median(parts.drawMs), workerWaitMs: median(parts.workerWaitMs) },
         },
       };
     },

@@ -12,6 +12,8 @@ export interface AlignAnswer {
   contactA: Float32Array;
   contactB: Float32Array;
   prepareMs: number;
+  /** From posting to the worker starting it: the aligner was busy with another request. */
+  waitMs: number;
   /** performance.now() when the request was posted and when its reply came back. */
   sentAt: number;
   repliedAt: number;
@@ -128,9 +130,9 @@ export function startReassemblyEngine(
   const coalescer: Coalescer<AlignRequest> = latestWins<AlignRequest, AlignAnswer>(
     async (req) => {
       const sentAt = performance.now();
-      const r = await main.call({ type: 'align', left: req.left, right: req.right, taps: req.taps.slice() });
+      const r = await main.call({ type: 'align', left: req.left, right: req.right, taps: req.taps.slice(), sentAt: performance.timeOrigin + sentAt });
       if (r.type !== 'aligned') throw new Error(`unexpected reply ${r.type}`);
-      return { outcome: r.outcome, contactA: r.contactA, contactB: r.contactB, prepareMs: r.prepareMs, sentAt, repliedAt: performance.now() };
+      return { outcome: r.outcome, contactA: r.contactA, contactB: r.contactB, prepareMs: r.prepareMs, waitMs: r.waitMs, sentAt, repliedAt: performance.now() };
     },
     onAnswer,
     onSuperseded,

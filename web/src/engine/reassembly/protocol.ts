@@ -18,7 +18,9 @@ export type ReassemblyRequest =
   | { id: number; type: 'add-fragment'; fragment: string; positions: Float64Array; normals: Float64Array }
   /** A point file (a shared scene's PLY): its points and normals (estimated when it has none). */
   | { id: number; type: 'parse'; name: string; bytes: Uint8Array }
-  | { id: number; type: 'align'; left: AlignObject; right: AlignObject; taps: Float64Array }
+  /** `sentAt`: performance.timeOrigin + performance.now() when posted (the worker says how long
+   * the request waited for it: busy with a verification, a curvature, a similarity query). */
+  | { id: number; type: 'align'; left: AlignObject; right: AlignObject; taps: Float64Array; sentAt: number }
   /** Several starts around the taps' pose, refined and verified (the alternatives). */
   | { id: number; type: 'hypotheses'; left: AlignObject; right: AlignObject; taps: Float64Array; starts: number }
   /** The tangible mode's magnet: the ICP from a hand pose (B into A, row-major 4×4). */
@@ -69,6 +71,8 @@ export type ReassemblyReply =
       contactB: Float32Array;
       /** Time spent preparing group objects for this request (0 when cached). */
       prepareMs: number;
+      /** From the request's posting to the worker starting it (ms). */
+      waitMs: number;
     }
   | { id: number; type: 'snapped'; outcome: SnapOutcome }
   | { id: number; type: 'hypotheses'; poses: Hypothesis[]; uncertain: boolean; starts: number; ms: number }

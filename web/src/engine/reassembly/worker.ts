@@ -158,6 +158,7 @@ function handle(req: ReassemblyRequest): ReassemblyReply {
     }
     case 'align': {
       if (!aligner) throw new Error('no fragments were added');
+      const waitMs = performance.timeOrigin + performance.now() - req.sentAt;
       const prepareMs = prepare(req.left) + prepare(req.right);
       const t0 = performance.now();
       const r = aligner.align(req.left.key, req.right.key, req.taps);
@@ -169,6 +170,7 @@ function handle(req: ReassemblyRequest): ReassemblyReply {
         contactA: r.contact_a,
         contactB: r.contact_b,
         prepareMs,
+        waitMs,
       };
       r.free();
       return reply;
