@@ -1,7 +1,8 @@
 // A fragment opened from a mesh file (a real scan with faces: the Stanford bunny's PLY, 8,171
 // vertices and 16,301 triangles) is drawn as its shaded triangles: `state().meshes` lists it,
-// the pane shows a closed surface (no background inside the silhouette), and a tap on it
-// picks one of its points, as on splats.
+// the pane shows a closed surface (no background inside the silhouette), a tap on it picks one
+// of its points, as on splats, and shared, it reaches the view link as a mesh (the uploaded PLY
+// carries its faces).
 import { expect, test } from '@playwright/test';
 import { writeFileSync } from 'node:fs';
 import { join } from 'node:path';
@@ -15,7 +16,7 @@ test.use({ viewport: { width: 1280, height: 800 }, hasTouch: true });
 const PANE_BACKGROUND = { r: 0x10, g: 0x16, b: 0x1e };
 const BUNNY = join(SHARED, 'data', 'stanford_bunny', 'reconstruction', 'bun_zipper_res2.ply');
 
-test('a mesh file is drawn as its triangles, closed, and can be tapped', async ({ page }, info) => {
+test('a mesh file is drawn as its triangles, closed, can be tapped and shared as a mesh', async ({ page, browser }, info) => {
   test.setTimeout(180_000);
   const app = new OwnFragmentsPage(page);
   await app.goto();
@@ -50,4 +51,16 @@ test('a mesh file is drawn as its triangles, closed, and can be tapped', async (
   expect(at).not.toBeNull();
   expect(Math.hypot((at?.x ?? 0) - (r.x + r.width / 2), (at?.y ?? 0) - (r.y + r.height / 2))).toBeLessThan(12);
   expect(app.errors).toEqual([]);
+
+  // (sharing asks the server which fragment files it has: its 404s are expected)
+  await page.getByRole('button', { name: 'Share', exact: true }).tap();
+  await expect(page.locator('#share-view-link')).toHaveText(/\/s\/[A-Za-z0-9_-]+$/);
+  const link = new URL((await page.locator('#share-view-link').textContent()) as string);
+  const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, hasTouch: true });
+  const viewer = new OwnFragmentsPage(await context.newPage());
+  await viewer.goto(link.pathname.replace(/^\//, ''));
+  const theirs = await viewer.untilOwn((x) => x.status === 'ready' && x.fragments.length === 1, 'the view link opened', 120_000);
+  expect([theirs.fragments[0].id, theirs.fragments[0].count]).toEqual([id, 8171]);
+  expect(theirs.meshes).toEqual([id]);
+  await context.close();
 });

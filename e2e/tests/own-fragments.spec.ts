@@ -166,7 +166,7 @@ for (const [width, height] of [
 
 /** Keys of the state that are per device or per moment (share.spec.ts's, plus the page's file
  * imports and the device's kept session, which a view link has not). */
-const PER_DEVICE = new Set(['engine', 'latency', 'latencies', 'superseded', 'stale', 'result', 'resultError', 'canUndo', 'canRedo', 'canValidate', 'similar', 'imports', 'device', 'loaded', 'total', 'demo', 'splatRadii', 'curvatureReady', 'frame', 'meshes']);
+const PER_DEVICE = new Set(['engine', 'latency', 'latencies', 'superseded', 'stale', 'result', 'resultError', 'canUndo', 'canRedo', 'canValidate', 'similar', 'imports', 'device', 'loaded', 'total', 'demo', 'splatRadii', 'curvatureReady', 'frame']);
 
 function sceneOf(s: OwnState): Record<string, unknown> {
   return rounded(Object.fromEntries(Object.entries(s).filter(([k]) => !PER_DEVICE.has(k)))) as Record<string, unknown>;

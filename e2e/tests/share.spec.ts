@@ -195,7 +195,7 @@ test('offline: the app reloads without a network, keeps working, and syncs when 
 
 /** Keys of the reassembly state that are per device or per moment: the live result (recomputed
  * from the restored pairs), latencies, undo history (a restored scene starts a new one). */
-const REASSEMBLY_VOLATILE = new Set(['engine', 'latency', 'latencies', 'superseded', 'stale', 'result', 'resultError', 'canUndo', 'canRedo', 'canValidate', 'similar', 'demo', 'splatRadii', 'curvatureReady', 'frame', 'meshes']);
+const REASSEMBLY_VOLATILE = new Set(['engine', 'latency', 'latencies', 'superseded', 'stale', 'result', 'resultError', 'canUndo', 'canRedo', 'canValidate', 'similar', 'demo', 'splatRadii', 'curvatureReady', 'frame']);
 
 function reassemblySceneOf(state: ReassemblyState): Record<string, unknown> {
   return rounded(Object.fromEntries(Object.entries(state).filter(([k]) => !REASSEMBLY_VOLATILE.has(k)))) as Record<string, unknown>;

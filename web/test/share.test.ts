@@ -46,6 +46,22 @@ describe('PLY encoder', () => {
     expect(() => encodePly({ positions: new Float32Array(0), normals: null, colors: null })).toThrow('at least one point');
   });
 
+  it("writes a mesh's triangles as faces after the points", () => {
+    const positions = new Float32Array([0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0]);
+    const triangles = new Uint32Array([0, 1, 2, 2, 1, 3]);
+    const a = encodePly({ positions, normals: null, colors: null, triangles });
+    const all = new TextDecoder().decode(a);
+    expect(all).toContain('element vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 2\nproperty list uchar uint vertex_indices\nend_header\n');
+    const start = all.indexOf('end_header\n') + 'end_header\n'.length;
+    expect(a.length - start).toBe(4 * 12 + 2 * 13);
+    const faces = new DataView(a.buffer, a.byteOffset + start + 48);
+    expect([faces.getUint8(0), faces.getUint32(1, true), faces.getUint32(5, true), faces.getUint32(9, true)]).toEqual([3, 0, 1, 2]);
+    expect([faces.getUint8(13), faces.getUint32(14, true), faces.getUint32(18, true), faces.getUint32(22, true)]).toEqual([3, 2, 1, 3]);
+    // no triangles: no face element
+    expect(new TextDecoder().decode(encodePly({ positions, normals: null, colors: null, triangles: new Uint32Array(0) }))).not.toContain('element face');
+    expect(() => encodePly({ positions, normals: null, colors: null, triangles: new Uint32Array([0, 1, 4]) })).toThrow('triangles');
+  });
+
   it('writes the same bytes into a Blob part by part', async () => {
     const n = 1000;
     const positions = Float32Array.from({ length: 3 * n }, (_, i) => Math.sin(i));

@@ -131,7 +131,7 @@ export interface ReassemblyPage {
   /** The scene loaded (the demo or a shared scene) and a first frame drawn. */
   ready(): Promise<void>;
   /** The points of a loaded fragment, as drawn (float32), or null. */
-  points(id: string): { positions: Float32Array; normals: Float32Array } | null;
+  points(id: string): { positions: Float32Array; normals: Float32Array; triangles: Uint32Array | null } | null;
   /** Loads a shared scene's fragments (a page started with `demo: false`) and its record. */
   openScene(fragments: SceneFragmentFile[], doc: Doc, view: RestoredView): Promise<void>;
   /** Opens files as fragments (replacing the demo when only the demo is shown); resolves when all are loaded or failed. */
@@ -192,7 +192,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
   const store = createReassemblyStore();
   const layout = createReassemblyLayout(host, store);
   const views = createReassemblyViews(layout.panes, store);
-  const buffers = new Map<string, { positions: Float32Array; normals: Float32Array }>();
+  const buffers = new Map<string, { positions: Float32Array; normals: Float32Array; triangles: Uint32Array | null }>();
   const engineState: ReassemblyPageState['engine'] = { status: 'starting', version: null, error: null };
   const budget = options.budget ?? DEFAULT_POINT_BUDGET;
   const imports: ReassemblyPageState['imports'] = [];
@@ -407,7 +407,7 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
     if (session !== epoch) return Promise.resolve();
     const positions = Float32Array.from(f.positions);
     const normals = Float32Array.from(f.normals);
-    buffers.set(f.id, { positions, normals });
+    buffers.set(f.id, { positions, normals, triangles: f.triangles && f.triangles.length >= 3 ? f.triangles : null });
     const { centroid, diag } = centroidAndDiag(f.positions);
     const count = positions.length / 3;
     const meta: FragmentMeta = { id: f.id, name: f.name, count, centroid, diag, startPose: f.pose, referencePose: f.referencePose, source: f.source, normals: f.normalsSource, format: f.format };
@@ -595,10 +595,10 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
       // the bytes go to the parser (transferred); a copy only for bytes that serve two fragments
       for (const f of fragments) {
         const bytes = fragments.filter((g) => g.bytes === f.bytes).length > 1 ? f.bytes.slice() : f.bytes;
-        const { positions, normals, normalsSource } = await engine.parse(/\.[a-z]+$/i.test(f.name) ? f.name : `${f.id}.ply`, bytes);
+        const { positions, normals, normalsSource, triangles } = await engine.parse(/\.[a-z]+$/i.test(f.name) ? f.name : `${f.id}.ply`, bytes);
         if (positions.length / 3 !== f.points) throw new Error(`fragment ${f.name || f.id} has ${positions.length / 3} points, the scene says ${f.points}`);
         const source = f.source ?? (f.referencePose ? 'demo' : 'file');
-        await addFragment({ id: f.id, name: f.name, positions, normals, pose: f.pose, referencePose: f.referencePose, source, normalsSource: f.normals ?? (source === 'demo' ? 'exact' : normalsSource) }, thumbnailer);
+        await addFragment({ id: f.id, name: f.name, positions, normals, pose: f.pose, referencePose: f.referencePose, source, normalsSource: f.normals ?? (source === 'demo' ? 'exact' : normalsSource), triangles }, thumbnailer);
       }
       thumbnailer.dispose();
       engine.releaseParser();

@@ -35,7 +35,7 @@ export function createReassemblyShareHost(page: ReassemblyPage, defaultTitle: st
           bytes: () => {
             const b = page.points(f.id);
             if (!b) throw new Error(`fragment ${f.id} has no points loaded`);
-            return encodePlyBlob({ positions: b.positions, normals: b.normals, colors: null });
+            return encodePlyBlob({ positions: b.positions, normals: b.normals, colors: null, triangles: b.triangles });
           },
         })),
         rest: reassemblyRest(s, title),
