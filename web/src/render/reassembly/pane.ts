@@ -44,7 +44,7 @@ export interface Pane {
   /** Where each shown fragment is drawn (its coordinates to the world). */
   placed: Map<string, Matrix>;
   /** Until when (performance.now() ms) the pane's camera counts as moving: its frames draw at
-   * most MOVING_POINTS (views.ts), the full budget once it stops. */
+   * most MOVING_POINTS (motion.ts), the full budget once it stops. */
   movingUntil: number;
 }
 

@@ -21,21 +21,18 @@ import { posesAt } from '../../app/reassembly/direct';
 import { resultPoses } from '../../app/reassembly/result';
 import type { PaneView, ReassemblyState, Side } from '../../app/reassembly/state';
 import { createFragmentData, type FragmentBuffers, type FragmentData, fileIndexOf, setCurvature, setSimilar, setSplatRadii } from './fragments';
+import { createFrameCounter, type FrameStats } from './frame-stats';
 import { createMarkers } from './markers';
+import { atRest, lighten, MOVING_SETTLE_MS, pointsDrawn } from './motion';
 import { REASSEMBLY_BACKGROUND } from './colors';
-import { createPane, objectFor, type Pane, placeCamera, project, type Role, resize, type ScreenPoint, setMatrix, type SplatRest, targetPane, worldOf } from './pane';
+import { createPane, objectFor, type Pane, placeCamera, project, type Role, resize, type ScreenPoint, setMatrix, targetPane, worldOf } from './pane';
 import { rayHit } from './picking';
 import { pixelScale, setOpacity } from './points-material';
 import { RadiancePass } from '../radiance-pass';
 import { createResultScenery } from './result-view';
 
 export type { FragmentBuffers } from './fragments';
-
-/** Points a pane draws, all its fragments together, while its camera moves (Potree's idea: a
- * uniform prefix of each, splats grown to keep the surface closed); the whole budget once the
- * camera has stood still for MOVING_SETTLE_MS. */
-const MOVING_POINTS = 60_000;
-const MOVING_SETTLE_MS = 180;
+export type { FrameStats } from './frame-stats';
 
 /** Opacity of the snap preview (Direct). */
 const PREVIEW_OPACITY = 0.4;
@@ -73,25 +70,10 @@ export interface ReassemblyViews {
   hasSplatRadii(fragment: string): boolean;
   /** The fragment is drawn as its mesh's triangles. */
   isMesh(fragment: string): boolean;
-  /** The frames of the last FRAME_WINDOW_MS (state().frame). */
+  /** The frames drawn lately (state().frame). */
   frameStats(): FrameStats;
   dispose(): void;
 }
-
-/** The frames drawn lately: p50 / p95 of the frame times of the last FRAME_WINDOW_MS (the
- * intervals between the browser's animation frames while the panes draw, until FRAME_IDLE_MS
- * after the last drawn frame: what an orbit feels like, the GPU work a frame waits for
- * included; null when none), the points each view drew in its latest frame, the frames drawn since the page opened, and of
- * the panes' draws those made lighter because their camera was moving (MOVING_POINTS). */
-export interface FrameStats {
-  p50Ms: number | null;
-  p95Ms: number | null;
-  drawn: Record<PaneView, number>;
-  count: number;
-  lighter: number;
-}
-const FRAME_WINDOW_MS = 5000;
-const FRAME_IDLE_MS = 250;
 
 export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, store: ReassemblyStore): ReassemblyViews {
   const fragments = new Map<string, FragmentData>();
@@ -172,8 +154,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
   function drawView(view: Pane, s: ReassemblyState): void {
     const target = targetPane(view);
     if (!target) return;
-    const lighter = view.movingUntil > performance.now() ? moving(view) : [];
-    if (lighter.length > 0) lighterDraws++;
+    const lighter = view.movingUntil > performance.now() ? lighten(view) : [];
     const rs = s.radianceScaling;
     if (!rs.on || rs.mode !== 'screen') renderer.render(view.scene, view.camera);
     else {
@@ -184,37 +165,11 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       }
       pass.render(view.scene, view.camera, rs.strength, target.width, target.height);
     }
-    drawnPoints[view.name] = pointsDrawn(view);
+    frames.drew(view.name, pointsDrawn(view), lighter.length > 0);
     // back to rest: picking and the next still frame see every drawn point
     for (const o of lighter) atRest(o);
   }
 
-  /** Shrinks the pane's splats to MOVING_POINTS together (each a uniform prefix, its splats
-   * grown by √ of the reduction); the objects changed. */
-  function moving(view: Pane): THREE.Points[] {
-    // splats only: a mesh draws all its triangles
-    const shown = [...view.objects.values()].filter((o): o is THREE.Points => o.visible && o.userData.rest !== undefined);
-    const total = shown.reduce((n, o) => n + (o.userData.rest as SplatRest).count, 0);
-    if (total <= MOVING_POINTS) return [];
-    const f = MOVING_POINTS / total;
-    for (const o of shown) {
-      const rest = o.userData.rest as SplatRest;
-      const count = Math.max(1, Math.floor(rest.count * f));
-      const grow = Math.sqrt(rest.count / count);
-      o.geometry.setDrawRange(0, count);
-      const m = o.material as THREE.ShaderMaterial;
-      m.uniforms.spacing.value = rest.spacing * grow;
-      m.uniforms.radiusScale.value = rest.radiusScale * grow;
-    }
-    return shown;
-  }
-  function atRest(o: THREE.Points): void {
-    const rest = o.userData.rest as SplatRest;
-    o.geometry.setDrawRange(0, rest.count);
-    const m = o.material as THREE.ShaderMaterial;
-    m.uniforms.spacing.value = rest.spacing;
-    m.uniforms.radiusScale.value = rest.radiusScale;
-  }
   /** The pane's camera moved: lighter frames until it stops, then one at rest. */
   function cameraMoved(name: PaneView): void {
     const view = views[name];
@@ -227,38 +182,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
   }
   const settleTimers = new Map<PaneView, ReturnType<typeof setTimeout>>();
 
-  const frameTimes: { at: number; ms: number }[] = [];
-  let frameCount = 0;
-  let lighterDraws = 0;
-  const drawnPoints: Record<PaneView, number> = { left: 0, result: 0, right: 0 };
-  let lastDrawn = 0;
-  let watching = false;
-  /** Notes a frame that drew at `start`, and times the animation frames until the panes rest. */
-  function countFrame(start: number): void {
-    frameCount++;
-    lastDrawn = start;
-    if (watching) return;
-    watching = true;
-    let previous = start;
-    const tick = (now: number) => {
-      frameTimes.push({ at: now, ms: now - previous });
-      previous = now;
-      while (frameTimes.length > 0 && frameTimes[0].at < now - FRAME_WINDOW_MS) frameTimes.shift();
-      if (now - lastDrawn < FRAME_IDLE_MS) requestAnimationFrame(tick);
-      else watching = false;
-    };
-    requestAnimationFrame(tick);
-  }
-  /** Points (splats or mesh vertices) the pane's shown objects draw. */
-  function pointsDrawn(view: Pane): number {
-    let n = 0;
-    for (const o of view.objects.values()) {
-      if (!o.visible) continue;
-      const count = o.geometry.getAttribute('position').count;
-      n += o.userData.rest === undefined ? count : Math.min(count, o.geometry.drawRange.count);
-    }
-    return n;
-  }
+  const frames = createFrameCounter();
 
   let frameScheduled = false;
   /** The panes moved or changed size since the last frame. */
@@ -298,7 +222,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       else if (draw && s.result && s.result.latencyMs === null) for (const l of resultListeners) l(s.result.input);
       if (view.name === 'result' && draw && s.direct.on) for (const l of handListeners) l(s.direct.seq);
     }
-    if (drew) countFrame(start);
+    if (drew) frames.frame(start);
     if (Object.values(views).every((v) => v.drawn)) resolveFirst();
   }
 
@@ -429,12 +353,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
     },
     hasSplatRadii: (fragment) => fragments.get(fragment)?.hasRadius ?? false,
     isMesh: (fragment) => (fragments.get(fragment)?.index ?? null) !== null,
-    frameStats() {
-      const now = performance.now();
-      const ms = frameTimes.filter((f) => f.at >= now - FRAME_WINDOW_MS).map((f) => f.ms).sort((a, b) => a - b);
-      const q = (p: number) => (ms.length > 0 ? ms[Math.min(ms.length - 1, Math.floor(p * ms.length))] : null);
-      return { p50Ms: q(0.5), p95Ms: q(0.95), drawn: { ...drawnPoints }, count: frameCount, lighter: lighterDraws };
-    },
+    frameStats: () => frames.stats(),
     setSimilar(fragment, mask) {
       const data = fragments.get(fragment);
       if (!data) return;
