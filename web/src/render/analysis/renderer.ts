@@ -16,6 +16,7 @@ import { BACKGROUND, MARKER_PICKED, MARKER_QUERY, NEIGHBOURHOOD, POINT_BASE, SPH
 import { cameraDistance, orbitCamera, FOV_Y_DEGREES } from './camera';
 import { analysisPointsMaterial, HEAD_LIGHT } from './points-material';
 import { RadiancePass } from '../radiance-pass';
+import { estimateSpacing } from '../spacing';
 
 export interface View extends Picker {
   /** Resolves after the first frame has been drawn. */
@@ -93,7 +94,7 @@ export function createView(canvas: HTMLCanvasElement, store: AnalysisStore, scen
     geometry.setAttribute('normal', new THREE.BufferAttribute(fragment.normals, 3));
     geometry.boundingSphere = new THREE.Sphere(new THREE.Vector3(...info.center), info.radius);
     const size = (info.count > 100_000 ? 2 : info.count > 20_000 ? 3 : 4) * pixelRatio;
-    const points = new THREE.Points(geometry, analysisPointsMaterial(size));
+    const points = new THREE.Points(geometry, analysisPointsMaterial(size, estimateSpacing(fragment.positions)));
     root.add(points);
     shown = { fragment, points, colors, colouredFrom: [], kt: null };
   }
@@ -169,6 +170,8 @@ export function createView(canvas: HTMLCanvasElement, store: AnalysisStore, scen
     }
     m.uniforms.rsMode.value = usable ? 1 : 0;
     m.uniforms.rsGamma.value = rs.strength;
+    // pixels per world unit at distance 1
+    m.uniforms.pxScale.value = (canvas.clientHeight * pixelRatio) / (2 * Math.tan((FOV_Y_DEGREES * Math.PI) / 360));
   }
 
   let radiance: RadiancePass | null = null;
