@@ -183,6 +183,29 @@ test('a fragment of 2,000,000 points opens and orbits; its frame time and memory
   expect(app.errors).toEqual([]);
 });
 
+test('the point budget holds per pane, all its fragments together', async ({ page }) => {
+  test.setTimeout(120_000);
+  await page.setViewportSize({ width: 1280, height: 800 });
+  const app = new OwnFragmentsPage(page);
+  // the demo's fragments (60,000 points each) at a budget of 20,000 points per pane
+  await app.goto('?budget=20000');
+  await app.ready();
+  const s = await app.own();
+  expect(s.budget).toBe(20_000);
+  await app.assignByTap(s.fragments[0].id, s.fragments[1].id);
+  // Direct shows B in the result pane beside A (12,000 points each there: over the budget together)
+  await page.getByRole('button', { name: 'Direct' }).click();
+  await app.until((x) => x.direct.on && x.direct.handPose !== null, 'B held in the result pane');
+  // each manipulation pane draws its fragment's 20,000; the result pane A and B within 20,000
+  await app.until((x) => x.frame.drawn.left === 20_000 && x.frame.drawn.right === 20_000 && x.frame.drawn.result > 12_000, 'the panes drawn');
+  await app.frames(3);
+  const f = (await app.state()).frame;
+  console.log(`budget 20,000 per pane: drawn left ${f.drawn.left}, right ${f.drawn.right}, result ${f.drawn.result} (A and B)`);
+  expect(f.drawn.result).toBeLessThanOrEqual(20_000);
+  expect(f.drawn.result).toBeGreaterThan(19_000);
+  expect(app.errors).toEqual([]);
+});
+
 /** The strip's thumbnails shown (not filtered out) and the strip's scroll position. */
 function stripNow(app: OwnFragmentsPage): Promise<{ scrollLeft: number; scrollable: number; shown: string[]; inView: string[] }> {
   return app.page.evaluate(() => {

@@ -191,10 +191,10 @@ export interface ReassemblyPageOptions {
 export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOptions = {}): ReassemblyPage {
   const store = createReassemblyStore();
   const layout = createReassemblyLayout(host, store);
-  const views = createReassemblyViews(layout.panes, store);
+  const budget = options.budget ?? DEFAULT_POINT_BUDGET;
+  const views = createReassemblyViews(layout.panes, store, budget);
   const buffers = new Map<string, { positions: Float32Array; normals: Float32Array; triangles: Uint32Array | null }>();
   const engineState: ReassemblyPageState['engine'] = { status: 'starting', version: null, error: null };
-  const budget = options.budget ?? DEFAULT_POINT_BUDGET;
   const imports: ReassemblyPageState['imports'] = [];
   /** Bumped when the session is replaced: work for an older session is dropped. */
   let epoch = 0;

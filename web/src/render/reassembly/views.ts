@@ -23,7 +23,7 @@ import type { PaneView, ReassemblyState, Side } from '../../app/reassembly/state
 import { createFragmentData, type FragmentBuffers, type FragmentData, fileIndexOf, setCurvature, setSimilar, setSplatRadii } from './fragments';
 import { createFrameCounter, type FrameStats } from './frame-stats';
 import { createMarkers } from './markers';
-import { atRest, lighten, MOVING_SETTLE_MS, pointsDrawn } from './motion';
+import { atRest, lighten, MOVING_POINTS, MOVING_SETTLE_MS, pointsDrawn } from './motion';
 import { REASSEMBLY_BACKGROUND } from './colors';
 import { createPane, objectFor, type Pane, placeCamera, project, type Role, resize, type ScreenPoint, setMatrix, targetPane, worldOf } from './pane';
 import { rayHit } from './picking';
@@ -75,7 +75,8 @@ export interface ReassemblyViews {
   dispose(): void;
 }
 
-export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, store: ReassemblyStore): ReassemblyViews {
+/** `budget`: the points a pane draws at most, all its fragments together. */
+export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, store: ReassemblyStore, budget: number): ReassemblyViews {
   const fragments = new Map<string, FragmentData>();
   const resultListeners: ((input: number) => void)[] = [];
   const handListeners: ((seq: number) => void)[] = [];
@@ -154,7 +155,8 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
   function drawView(view: Pane, s: ReassemblyState): void {
     const target = targetPane(view);
     if (!target) return;
-    const lighter = view.movingUntil > performance.now() ? lighten(view) : [];
+    const moving = view.movingUntil > performance.now();
+    const lighter = lighten(view, moving ? Math.min(MOVING_POINTS, budget) : budget);
     const rs = s.radianceScaling;
     if (!rs.on || rs.mode !== 'screen') renderer.render(view.scene, view.camera);
     else {
@@ -165,7 +167,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       }
       pass.render(view.scene, view.camera, rs.strength, target.width, target.height);
     }
-    frames.drew(view.name, pointsDrawn(view), lighter.length > 0);
+    frames.drew(view.name, pointsDrawn(view), moving && lighter.length > 0);
     // back to rest: picking and the next still frame see every drawn point
     for (const o of lighter) atRest(o);
   }
