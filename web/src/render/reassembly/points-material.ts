@@ -33,6 +33,7 @@ varying float vUseColor;
 varying vec3 vNormal;
 varying float vDepth;
 varying float vScale;
+varying float vHalf;
 ${GLSL_DIVERGING}
 ${GLSL_RADIANCE}
 void main() {
@@ -65,11 +66,14 @@ void main() {
   // fragment's typical spacing
   float size = useRadius > 0.5 ? 2.0 * RADIUS_FACTOR * radius * radiusScale : SPLAT * spacing;
   gl_PointSize = clamp(size * pxScale / max(-mv.z, 1e-6), minSize, maxSize);
+  // the drawn disc's radius in view units (the pixel clamps included)
+  vHalf = 0.5 * gl_PointSize * max(-mv.z, 1e-6) / pxScale;
   #endif
 }
 `;
 
 const fragmentShader = /* glsl */ `
+uniform mat4 projectionMatrix;
 uniform vec3 tint;
 uniform float opacity;
 uniform float rsPass;
@@ -79,6 +83,7 @@ varying float vUseColor;
 varying vec3 vNormal;
 varying float vDepth;
 varying float vScale;
+varying float vHalf;
 ${GLSL_NORMAL_PASS_OUTPUT}
 void main() {
   #ifdef ROUND
@@ -89,6 +94,11 @@ void main() {
   c.y = -c.y;
   float along = (vNormal.x * c.x + vNormal.y * c.y) / max(abs(vNormal.z), 0.25);
   if (dot(c, c) + along * along > 1.0) discard;
+  // depth-correct: the pixel's depth is its tangent-plane point's, so that two surfaces that
+  // meet (A and B at their contact) cross where they really do, not where the discs' centres lie
+  float nz = vNormal.z >= 0.0 ? max(vNormal.z, 0.25) : min(vNormal.z, -0.25);
+  float z = -vDepth - vHalf * (vNormal.x * c.x + vNormal.y * c.y) / nz;
+  gl_FragDepth = 0.5 * (projectionMatrix[2][2] * z + projectionMatrix[3][2]) / -z + 0.5;
   #endif
   // the screen-space Radiance Scaling's normal pass (render/radiance-pass.ts)
   if (rsPass > 0.5) {
