@@ -130,7 +130,7 @@ export interface ReassemblyPage {
   readonly store: ReassemblyStore;
   /** The scene loaded (the demo or a shared scene) and a first frame drawn. */
   ready(): Promise<void>;
-  /** The points of a loaded fragment, as drawn (float32), or null. */
+  /** The points of a loaded fragment (float32) and its mesh's triangles (null: none), or null. */
   points(id: string): { positions: Float32Array; normals: Float32Array; triangles: Uint32Array | null } | null;
   /** Loads a shared scene's fragments (a page started with `demo: false`) and its record. */
   openScene(fragments: SceneFragmentFile[], doc: Doc, view: RestoredView): Promise<void>;

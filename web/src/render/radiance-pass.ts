@@ -1,6 +1,6 @@
 // Screen-space Radiance Scaling: draws a scene as usual into a colour target, draws it again
 // with its point materials writing the view-space normal, the light's incidence term and the
-// depth (`rsPass` = 1, see RADIANCE_UNIFORMS), then composes on the canvas: each pixel's colour
+// depth (`rsPass` = 1, see `radianceUniforms`), then composes on the canvas: each pixel's colour
 // times σ(k, δ) (radiance-glsl.ts), k from the divergence of the normal field measured by a Sobel
 // stencil of radius RS_RADIUS_PX device pixels, a fixed size on the screen, so zooming in brings
 // finer features into it. A neighbour off the surface (the background, or a depth more than
@@ -86,7 +86,7 @@ export class RadiancePass {
   private readonly quadCamera = new THREE.Camera();
   private readonly material: THREE.ShaderMaterial;
   /** The normal target holds bytes (no float render targets on this GPU). */
-  readonly bytes: boolean;
+  private readonly bytes: boolean;
 
   constructor(private readonly renderer: THREE.WebGLRenderer) {
     const ext = renderer.extensions;
