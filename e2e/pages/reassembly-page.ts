@@ -89,6 +89,8 @@ export interface ReassemblyState {
   /** Fragments whose κ·t at the curvature scale is attached. */
   curvatureReady: string[];
   radianceScaling: { on: boolean; strength: number; mode: 'object' | 'screen' };
+  /** Eye-dome lighting in the panes. */
+  eyeDome: boolean;
   /** Frame times of the last seconds, points drawn per view, frames drawn. */
   frame: { p50Ms: number | null; p95Ms: number | null; drawn: Record<'left' | 'result' | 'right', number>; count: number; lighter: number };
   /** How the demo was loaded (from the files built with the app, or generated) and when it was ready. */

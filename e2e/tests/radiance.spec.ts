@@ -1,7 +1,8 @@
 // Radiance Scaling on both pages: the button "Radiance scaling" turns it on
 // (`state().radianceScaling`), it changes the picture, more with a larger strength, not at all at
 // strength 0 (σ = 1), in object space (GLS κ·t) and in screen space; turned off, the picture is
-// the one before. The pictures are written into the test's output folder.
+// the one before. Eye-dome lighting on the reassembly page likewise darkens edges and comes off.
+// The pictures are written into the test's output folder.
 import { expect, test, type Locator, type Page } from '@playwright/test';
 import { writeFileSync } from 'node:fs';
 import { PNG } from 'pngjs';
@@ -119,3 +120,42 @@ for (const mode of ['object', 'screen'] as const) {
     await strengths(page, canvas, mode, async () => (await state()).radianceScaling, settle, (name, png) => writeFileSync(info.outputPath(`analysis-${name}.png`), PNG.sync.write(png)));
   });
 }
+
+test('Eye-dome lighting on the reassembly page outlines edges by depth', async ({ page }, info) => {
+  test.setTimeout(180_000);
+  const app = new ReassemblyPage(page);
+  await app.goto();
+  await app.ready();
+  const s = await app.state();
+  const [a, b] = [s.fragments[0].id, s.fragments[1].id];
+  await app.assignByTap(a, b);
+  await app.until((x) => x.splatRadii.includes(a) && x.splatRadii.includes(b), 'the splat radii', 60_000);
+  await page.addStyleTag({ content: '.pane-label, .pane-hint { visibility: hidden; }' });
+  await app.frames(3);
+  const pane = page.locator('[data-view="left"] canvas');
+  const off = await picture(pane);
+  const button = page.getByRole('button', { name: 'Eye-dome lighting' });
+  await button.click();
+  await expect(button).toHaveAttribute('aria-pressed', 'true');
+  expect((await app.state()).eyeDome).toBe(true);
+  await app.frames(3);
+  const on = await picture(pane);
+  writeFileSync(info.outputPath('left-eye-dome.png'), PNG.sync.write(on));
+  // it only darkens (a pixel or two may round the other way), and the edges darker
+  let brighter = 0;
+  let darker = 0;
+  for (let i = 0; i < on.data.length; i += 4) {
+    const d = on.data[i] + on.data[i + 1] + on.data[i + 2] - (off.data[i] + off.data[i + 1] + off.data[i + 2]);
+    if (d > 3) brighter++;
+    if (d < -30) darker++;
+  }
+  console.log(`eye-dome lighting: mean |Δ| per pixel ${difference(on, off).toFixed(2)}, ${darker} pixels clearly darker, ${brighter} brighter`);
+  expect(difference(on, off)).toBeGreaterThan(0.5);
+  expect(darker).toBeGreaterThan(200);
+  expect(brighter).toBeLessThan(0.0005 * (on.width * on.height));
+  await button.click();
+  expect((await app.state()).eyeDome).toBe(false);
+  await app.frames(3);
+  expect(difference(await picture(pane), off)).toBeLessThan(0.05);
+  expect(app.errors).toEqual([]);
+});

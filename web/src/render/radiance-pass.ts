@@ -8,6 +8,11 @@
 // silhouettes do not read as creases. Objects whose material has no `rsPass` uniform (markers,
 // ground, shadows) are left out of the normal pass and keep their colours.
 //
+// Eye-dome lighting (Boucheny 2009, as in Potree and CloudCompare) composes in the same pass:
+// a surface pixel is darkened by exp(−EDL_K·edl·r), r the mean over 8 neighbours at EDL_RADIUS_PX
+// of max(0, log₂ z − log₂ z'), z its depth and z' the neighbour's (the background counts as far):
+// edges where a nearer surface passes in front, rims and the fracture's steps, outlined by depth.
+//
 // The normal target is half-float when the GPU can render to it (EXT_color_buffer_float or
 // _half_float, WebGL 2); otherwise bytes, where the depth saturates: no depth test at
 // silhouettes then, only the background's.
@@ -18,6 +23,9 @@ import { GLSL_RADIANCE } from './radiance-glsl';
 export const RS_RADIUS_PX = 3;
 /** A neighbour this much farther or nearer (relative depth) lies on another surface. */
 const RS_DEPTH_JUMP = 0.02;
+/** Eye-dome lighting's neighbourhood radius (device pixels) and response scale. */
+const EDL_RADIUS_PX = 1.5;
+const EDL_K = 40;
 
 /** Uniforms a point material takes to join Radiance Scaling: `rsMode` 0 off, 1 object space
  * (κ·t from its `kt` attribute); `rsGamma` the strength; `rsPass` 1 in the normal pass. */
@@ -47,6 +55,8 @@ uniform sampler2D colorMap;
 uniform sampler2D normalMap;
 uniform vec2 stencil;
 uniform float gamma;
+uniform vec2 edlStep;
+uniform float edl;
 varying vec2 vUv;
 ${GLSL_RADIANCE}
 vec4 at(vec2 uv) { return texture2D(normalMap, uv); }
@@ -61,6 +71,21 @@ vec2 near(vec2 uv, vec4 centre) {
   #endif
   return normalAt(same ? c : centre);
 }
+// eye-dome lighting's shade of a surface pixel (1 without depths: the byte target)
+float edlShade(vec4 centre) {
+  #ifdef RS_BYTES
+  return 1.0;
+  #else
+  float lc = log2(centre.a);
+  float r = 0.0;
+  for (int k = 0; k < 8; k++) {
+    float a = 0.7853981634 * float(k);
+    vec4 q = at(vUv + vec2(cos(a), sin(a)) * edlStep);
+    if (q.a > 0.0) r += max(0.0, lc - log2(q.a));
+  }
+  return exp(-${EDL_K.toFixed(1)} * edl * r / 8.0);
+  #endif
+}
 void main() {
   vec4 colour = texture2D(colorMap, vUv);
   vec4 centre = at(vUv);
@@ -74,7 +99,8 @@ void main() {
   float sx = (ne.x + 2.0 * e.x + se.x) - (nw.x + 2.0 * w.x + sw.x);
   float sy = (nw.y + 2.0 * n.y + ne.y) - (sw.y + 2.0 * s.y + se.y);
   float c = (sx + sy) / 16.0;
-  gl_FragColor = vec4(colour.rgb * radianceScale(c, centre.b, gamma), colour.a);
+  float shade = edl > 0.0 ? edlShade(centre) : 1.0;
+  gl_FragColor = vec4(colour.rgb * radianceScale(c, centre.b, gamma) * shade, colour.a);
 }
 `;
 
@@ -94,7 +120,7 @@ export class RadiancePass {
     this.colour = new THREE.WebGLRenderTarget(1, 1, { depthBuffer: true });
     this.normals = new THREE.WebGLRenderTarget(1, 1, { depthBuffer: true, type: this.bytes ? THREE.UnsignedByteType : THREE.HalfFloatType, minFilter: THREE.NearestFilter, magFilter: THREE.NearestFilter });
     this.material = new THREE.ShaderMaterial({
-      uniforms: { colorMap: { value: this.colour.texture }, normalMap: { value: this.normals.texture }, stencil: { value: new THREE.Vector2() }, gamma: { value: 1 } },
+      uniforms: { colorMap: { value: this.colour.texture }, normalMap: { value: this.normals.texture }, stencil: { value: new THREE.Vector2() }, gamma: { value: 1 }, edlStep: { value: new THREE.Vector2() }, edl: { value: 0 } },
       vertexShader: composeVertex,
       fragmentShader: composeFragment,
       defines: this.bytes ? { RS_BYTES: 1 } : {},
@@ -107,9 +133,10 @@ export class RadiancePass {
   }
 
   /** Draws `scene` through `camera` on the canvas, in the renderer's viewport (and scissor),
-   * with screen-space Radiance Scaling of enhancement `gamma`; `width` × `height` is the
-   * viewport's size in device pixels (default: the whole drawing buffer). */
-  render(scene: THREE.Scene, camera: THREE.Camera, gamma: number, width?: number, height?: number): void {
+   * with screen-space Radiance Scaling of enhancement `gamma` (0: none) and eye-dome lighting
+   * of strength `edl` (0: none); `width` × `height` is the viewport's size in device pixels
+   * (default: the whole drawing buffer). */
+  render(scene: THREE.Scene, camera: THREE.Camera, gamma: number, width?: number, height?: number, edl = 0): void {
     const r = this.renderer;
     const size = r.getDrawingBufferSize(new THREE.Vector2());
     const w = Math.max(1, width ?? size.x), h = Math.max(1, height ?? size.y);
@@ -147,6 +174,8 @@ export class RadiancePass {
     r.setRenderTarget(null);
     this.material.uniforms.stencil.value.set(RS_RADIUS_PX / w, RS_RADIUS_PX / h);
     this.material.uniforms.gamma.value = gamma;
+    this.material.uniforms.edlStep.value.set(EDL_RADIUS_PX / w, EDL_RADIUS_PX / h);
+    this.material.uniforms.edl.value = edl;
     r.render(this.quadScene, this.quadCamera);
   }
 

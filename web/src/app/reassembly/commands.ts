@@ -59,6 +59,7 @@ export type ReassemblyCommand =
   | { type: 'view/similar'; similar: SimilarQuery | null }
   /** Radiance Scaling: fields left out keep their value. */
   | ({ type: 'view/radiance' } & Partial<RadianceScaling>)
+  | { type: 'view/eye-dome'; on: boolean }
   /** The tangible mode (direct.ts): on or off; a move of B by a world rigid motion; the clutch; let go; the magnet's answer; "Accept snap". */
   | { type: 'direct/toggle'; on: boolean }
   /** `hand` 1: the second hand turns A (default 0: B moves). */
@@ -187,6 +188,8 @@ function reduceInner(state: ReassemblyState, cmd: ReassemblyCommand): Reassembly
     }
     case 'view/similar':
       return cmd.similar === state.similar ? state : { ...state, similar: cmd.similar };
+    case 'view/eye-dome':
+      return cmd.on === state.eyeDome ? state : { ...state, eyeDome: cmd.on };
     case 'view/radiance': {
       const radianceScaling = changeRadiance(state.radianceScaling, cmd);
       return radianceScaling === state.radianceScaling ? state : { ...state, radianceScaling };

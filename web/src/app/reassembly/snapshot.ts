@@ -61,6 +61,7 @@ export interface ReassemblySnapshot {
   curvature: { on: boolean; scale: number };
   similar: SimilarQuery | null;
   radianceScaling: RadianceScaling;
+  eyeDome: boolean;
   cameras: Record<PaneView, CameraState>;
   /** The tangible mode: `handPose` and the preview's `transform` are B into A's frame (row-major
    * 4×4); `clutch` true while engaged; `behind`: hand poses moved since the preview's. */
@@ -142,6 +143,7 @@ export function reassemblySnapshot(state: ReassemblyState): ReassemblySnapshot {
     curvature: { on: state.curvature.on, scale: state.curvature.scale },
     similar: state.similar,
     radianceScaling: state.radianceScaling,
+    eyeDome: state.eyeDome,
     cameras: state.cameras,
     direct: {
       on: state.direct.on,

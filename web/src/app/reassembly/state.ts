@@ -72,6 +72,8 @@ export interface ReassemblyState {
   /** Detail enhancement of the shading (app/radiance.ts); 'object' mode reads κ·t at the
    * curvature scale. */
   radianceScaling: RadianceScaling;
+  /** Eye-dome lighting: edges outlined by depth in every pane (render/radiance-pass.ts). */
+  eyeDome: boolean;
   /** The tangible mode in the result pane (direct.ts). */
   direct: DirectState;
   /** Result latencies (ms) measured so far, the latest last (at most LATENCY_SAMPLES). */
@@ -137,6 +139,7 @@ export function initialReassembly(): ReassemblyState {
     curvature: { on: false, scale: DEFAULT_CURVATURE_SCALE },
     similar: null,
     radianceScaling: initialRadiance(),
+    eyeDome: false,
     direct: initialDirect(),
     latencies: [],
     superseded: 0,

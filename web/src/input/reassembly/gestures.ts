@@ -355,6 +355,7 @@ export function attachToolbar(buttons: Record<string, HTMLButtonElement>, store:
     ['transparent', () => d({ type: 'view/transparent', on: !store.getState().transparent })],
     ['training', () => d({ type: 'view/training', on: !store.getState().training })],
     ['curvature', () => d({ type: 'view/curvature', on: !store.getState().curvature.on })],
+    ['eyeDome', () => d({ type: 'view/eye-dome', on: !store.getState().eyeDome })],
     ['clearSimilar', () => d({ type: 'view/similar', similar: null })],
     ['nextAlternative', () => d({ type: 'result/next-alternative' })],
     ['direct', () => d({ type: 'direct/toggle', on: !store.getState().direct.on })],

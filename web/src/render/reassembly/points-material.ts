@@ -86,6 +86,7 @@ varying float vScale;
 varying float vHalf;
 ${GLSL_NORMAL_PASS_OUTPUT}
 void main() {
+  float depth = vDepth;
   #ifdef ROUND
   vec2 c = 2.0 * gl_PointCoord - 1.0;
   // The disc lies in the point's tangent plane: the sprite's pixel at c (view x right, y up)
@@ -99,10 +100,11 @@ void main() {
   float nz = vNormal.z >= 0.0 ? max(vNormal.z, 0.25) : min(vNormal.z, -0.25);
   float z = -vDepth - vHalf * (vNormal.x * c.x + vNormal.y * c.y) / nz;
   gl_FragDepth = 0.5 * (projectionMatrix[2][2] * z + projectionMatrix[3][2]) / -z + 0.5;
+  depth = -z;
   #endif
   // the screen-space Radiance Scaling's normal pass (render/radiance-pass.ts)
   if (rsPass > 0.5) {
-    gl_FragColor = rsNormalOutput(vNormal, vShade, vDepth);
+    gl_FragColor = rsNormalOutput(vNormal, vShade, depth);
     return;
   }
   gl_FragColor = vec4((vUseColor > 0.5 ? vColor : tint) * vShade * vScale, opacity);

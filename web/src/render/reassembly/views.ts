@@ -158,14 +158,15 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
     const moving = view.movingUntil > performance.now();
     const lighter = lighten(view, moving ? Math.min(MOVING_POINTS, budget) : budget);
     const rs = s.radianceScaling;
-    if (!rs.on || rs.mode !== 'screen') renderer.render(view.scene, view.camera);
+    const screen = rs.on && rs.mode === 'screen';
+    if (!screen && !s.eyeDome) renderer.render(view.scene, view.camera);
     else {
       let pass = radiance.get(view.name);
       if (!pass) {
         pass = new RadiancePass(renderer);
         radiance.set(view.name, pass);
       }
-      pass.render(view.scene, view.camera, rs.strength, target.width, target.height);
+      pass.render(view.scene, view.camera, screen ? rs.strength : 0, target.width, target.height, s.eyeDome ? 1 : 0);
     }
     frames.drew(view.name, pointsDrawn(view), moving && lighter.length > 0);
     // back to rest: picking and the next still frame see every drawn point
@@ -256,7 +257,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
     // (recording a result's latency changes nothing drawn)
     const resultChanged = s.result !== prev.result && !(s.result && prev.result && s.result.input === prev.result.input && s.result.transform === prev.result.transform);
     if (shared || s.doc.panes !== prev.doc.panes || resultChanged || s.cameras.result !== prev.cameras.result || s.transparent !== prev.transparent) request('result');
-    if (s.curvature.on !== prev.curvature.on || s.radianceScaling !== prev.radianceScaling) request('left', 'right', 'result');
+    if (s.curvature.on !== prev.curvature.on || s.radianceScaling !== prev.radianceScaling || s.eyeDome !== prev.eyeDome) request('left', 'right', 'result');
     if (s.direct !== prev.direct) request('result');
   });
   const moved = () => {

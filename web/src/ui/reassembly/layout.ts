@@ -60,7 +60,7 @@ export interface ReassemblyLayout {
   dispose(): void;
 }
 
-export type ButtonName = 'open' | 'demo' | 'undo' | 'redo' | 'validate' | 'deletePair' | 'ungroup' | 'remove' | 'transparent' | 'training' | 'curvature' | 'clearSimilar' | 'export' | 'direct' | 'acceptSnap' | 'clutch' | 'pairPhone' | 'nextAlternative';
+export type ButtonName = 'open' | 'demo' | 'undo' | 'redo' | 'validate' | 'deletePair' | 'ungroup' | 'remove' | 'transparent' | 'training' | 'curvature' | 'eyeDome' | 'clearSimilar' | 'export' | 'direct' | 'acceptSnap' | 'clutch' | 'pairPhone' | 'nextAlternative';
 
 /** The files the page opens (the file input's accept list). */
 export const FRAGMENT_FILES = '.ply,.obj,.stl,.xyz,.txt,.pts,.asc,.xyzn,.xyzrgb,.csv';
@@ -81,6 +81,7 @@ const BUTTONS: { name: ButtonName; label: string; title: string; toggle?: boolea
   { name: 'transparent', label: 'Semi-transparent', title: 'Show the result semi-transparent', toggle: true },
   { name: 'training', label: 'Training', title: 'Show the error against the reference assembly', toggle: true },
   { name: 'curvature', label: 'Curvature', title: 'Colour the fragments by curvature (GLS κ·t) at the chosen scale', toggle: true },
+  { name: 'eyeDome', label: 'Eye-dome lighting', title: 'Outline edges by depth (eye-dome lighting): rims, overlaps and the steps of a break', toggle: true },
   { name: 'clearSimilar', label: 'Clear similar', title: 'Clear the points highlighted by the similarity query (long-press a fragment’s surface to run one)' },
   { name: 'nextAlternative', label: 'Next alternative', title: 'Show the next of the verified alternative poses (when the match is uncertain, look at each)' },
   { name: 'direct', label: 'Direct', title: 'Move B by hand in the result pane (drag, twist, two-finger drag, pinch; mouse: drag, shift-drag, wheel); it snaps where it fits', toggle: true },
@@ -306,6 +307,7 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
     buttons.training.setAttribute('aria-pressed', String(s.training));
     buttons.export.disabled = s.status !== 'ready';
     buttons.curvature.setAttribute('aria-pressed', String(s.curvature.on));
+    buttons.eyeDome.setAttribute('aria-pressed', String(s.eyeDome));
     buttons.clearSimilar.hidden = s.similar === null;
     const d = s.direct;
     buttons.direct.setAttribute('aria-pressed', String(d.on));
@@ -366,6 +368,7 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
       s.training !== prev.training ||
       s.curvature !== prev.curvature ||
       s.radianceScaling !== prev.radianceScaling ||
+      s.eyeDome !== prev.eyeDome ||
       s.similar !== prev.similar ||
       s.direct !== prev.direct ||
       s.past !== prev.past
