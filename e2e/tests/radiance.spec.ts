@@ -73,18 +73,25 @@ async function strengths(page: Page, target: Locator, mode: Radiance['mode'], ra
   expect(difference(await picture(target), off)).toBeLessThan(0.05);
 }
 
+/** The demo with its first two fragments in the panes, drawn with their splat radii, the pane
+ * labels hidden (pictures of the left pane follow). */
+async function demoPair(page: Page): Promise<{ app: ReassemblyPage; a: string; b: string }> {
+  const app = new ReassemblyPage(page);
+  await app.goto();
+  await app.ready();
+  const s = await app.state();
+  const [a, b] = [s.fragments[0].id, s.fragments[1].id];
+  await app.assignByTap(a, b);
+  await app.until((x) => x.splatRadii.includes(a) && x.splatRadii.includes(b), 'the splat radii', 60_000);
+  await page.addStyleTag({ content: '.pane-label, .pane-hint { visibility: hidden; }' });
+  await app.frames(3);
+  return { app, a, b };
+}
+
 for (const mode of ['object', 'screen'] as const) {
   test(`Radiance scaling on the reassembly page (${mode} space)`, async ({ page }, info) => {
     test.setTimeout(180_000);
-    const app = new ReassemblyPage(page);
-    await app.goto();
-    await app.ready();
-    const s = await app.state();
-    const [a, b] = [s.fragments[0].id, s.fragments[1].id];
-    await app.assignByTap(a, b);
-    await app.until((x) => x.splatRadii.includes(a) && x.splatRadii.includes(b), 'the splat radii', 60_000);
-    await page.addStyleTag({ content: '.pane-label, .pane-hint { visibility: hidden; }' });
-    await app.frames(3);
+    const { app, a } = await demoPair(page);
     // the views draw in the animation frame after a change
     const settle = async () => {
       const x = await app.state();
@@ -123,15 +130,7 @@ for (const mode of ['object', 'screen'] as const) {
 
 test('Eye-dome lighting on the reassembly page outlines edges by depth', async ({ page }, info) => {
   test.setTimeout(180_000);
-  const app = new ReassemblyPage(page);
-  await app.goto();
-  await app.ready();
-  const s = await app.state();
-  const [a, b] = [s.fragments[0].id, s.fragments[1].id];
-  await app.assignByTap(a, b);
-  await app.until((x) => x.splatRadii.includes(a) && x.splatRadii.includes(b), 'the splat radii', 60_000);
-  await page.addStyleTag({ content: '.pane-label, .pane-hint { visibility: hidden; }' });
-  await app.frames(3);
+  const { app } = await demoPair(page);
   const pane = page.locator('[data-view="left"] canvas');
   const off = await picture(pane);
   const button = page.getByRole('button', { name: 'Eye-dome lighting' });

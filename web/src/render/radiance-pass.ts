@@ -134,9 +134,10 @@ export class RadiancePass {
 
   /** Draws `scene` through `camera` on the canvas, in the renderer's viewport (and scissor),
    * with screen-space Radiance Scaling of enhancement `gamma` (0: none) and eye-dome lighting
-   * of strength `edl` (0: none); `width` × `height` is the viewport's size in device pixels
-   * (default: the whole drawing buffer). */
-  render(scene: THREE.Scene, camera: THREE.Camera, gamma: number, width?: number, height?: number, edl = 0): void {
+   * of strength `edl` (0: none, the default); `width` × `height` is the viewport's size in
+   * device pixels (default: the whole drawing buffer). */
+  render(scene: THREE.Scene, camera: THREE.Camera, o: { gamma: number; edl?: number; width?: number; height?: number }): void {
+    const { gamma, edl = 0, width, height } = o;
     const r = this.renderer;
     const size = r.getDrawingBufferSize(new THREE.Vector2());
     const w = Math.max(1, width ?? size.x), h = Math.max(1, height ?? size.y);

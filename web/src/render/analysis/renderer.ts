@@ -182,7 +182,7 @@ export function createView(canvas: HTMLCanvasElement, store: AnalysisStore, scen
       return;
     }
     radiance ??= new RadiancePass(renderer);
-    radiance.render(root, camera, rs.strength);
+    radiance.render(root, camera, { gamma: rs.strength });
   }
 
   function syncOverlay(state: AppState): void {

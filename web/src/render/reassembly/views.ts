@@ -166,7 +166,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
         pass = new RadiancePass(renderer);
         radiance.set(view.name, pass);
       }
-      pass.render(view.scene, view.camera, screen ? rs.strength : 0, target.width, target.height, s.eyeDome ? 1 : 0);
+      pass.render(view.scene, view.camera, { gamma: screen ? rs.strength : 0, edl: s.eyeDome ? 1 : 0, width: target.width, height: target.height });
     }
     frames.drew(view.name, pointsDrawn(view), moving && lighter.length > 0);
     // back to rest: picking and the next still frame see every drawn point
