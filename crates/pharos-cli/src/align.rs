@@ -5,7 +5,8 @@ use crate::error::{CliError, CliResult};
 use crate::input::read_cloud;
 use pharos_formats::Cloud;
 use pharos_registration::{
-    align, align_verified, Fragment, IcpParams, Minimizer, Tap, DEFAULT_MAX_POINTS,
+    align, align_continuity, align_verified, Fragment, IcpParams, LineMark, Marks, Minimizer,
+    SkinMark, Tap, DEFAULT_MAX_POINTS,
 };
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -72,6 +73,13 @@ pub struct Tuning {
     /// start, no verification.
     #[arg(long)]
     pub starts: Option<usize>,
+    /// Align eroded pieces whose breaks no longer touch: the pairs' JSON's "continuity" marks
+    /// (`{"skin": [[ia…], [ib…]], "lines": [[[ia…], [ib…]], …]}`, 0-based indices of the
+    /// marked skin and of each drawn line on A and B) made continuous across the gap, the break
+    /// faces kept parallel, the taps close (pharos_registration::continuity), instead of the
+    /// contact ICP. The output then also has "continuity" (each term's RMS, the faces' gap).
+    #[arg(long)]
+    pub continuity: bool,
 }
 
 #[derive(clap::Args)]
@@ -233,6 +241,86 @@ pub fn parse_pairs(text: &str, origin: &str) -> Result<Vec<(usize, usize)>, CliE
         .collect()
 }
 
+/// The continuity marks of a pairs JSON: index lists on A and B for the skin and each line.
+#[derive(Debug, Default, PartialEq)]
+pub struct MarkIndices {
+    pub skin: Option<(Vec<usize>, Vec<usize>)>,
+    pub lines: Vec<(Vec<usize>, Vec<usize>)>,
+}
+
+/// `continuity` of a pairs JSON (absent: no marks).
+pub fn parse_marks(text: &str, origin: &str) -> Result<MarkIndices, CliError> {
+    let v: Value = serde_json::from_str(text)
+        .map_err(|e| CliError::input(format!("{origin}: not JSON: {e}")))?;
+    let Some(c) = v.get("continuity") else { return Ok(MarkIndices::default()) };
+    let list = |x: &Value, what: &str| -> Result<Vec<usize>, CliError> {
+        let bad = || {
+            CliError::input(format!(
+                "{origin}: continuity {what}: expected an array of point indices"
+            ))
+        };
+        x.as_array()
+            .ok_or_else(bad)?
+            .iter()
+            .map(|i| {
+                i.as_u64().filter(|&i| i <= u32::MAX as u64).map(|i| i as usize).ok_or_else(bad)
+            })
+            .collect()
+    };
+    let side_pair = |x: &Value, what: &str| -> Result<(Vec<usize>, Vec<usize>), CliError> {
+        match x.as_array().map(|a| a.as_slice()) {
+            Some([a, b]) => Ok((list(a, what)?, list(b, what)?)),
+            _ => Err(CliError::input(format!(
+                "{origin}: continuity {what}: expected [[on A…], [on B…]]"
+            ))),
+        }
+    };
+    let skin = c.get("skin").map(|x| side_pair(x, "skin")).transpose()?;
+    let lines = match c.get("lines") {
+        None => Vec::new(),
+        Some(Value::Array(ls)) => ls
+            .iter()
+            .enumerate()
+            .map(|(k, l)| side_pair(l, &format!("line {k}")))
+            .collect::<Result<_, _>>()?,
+        Some(_) => {
+            return Err(CliError::input(format!(
+                "{origin}: continuity lines: expected an array of lines"
+            )))
+        }
+    };
+    Ok(MarkIndices { skin, lines })
+}
+
+/// The marks' points, read from the clouds; an index out of range is an input error.
+fn marks_of(m: &MarkIndices, ca: &Cloud, cb: &Cloud) -> Result<Marks, CliError> {
+    let check = |ids: &[usize], c: &Cloud, side: &str| match ids.iter().find(|&&i| i >= c.len()) {
+        Some(i) => Err(CliError::input(format!(
+            "continuity: index {i} is out of range for {side} ({} points)",
+            c.len()
+        ))),
+        None => Ok(()),
+    };
+    let oriented = |ids: &[usize], c: &Cloud| -> Vec<([f64; 3], [f64; 3])> {
+        ids.iter().filter_map(|&i| normal(c, i).map(|n| (point(c, i), n))).collect()
+    };
+    let mut marks = Marks::default();
+    if let Some((a, b)) = &m.skin {
+        check(a, ca, "A")?;
+        check(b, cb, "B")?;
+        marks.skins.push(SkinMark { a: oriented(a, ca), b: oriented(b, cb) });
+    }
+    for (a, b) in &m.lines {
+        check(a, ca, "A")?;
+        check(b, cb, "B")?;
+        marks.lines.push(LineMark {
+            a: a.iter().map(|&i| point(ca, i)).collect(),
+            b: b.iter().map(|&i| point(cb, i)).collect(),
+        });
+    }
+    Ok(marks)
+}
+
 fn point(c: &Cloud, i: usize) -> [f64; 3] {
     [c.positions[3 * i], c.positions[3 * i + 1], c.positions[3 * i + 2]]
 }
@@ -259,7 +347,8 @@ struct Outcome {
     pairs_used: usize,
     ms: f64,
     prepare_ms: f64,
-    /// With --starts: {"verification": {contact, penetration, score}, "uncertain", "alternatives"}.
+    /// With --starts: {"verification": {contact, penetration, score}, "uncertain", "alternatives"};
+    /// with --continuity: {"continuity": {…}}.
     verified: Option<Value>,
 }
 
@@ -282,6 +371,7 @@ fn align_files(
     a: &Path,
     b: &Path,
     pairs: &[(usize, usize)],
+    marks: &MarkIndices,
     tuning: &Tuning,
 ) -> Result<Outcome, CliError> {
     let t0 = Instant::now();
@@ -316,6 +406,21 @@ fn align_files(
     let params = tuning.params(&fa, &fb);
     let t1 = Instant::now();
     let pairs_error = |e| CliError::input(format!("pairs: {e}"));
+    if tuning.continuity {
+        let marks = marks_of(marks, &ca, &cb)?;
+        let c = align_continuity(&taps, &marks, Some((&fa, &fb)), fa.diag.max(fb.diag), None)
+            .map_err(pairs_error)?;
+        let extra = json!({"continuity": {"tap_rms": c.tap_rms, "skin_rms": c.skin_rms, "line_rms": c.line_rms, "face_gap": c.face_gap, "face_rms": c.face_rms, "face_pairs": c.face_pairs, "marks_used": c.marks_used}});
+        return Ok(Outcome {
+            verified: Some(extra),
+            transform: c.pose.to_rows(),
+            rms: c.face_rms * fa.diag.max(fb.diag),
+            iterations: c.iterations,
+            pairs_used: c.face_pairs,
+            ms: t1.elapsed().as_secs_f64() * 1e3,
+            prepare_ms,
+        });
+    }
     let (r, verified) = match tuning.starts {
         None => (align(&fa, &fb, &taps, Some(&params)).map_err(pairs_error)?, None),
         Some(n) => {
@@ -352,8 +457,10 @@ pub fn run(a: Args) -> CliResult {
     a.tuning.validate()?;
     let text = std::fs::read_to_string(&a.pairs)
         .map_err(|e| CliError::input(format!("{}: cannot read: {e}", a.pairs.display())))?;
-    let pairs = parse_pairs(&text, &a.pairs.display().to_string())?;
-    let o = align_files(&a.a, &a.b, &pairs, &a.tuning)?;
+    let origin = a.pairs.display().to_string();
+    let pairs = parse_pairs(&text, &origin)?;
+    let marks = parse_marks(&text, &origin)?;
+    let o = align_files(&a.a, &a.b, &pairs, &marks, &a.tuning)?;
     write_json(&a.out, &o.json("transform"))
 }
 
@@ -414,8 +521,11 @@ pub fn run_cases(a: CasesArgs) -> CliResult {
         let file = |key: &str, default: &str| {
             dir.join(v.get(key).and_then(Value::as_str).unwrap_or(default))
         };
-        let result = parse_pairs(&text, &case_json.display().to_string()).and_then(|pairs| {
-            align_files(&file("fragA", "fragA.ply"), &file("fragB", "fragB.ply"), &pairs, &a.tuning)
+        let origin = case_json.display().to_string();
+        let result = parse_pairs(&text, &origin).and_then(|pairs| {
+            let marks = parse_marks(&text, &origin)?;
+            let (fa, fb) = (file("fragA", "fragA.ply"), file("fragB", "fragB.ply"));
+            align_files(&fa, &fb, &pairs, &marks, &a.tuning)
         });
         match result {
             Ok(o) => {

@@ -290,3 +290,48 @@ fn d_t_as_a_share_of_the_diagonal_is_the_same_threshold_in_units() {
     let units = run(&["--dT", &format!("{dt}"), "--minimizer", "point"], "units.json");
     assert_eq!(frac["transform"], units["transform"]);
 }
+
+#[test]
+fn continuity_reads_the_marks_and_reports_its_terms() {
+    let case_dir = sample().join("easy_column_01");
+    let case: Value =
+        serde_json::from_str(&std::fs::read_to_string(case_dir.join("case.json")).unwrap())
+            .unwrap();
+    let (a, b) = (case_dir.join("fragA.ply"), case_dir.join("fragB.ply"));
+    let d = tmp("continuity");
+    let out = d.join("out.json");
+    let with = |name: &str, continuity: Value| {
+        let mut c = case.clone();
+        c["continuity"] = continuity;
+        let p = d.join(name);
+        std::fs::write(&p, c.to_string()).unwrap();
+        p
+    };
+    // the taps' own points as a "line" on each side: enough points, all in range
+    let ia: Vec<u64> =
+        case["pairs"].as_array().unwrap().iter().map(|p| p[0].as_u64().unwrap()).collect();
+    let ib: Vec<u64> =
+        case["pairs"].as_array().unwrap().iter().map(|p| p[1].as_u64().unwrap()).collect();
+    let good = with("good.json", serde_json::json!({"lines": [[ia, ib]]}));
+    let o = pharos(&["align", s(&a), s(&b), "--pairs", s(&good), "--out", s(&out), "--continuity"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let c = &v["continuity"];
+    assert_eq!(c["marks_used"], 1, "{c}");
+    assert!(c["face_pairs"].as_u64().unwrap() > 0, "{c}");
+    for k in ["tap_rms", "line_rms", "face_gap", "face_rms"] {
+        assert!(c[k].as_f64().is_some_and(f64::is_finite), "{k}: {c}");
+    }
+    let t: Vec<Vec<f64>> = serde_json::from_value(v["transform"].clone()).unwrap();
+    assert!(t.iter().flatten().all(|x| x.is_finite()));
+    let bad = with("range.json", serde_json::json!({"skin": [[0, 1, 2, 3], [0, 99999999]]}));
+    assert_input_error(
+        &pharos(&["align", s(&a), s(&b), "--pairs", s(&bad), "--out", s(&out), "--continuity"]),
+        "mark index out of range",
+    );
+    let shape = with("shape.json", serde_json::json!({"lines": [[1, 2, 3]]}));
+    assert_input_error(
+        &pharos(&["align", s(&a), s(&b), "--pairs", s(&shape), "--out", s(&out), "--continuity"]),
+        "a line that is not [[on A], [on B]]",
+    );
+}

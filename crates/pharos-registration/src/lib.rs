@@ -9,6 +9,7 @@
 //!   1–2 pair case solved with the normals at the taps.
 //! - [`sphere_tree`]: kd-tree with a bounding sphere per node: nearest neighbour and
 //!   hierarchy-vs-hierarchy contact detection.
+//! - [`continuity`]: continuity constraints for eroded pieces (marked skin, drawn lines).
 //! - [`downsample`]: voxel-grid downsampling for matching.
 //! - [`fragment`]: a fragment prepared for matching (points, normals, tree, size figures).
 //! - [`weights`]: the smooth pair weights `f_d`, `f_n`, `B(d, c, α)`.
@@ -34,6 +35,7 @@
 //! - `o_T` = 0.7, `α` = 0.8.
 //! - Known failure: a thin-walled part (the amphora of the ladder): its coarse-stage optimum is
 //!   biased at large `d_T`, and its fine basin is narrow.
+pub mod continuity;
 pub mod downsample;
 pub mod fragment;
 pub mod horn;
@@ -46,6 +48,7 @@ pub mod sphere_tree;
 pub mod verify;
 pub mod weights;
 
+pub use continuity::{align_continuity, Continuity, LineMark, Marks, SkinMark};
 pub use fragment::{Fragment, FragmentError, DEFAULT_MAX_POINTS};
 pub use horn::{horn, pose_from_taps, PairsError, PairsMethod, PairsPose, Tap};
 pub use hypotheses::{align_verified, Verified};
