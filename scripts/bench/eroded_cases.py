@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Eroded benchmark cases: two pieces of a real scan whose break surfaces no longer touch.
 
-Usage: python3 scripts/bench/eroded_cases.py OUT_DIR [--draws 8] [--gap 0.015] [--sources bunny,Pot]
+Usage: python3 scripts/bench/eroded_cases.py OUT_DIR [--draws 8] [--gap 0.01] [--lines 1]
+                                              [--sources bunny,Pot]
 then:  target/release/pharos align-cases OUT_DIR --out est.json [--continuity]
        python3 ../shared/bench/reassembly/score.py OUT_DIR est.json
 (`bash scripts/bench/eroded.sh` does all of it, with and without the constraints.)
@@ -22,12 +23,15 @@ depth are removed). `params.contact_at_truth` (B's points within 2 spacings of A
 solution) says that nothing touches.
 
 Continuity marks (what the user draws in the app), under `continuity` in case.json:
-- skin: a patch of the outer skin around one rim point (skin points within 8 % of the
-  diagonal of the other piece and 10 % of that point, normals within 60° of the skin's
+- skin: a patch of the outer skin around one rim point (skin points within 6 % of the
+  diagonal of the other piece and 8 % of that point, normals within 60° of the skin's
   normal there: one surface, not a thin wall's other side), on both pieces;
-- lines: one feature line crossing the gap (a painted band's edge): the skin points of that
-  patch within 1.5 point spacings of a plane through the rim point that holds the break's
-  mean normal, on both pieces.
+- lines: one feature line crossing the gap (a painted band's edge): the skin points (within
+  15 % of the diagonal of the rim point and of the other piece, normals as the patch's)
+  within 1.5 point spacings of a plane through the rim point that holds the break's mean
+  normal and the skin's normal there (turned by up to 30° about the latter), the branch
+  through the rim point (steps of at most 6 spacings), on both pieces; with --lines N, N − 1
+  more through rim points 4-8 % of the diagonal away.
 Indices are 0-based into fragA.ply / fragB.ply. `continuity` is read by `pharos align-cases
 --continuity`; score.py ignores it.
 
@@ -52,8 +56,9 @@ from real_fracture_cases import (SHARED, apply, load_pair, random_rotation, rigi
 from score import read_ply_points  # noqa: E402  (on the path through real_fracture_cases)
 
 sys.path.insert(0, os.path.join(SHARED, 'bench', 'reassembly'))
-SKIN_BAND = 0.08     # skin within this share of the diagonal of the other piece
-PATCH_RADIUS = 0.10  # ... and of the patch's rim point
+SKIN_BAND = 0.06     # skin within this share of the diagonal of the other piece
+PATCH_RADIUS = 0.08  # ... and of the patch's rim point
+LINE_REACH = 0.15    # a line's points: within this share of the diagonal of both
 TAP_NOISE = 0.03
 
 
@@ -106,22 +111,40 @@ def erode(rng, P, N, Q, NQ, diag, gap):
 
 def skin_patch(P, N, face, Qorig, diag, centre, ref_normal, spacing, plane_normal):
     """Skin of the patch around `centre` (one surface: normals within 60° of `ref_normal`, so
-    a thin wall's other side is not in it) and the line (its points near the plane through
-    `centre` with normal `plane_normal`), as index arrays into P."""
+    a thin wall's other side is not in it) and the line (the skin's points near the plane
+    through `centre` with normal `plane_normal`, over a longer reach), as index arrays into P."""
     dq, _ = cKDTree(Qorig).query(P)
-    band = ((~face) & (dq < SKIN_BAND * diag) & (np.linalg.norm(P - centre, axis=1) < PATCH_RADIUS * diag)
-            & (N @ ref_normal > 0.5))
-    idx = np.nonzero(band)[0]
-    line = idx[np.abs((P[idx] - centre) @ plane_normal) < 1.5 * spacing]
-    return idx, line
+    near = np.linalg.norm(P - centre, axis=1)
+    skin = (~face) & (N @ ref_normal > 0.5)
+    idx = np.nonzero(skin & (dq < SKIN_BAND * diag) & (near < PATCH_RADIUS * diag))[0]
+    reach = np.nonzero(skin & (dq < LINE_REACH * diag) & (near < LINE_REACH * diag))[0]
+    line = reach[np.abs((P[reach] - centre) @ plane_normal) < 1.5 * spacing]
+    return idx, connected(P, line, centre, 6 * spacing)
+
+
+def connected(P, ids, centre, step):
+    """The points of `ids` reachable from the one nearest `centre` by steps of at most `step`
+    (one branch of a plane's section, as one stroke draws it)."""
+    if len(ids) == 0:
+        return ids
+    tree = cKDTree(P[ids])
+    seen = {int(np.argmin(np.linalg.norm(P[ids] - centre, axis=1)))}
+    todo = list(seen)
+    while todo:
+        for j in tree.query_ball_point(P[ids[todo.pop()]], step):
+            if j not in seen:
+                seen.add(j)
+                todo.append(j)
+    return ids[sorted(seen)]
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('out')
     ap.add_argument('--draws', type=int, default=8, help='cases per source (default 8)')
-    ap.add_argument('--gap', type=float, default=0.015, help='slab removed, share of the diagonal (0.015)')
+    ap.add_argument('--gap', type=float, default=0.01, help='slab removed, share of the diagonal (0.01)')
     ap.add_argument('--sources', default='bunny,Pot')
+    ap.add_argument('--lines', type=int, default=1, help='feature lines drawn across the gap (1)')
     a = ap.parse_args(argv)
     os.makedirs(a.out, exist_ok=True)
     sources = a.sources.split(',')
@@ -146,11 +169,34 @@ def main(argv=None):
             rim = fidx[dskin < 2 * spacing] if np.any(dskin < 2 * spacing) else fidx
             centre = EA[rim[rng.integers(len(rim))]]
             nf = unit(-ENA[fidx].mean(0, keepdims=True))[0]
-            pn = unit(np.cross(nf, rng.normal(size=3))[None])[0]
             skin_idx = np.nonzero(~faceA)[0]
             ref = ENA[skin_idx[np.argmin(np.linalg.norm(EA[skin_idx] - centre, axis=1))]]
+            # the line's plane holds the break's normal and the skin's normal (it crosses the gap
+            # square to the rim), turned by up to 30° about the skin's normal
+            pn = unit(np.cross(nf, ref)[None])[0]
+            turn = rng.uniform(-1, 1) * math.radians(30)
+            pn = pn * math.cos(turn) + np.cross(ref, pn) * math.sin(turn)
             skinA, lineA = skin_patch(EA, ENA, faceA, PBa, diag, centre, ref, spacing, pn)
             skinB, lineB = skin_patch(EB, ENB, faceB, PA, diag, centre, ref, spacing, pn)
+            lines = [[lineA.tolist(), lineB.tolist()]]
+            # more lines (--lines): through other rim points 4-8 % of the diagonal away on the
+            # same skin, drawn from their own generator so the first line's cases stay the same
+            extra = np.random.default_rng(seed + 7)
+            far = rim[(np.linalg.norm(EA[rim] - centre, axis=1) > 0.04 * diag)
+                      & (np.linalg.norm(EA[rim] - centre, axis=1) < 0.08 * diag)]
+            for _ in range(a.lines - 1):
+                if len(far) == 0:
+                    break
+                c2 = EA[far[extra.integers(len(far))]]
+                r2 = ENA[skin_idx[np.argmin(np.linalg.norm(EA[skin_idx] - c2, axis=1))]]
+                if r2 @ ref < 0.5:
+                    continue
+                p2 = unit(np.cross(nf, r2)[None])[0]
+                t2 = extra.uniform(-1, 1) * math.radians(30)
+                p2 = p2 * math.cos(t2) + np.cross(r2, p2) * math.sin(t2)
+                _, la = skin_patch(EA, ENA, faceA, PBa, diag, c2, ref, spacing, p2)
+                _, lb = skin_patch(EB, ENB, faceB, PA, diag, c2, ref, spacing, p2)
+                lines.append([la.tolist(), lb.tolist()])
             # B re-posed: M maps A's frame (B at the truth) to B's case frame
             R = random_rotation(rng)
             M = np.eye(4)
@@ -176,7 +222,7 @@ def main(argv=None):
                         pair_points=[[EA32[i].tolist(), PBc[j].tolist()] for i, j in zip(ia, ib)],
                         diag=diag, fragB_centroid=PBc.mean(0).tolist(),
                         continuity=dict(skin=[skinA.tolist(), skinB.tolist()],
-                                        lines=[[lineA.tolist(), lineB.tolist()]]),
+                                        lines=lines),
                         params=dict(difficulty='eroded', shape=name, seed=seed, gap=a.gap, gap_abs=gap,
                                     min_distance_at_truth=dmin, contact_at_truth=touching,
                                     blobs=dict(A=blobsA, B=blobsB), tap_noise=TAP_NOISE, n_pairs=n,
@@ -184,7 +230,7 @@ def main(argv=None):
             with open(os.path.join(cd, 'case.json'), 'w') as fh:
                 json.dump(case, fh, indent=1)
             print(f'{cid}: A {len(EA)} B {len(EB)} points; nearest B-A {dmin / diag * 100:.2f} % of diag, '
-                  f'touching {touching * 100:.2f} %; skin {len(skinA)}/{len(skinB)}, line {len(lineA)}/{len(lineB)}',
+                  f'touching {touching * 100:.2f} %; skin {len(skinA)}/{len(skinB)}, lines {[(len(x), len(y)) for x, y in lines]}',
                   flush=True)
 
 

@@ -2,8 +2,8 @@
 """The eroded benchmark's table: one row per method and source, from score.py's per-case CSVs.
 
 Usage: python3 scripts/bench/eroded_report.py OUT_DIR
-       (OUT_DIR as `bash scripts/bench/eroded.sh OUT_DIR` leaves it: per_case_<method>.csv and
-       est_<method>.json for the methods icp, starts7, continuity)
+       (OUT_DIR as `bash scripts/bench/eroded.sh OUT_DIR` leaves it: <method>.csv (score.py's
+       per-case errors) and <method>.json (the estimates) of scripts/bench/baselines.sh)
 """
 import csv
 import json
@@ -11,19 +11,20 @@ import os
 import statistics
 import sys
 
-METHODS = [('icp', 'pharos (contact ICP)'), ('starts7', 'pharos --starts 7'),
-           ('continuity', 'pharos --continuity')]
+METHODS = [('pharos', 'pharos (contact ICP)'), ('pharos-starts7', 'pharos --starts 7'),
+           ('thesis-icp', "the thesis's ICP"), ('open3d-p2l', 'Open3D point-to-plane'),
+           ('pharos-continuity', 'pharos --continuity')]
 
 
 def main(out):
     print('| method | source | cases | strict | loose | median rot ° | median trans % | median ms |')
     print('|---|---|---|---|---|---|---|---|')
     for m, label in METHODS:
-        path = os.path.join(out, f'per_case_{m}.csv')
+        path = os.path.join(out, f'{m}.csv')
         if not os.path.exists(path):
             continue
         rows = list(csv.DictReader(open(path)))
-        est = json.load(open(os.path.join(out, f'est_{m}.json')))
+        est = json.load(open(os.path.join(out, f'{m}.json')))
         for source in sorted({r['shape'] for r in rows}) + ['all']:
             rs = [r for r in rows if source in ('all', r['shape'])]
             n = len(rs)

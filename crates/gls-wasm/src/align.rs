@@ -12,7 +12,8 @@
 use gls_core::linalg::{dot, V3};
 use pharos_demo::reassembly_scene::{reassembly_fragment, FRAGMENTS};
 use pharos_registration::{
-    align_verified, snap, Fragment, IcpParams, PairsMethod, Rigid, Tap, DEFAULT_MAX_POINTS,
+    align_continuity, align_verified, snap, Fragment, IcpParams, LineMark, Marks, PairsMethod,
+    Rigid, SkinMark, Tap, DEFAULT_MAX_POINTS,
 };
 use std::collections::HashMap;
 use wasm_bindgen::prelude::*;
@@ -182,6 +183,43 @@ impl Aligner {
         Ok(h)
     }
 
+    /// Aligns eroded pieces whose breaks no longer touch (pharos_registration::continuity):
+    /// the marked skin and the drawn lines made continuous across the gap, the break faces
+    /// kept parallel, the taps close. `skin_a`, `skin_b`: 6 numbers per marked skin point
+    /// (`x y z nx ny nz`, each object's frame); `lines_a`, `lines_b`: 3 per line point, the
+    /// lines one after another, `line_counts`: 2 per line (its points on `a`, on `b`; the k-th
+    /// line of `a` continues into the k-th of `b`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn align_continuity(
+        &self,
+        a: &str,
+        b: &str,
+        taps: &[f64],
+        skin_a: &[f64],
+        skin_b: &[f64],
+        lines_a: &[f64],
+        lines_b: &[f64],
+        line_counts: &[u32],
+    ) -> Result<ContinuityResult, JsError> {
+        let (oa, ob) = self.pair(a, b)?;
+        let taps = parse_taps(taps)?;
+        let marks = parse_marks(skin_a, skin_b, lines_a, lines_b, line_counts)?;
+        let diag = oa.fragment.diag.max(ob.fragment.diag);
+        let c = align_continuity(&taps, &marks, Some((&oa.fragment, &ob.fragment)), diag, None)
+            .map_err(js)?;
+        Ok(ContinuityResult {
+            transform: c.pose.to_row_major().to_vec(),
+            tap_rms: c.tap_rms,
+            skin_rms: c.skin_rms,
+            line_rms: c.line_rms,
+            face_gap: c.face_gap,
+            face_rms: c.face_rms,
+            face_pairs: c.face_pairs,
+            marks_used: c.marks_used,
+            iterations: c.iterations,
+        })
+    }
+
     fn pair(&self, a: &str, b: &str) -> Result<(&Object, &Object), JsError> {
         let get = |k: &str| {
             self.objects.get(k).ok_or_else(|| JsError::new(&format!("no prepared object {k}")))
@@ -281,6 +319,109 @@ fn parse_taps(taps: &[f64]) -> Result<Vec<Tap>, JsError> {
             normal_b: normal(&c[9..12]),
         })
         .collect())
+}
+
+/// The continuity marks from their flat buffers ([`Aligner::align_continuity`]).
+fn parse_marks(
+    skin_a: &[f64],
+    skin_b: &[f64],
+    lines_a: &[f64],
+    lines_b: &[f64],
+    counts: &[u32],
+) -> Result<Marks, JsError> {
+    let oriented = |flat: &[f64], side: &str| -> Result<Vec<(V3, V3)>, JsError> {
+        if !flat.len().is_multiple_of(6) || flat.iter().any(|x| !x.is_finite()) {
+            return Err(JsError::new(&format!(
+                "skin on {side}: {} numbers are not whole finite points of 6",
+                flat.len()
+            )));
+        }
+        Ok(flat.chunks_exact(6).map(|c| ([c[0], c[1], c[2]], [c[3], c[4], c[5]])).collect())
+    };
+    let mut marks = Marks::default();
+    let (sa, sb) = (oriented(skin_a, "a")?, oriented(skin_b, "b")?);
+    if !sa.is_empty() || !sb.is_empty() {
+        marks.skins.push(SkinMark { a: sa, b: sb });
+    }
+    let total = |k: usize| counts.iter().skip(k).step_by(2).map(|&n| n as usize).sum::<usize>();
+    if !counts.len().is_multiple_of(2)
+        || 3 * total(0) != lines_a.len()
+        || 3 * total(1) != lines_b.len()
+        || lines_a.iter().chain(lines_b).any(|x| !x.is_finite())
+    {
+        return Err(JsError::new(&format!(
+            "lines: {} counts for {} and {} finite numbers (3 per point, 2 counts per line)",
+            counts.len(),
+            lines_a.len(),
+            lines_b.len()
+        )));
+    }
+    let (mut ia, mut ib) = (0, 0);
+    for c in counts.chunks_exact(2) {
+        let (na, nb) = (3 * c[0] as usize, 3 * c[1] as usize);
+        marks
+            .lines
+            .push(LineMark { a: to_v3(&lines_a[ia..ia + na]), b: to_v3(&lines_b[ib..ib + nb]) });
+        ia += na;
+        ib += nb;
+    }
+    Ok(marks)
+}
+
+/// The answer of [`Aligner::align_continuity`]: the pose (row-major 4×4, `b` into `a`) and
+/// what each term leaves at it (RMS in units of the larger diagonal; `face_gap`: the faces'
+/// mean gap, same unit).
+#[wasm_bindgen]
+pub struct ContinuityResult {
+    transform: Vec<f64>,
+    tap_rms: f64,
+    skin_rms: f64,
+    line_rms: f64,
+    face_gap: f64,
+    face_rms: f64,
+    face_pairs: usize,
+    marks_used: usize,
+    iterations: usize,
+}
+
+#[wasm_bindgen]
+impl ContinuityResult {
+    #[wasm_bindgen(getter)]
+    pub fn transform(&self) -> Vec<f64> {
+        self.transform.clone()
+    }
+    #[wasm_bindgen(getter)]
+    pub fn tap_rms(&self) -> f64 {
+        self.tap_rms
+    }
+    #[wasm_bindgen(getter)]
+    pub fn skin_rms(&self) -> f64 {
+        self.skin_rms
+    }
+    #[wasm_bindgen(getter)]
+    pub fn line_rms(&self) -> f64 {
+        self.line_rms
+    }
+    #[wasm_bindgen(getter)]
+    pub fn face_gap(&self) -> f64 {
+        self.face_gap
+    }
+    #[wasm_bindgen(getter)]
+    pub fn face_rms(&self) -> f64 {
+        self.face_rms
+    }
+    #[wasm_bindgen(getter)]
+    pub fn face_pairs(&self) -> usize {
+        self.face_pairs
+    }
+    #[wasm_bindgen(getter)]
+    pub fn marks_used(&self) -> usize {
+        self.marks_used
+    }
+    #[wasm_bindgen(getter)]
+    pub fn iterations(&self) -> usize {
+        self.iterations
+    }
 }
 
 /// The answer of [`Aligner::hypotheses`]: per pose (the winner first) its row-major 4×4 (16

@@ -8,32 +8,41 @@
 //! numerical derivatives; the shapes are refitted at every evaluation, so this is variable
 //! projection):
 //!
-//! `E(T) = Σ_taps |T b − a|² / σ_tap² + Σ_skins K · mean_side (d_i / σ_s)² + Σ_lines K · mean_side |e_i|² / σ_l²`
+//! `E(T) = Σ_taps |T b − a|² / σ_tap² + skins + lines + faces + inside`
 //!
 //! - skin: one oriented algebraic sphere `u_c + u_l·x + u_q |x|²` (Guennebaud & Gross, the GLS
 //!   fit with uniform weights) fitted to A's marked points and B's moved by `T` together;
-//!   `d_i = f(x_i) / |∇f(x_i)|` (the first-order distance to it) and `1 − n_i·∇f/|∇f|` (the
-//!   normals agree with it). A surface that continues smoothly across the gap is one sphere at
-//!   the scale of the patch.
+//!   residuals `d_i = f(x_i) / |∇f(x_i)|` (the first-order distance to it, over `σ_s`) and
+//!   `n_i − ∇f/|∇f|` (the normals agree with it, first order in the angle, over `σ_n`). A
+//!   surface that continues smoothly across the gap is one sphere at the scale of the patch.
 //! - line: one quadratic space curve fitted to both pieces' line points (parameter: the
 //!   abscissa along the lines' principal axis at the start; `y(s)`, `z(s)` of degree 2 across
-//!   it); `e_i` is the point's offset from the curve across the axis.
-//! - faces (when the fragments are given): pairs of B's points with the nearest point of A
-//!   within 6 % of the diagonal whose normal is opposed (as the ICP's gate, `o_T` = 0.7),
-//!   refound between rounds; the term is `Σ w_i ((T b_i − a_i)·n_a − g)²` with `g` the pairs'
-//!   weighted mean: the eroded faces stay parallel at one gap, whatever its width, and
-//!   Huber weights (at 2 σ) let the eroded blobs go.
-//! - Each side of each mark weighs the same whatever its point count (`mean_side`), as `K` = 32
-//!   observations; `σ_s = σ_l = 0.4 %` of the diagonal, `σ_tap = 3 %` (the taps' noise).
+//!   it); the residual is the point's offset from the curve across the axis, over `σ_l`.
+//! - faces (when the fragments are given): B's points paired with the nearest point of A
+//!   within 6 % of the diagonal whose normal is opposed (the ICP's gate, `o_T` = 0.7) and that
+//!   B's point is not more than 0.5 % behind (across a thin wall B's skin faces A's other
+//!   skin), refound in each of 6 rounds; residual `(T b_i − a_i)·n_a − g`, `g` the pairs'
+//!   weighted mean: the eroded faces stay parallel at one gap, whatever its width; Huber
+//!   weights at 2 σ about the median let the eroded blobs go.
+//! - inside: B's points behind the tangent plane of A's nearest point (within 3 %) by more
+//!   than 0.25 % of the diagonal are in A's material: the depth is a residual.
+//! - Each side of each term weighs the same whatever its point count, as `K` = 32
+//!   observations; `σ_tap` = 3 % of the diagonal (the taps' noise); `σ_s`, `σ_l` = 0.4 % of
+//!   the diagonal or 4 × the RMS each side's own fit leaves, whichever is larger, `σ_n` = 0.1
+//!   or 2 × its own fit's (a patch a sphere describes poorly, or a line no quadratic follows,
+//!   counts for less); faces and inside at 0.4 %.
+//! - Order: the marks and the taps first, then the rounds with the faces (their nearest
+//!   points are only right near the pose).
 //!
 //! What it cannot see: the width of the gap (nothing measures the missing material): moving
 //! B across it along the skin keeps the skin and the lines continuous and the faces parallel
-//! (exactly so on a thin wall), so the taps' pull, which closes the gap, decides it: the
-//! error there is about the gap's width. Sliding along what continues (a sphere's own
-//! rotations, a line's tangent) is held by the faces and the taps. With no marks and no
-//! fragments it is Horn on the taps.
-//! Fails (returns the tap pose's error) with fewer than three taps and no marks; a mark side
-//! with fewer than 4 points (skin) or 3 points (line) is ignored.
+//! (exactly so on a thin wall), so the taps' pull, which closes the gap, decides it, up to
+//! where B would enter A: the error there is about the gap's width. Sliding along what
+//! continues (a sphere's own rotations, a line's tangent) is held by the faces and the taps;
+//! on a thin wall the faces are narrow strips and hold little (BENCHMARKS.md "Eroded pieces":
+//! the real pot sherd is where this falls short). With no marks and no fragments it is Horn
+//! on the taps. Fails (the tap pose's error) with fewer than three taps and no normals; a mark
+//! side with fewer than 4 points (skin) or 3 points (line) is ignored.
 use crate::fragment::Fragment;
 use crate::horn::{pose_from_taps, PairsError, Tap};
 use crate::rigid::Rigid;
@@ -89,7 +98,17 @@ const SIGMA_TAP: f64 = 0.03;
 const SIGMA_NORMAL: f64 = 0.1;
 const FACE_SEARCH: f64 = 0.06;
 const FACE_POINTS: usize = 2000;
+const FACE_ROUNDS: usize = 6;
 const O_T: f64 = 0.7;
+/// A face pair whose B point is this far behind A's tangent plane (a share of the diagonal)
+/// is no pair: across a thin wall B's skin faces A's other skin.
+const FACE_BEHIND: f64 = 0.005;
+/// The inside test's reach and the depth it lets pass (shares of the diagonal).
+const INSIDE_SEARCH: f64 = 0.03;
+const INSIDE_TOLERANCE: f64 = 0.0025;
+/// A mark's σ is at least this many times the RMS its own sides' fits leave.
+const CALIBRATION: f64 = 4.0;
+const NORMAL_CALIBRATION: f64 = 2.0;
 
 /// A pair of the faces: B's point (B's frame), A's point and normal, its Huber weight.
 struct FacePair {
@@ -97,6 +116,20 @@ struct FacePair {
     a: V3,
     na: V3,
     w: f64,
+}
+
+/// B's points of a coarse level with A's nearest point (whatever its normal) at `pose`: the
+/// inside test (B's point behind A's nearest point's tangent plane is in A's material).
+fn inside_pairs(a: &Fragment, b: &Fragment, pose: &Rigid, diag: f64) -> Vec<FacePair> {
+    let (la, lb) = (a.level_near(FACE_POINTS), b.level_near(FACE_POINTS));
+    lb.tree
+        .points
+        .iter()
+        .filter_map(|pb| {
+            let (j, _) = la.tree.nearest(&pose.apply(pb), INSIDE_SEARCH * diag)?;
+            Some(FacePair { b: *pb, a: la.tree.points[j], na: la.normals[j], w: 1.0 })
+        })
+        .collect()
 }
 
 /// B's points of a coarse level paired with A's nearest opposed point at `pose`.
@@ -108,7 +141,10 @@ fn face_pairs(a: &Fragment, b: &Fragment, pose: &Rigid, diag: f64) -> Vec<FacePa
         let n = pose.rotate(nb);
         let hit = la.tree.nearest_where(&q, FACE_SEARCH * diag, |j| dot(&la.normals[j], &n) < -O_T);
         if let Some((j, _)) = hit {
-            out.push(FacePair { b: *pb, a: la.tree.points[j], na: la.normals[j], w: 1.0 });
+            let (a, na) = (la.tree.points[j], la.normals[j]);
+            if dot(&sub(&q, &a), &na) > -FACE_BEHIND * diag {
+                out.push(FacePair { b: *pb, a, na, w: 1.0 });
+            }
         }
     }
     out
@@ -156,6 +192,12 @@ fn line_frame(pts: &[V3]) -> (V3, [V3; 3]) {
     (c, [col(order[0]), col(order[1]), col(order[2])])
 }
 
+/// `p` in a line's frame (origin, axes).
+fn local(p: &V3, origin: &V3, axes: &[V3; 3]) -> [f64; 3] {
+    let d = sub(p, origin);
+    [dot(&d, &axes[0]), dot(&d, &axes[1]), dot(&d, &axes[2])]
+}
+
 /// Weighted least-squares quadratics `y(s)`, `z(s)`; returns the coefficients.
 fn fit_curve(pts: &[([f64; 3], f64)]) -> Option<([f64; 3], [f64; 3])> {
     let mut m = [[0.0; 3]; 3];
@@ -173,11 +215,56 @@ fn fit_curve(pts: &[([f64; 3], f64)]) -> Option<([f64; 3], [f64; 3])> {
     Some((solve(&m, &by)?, solve(&m, &bz)?))
 }
 
+/// Each point's first-order distance to the sphere fitted to them all, and `n − ∇f/|∇f|`
+/// (first order in the angle between its normal and the sphere's).
+fn sphere_residuals(pts: &[(V3, V3, f64)]) -> Option<Vec<(f64, V3)>> {
+    let centre = scale(&pts.iter().fold([0.0; 3], |c, q| add(&c, &q.0)), 1.0 / pts.len() as f64);
+    let (uc, ul, uq) = fit_sphere(pts, &centre)?;
+    Some(
+        pts.iter()
+            .map(|(p, n, _)| {
+                let x = sub(p, &centre);
+                let f = uc + dot(&ul, &x) + uq * dot(&x, &x);
+                let g = add(&ul, &scale(&x, 2.0 * uq));
+                let gn = norm(&g).max(1e-300);
+                (f / gn, sub(n, &scale(&g, 1.0 / gn)))
+            })
+            .collect(),
+    )
+}
+
+/// Each point's offset (across the axis) from the quadratic curve fitted to them all.
+fn curve_residuals(pts: &[([f64; 3], f64)]) -> Option<Vec<[f64; 2]>> {
+    let (cy, cz) = fit_curve(pts)?;
+    Some(
+        pts.iter()
+            .map(|(q, _)| {
+                let s = q[0];
+                [
+                    q[1] - (cy[0] + cy[1] * s + cy[2] * s * s),
+                    q[2] - (cz[0] + cz[1] * s + cz[2] * s * s),
+                ]
+            })
+            .collect(),
+    )
+}
+
+/// RMS of the first components (the distances) of one side's own fit.
+fn own_rms(d: Option<Vec<f64>>) -> f64 {
+    match d {
+        Some(v) if !v.is_empty() => (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt(),
+        _ => 0.0,
+    }
+}
+
 struct Problem<'a> {
     taps: &'a [Tap],
-    skins: Vec<&'a SkinMark>,
-    lines: Vec<(&'a LineMark, V3, [V3; 3])>,
+    /// Each mark with its σ: the floor, or twice what its own sides' fits leave (a patch a
+    /// sphere describes poorly, or a line no quadratic follows, counts for less).
+    skins: Vec<(&'a SkinMark, f64, f64)>,
+    lines: Vec<(&'a LineMark, V3, [V3; 3], f64)>,
     faces: Vec<FacePair>,
+    inside: Vec<FacePair>,
     diag: f64,
 }
 
@@ -211,47 +298,35 @@ impl Problem<'_> {
                 sums[0] += v * v;
             }
         }
-        let sm = SIGMA_MARK * self.diag;
-        for s in &self.skins {
+        let sf = SIGMA_MARK * self.diag;
+        for (s, sm, sn) in &self.skins {
             let (wa, wb) = (K / s.a.len() as f64, K / s.b.len() as f64);
             let pts: Vec<(V3, V3, f64)> =
                 s.a.iter()
                     .map(|&(p, n)| (p, n, wa))
                     .chain(s.b.iter().map(|(p, n)| (pose.apply(p), pose.rotate(n), wb)))
                     .collect();
-            let centre =
-                scale(&pts.iter().fold([0.0; 3], |c, q| add(&c, &q.0)), 1.0 / pts.len() as f64);
-            let Some((uc, ul, uq)) = fit_sphere(&pts, &centre) else { continue };
-            for (p, n, w) in &pts {
-                let x = sub(p, &centre);
-                let f = uc + dot(&ul, &x) + uq * dot(&x, &x);
-                let g = add(&ul, &scale(&x, 2.0 * uq));
-                let gn = norm(&g).max(1e-300);
-                let d = f / gn;
+            let Some(res) = sphere_residuals(&pts) else { continue };
+            for ((d, dn), (_, _, w)) in res.iter().zip(&pts) {
                 out.push(w.sqrt() * d / sm);
-                out.push(w.sqrt() * (1.0 - dot(n, &g) / gn) / SIGMA_NORMAL);
+                for v in dn {
+                    out.push(w.sqrt() * v / sn);
+                }
                 sums[1] += w / K * d * d;
             }
         }
-        for (l, origin, axes) in &self.lines {
+        for (l, origin, axes, sl) in &self.lines {
             let (wa, wb) = (K / l.a.len() as f64, K / l.b.len() as f64);
-            let local = |p: &V3| {
-                let d = sub(p, origin);
-                [dot(&d, &axes[0]), dot(&d, &axes[1]), dot(&d, &axes[2])]
-            };
             let pts: Vec<([f64; 3], f64)> =
                 l.a.iter()
-                    .map(|p| (local(p), wa))
-                    .chain(l.b.iter().map(|p| (local(&pose.apply(p)), wb)))
+                    .map(|p| (local(p, origin, axes), wa))
+                    .chain(l.b.iter().map(|p| (local(&pose.apply(p), origin, axes), wb)))
                     .collect();
-            let Some((cy, cz)) = fit_curve(&pts) else { continue };
-            for (q, w) in &pts {
-                let s = q[0];
-                let ey = q[1] - (cy[0] + cy[1] * s + cy[2] * s * s);
-                let ez = q[2] - (cz[0] + cz[1] * s + cz[2] * s * s);
-                out.push(w.sqrt() * ey / sm);
-                out.push(w.sqrt() * ez / sm);
-                sums[2] += w / K * (ey * ey + ez * ez);
+            let Some(res) = curve_residuals(&pts) else { continue };
+            for (e, (_, w)) in res.iter().zip(&pts) {
+                out.push(w.sqrt() * e[0] / sl);
+                out.push(w.sqrt() * e[1] / sl);
+                sums[2] += w / K * (e[0] * e[0] + e[1] * e[1]);
             }
         }
         if !self.faces.is_empty() {
@@ -260,20 +335,28 @@ impl Problem<'_> {
             let wk = K / self.faces.len() as f64;
             for (f, di) in self.faces.iter().zip(&d) {
                 let e = di - g;
-                out.push((wk * f.w).sqrt() * e / sm);
+                out.push((wk * f.w).sqrt() * e / sf);
                 sums[3] += f.w * e * e;
+            }
+        }
+        if !self.inside.is_empty() {
+            let tol = INSIDE_TOLERANCE * self.diag;
+            let wk = K / self.inside.len() as f64;
+            for f in &self.inside {
+                let di = dot(&sub(&pose.apply(&f.b), &f.a), &f.na);
+                out.push(wk.sqrt() * (di + tol).min(0.0) / sf);
             }
         }
         sums
     }
 
-    /// Huber weights of the face pairs at `pose` (at 2 σ).
+    /// Huber weights of the face pairs at `pose` (at 2 σ about the median distance).
     fn reweigh_faces(&mut self, pose: &Rigid) {
         let mut d = Vec::new();
-        for f in self.faces.iter_mut() {
-            f.w = 1.0;
-        }
-        let g = self.face_distances(pose, &mut d);
+        self.face_distances(pose, &mut d);
+        let mut sorted = d.clone();
+        sorted.sort_by(f64::total_cmp);
+        let Some(&g) = sorted.get(sorted.len() / 2) else { return };
         let c = 2.0 * SIGMA_MARK * self.diag;
         for (f, di) in self.faces.iter_mut().zip(&d) {
             f.w = (c / (di - g).abs().max(1e-300)).min(1.0);
@@ -373,8 +456,24 @@ pub fn align_continuity(
         Some(p) => p,
         None => pose_from_taps(taps)?.pose,
     };
-    let skins: Vec<&SkinMark> =
-        marks.skins.iter().filter(|s| s.a.len() >= 4 && s.b.len() >= 4).collect();
+    let skins: Vec<(&SkinMark, f64, f64)> = marks
+        .skins
+        .iter()
+        .filter(|s| s.a.len() >= 4 && s.b.len() >= 4)
+        .map(|s| {
+            let own = |side: &[(V3, V3)]| {
+                let pts: Vec<(V3, V3, f64)> = side.iter().map(|&(p, n)| (p, n, 1.0)).collect();
+                let r = sphere_residuals(&pts);
+                let d = own_rms(r.as_ref().map(|r| r.iter().map(|x| x.0).collect()));
+                let n = own_rms(r.map(|r| r.iter().map(|x| norm(&x.1)).collect()));
+                (d, n)
+            };
+            let ((da, na), (db, nb)) = (own(&s.a), own(&s.b));
+            let sm = (SIGMA_MARK * diag).max(CALIBRATION * da.max(db));
+            let sn = SIGMA_NORMAL.max(NORMAL_CALIBRATION * na.max(nb));
+            (s, sm, sn)
+        })
+        .collect();
     let lines = marks
         .lines
         .iter()
@@ -383,10 +482,16 @@ pub fn align_continuity(
             let both: Vec<V3> =
                 l.a.iter().copied().chain(l.b.iter().map(|p| start.apply(p))).collect();
             let (o, axes) = line_frame(&both);
-            (l, o, axes)
+            let own = |side: &[V3]| {
+                let pts: Vec<([f64; 3], f64)> =
+                    side.iter().map(|p| (local(p, &o, &axes), 1.0)).collect();
+                own_rms(curve_residuals(&pts).map(|r| r.iter().map(|e| e[0].hypot(e[1])).collect()))
+            };
+            let own_b: Vec<V3> = l.b.iter().map(|p| start.apply(p)).collect();
+            (l, o, axes, (SIGMA_MARK * diag).max(CALIBRATION * own(&l.a).max(own(&own_b))))
         })
         .collect::<Vec<_>>();
-    let mut problem = Problem { taps, skins, lines, faces: Vec::new(), diag };
+    let mut problem = Problem { taps, skins, lines, faces: Vec::new(), inside: Vec::new(), diag };
     let marks_used = problem.skins.len() + problem.lines.len();
     // the centre of rotation: the centroid of B's marks and taps, moved
     let mut c = [0.0; 3];
@@ -394,7 +499,7 @@ pub fn align_continuity(
     for p in problem
         .skins
         .iter()
-        .flat_map(|s| s.b.iter().map(|q| q.0))
+        .flat_map(|s| s.0.b.iter().map(|q| q.0))
         .chain(problem.lines.iter().flat_map(|l| l.0.b.iter().copied()))
         .chain(taps.iter().map(|t| t.b))
     {
@@ -404,9 +509,14 @@ pub fn align_continuity(
     let centre_b = scale(&c, 1.0 / n.max(1.0));
     let mut pose = start;
     let mut iterations = 0;
-    for _round in 0..if fragments.is_some() { 6 } else { 1 } {
+    // the marks and the taps first (the faces' nearest points are only right near the pose)
+    if marks_used > 0 {
+        iterations += minimise(&problem, &mut pose, &centre_b);
+    }
+    for _round in 0..if fragments.is_some() { FACE_ROUNDS } else { 0 } {
         if let Some((a, b)) = fragments {
             problem.faces = face_pairs(a, b, &pose, diag);
+            problem.inside = inside_pairs(a, b, &pose, diag);
             problem.reweigh_faces(&pose);
         }
         let before = pose;
