@@ -44,11 +44,14 @@ fi
 mkdir -p "$out/cases"
 
 step "cases (re-posed B, simulated taps) in $out/cases"
-python3 scripts/bench/real_fracture_cases.py "$out/cases" ${gen_args[@]+"${gen_args[@]}"}
+python3 scripts/bench/real_fracture_cases.py "$out/cases" --polish "$out/polish" ${gen_args[@]+"${gen_args[@]}"}
 step "pharos align-cases"
 "$PHAROS_BIN" align-cases "$out/cases" --out "$out/est.json" ${align_args[@]+"${align_args[@]}"}
+step "the solutions refined: the ICP from each case's solution (exact pairs there)"
+"$PHAROS_BIN" align-cases "$out/polish" --out "$out/polished.json" >/dev/null
 step "score.py"
 python3 "$SHARED/bench/reassembly/score.py" "$out/cases" "$out/est.json" \
   --json "$out/score.json" --csv "$out/per_case.csv"
 step "per pair (contact: B's points within 2 point spacings of A; RMS of their distances)"
-python3 scripts/bench/real_pairs_report.py "$out/cases" "$out/est.json" "$out/score.json"
+python3 scripts/bench/real_pairs_report.py "$out/cases" "$out/est.json" "$out/score.json" \
+  --polished "$out/polished.json"

@@ -2,7 +2,7 @@
 """Benchmark cases (the reassembly bench's case format) from the real fracture pairs.
 
 Usage: python3 scripts/bench/real_fracture_cases.py OUT_DIR [--draws 8] [--level real]
-                                                    [--link-a]
+                                                    [--link-a] [--polish DIR]
 then:  target/release/pharos align-cases OUT_DIR --out est.json
        python3 ../shared/bench/reassembly/score.py OUT_DIR est.json
 (`bash scripts/bench/real-pairs.sh` does all of it and prints the table.)
@@ -122,12 +122,33 @@ def spread_taps(rng, PA, face, n):
     return np.array(chosen)
 
 
+def write_polish(root, cid, cd, case, PA, face, PBc, gt, seed):
+    """The case again under root/cid with exact pairs at the dataset's solution (six spread
+    points of A's face and the points of B nearest them there) and links to its PLYs: aligned
+    by `pharos align-cases`, it is the ICP run from the solution itself, the solution refined
+    on the break (real_pairs_report.py --polished compares the estimates with it)."""
+    pd = os.path.join(root, cid)
+    os.makedirs(pd, exist_ok=True)
+    for f in ('fragA.ply', 'fragB.ply'):
+        link = os.path.join(pd, f)
+        if os.path.lexists(link):
+            os.remove(link)
+        os.symlink(os.path.abspath(os.path.join(cd, f)), link)
+    ia = spread_taps(np.random.default_rng(seed + 1), PA, face, 6)
+    _, ib = cKDTree(PBc).query(apply(rigid_inv(gt), PA[ia]))
+    polish = dict(case, pairs=[[int(i), int(j)] for i, j in zip(ia, ib)],
+                  pair_points=[[PA[i].tolist(), PBc[j].tolist()] for i, j in zip(ia, ib)])
+    with open(os.path.join(pd, 'case.json'), 'w') as fh:
+        json.dump(polish, fh, indent=1)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('out')
     ap.add_argument('--draws', type=int, default=8, help='cases per pair and level (default 8)')
     ap.add_argument('--level', default='real', choices=list(LEVELS) + ['all'])
     ap.add_argument('--link-a', action='store_true', help="symlink the data's A file instead of writing it")
+    ap.add_argument('--polish', metavar='DIR', help='also write each case with exact pairs at the solution there')
     ap.add_argument('--pairs', default=','.join(PAIRS), help='comma-separated subset of ' + ','.join(PAIRS))
     a = ap.parse_args(argv)
     levels = list(LEVELS) if a.level == 'all' else [a.level]
@@ -198,6 +219,8 @@ def main(argv=None):
                                         n_matching_face_points=int(len(face))))
                 with open(os.path.join(cd, 'case.json'), 'w') as fh:
                     json.dump(case, fh, indent=1)
+                if a.polish:
+                    write_polish(a.polish, cid, cd, case, PA, face, PBc32, gt, seed)
     return 0
 
 

@@ -1,17 +1,23 @@
 #!/usr/bin/env python3
 """The real-pair benchmark's table: score.py's per-case errors and the contact measure, per pair.
 
-Usage: python3 scripts/bench/real_pairs_report.py CASES_DIR est.json score.json
+Usage: python3 scripts/bench/real_pairs_report.py CASES_DIR est.json score.json [--polished P.json]
        (score.json: `score.py CASES_DIR est.json --json score.json`; est.json: `pharos
-       align-cases`'s estimates, whose "ms" entries give the alignment time)
+       align-cases`'s estimates, whose "ms" entries give the alignment time; P.json: `pharos
+       align-cases` on the cases written by `real_fracture_cases.py --polish`, the ICP run
+       from each case's solution: the solution refined on the break)
 
 Prints a Markdown table, one row per pair (case.json params.shape) and an overall row: cases,
 strict and loose success rates (score.py's flags: 2 deg and 1 % of the diagonal; 5 deg and
 2 %), median rotation and translation errors, median alignment time, and the contact measure
 of contact.py (share of B's points within two point spacings of A, and their RMS distance in
 spacings) for the estimates and for the data's solution (the ground truth), medians over the
-cases. Then every case that misses the loose threshold with its contact against the
-solution's. Needs numpy and scipy.
+cases. Then every case that misses the loose threshold, with its contact against the
+solution's and its verdict. With --polished: "fits better than the solution" when the estimate
+is within the loose threshold of the refined solution and that refined pose touches A at least
+as much as the solution (fraction), as closely (RMS at most 10 % more) and no deeper inside A
+(at most 0.5 points in a hundred more); else "wrong". Then the share of cases within the loose
+threshold or fitting better. Needs numpy and scipy.
 """
 import json
 import math
@@ -21,7 +27,8 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from contact import case_contacts, load_estimates  # noqa: E402
+from contact import Contact, case_contacts, load_estimates  # noqa: E402
+from score import find_cases, parse_transform, pose_errors, read_ply_points  # noqa: E402  (via contact)
 
 
 def med(xs):
@@ -35,6 +42,11 @@ def fmt_err(x, digits):
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
+    polished = None
+    if '--polished' in argv:
+        k = argv.index('--polished')
+        polished = load_estimates(argv[k + 1])
+        argv = argv[:k] + argv[k + 2:]
     if len(argv) != 3:
         print(__doc__, file=sys.stderr)
         return 2
@@ -73,15 +85,40 @@ def main(argv=None):
     if not bad:
         print('Every estimate is within the loose threshold.')
         return 0
-    more = 0
-    print('Estimates outside the loose threshold (contact: estimate vs solution):')
+    cases = find_cases(cases_dir)
+    better = 0
+    print('Estimates outside the loose threshold (contact, RMS, inside: estimate vs solution):')
     for r in bad:
-        c = contact[r['case_id']]
-        more += c['est']['fraction'] > c['gt']['fraction']
-        print(f"- {r['case_id']}: {fmt_err(r['rot_err_deg'], 2)}°, {fmt_err(r['trans_err_pct'], 2)} %; "
-              f"contact {100 * c['est']['fraction']:.2f} % vs {100 * c['gt']['fraction']:.2f} %, "
-              f"RMS {c['est']['rms_spacings']:.2f} vs {c['gt']['rms_spacings']:.2f} spacings")
-    print(f'{more} of {len(bad)} of them touch A more than the solution does.')
+        cid = r['case_id']
+        e, g = contact[cid]['est'], contact[cid]['gt']
+        line = (f"- {cid}: {fmt_err(r['rot_err_deg'], 2)}°, {fmt_err(r['trans_err_pct'], 2)} %; "
+                f"contact {100 * e['fraction']:.2f} % vs {100 * g['fraction']:.2f} %, "
+                f"RMS {e['rms_spacings']:.2f} vs {g['rms_spacings']:.2f} spacings, "
+                f"inside {100 * e['inside']:.2f} % vs {100 * g['inside']:.2f} %")
+        if polished is not None:
+            case, cdir = cases[cid]
+            T_ref = parse_transform(polished.get(cid))
+            T_est = parse_transform(est.get(cid))
+            c_b = np.asarray(case['fragB_centroid'], float)
+            rot, tr = pose_errors(T_est, T_ref, c_b, float(case['diag'])) if T_ref is not None else (math.inf, math.inf)
+            PA, NA = read_ply_points(os.path.join(cdir, case.get('fragA', 'fragA.ply')))
+            PB, _ = read_ply_points(os.path.join(cdir, case.get('fragB', 'fragB.ply')))
+            p = Contact(PA, NA / np.linalg.norm(NA, axis=1, keepdims=True)).at(PB, T_ref)
+            sol_rot, sol_tr = pose_errors(T_ref, np.asarray(case['gt'], float), c_b, float(case['diag']))
+            refined_fits = (p['fraction'] >= g['fraction'] and p['rms_spacings'] <= 1.1 * g['rms_spacings']
+                            and p['inside'] <= g['inside'] + 0.005)
+            fits = refined_fits and rot < 5.0 and tr < 2.0
+            better += fits
+            line += (f"; the refined solution ({sol_rot:.2f}°, {sol_tr:.2f} % from the solution; contact "
+                     f"{100 * p['fraction']:.2f} %, RMS {p['rms_spacings']:.2f}, inside {100 * p['inside']:.2f} %) "
+                     f"is {fmt_err(rot, 2)}°, {fmt_err(tr, 2)} % away: "
+                     + ('fits better than the solution' if fits else 'wrong'))
+        print(line)
+    if polished is not None:
+        n = len(scored)
+        ok = n - len(bad) + better
+        print(f'{better} of {len(bad)} fit the break better than the solution; within the loose threshold '
+              f'or fitting better: {ok}/{n} ({100 * ok / n:.0f} %).')
     return 0
 
 
