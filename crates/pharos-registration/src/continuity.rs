@@ -259,8 +259,8 @@ fn own_rms(d: Option<Vec<f64>>) -> f64 {
 
 struct Problem<'a> {
     taps: &'a [Tap],
-    /// Each mark with its σ: the floor, or twice what its own sides' fits leave (a patch a
-    /// sphere describes poorly, or a line no quadratic follows, counts for less).
+    /// Each mark with its σ (skins: of the distances and of the normals): the floor, or
+    /// [`CALIBRATION`] (normals: [`NORMAL_CALIBRATION`]) times what its own sides' fits leave.
     skins: Vec<(&'a SkinMark, f64, f64)>,
     lines: Vec<(&'a LineMark, V3, [V3; 3], f64)>,
     faces: Vec<FacePair>,
@@ -286,7 +286,8 @@ impl Problem<'_> {
         }
     }
 
-    /// Residuals at `pose`, grouped: (taps, skins, lines, faces), each scaled by its σ.
+    /// Residuals at `pose`, each scaled by its σ, into `out`; returns the sums of squares of
+    /// the taps, skins, lines and faces (unscaled, for the result's RMS).
     fn residuals(&self, pose: &Rigid, out: &mut Vec<f64>) -> [f64; 4] {
         out.clear();
         let mut sums = [0.0; 4];
