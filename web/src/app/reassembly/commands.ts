@@ -7,6 +7,7 @@ import { frameView, PITCH_LIMIT, pan, withCamera } from './camera';
 import { acceptSnap, followRecord, moveHand, releaseHand, snapArrived, toggleDirect } from './direct';
 import { alignable, objectsKey, type Anchor, type Doc } from './doc';
 import { fromHistory, record } from './history';
+import { clearMarks, stroke, type MarkMode } from './marks';
 import { clamp, type Matrix, type Vec3 } from './math';
 import { deleteMarker, moveMarker, tap } from './pairs';
 import { assign, freePane } from './panes';
@@ -35,6 +36,12 @@ export type ReassemblyCommand =
   | { type: 'marker/delete'; pair: number; side: Side }
   | { type: 'pair/delete'; pair: number }
   | { type: 'pair/select'; pair: number | null }
+  /** "Draw line" / "Mark skin" on (or null: off): what a one-finger drag in a manipulation pane paints. */
+  | { type: 'marks/mode'; mode: MarkMode | null }
+  /** A paint stroke's points since its last event (marks.ts `stroke`): `start` until the record changes (one undo step), then `move`. */
+  | { type: 'marks/stroke'; side: Side; mode: MarkMode; anchors: Anchor[]; phase: 'start' | 'move' }
+  /** "Clear marks": the marks of the fragments in both panes (one undo step). */
+  | { type: 'marks/clear' }
   | { type: 'assembly/validate' }
   | { type: 'assembly/ungroup'; fragment: string }
   | { type: 'history/undo' }
@@ -108,6 +115,12 @@ function reduceInner(state: ReassemblyState, cmd: ReassemblyCommand): Reassembly
     }
     case 'pair/select':
       return { ...state, selectedPair: cmd.pair !== null && state.doc.pairs.some((p) => p.id === cmd.pair) ? cmd.pair : null };
+    case 'marks/mode':
+      return cmd.mode === state.markMode ? state : { ...state, markMode: cmd.mode };
+    case 'marks/stroke':
+      return stroke(state, cmd.side, cmd.mode, cmd.anchors, cmd.phase);
+    case 'marks/clear':
+      return clearMarks(state);
     case 'assembly/validate':
       return validate(state);
     case 'assembly/ungroup':
@@ -216,13 +229,13 @@ export function reduceReassembly(state: ReassemblyState, cmd: ReassemblyCommand)
   const next = cmd.type.startsWith('direct/') ? inner : followRecord(state, inner);
   const a = state.doc;
   const b = next.doc;
-  if (a.panes !== b.panes || a.pairs !== b.pairs || a.poses !== b.poses || a.groups !== b.groups || a.removed !== b.removed) {
+  if (a.panes !== b.panes || a.pairs !== b.pairs || a.poses !== b.poses || a.groups !== b.groups || a.removed !== b.removed || a.marks !== b.marks) {
     const objectsChanged = objectsKey(a) !== objectsKey(b);
     return {
       ...next,
       input: next.input + 1,
-      // A result is kept while only the pairs change (it is replaced by the next one); it goes
-      // with the objects it was computed for.
+      // A result is kept while only the pairs or the marks change (it is replaced by the next
+      // one); it goes with the objects it was computed for.
       result: objectsChanged || !alignable(b) ? null : next.result,
       resultError: objectsChanged || !alignable(b) ? null : next.resultError,
       // the highlighted points go with the fragments they were computed on

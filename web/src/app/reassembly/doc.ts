@@ -1,5 +1,5 @@
 // The undoable record of the reassembly workflow (`Doc`: panes, pairs, poses, groups, the
-// assembly's history) and the queries on it: which fragments a pane shows, the object in the
+// assembly's history, the continuity marks) and the queries on it: which fragments a pane shows, the object in the
 // pane's frame, whether the engine can align. Every action that changes the record pushes the
 // previous one on the undo history (history.ts); cameras, selection, results and toggles are
 // not part of it.
@@ -34,6 +34,13 @@ export type AssemblyEvent =
   | { op: 'join'; group: string; fragments: string[]; pairs: Pair[]; transform: Matrix }
   | { op: 'ungroup'; group: string; fragments: string[] };
 
+/** A fragment's continuity marks (marks.ts): its lines (each a stroke's point indices, in
+ * stroke order) and its marked skin patch (point indices, each once). */
+export interface FragmentMarks {
+  lines: number[][];
+  skin: number[];
+}
+
 /** The undoable record. */
 export interface Doc {
   /** The fragment each pane was given; a pane shows that fragment's whole group. */
@@ -48,6 +55,8 @@ export interface Doc {
   history: AssemblyEvent[];
   /** Fragments removed from the session ("Remove fragment"; undo brings them back). */
   removed?: string[];
+  /** Continuity marks by fragment (marks.ts); absent or without an entry: none. */
+  marks?: Record<string, FragmentMarks>;
 }
 
 export function other(side: Side): Side {

@@ -1,6 +1,6 @@
 // Opening a shared scene on this page: its record and view settings replace the current ones.
 import { frameView, type CameraState } from './camera';
-import { membersOf, type Anchor, type Doc } from './doc';
+import { membersOf, type Anchor, type Doc, type FragmentMarks } from './doc';
 import { fitCurvature, type PaneView, type ReassemblyState } from './state';
 
 /** The view settings a shared scene carries for this page. */
@@ -31,6 +31,16 @@ export function restore(state: ReassemblyState, doc: Doc, view: RestoredView): R
     .filter((g) => g.fragments.length >= 2);
   const poses = { ...state.doc.poses };
   for (const [id, m] of Object.entries(doc.poses)) if (count.has(id) && m.length === 16 && m.every(Number.isFinite)) poses[id] = m;
+  // the continuity marks on known fragments, at points they have
+  const marks: Record<string, FragmentMarks> = {};
+  for (const [id, m] of Object.entries(doc.marks ?? {})) {
+    const n = count.get(id);
+    if (n === undefined) continue;
+    const ok = (p: number) => Number.isInteger(p) && p >= 0 && p < n;
+    const lines = m.lines.map((l) => l.filter(ok)).filter((l) => l.length > 0);
+    const skin = m.skin.filter(ok);
+    if (lines.length > 0 || skin.length > 0) marks[id] = { lines, skin };
+  }
   const groupNumbers = [...groups.map((g) => g.id), ...doc.history.map((h) => h.group)].map((id) => Number(/^group-(\d+)$/.exec(id)?.[1] ?? 0));
   let next: Doc = {
     panes: { left: known(doc.panes.left), right: known(doc.panes.right) },
@@ -40,6 +50,7 @@ export function restore(state: ReassemblyState, doc: Doc, view: RestoredView): R
     nextGroup: Math.max(doc.nextGroup, 1 + Math.max(0, ...groupNumbers)),
     lastPane: doc.lastPane === 'right' ? 'right' : 'left',
     history: doc.history,
+    ...(Object.keys(marks).length > 0 ? { marks } : {}),
   };
   // One object per pane: B cannot be a member of A's group.
   if (next.panes.left !== null && next.panes.right !== null && membersOf(next, next.panes.left).includes(next.panes.right)) next = { ...next, panes: { ...next.panes, right: null }, pairs: [] };

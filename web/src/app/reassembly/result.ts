@@ -20,6 +20,22 @@ export interface AlignOutcome {
   contact: number;
   /** Share of B's points inside A's solid by more than dT, seen from A's normals. */
   penetration: number;
+  /** The continuity path's figures (marks on both panes: pharos_registration::continuity);
+   * absent or null when the pose came from the taps and the ICP. */
+  continuity?: ContinuityFigures | null;
+}
+
+/** What the continuity solver leaves at its pose: RMS of each term and the break faces' mean gap
+ * and its variation, in units of the larger bounding-box diagonal of the two objects; the marks
+ * it used (a line side needs 3 points, a skin side 4). */
+export interface ContinuityFigures {
+  tapRms: number;
+  skinRms: number;
+  lineRms: number;
+  faceGap: number;
+  faceRms: number;
+  facePairs: number;
+  marksUsed: number;
 }
 
 /** The request an outcome answers: which input and which pane objects. */

@@ -4,6 +4,7 @@ import type { RadianceScaling } from '../radiance';
 import { jsonCopy } from '../store';
 import type { CameraState } from './camera';
 import { groupOf, type Doc, type Group, type Pair } from './doc';
+import { paneMarkCounts, type MarkMode } from './marks';
 import type { Matrix, PoseError } from './math';
 import { canValidate, fragmentErrors, resultError, type AlignHypothesis, type FragmentError, type ResultState } from './result';
 import type { SimilarQuery } from './similar';
@@ -19,7 +20,9 @@ export interface ReassemblySnapshot {
   selectedPair: number | null;
   /** The transform of B (the right pane's fragment) into A's frame, row-major 4×4. */
   result:
-    | (Omit<ResultState, 'objects' | 'input' | 'aligned' | 'hypotheses'> & {
+    | (Omit<ResultState, 'objects' | 'input' | 'aligned' | 'hypotheses' | 'continuity'> & {
+        /** The continuity path's figures (units of the larger diagonal), null when the result came from the taps and the ICP. */
+        continuity: { tapRms: number; skinRms: number; lineRms: number; faceGap: number; faceRms: number; marksUsed: number } | null;
         /** False while newer input is being aligned. */
         current: boolean;
         /** Against the reference assembly (training scenes). */
@@ -38,6 +41,8 @@ export interface ReassemblySnapshot {
       })
     | null;
   resultError: string | null;
+  /** The continuity marks: the paint mode, and the lines and skin points on each pane's object. */
+  marks: { mode: MarkMode | null; left: { lines: number; skinPoints: number }; right: { lines: number; skinPoints: number } };
   groups: Group[];
   fragments: {
     id: string;
@@ -115,9 +120,11 @@ export function reassemblySnapshot(state: ReassemblyState): ReassemblySnapshot {
           alternatives: r.hypotheses?.poses ?? [],
           alternative: r.hypotheses?.shown ?? 0,
           verifyMs: r.hypotheses?.ms ?? null,
+          continuity: r.continuity ? { tapRms: r.continuity.tapRms, skinRms: r.continuity.skinRms, lineRms: r.continuity.lineRms, faceGap: r.continuity.faceGap, faceRms: r.continuity.faceRms, marksUsed: r.continuity.marksUsed } : null,
         }
       : null,
     resultError: state.resultError,
+    marks: { mode: state.markMode, left: paneMarkCounts(state.doc, 'left'), right: paneMarkCounts(state.doc, 'right') },
     groups: state.doc.groups,
     fragments: shownFragments(state).map((f) => {
       const g = groupOf(state.doc, f.id);

@@ -1,12 +1,13 @@
 // The reassembly workflow's state (thesis chapter 5, ../shared/docs/REASSEMBLY.md): fragments
 // in a selection strip, two manipulation panes (left: A, fixed; right: B, moved onto A), the
 // undoable record (doc.ts: numbered constraint pairs between the panes, poses, the assembly
-// groups that validated matches form), the live alignment result (result.ts), the cameras
-// (camera.ts) and the view toggles. Plain JSON, reduced by a pure function (commands.ts); no
-// DOM, no three.js, no wasm.
+// groups that validated matches form, the continuity marks), the live alignment result
+// (result.ts), the cameras (camera.ts) and the view toggles. Plain JSON, reduced by a pure
+// function (commands.ts); no DOM, no three.js, no wasm.
 import { defaultCamera, type CameraState } from './camera';
 import { initialDirect, type DirectState } from './direct';
 import type { Doc } from './doc';
+import type { MarkMode } from './marks';
 import type { Matrix, Vec3 } from './math';
 import { initialRadiance, type RadianceScaling } from '../radiance';
 import type { ResultState } from './result';
@@ -76,6 +77,8 @@ export interface ReassemblyState {
   eyeDome: boolean;
   /** The tangible mode in the result pane (direct.ts). */
   direct: DirectState;
+  /** "Draw line" / "Mark skin": what a one-finger drag in a manipulation pane paints (marks.ts); null: it orbits. */
+  markMode: MarkMode | null;
   /** Result latencies (ms) measured so far, the latest last (at most LATENCY_SAMPLES). */
   latencies: number[];
   /** Alignment requests superseded before they were sent, and results dropped as stale. */
@@ -141,6 +144,7 @@ export function initialReassembly(): ReassemblyState {
     radianceScaling: initialRadiance(),
     eyeDome: false,
     direct: initialDirect(),
+    markMode: null,
     latencies: [],
     superseded: 0,
     stale: 0,

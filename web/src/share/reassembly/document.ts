@@ -7,11 +7,13 @@
 // - groups, and history: the joins and ungroups that led to them, oldest first;
 // - reference: the reference assembly's poses (training scenes);
 // - view: `page: "reassemble"` (share links open this page), the panes, the last-used pane,
-//   the selected pair, the cameras, and the toggles (transparent, training, curvature).
+//   the selected pair, the cameras, and the toggles (transparent, training, curvature); and
+//   `marks`, the continuity marks by fragment (`{ lines: [[point…]…], skin: [point…] }`, point
+//   indices; left out when there are none, so older documents read the same).
 // Numbers are rounded to 12 significant digits, so that restoring a document and capturing it
 // again gives the same document back.
 import type { CameraState } from '../../app/reassembly/camera';
-import type { Anchor, AssemblyEvent, Doc, Pair } from '../../app/reassembly/doc';
+import type { Anchor, AssemblyEvent, Doc, FragmentMarks, Pair } from '../../app/reassembly/doc';
 import type { RestoredView } from '../../app/reassembly/restore';
 import { shownFragments, type FragmentMeta, type PaneView, type ReassemblyState, type Side } from '../../app/reassembly/state';
 import type { Matrix, SceneDocument, SceneHistoryEntry, ScenePair, ScenePairing } from '../document';
@@ -68,6 +70,11 @@ export function reassemblyRest(state: ReassemblyState, title: string): Rest {
     sources[f.id] = f.source ?? 'demo';
     normals[f.id] = f.normals ?? 'exact';
   }
+  const marks: Record<string, FragmentMarks> = {};
+  for (const f of shown) {
+    const m = doc.marks?.[f.id];
+    if (m && (m.lines.length > 0 || m.skin.length > 0)) marks[f.id] = { lines: m.lines.map((l) => [...l]), skin: [...m.skin] };
+  }
   const c = state.cameras;
   return {
     title,
@@ -87,8 +94,24 @@ export function reassemblyRest(state: ReassemblyState, title: string): Rest {
       curvature: { on: state.curvature.on, scale: round(state.curvature.scale) },
       sources,
       normals,
+      ...(Object.keys(marks).length > 0 ? { marks } : {}),
     },
   };
+}
+
+/** The continuity marks a document's view carries (point indices, checked against the
+ * fragments' counts on restore: app/reassembly/restore.ts); none: an empty record. */
+function marksOf(v: Record<string, unknown>, ids: Set<string>): Record<string, FragmentMarks> {
+  const out: Record<string, FragmentMarks> = {};
+  if (!isRecord(v.marks)) return out;
+  const indices = (x: unknown): number[] => (Array.isArray(x) ? x.filter((p): p is number => Number.isInteger(p) && (p as number) >= 0) : []);
+  for (const [id, m] of Object.entries(v.marks)) {
+    if (!ids.has(id) || !isRecord(m)) continue;
+    const lines = Array.isArray(m.lines) ? m.lines.map(indices).filter((l) => l.length > 0) : [];
+    const skin = [...new Set(indices(m.skin))];
+    if (lines.length > 0 || skin.length > 0) out[id] = { lines, skin };
+  }
+  return out;
 }
 
 /** Where each fragment of a document came from and its normals (view.sources / view.normals; a
@@ -145,6 +168,7 @@ export function reassemblyFromDocument(d: SceneDocument): { doc: Doc; view: Rest
   const cams = isRecord(v.cameras) ? (['left', 'right', 'result'] as PaneView[]).map((k) => cameraOf((v.cameras as Record<string, unknown>)[k])) : [];
   const curvature = isRecord(v.curvature) ? v.curvature : {};
   const lastPane: Side = v.lastPane === 'right' ? 'right' : 'left';
+  const marks = marksOf(v, ids);
   return {
     doc: {
       panes,
@@ -154,6 +178,7 @@ export function reassemblyFromDocument(d: SceneDocument): { doc: Doc; view: Rest
       nextGroup: 1,
       lastPane,
       history,
+      ...(Object.keys(marks).length > 0 ? { marks } : {}),
     },
     view: {
       selectedPair: finite(v.selectedPair) ? v.selectedPair : null,
