@@ -220,7 +220,9 @@ export function startReassemblyPage(host: HTMLElement, options: ReassemblyPageOp
     changedAt.set(ticket.input, { changedAt: d.changedAt, sentAt: d.result.sentAt, repliedAt: d.result.repliedAt, alignMs: d.result.outcome.ms, waitMs: d.result.waitMs });
     store.dispatch({ type: 'result/arrived', ticket, outcome: d.result.outcome });
     if (store.getState().result?.input === ticket.input) views.setContact(ticket.input, d.result.contactA, d.result.contactB);
-    verifySoon(d.request);
+    // the alternatives are starts of the ICP, verified by contact: not for the continuity path,
+    // whose eroded breaks do not touch
+    if (!d.request.continuity) verifySoon(d.request);
   }
   // The alternatives (several starts around the taps' pose, each refined and verified,
   // pharos_registration::hypotheses): computed once the input has settled for VERIFY_AFTER_MS,

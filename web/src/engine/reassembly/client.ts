@@ -130,7 +130,10 @@ export function startReassemblyEngine(
   const coalescer: Coalescer<AlignRequest> = latestWins<AlignRequest, AlignAnswer>(
     async (req) => {
       const sentAt = performance.now();
-      const r = await main.call({ type: 'align', left: req.left, right: req.right, taps: req.taps.slice(), sentAt: performance.timeOrigin + sentAt });
+      // copies: the buffers are transferred, and the request is kept (the verification reads it)
+      const c = req.continuity;
+      const continuity = c ? { skinA: c.skinA.slice(), skinB: c.skinB.slice(), linesA: c.linesA.slice(), linesB: c.linesB.slice(), lineCounts: c.lineCounts.slice() } : undefined;
+      const r = await main.call({ type: 'align', left: req.left, right: req.right, taps: req.taps.slice(), sentAt: performance.timeOrigin + sentAt, ...(continuity ? { continuity } : {}) });
       if (r.type !== 'aligned') throw new Error(`unexpected reply ${r.type}`);
       return { outcome: r.outcome, contactA: r.contactA, contactB: r.contactB, prepareMs: r.prepareMs, waitMs: r.waitMs, sentAt, repliedAt: performance.now() };
     },

@@ -1,6 +1,6 @@
 // Messages between the main thread (reassembly/client.ts) and a reassembly worker
 // (reassembly/worker.ts). Typed arrays cross as transferables.
-import type { AlignObject } from '../../app/reassembly/align';
+import type { AlignObject, ContinuityBuffers } from '../../app/reassembly/align';
 import type { AlignOutcome } from '../../app/reassembly/result';
 
 export interface GeneratedFragment {
@@ -19,8 +19,9 @@ export type ReassemblyRequest =
   /** A point file (a shared scene's PLY): its points and normals (estimated when it has none). */
   | { id: number; type: 'parse'; name: string; bytes: Uint8Array }
   /** `sentAt`: performance.timeOrigin + performance.now() when posted (the worker says how long
-   * the request waited for it: busy with a verification, a curvature, a similarity query). */
-  | { id: number; type: 'align'; left: AlignObject; right: AlignObject; taps: Float64Array; sentAt: number }
+   * the request waited for it: busy with a verification, a curvature, a similarity query).
+   * `continuity`: the marks of both panes (gls-wasm's `align_continuity` instead of `align`). */
+  | { id: number; type: 'align'; left: AlignObject; right: AlignObject; taps: Float64Array; sentAt: number; continuity?: ContinuityBuffers }
   /** Several starts around the taps' pose, refined and verified (the alternatives). */
   | { id: number; type: 'hypotheses'; left: AlignObject; right: AlignObject; taps: Float64Array; starts: number }
   /** The tangible mode's magnet: the ICP from a hand pose (B into A, row-major 4×4). */

@@ -5,7 +5,7 @@
 import init, * as wasm from '../pkg/gls_wasm.js';
 import wasmUrl from '../pkg/gls_wasm_bg.wasm?url';
 import { reassemblyTransferables, type ReassemblyReply, type ReassemblyRequest } from './protocol';
-import type { AlignObject } from '../../app/reassembly/align';
+import { tapResidual, TAP_STRIDE, type AlignObject, type ContinuityBuffers } from '../../app/reassembly/align';
 import { descriptorOf, dissimilarityFrom, scaleFree } from '../../app/reassembly/similar';
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
@@ -160,6 +160,7 @@ function handle(req: ReassemblyRequest): ReassemblyReply {
       if (!aligner) throw new Error('no fragments were added');
       const waitMs = performance.timeOrigin + performance.now() - req.sentAt;
       const prepareMs = prepare(req.left) + prepare(req.right);
+      if (req.continuity) return alignContinuity(aligner, req as typeof req & { continuity: ContinuityBuffers }, prepareMs, waitMs);
       const t0 = performance.now();
       const r = aligner.align(req.left.key, req.right.key, req.taps);
       const ms = performance.now() - t0;
@@ -176,6 +177,33 @@ function handle(req: ReassemblyRequest): ReassemblyReply {
       return reply;
     }
   }
+}
+
+/**
+ * The continuity path (pharos_registration::continuity): the pose from the marks of both panes
+ * and the taps. Its RMS is the taps' (their residual at the pose, in the objects' units); the
+ * solver's own figures (units of the larger diagonal) go with it. No contact surface: the
+ * eroded breaks it is for do not touch.
+ */
+function alignContinuity(al: wasm.Aligner, req: Extract<ReassemblyRequest, { type: 'align' }> & { continuity: ContinuityBuffers }, prepareMs: number, waitMs: number): ReassemblyReply {
+  const c = req.continuity;
+  const t0 = performance.now();
+  const r = al.align_continuity(req.left.key, req.right.key, req.taps, c.skinA, c.skinB, c.linesA, c.linesB, c.lineCounts);
+  const ms = performance.now() - t0;
+  const transform = Array.from(r.transform);
+  const continuity = { tapRms: r.tap_rms, skinRms: r.skin_rms, lineRms: r.line_rms, faceGap: r.face_gap, faceRms: r.face_rms, facePairs: r.face_pairs, marksUsed: r.marks_used };
+  const iterations = r.iterations;
+  r.free();
+  const pairs = req.taps.length / TAP_STRIDE;
+  return {
+    id: req.id,
+    type: 'aligned',
+    outcome: { transform, rms: tapResidual(transform, req.taps), iterations, pairsUsed: pairs, method: 'continuity', ms, dT: 0, contact: 0, penetration: 0, continuity },
+    contactA: new Float32Array(0),
+    contactB: new Float32Array(0),
+    prepareMs,
+    waitMs,
+  };
 }
 
 const started = init({ module_or_path: wasmUrl }).then(
