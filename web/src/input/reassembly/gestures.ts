@@ -10,7 +10,10 @@
 // (or frames the object again off it). A tap on the object drops the next marker (or
 // completes the open pair); a tap on a marker selects it; dragging a marker slides it along
 // the surface; a long-press on a marker deletes it; a long-press on the surface elsewhere runs
-// the similarity query from that point (`onSurfacePress`), or clears the one shown. The
+// the similarity query from that point (`onSurfacePress`), or clears the one shown. With
+// "Draw line" or "Mark skin" on, a one-finger drag paints instead of orbiting (app/reassembly/
+// marks.ts): a line through the surface points under the finger (picked as a tap picks), or the
+// visible points within BRUSH_PX of the stroke added to the fragment's skin patch. The
 // result pane orbits, zooms and pans; with Direct on, its gestures move B instead
 // (direct-gestures.ts).
 import Hammer from 'hammerjs';
@@ -23,6 +26,8 @@ import { directGestures } from './direct-gestures';
 
 export interface PanePicker {
   pick(side: Side, clientX: number, clientY: number): Anchor | null;
+  /** The visible points of the pane's object within `radiusPx` of the segment `from`–`to` (page pixels). */
+  brush(side: Side, from: { x: number; y: number }, to: { x: number; y: number }, radiusPx: number): Anchor[];
   markerAt(side: Side, clientX: number, clientY: number): { pair: number } | null;
   worldPoint(view: PaneView, anchor: Anchor): Vec3 | null;
 }
@@ -37,6 +42,11 @@ const SLOP = 8;
 /** The wheel's pause that ends a Direct move in depth. */
 const WHEEL_RELEASE_MS = 300;
 const DOUBLE_TAP_SLOP = 24;
+/** "Mark skin"'s brush: points within this many CSS pixels of the stroke. */
+export const BRUSH_PX = 12;
+/** "Draw line": the stroke is picked every this many pixels between its events (at most LINE_SAMPLES per event). */
+const LINE_STEP_PX = 6;
+const LINE_SAMPLES = 4;
 
 export function attachPaneGestures(
   element: HTMLElement,
@@ -100,10 +110,12 @@ export function attachPaneGestures(
   mc.on('panstart twopanstart pinchstart', () => {
     if (held) held.far = true;
   });
-  let mode: 'orbit' | 'pan' | 'marker' | 'hand' | 'tumble' | 'twist' | null = null;
+  let mode: 'orbit' | 'pan' | 'marker' | 'hand' | 'tumble' | 'twist' | 'paint' | null = null;
   let dragPair: number | null = null;
   let dragStarted = false;
   let last = { x: 0, y: 0 };
+  /** A paint stroke: its mode, where its last event was, the fragment of its line, whether it has changed the record yet. */
+  let paint: { mode: 'line' | 'skin'; at: { x: number; y: number }; fragment: string | null; started: boolean } | null = null;
 
   const heightOf = () => Math.max(1, element.clientHeight);
 
@@ -113,7 +125,15 @@ export function attachPaneGestures(
     const y0 = e.center.y - e.deltaY;
     const marker = side ? picker.markerAt(side, x0, y0) : null;
     dragStarted = false;
-    if (marker) {
+    const src0 = e.srcEvent as PointerEvent | MouseEvent;
+    const markMode = store.getState().markMode;
+    if (side && markMode !== null && !('shiftKey' in src0 && src0.shiftKey)) {
+      // painting: from where the finger went down
+      mode = 'paint';
+      paint = { mode: markMode, at: { x: x0, y: y0 }, fragment: null, started: false };
+      if (markMode === 'line') paintLine([{ x: x0, y: y0 }]);
+      paintTo(e.center.x, e.center.y);
+    } else if (marker) {
       mode = 'marker';
       dragPair = marker.pair;
       moveMarker(e, 'start');
@@ -135,8 +155,40 @@ export function attachPaneGestures(
     dragStarted = true;
   }
 
+  /** The stroke's points since its last event, as one command (`start` until the record changes). */
+  function paintAnchors(anchors: Anchor[]): void {
+    if (!side || !paint || anchors.length === 0) return;
+    const before = store.getState().doc;
+    dispatch({ type: 'marks/stroke', side, mode: paint.mode, anchors, phase: paint.started ? 'move' : 'start' });
+    if (store.getState().doc !== before) paint.started = true;
+  }
+  /** A line: the surface point under each position, those on the stroke's fragment (its first point's). */
+  function paintLine(at: { x: number; y: number }[]): void {
+    if (!side || !paint) return;
+    const anchors: Anchor[] = [];
+    for (const p of at) {
+      const a = picker.pick(side, p.x, p.y);
+      if (!a) continue;
+      paint.fragment ??= a.fragment;
+      if (a.fragment === paint.fragment) anchors.push(a);
+    }
+    paintAnchors(anchors);
+  }
+  function paintTo(x: number, y: number): void {
+    if (!side || !paint) return;
+    const from = paint.at;
+    const to = { x, y };
+    if (paint.mode === 'skin') paintAnchors(picker.brush(side, from, to, BRUSH_PX));
+    else {
+      const n = Math.min(LINE_SAMPLES, Math.max(1, Math.round(Math.hypot(x - from.x, y - from.y) / LINE_STEP_PX)));
+      paintLine(Array.from({ length: n }, (_, k) => ({ x: from.x + ((x - from.x) * (k + 1)) / n, y: from.y + ((y - from.y) * (k + 1)) / n })));
+    }
+    paint.at = to;
+  }
+
   mc.on('panmove', (e: HammerInput) => {
     if (mode === 'marker') return moveMarker(e, 'move');
+    if (mode === 'paint') return paintTo(e.center.x, e.center.y);
     const dx = e.deltaX - last.x;
     const dy = e.deltaY - last.y;
     last = { x: e.deltaX, y: e.deltaY };
@@ -152,8 +204,10 @@ export function attachPaneGestures(
   });
   mc.on('panend pancancel', (e: HammerInput) => {
     if (mode === 'marker') moveMarker(e, 'end');
+    if (mode === 'paint' && e.type === 'panend') paintTo(e.center.x, e.center.y);
     mode = null;
     dragPair = null;
+    paint = null;
   });
 
   let lastTwo = { x: 0, y: 0 };
@@ -331,7 +385,7 @@ export function attachStripWheel(strip: HTMLElement): () => void {
   return () => strip.removeEventListener('wheel', onWheel);
 }
 
-/** The toolbar buttons and the keyboard shortcuts (Ctrl+Z, Ctrl+Shift+Z / Ctrl+Y, Delete). */
+/** The toolbar buttons and the keyboard shortcuts (Ctrl+Z, Ctrl+Shift+Z / Ctrl+Y, Delete; Escape leaves the paint mode). */
 export function attachToolbar(buttons: Record<string, HTMLButtonElement>, store: ReassemblyStore, actions: ToolbarActions, curvatureScale?: HTMLInputElement): () => void {
   const d = store.dispatch;
   const handlers: [string, () => void][] = [
@@ -358,6 +412,9 @@ export function attachToolbar(buttons: Record<string, HTMLButtonElement>, store:
     ['eyeDome', () => d({ type: 'view/eye-dome', on: !store.getState().eyeDome })],
     ['clearSimilar', () => d({ type: 'view/similar', similar: null })],
     ['nextAlternative', () => d({ type: 'result/next-alternative' })],
+    ['drawLine', () => d({ type: 'marks/mode', mode: store.getState().markMode === 'line' ? null : 'line' })],
+    ['markSkin', () => d({ type: 'marks/mode', mode: store.getState().markMode === 'skin' ? null : 'skin' })],
+    ['clearMarks', () => d({ type: 'marks/clear' })],
     ['direct', () => d({ type: 'direct/toggle', on: !store.getState().direct.on })],
     ['acceptSnap', () => d({ type: 'direct/accept' })],
     ['clutch', () => d({ type: 'direct/clutch', engaged: !store.getState().direct.clutch })],
@@ -379,6 +436,8 @@ export function attachToolbar(buttons: Record<string, HTMLButtonElement>, store:
     } else if (mod && e.key.toLowerCase() === 'y') {
       e.preventDefault();
       d({ type: 'history/redo' });
+    } else if (e.key === 'Escape' && store.getState().markMode !== null) {
+      d({ type: 'marks/mode', mode: null });
     } else if (e.key === 'Delete' || e.key === 'Backspace') {
       const p = store.getState().selectedPair;
       if (p !== null) d({ type: 'pair/delete', pair: p });

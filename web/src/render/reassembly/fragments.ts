@@ -1,9 +1,11 @@
 // The fragments' point data on the GPU side: one geometry per fragment (positions, normals, and
-// the GLS aid's per-point attributes: κ·t `kt`, the similarity highlight `hl`), shared by every
+// the per-point attributes: the GLS aid's κ·t `kt`, the similarity highlight `hl`, the
+// continuity marks `mk`), shared by every
 // pane that shows the fragment, its typical point spacing, and a mesh's triangles when it is
 // drawn as one.
 import * as THREE from 'three';
 import { gather } from '../../app/reassembly/decimate';
+import type { FragmentMarks } from '../../app/reassembly/doc';
 import { estimateSpacing } from '../spacing';
 
 export interface FragmentBuffers {
@@ -95,6 +97,45 @@ export function setSimilar(data: FragmentData, mask: Uint8Array | null): boolean
   } else {
     const attr = new THREE.BufferAttribute(Float32Array.from(data.drawn ? gather(mask, data.drawn) : mask), 1);
     for (const g of [data.geometry, ...data.derived]) g.setAttribute('hl', attr);
+  }
+  return true;
+}
+
+/** The drawn index of each file index (−1: not drawn), made once per fragment. */
+const drawnIndex = new WeakMap<FragmentData, Int32Array>();
+function drawnIndexOf(data: FragmentData): Int32Array {
+  const have = drawnIndex.get(data);
+  if (have) return have;
+  const at = new Int32Array(data.positions.length / 3).fill(-1);
+  const drawn = data.drawn;
+  for (let k = 0; k < (drawn ? drawn.length : at.length); k++) at[drawn ? drawn[k] : k] = k;
+  drawnIndex.set(data, at);
+  return at;
+}
+
+/** Marks the fragment's continuity marks (`mk`: 1 on a line's points, 2 on the skin patch's; a
+ * line over the skin), or clears them (null or none); false when there was nothing to clear. */
+export function setMarks(data: FragmentData, marks: FragmentMarks | null): boolean {
+  const have = data.geometry.getAttribute('mk') as THREE.BufferAttribute | undefined;
+  if (!marks || (marks.lines.length === 0 && marks.skin.length === 0)) {
+    if (!have) return false;
+    (have.array as Float32Array).fill(0);
+    have.needsUpdate = true;
+    return true;
+  }
+  const at = drawnIndexOf(data);
+  // updated in place once made (a stroke changes it at every move)
+  const mk = have ? (have.array as Float32Array).fill(0) : new Float32Array(data.drawnCount);
+  const set = (point: number, v: number) => {
+    const k = point >= 0 && point < at.length ? at[point] : -1;
+    if (k >= 0) mk[k] = v;
+  };
+  for (const p of marks.skin) set(p, 2);
+  for (const line of marks.lines) for (const p of line) set(p, 1);
+  if (have) have.needsUpdate = true;
+  else {
+    const attr = new THREE.BufferAttribute(mk, 1);
+    for (const g of [data.geometry, ...data.derived]) g.setAttribute('mk', attr);
   }
   return true;
 }

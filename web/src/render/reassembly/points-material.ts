@@ -25,6 +25,8 @@ uniform float radiusScale;
 attribute float kt;
 attribute float radius;
 attribute float hl;
+attribute float mk;
+uniform float useMarks;
 uniform float rsMode;
 uniform float rsGamma;
 varying float vShade;
@@ -52,6 +54,11 @@ void main() {
     vUseColor = 1.0;
     vColor = vec3(0.95, 0.1, 0.85);
   }
+  // the continuity marks (the manipulation panes): a line's points orange, the skin patch cyan
+  if (useMarks > 0.5 && mk > 0.5) {
+    vUseColor = 1.0;
+    vColor = mk < 1.5 ? vec3(1.0, 0.5, 0.05) : vec3(0.1, 0.85, 0.95);
+  }
   vec4 mv = modelViewMatrix * vec4(position, 1.0);
   vec3 n = normalize(normalMatrix * normal);
   vNormal = n;
@@ -66,6 +73,8 @@ void main() {
   // fragment's typical spacing
   float size = useRadius > 0.5 ? 2.0 * RADIUS_FACTOR * radius * radiusScale : SPLAT * spacing;
   gl_PointSize = clamp(size * pxScale / max(-mv.z, 1e-6), minSize, maxSize);
+  // a drawn line's points larger (a line is one point wide)
+  if (useMarks > 0.5 && mk > 0.5 && mk < 1.5) gl_PointSize = min(max(2.0 * gl_PointSize, 4.0), maxSize);
   // the drawn disc's radius in view units (the pixel clamps included)
   vHalf = 0.5 * gl_PointSize * max(-mv.z, 1e-6) / pxScale;
   #endif
@@ -166,6 +175,7 @@ export function splatMaterial(o: SplatOptions): THREE.ShaderMaterial {
       ktRange: { value: KT_RANGE },
       useRadius: { value: 0 },
       radiusScale: { value: o.radiusScale ?? 1 },
+      useMarks: { value: 0 },
       ...radianceUniforms(),
     },
     vertexShader,

@@ -1,11 +1,12 @@
 // The reassembly workflow's three.js views: the left and right manipulation panes (pane.ts: each
 // its own camera and scene, showing the pane's fragment or group at its current poses, with
-// numbered markers as an HTML overlay, markers.ts) and the result pane between them
+// numbered markers as an HTML overlay, markers.ts, and the continuity marks drawn in their
+// colours on the points, fragments.ts `setMarks`) and the result pane between them
 // (A fixed, B at the computed pose, semi-transparent on demand, with the contact surface, a
 // ground plane and the points' drop shadows: result-view.ts). Drawn on demand, per view, when
 // what the view shows changes. Reads the store; dispatches nothing. Picking (picking.ts: the
-// point under a finger) and the test interface's screen positions are answered here because
-// they need the cameras.
+// point under a finger, the skin brush's points) and the test interface's screen positions are
+// answered here because they need the cameras.
 //
 // One WebGL context draws every pane (as three.js's multiple-elements example): a canvas fixed
 // over the viewport behind the page, each pane drawn within its rectangle (viewport and
@@ -16,17 +17,18 @@ import * as THREE from 'three';
 import { FOV_DEG, viewRadius } from '../../app/reassembly/camera';
 import type { ReassemblyStore } from '../../app/reassembly/commands';
 import { type Anchor, membersOf } from '../../app/reassembly/doc';
+import { marksOf } from '../../app/reassembly/marks';
 import { multiply, type Matrix, type Vec3 } from '../../app/reassembly/math';
 import { posesAt } from '../../app/reassembly/direct';
 import { resultPoses } from '../../app/reassembly/result';
 import type { PaneView, ReassemblyState, Side } from '../../app/reassembly/state';
-import { createFragmentData, type FragmentBuffers, type FragmentData, fileIndexOf, setCurvature, setSimilar, setSplatRadii } from './fragments';
+import { createFragmentData, type FragmentBuffers, type FragmentData, fileIndexOf, setCurvature, setMarks, setSimilar, setSplatRadii } from './fragments';
 import { createFrameCounter, type FrameStats } from './frame-stats';
 import { createMarkers } from './markers';
 import { atRest, lighten, MOVING_POINTS, MOVING_SETTLE_MS, pointsDrawn } from './motion';
 import { REASSEMBLY_BACKGROUND } from './colors';
 import { createPane, objectFor, type Pane, placeCamera, project, type Role, resize, type ScreenPoint, setMatrix, targetPane, worldOf } from './pane';
-import { rayHit } from './picking';
+import { brushHits, rayHit } from './picking';
 import { pixelScale, setOpacity } from './points-material';
 import { RadiancePass } from '../radiance-pass';
 import { createResultScenery } from './result-view';
@@ -48,6 +50,8 @@ export interface ReassemblyViews {
   setContact(input: number, contactA: Float32Array, contactB: Float32Array): void;
   /** The front-most point of the pane's object under a page position, or null (background). */
   pick(side: Side, clientX: number, clientY: number): Anchor | null;
+  /** The visible points of the pane's object within `radiusPx` of a page segment ("Mark skin"). */
+  brush(side: Side, from: { x: number; y: number }, to: { x: number; y: number }, radiusPx: number): Anchor[];
   /** The world position of a fragment's point as `view` shows it (null when not shown). */
   worldPoint(view: PaneView, anchor: Anchor): Vec3 | null;
   /** The marker of the pane nearest a page position, within its touch radius. */
@@ -123,6 +127,8 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       m.uniforms.useRadius.value = data.hasRadius ? 1 : 0;
       m.uniforms.rsMode.value = rs.on && rs.mode === 'object' ? 1 : 0;
       m.uniforms.rsGamma.value = rs.strength;
+      // the continuity marks show where they are drawn: the manipulation panes
+      m.uniforms.useMarks.value = view.name === 'result' ? 0 : 1;
       setOpacity(m, opacity);
       // the snap preview is drawn, not placed: picking and screen positions see B where the hand is
       if (role !== 'ghost') view.placed.set(fragment, pose);
@@ -259,6 +265,14 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
     if (shared || s.doc.panes !== prev.doc.panes || resultChanged || s.cameras.result !== prev.cameras.result || s.transparent !== prev.transparent) request('result');
     if (s.curvature.on !== prev.curvature.on || s.radianceScaling !== prev.radianceScaling || s.eyeDome !== prev.eyeDome) request('left', 'right', 'result');
     if (s.direct !== prev.direct) request('result');
+    if (s.doc.marks !== prev.doc.marks) {
+      let changed = false;
+      for (const id of new Set([...Object.keys(s.doc.marks ?? {}), ...Object.keys(prev.doc.marks ?? {})])) {
+        const data = fragments.get(id);
+        if (data && s.doc.marks?.[id] !== prev.doc.marks?.[id] && setMarks(data, s.doc.marks?.[id] ?? null)) changed = true;
+      }
+      if (changed) request('left', 'right');
+    }
   });
   const moved = () => {
     relayout = true;
@@ -275,7 +289,10 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
   return {
     firstFrame,
     addFragment(b) {
-      fragments.set(b.id, createFragmentData(b));
+      const data = createFragmentData(b);
+      fragments.set(b.id, data);
+      const marks = marksOf(store.getState().doc, b.id);
+      if (marks.lines.length > 0 || marks.skin.length > 0) setMarks(data, marks);
       request('left', 'right', 'result');
     },
     removeFragment(id) {
@@ -314,6 +331,14 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       const data = fragments.get(fragment);
       // taps pick among the drawn points and name the point by its index in the file
       return data ? { fragment, point: fileIndexOf(data, hit.index) } : null;
+    },
+    brush(side, from, to, radiusPx) {
+      const view = views[side];
+      sync(view, store.getState());
+      return brushHits(view, store.getState(), fragments, from, to, radiusPx).flatMap(({ fragment, index }) => {
+        const data = fragments.get(fragment);
+        return data ? [{ fragment, point: fileIndexOf(data, index) }] : [];
+      });
     },
     worldPoint(view, anchor) {
       const v = views[view];

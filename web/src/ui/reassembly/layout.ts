@@ -1,10 +1,11 @@
 // The page of the reassembly workflow: the selection strip along the top (a rendered thumbnail
 // per fragment with its name, point count and whether it is placed), the left manipulation
 // pane, the result pane and the right manipulation pane, the toolbar (buttons with accessible
-// names), the RMS gauge and the training panel. Builds the DOM and keeps it in step with the
+// names), the RMS gauge (or the continuity figures) and the training panel. Builds the DOM and keeps it in step with the
 // store; the input layer attaches the handlers. Each view's element carries `data-view`.
 import { createRadianceControls } from '../radiance-controls';
 import { groupOf, membersOf } from '../../app/reassembly/doc';
+import { paneMarkCounts } from '../../app/reassembly/marks';
 import { canValidate } from '../../app/reassembly/result';
 import { reassemblySnapshot } from '../../app/reassembly/snapshot';
 import { CURVATURE_FRACTION_MAX, CURVATURE_FRACTION_MIN, curvatureSize, hasReference, shownFragments, type FragmentMeta, type PaneView, type ReassemblyState, type Side } from '../../app/reassembly/state';
@@ -60,7 +61,29 @@ export interface ReassemblyLayout {
   dispose(): void;
 }
 
-export type ButtonName = 'open' | 'demo' | 'undo' | 'redo' | 'validate' | 'deletePair' | 'ungroup' | 'remove' | 'transparent' | 'training' | 'curvature' | 'eyeDome' | 'clearSimilar' | 'export' | 'direct' | 'acceptSnap' | 'clutch' | 'pairPhone' | 'nextAlternative';
+export type ButtonName =
+  | 'open'
+  | 'demo'
+  | 'undo'
+  | 'redo'
+  | 'validate'
+  | 'deletePair'
+  | 'ungroup'
+  | 'remove'
+  | 'transparent'
+  | 'training'
+  | 'curvature'
+  | 'eyeDome'
+  | 'clearSimilar'
+  | 'export'
+  | 'direct'
+  | 'acceptSnap'
+  | 'clutch'
+  | 'pairPhone'
+  | 'nextAlternative'
+  | 'drawLine'
+  | 'markSkin'
+  | 'clearMarks';
 
 /** The files the page opens (the file input's accept list). */
 export const FRAGMENT_FILES = '.ply,.obj,.stl,.xyz,.txt,.pts,.asc,.xyzn,.xyzrgb,.csv';
@@ -89,7 +112,18 @@ const BUTTONS: { name: ButtonName; label: string; title: string; toggle?: boolea
   { name: 'clutch', label: 'Clutch', title: 'Engaged: moves drive B; released: re-grip without moving it (or hold a pane margin with the other hand)', toggle: true },
   { name: 'pairPhone', label: 'Pair a phone', title: 'Use a phone as the fragment in your hand: it turns B as you turn it' },
   { name: 'export', label: 'Export', title: 'Download the assembly: a 4×4 matrix per fragment, a JSON, a merged PLY (one ZIP)' },
+  { name: 'drawLine', label: 'Draw line', title: 'Eroded breaks: drag along a feature line (a ridge, a rim, a band’s edge) on each fragment; the k-th line on A continues into the k-th on B', toggle: true },
+  { name: 'markSkin', label: 'Mark skin', title: 'Eroded breaks: brush the outer surface that continues across the gap, on each fragment', toggle: true },
+  { name: 'clearMarks', label: 'Clear marks', title: 'Remove the lines and skin marked on the two fragments in the panes (Undo brings them back)' },
 ];
+
+/** The continuity gauge's full scale: the larger of the skin's and the lines' RMS at 1 % of the diagonal. */
+const CONTINUITY_GAUGE = 0.01;
+
+/** A figure in units of the diagonal, as a percentage with 2 significant digits. */
+function pctText(x: number): string {
+  return `${Number((100 * x).toPrecision(2))} %`;
+}
 
 /** An RMS in the file's own unit: 3 significant digits at every scale (metres or millimetres). */
 export function rmsText(rms: number): string {
@@ -259,7 +293,7 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
     }
     const r = s.result;
     const snap = r ? reassemblySnapshot(s).result : null;
-    labels.result.textContent = s.direct.on ? 'Result · Direct: B in your hand' : r ? `Result · ${r.method === 'horn' ? 'Horn' : 'normals'} + ICP` : 'Result';
+    labels.result.textContent = s.direct.on ? 'Result · Direct: B in your hand' : r?.continuity ? 'Result · continuity' : r ? `Result · ${r.method === 'horn' ? 'Horn' : 'normals'} + ICP` : 'Result';
     // Direct with a snap: the gauge shows the snap's RMS (the thesis's indicator of the magnet)
     const p = s.direct.on ? s.direct.preview : null;
     if (p && p.dT > 0) {
@@ -271,6 +305,20 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
       gaugeFill.style.width = `${(100 * frac).toFixed(1)}%`;
       gaugeFill.style.background = `hsl(${Math.round(120 * (1 - frac))}, 75%, 48%)`;
       gaugeText.textContent = `snap · RMS ${p.rms < 0 ? '—' : `${rmsText(p.rms)} ${unit(s)}`} · contact ${(100 * p.support).toFixed(1)} %`;
+    } else if (r?.continuity) {
+      // the continuity path: what its terms leave, in % of the larger diagonal
+      const c = r.continuity;
+      const worst = Math.max(c.skinRms, c.lineRms);
+      const frac = Math.min(1, worst / CONTINUITY_GAUGE);
+      gauge.hidden = false;
+      gauge.setAttribute('aria-valuemax', String(CONTINUITY_GAUGE));
+      gauge.setAttribute('aria-valuenow', worst.toPrecision(3));
+      const figures = `continuity: skin ${pctText(c.skinRms)}, line ${pctText(c.lineRms)}, gap ${pctText(c.faceGap)}`;
+      gauge.setAttribute('aria-valuetext', `${figures} of the diagonal, ${c.marksUsed} marks used`);
+      gaugeFill.style.width = `${(100 * frac).toFixed(1)}%`;
+      gaugeFill.style.background = `hsl(${Math.round(120 * (1 - frac))}, 75%, 48%)`;
+      const err = s.training && snap?.error ? ` · vs reference ${snap.error.rotationDeg.toFixed(2)}° ${snap.error.translationPct.toFixed(2)}%` : '';
+      gaugeText.textContent = `${figures} · taps ${pctText(c.tapRms)} · ${c.marksUsed} mark${c.marksUsed === 1 ? '' : 's'} · ${r.iterations} it · ${r.ms.toFixed(0)} ms${r.input === s.input ? '' : ' …'}${err}`;
     } else if (r) {
       const scale = 2 * r.dT;
       const frac = r.rms < 0 ? 1 : Math.min(1, r.rms / scale);
@@ -308,6 +356,12 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
     buttons.export.disabled = s.status !== 'ready';
     buttons.curvature.setAttribute('aria-pressed', String(s.curvature.on));
     buttons.eyeDome.setAttribute('aria-pressed', String(s.eyeDome));
+    buttons.drawLine.setAttribute('aria-pressed', String(s.markMode === 'line'));
+    buttons.markSkin.setAttribute('aria-pressed', String(s.markMode === 'skin'));
+    const ml = paneMarkCounts(s.doc, 'left');
+    const mr = paneMarkCounts(s.doc, 'right');
+    buttons.clearMarks.disabled = ml.lines + ml.skinPoints + mr.lines + mr.skinPoints === 0;
+    for (const side of ['left', 'right'] as Side[]) panes[side].dataset.paint = s.markMode ?? '';
     buttons.clearSimilar.hidden = s.similar === null;
     const d = s.direct;
     buttons.direct.setAttribute('aria-pressed', String(d.on));
@@ -371,6 +425,7 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
       s.eyeDome !== prev.eyeDome ||
       s.similar !== prev.similar ||
       s.direct !== prev.direct ||
+      s.markMode !== prev.markMode ||
       s.past !== prev.past
     )
       paint(s);
