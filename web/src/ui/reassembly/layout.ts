@@ -117,8 +117,8 @@ const BUTTONS: { name: ButtonName; label: string; title: string; toggle?: boolea
   { name: 'clearMarks', label: 'Clear marks', title: 'Remove the lines and skin marked on the two fragments in the panes (Undo brings them back)' },
 ];
 
-/** The continuity gauge's full scale: the larger of the skin's and the lines' RMS at 1 % of the diagonal. */
-const CONTINUITY_GAUGE = 0.01;
+/** The continuity gauge's full scale: the larger of the skin's and the lines' RMS at 3 % of the diagonal. */
+const CONTINUITY_GAUGE = 0.03;
 
 /** A figure in units of the diagonal, as a percentage with 2 significant digits. */
 function pctText(x: number): string {
@@ -313,7 +313,9 @@ export function createReassemblyLayout(host: HTMLElement, store: ReassemblyStore
       gauge.hidden = false;
       gauge.setAttribute('aria-valuemax', String(CONTINUITY_GAUGE));
       gauge.setAttribute('aria-valuenow', worst.toPrecision(3));
-      const figures = `continuity: skin ${pctText(c.skinRms)}, line ${pctText(c.lineRms)}, gap ${pctText(c.faceGap)}`;
+      // a term without marks (skin or lines on one side only) leaves 0: shown as none
+      const term = (x: number) => (x > 0 ? pctText(x) : '—');
+      const figures = `continuity: skin ${term(c.skinRms)}, line ${term(c.lineRms)}, gap ${pctText(c.faceGap)}`;
       gauge.setAttribute('aria-valuetext', `${figures} of the diagonal, ${c.marksUsed} marks used`);
       gaugeFill.style.width = `${(100 * frac).toFixed(1)}%`;
       gaugeFill.style.background = `hsl(${Math.round(120 * (1 - frac))}, 75%, 48%)`;
