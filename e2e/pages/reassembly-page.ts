@@ -57,7 +57,11 @@ export interface ReassemblyState {
     alternatives: { transform: Matrix; contact: number; penetration: number; score: number }[];
     alternative: number;
     verifyMs: number | null;
+    /** The continuity path's figures (units of the larger diagonal); null from the taps and the ICP. */
+    continuity: { tapRms: number; skinRms: number; lineRms: number; faceGap: number; faceRms: number; marksUsed: number } | null;
   } | null;
+  /** The continuity marks: the paint mode, the lines and skin points on each pane's object. */
+  marks: { mode: 'line' | 'skin' | null; left: { lines: number; skinPoints: number }; right: { lines: number; skinPoints: number } };
   groups: { id: string; fragments: string[] }[];
   fragments: { id: string; name: string; count: number; placed: boolean; group: string | null; pose: Matrix; referencePose: Matrix | null; error: (PoseError & { relativeTo: string }) | null }[];
   canUndo: boolean;
