@@ -240,7 +240,7 @@ async function tapUntil(app: ReassemblyPage, p: { x: number; y: number }, ok: (s
   return app.until(ok, what);
 }
 
-test('a reassembly session shared by URL opens the same elsewhere (fragments, poses, pairs, groups, view); the edit link saves, offline too', async ({ browser, request }) => {
+test('a reassembly session shared by URL opens the same elsewhere (fragments, poses, pairs, groups, marks, view); the edit link saves, offline too', async ({ browser, request }) => {
   const POINTS = 3000;
   const a = await openReassembly(browser, `/?points=${POINTS}`);
   // A group of two (three pairs, validated), a third fragment in the right pane with one open pair.
@@ -259,6 +259,17 @@ test('a reassembly session shared by URL opens the same elsewhere (fragments, po
   await tapUntil(a.app, left[3], (s) => s.pairs.length === 1 && s.pairs[0].right === null, 'an open pair');
   await a.page.getByRole('button', { name: 'Semi-transparent' }).tap();
   await a.app.until((s) => s.transparent, 'semi-transparent on');
+  // continuity marks are part of the record: a line on the left pane's group, skin on fragment 3
+  // (they do not pair up: the alignment stays the taps' and the ICP's)
+  await a.page.getByRole('button', { name: 'Draw line' }).tap();
+  await a.app.dragAlong([left[0], left[1], left[2]], 6, 16);
+  await a.app.until((s) => s.marks.left.lines === 1, 'a line on the left');
+  await a.page.getByRole('button', { name: 'Mark skin' }).tap();
+  const skin = await surfacePoints(a.app, 'right', 'fragment-03', 2, POINTS);
+  await a.app.dragAlong(skin, 6, 16);
+  await a.app.until((s) => s.marks.right.skinPoints > 0, 'skin on the right');
+  await a.page.getByRole('button', { name: 'Mark skin' }).tap();
+  await a.app.until((s) => s.marks.mode === null, 'the paint mode off');
 
   await a.page.getByRole('button', { name: 'Share', exact: true }).tap();
   await expect(a.page.locator('#share-view-link')).toHaveText(/^http:\/\/127\.0\.0\.1:\d+\/s\/[A-Za-z0-9_-]+$/);
@@ -274,6 +285,7 @@ test('a reassembly session shared by URL opens the same elsewhere (fragments, po
     ['open', false, 1],
   ]);
   expect(stored.scene.history).toEqual([{ op: 'join', group: 'group-1', fragments: ['fragment-02'], pairing: 'join-1' }]);
+  expect(Object.keys(stored.scene.view.marks ?? {}).length, 'the marks in the stored scene').toBeGreaterThanOrEqual(2);
 
   // The view link in a fresh browser: the same session, read-only.
   const b = await openReassembly(browser, new URL(l.view).pathname);
