@@ -109,6 +109,15 @@ const INSIDE_TOLERANCE: f64 = 0.0025;
 /// A mark's σ is at least this many times the RMS its own sides' fits leave.
 const CALIBRATION: f64 = 4.0;
 const NORMAL_CALIBRATION: f64 = 2.0;
+/// Points kept per side of a mark (evenly through the list): each side weighs as `K`
+/// observations whatever its count, so more only costs time.
+const MARK_POINTS: usize = 256;
+
+/// At most `most` items of `v`, evenly spaced through it.
+fn thinned<T: Copy>(v: &[T], most: usize) -> Vec<T> {
+    let step = v.len().div_ceil(most.max(1)).max(1);
+    v.iter().step_by(step).copied().collect()
+}
 
 /// A pair of the faces: B's point (B's frame), A's point and normal, its Huber weight.
 struct FacePair {
@@ -261,7 +270,7 @@ struct Problem<'a> {
     taps: &'a [Tap],
     /// Each mark with its σ (skins: of the distances and of the normals): the floor, or
     /// [`CALIBRATION`] (normals: [`NORMAL_CALIBRATION`]) times what its own sides' fits leave.
-    skins: Vec<(&'a SkinMark, f64, f64)>,
+    skins: Vec<(SkinMark, f64, f64)>,
     lines: Vec<(&'a LineMark, V3, [V3; 3], f64)>,
     faces: Vec<FacePair>,
     inside: Vec<FacePair>,
@@ -457,10 +466,11 @@ pub fn align_continuity(
         Some(p) => p,
         None => pose_from_taps(taps)?.pose,
     };
-    let skins: Vec<(&SkinMark, f64, f64)> = marks
+    let skins: Vec<(SkinMark, f64, f64)> = marks
         .skins
         .iter()
         .filter(|s| s.a.len() >= 4 && s.b.len() >= 4)
+        .map(|s| SkinMark { a: thinned(&s.a, MARK_POINTS), b: thinned(&s.b, MARK_POINTS) })
         .map(|s| {
             let own = |side: &[(V3, V3)]| {
                 let pts: Vec<(V3, V3, f64)> = side.iter().map(|&(p, n)| (p, n, 1.0)).collect();
@@ -475,8 +485,12 @@ pub fn align_continuity(
             (s, sm, sn)
         })
         .collect();
-    let lines = marks
+    let thin_lines: Vec<LineMark> = marks
         .lines
+        .iter()
+        .map(|l| LineMark { a: thinned(&l.a, MARK_POINTS), b: thinned(&l.b, MARK_POINTS) })
+        .collect();
+    let lines = thin_lines
         .iter()
         .filter(|l| l.a.len() >= 3 && l.b.len() >= 3)
         .map(|l| {
