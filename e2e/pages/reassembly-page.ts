@@ -209,44 +209,66 @@ export interface Correspondence {
 }
 
 /**
+ * Fragment `b`'s points in the reference assembly, in a grid of cells of `radius`: the nearest
+ * of them to a world point within `radius`, among those `accept` takes (their index, world
+ * position and normal).
+ */
+export class ReferenceGrid {
+  private readonly grid = new Map<string, number[]>();
+  private readonly world: Vec3[] = [];
+
+  constructor(
+    private readonly b: DemoFragment,
+    private readonly radius: number,
+  ) {
+    for (let j = 0; j < b.positions.length / 3; j++) {
+      const w = apply(b.referencePose, b.positions, 3 * j);
+      this.world.push(w);
+      const key = this.cell(w).join(',');
+      const list = this.grid.get(key);
+      if (list) list.push(j);
+      else this.grid.set(key, [j]);
+    }
+  }
+
+  private cell(w: Vec3): number[] {
+    return w.map((v) => Math.floor(v / this.radius));
+  }
+
+  normal(j: number): Vec3 {
+    return rotate(this.b.referencePose, this.b.normals, 3 * j);
+  }
+
+  nearest(w: Vec3, accept: (j: number) => boolean = () => true): { j: number; d: number } | null {
+    const g = this.cell(w);
+    let best: { j: number; d: number } | null = null;
+    for (let dx = -1; dx <= 1; dx++)
+      for (let dy = -1; dy <= 1; dy++)
+        for (let dz = -1; dz <= 1; dz++)
+          for (const j of this.grid.get(`${g[0] + dx},${g[1] + dy},${g[2] + dz}`) ?? []) {
+            const q = this.world[j];
+            const d = Math.hypot(q[0] - w[0], q[1] - w[1], q[2] - w[2]);
+            if (d < this.radius && (best === null || d < best.d) && accept(j)) best = { j, d };
+          }
+    return best;
+  }
+}
+
+const dot3 = (u: Vec3, v: Vec3): number => u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+
+/**
  * Points of `a` with a point of `b` within `radius` in the reference assembly and opposed
  * normals (the shared fracture face), every `stride`-th point of `a`.
  */
 export function correspondences(a: DemoFragment, b: DemoFragment, radius = 0.35, stride = 5): Correspondence[] {
-  const cell = radius;
-  const grid = new Map<string, number[]>();
-  const bw: Vec3[] = [];
-  for (let j = 0; j < b.positions.length / 3; j++) {
-    const w = apply(b.referencePose, b.positions, 3 * j);
-    bw.push(w);
-    const key = w.map((v) => Math.floor(v / cell)).join(',');
-    const list = grid.get(key);
-    if (list) list.push(j);
-    else grid.set(key, [j]);
-  }
+  const grid = new ReferenceGrid(b, radius);
   const out: Correspondence[] = [];
   for (let i = 0; i < a.positions.length / 3; i += stride) {
     const w = apply(a.referencePose, a.positions, 3 * i);
     const na = rotate(a.referencePose, a.normals, 3 * i);
-    const g = w.map((v) => Math.floor(v / cell));
-    let best = -1;
-    let bestD = radius * radius;
-    for (let dx = -1; dx <= 1; dx++)
-      for (let dy = -1; dy <= 1; dy++)
-        for (let dz = -1; dz <= 1; dz++) {
-          for (const j of grid.get(`${g[0] + dx},${g[1] + dy},${g[2] + dz}`) ?? []) {
-            const q = bw[j];
-            const d = (q[0] - w[0]) ** 2 + (q[1] - w[1]) ** 2 + (q[2] - w[2]) ** 2;
-            if (d < bestD) {
-              bestD = d;
-              best = j;
-            }
-          }
-        }
-    if (best < 0) continue;
-    const nb = rotate(b.referencePose, b.normals, 3 * best);
-    if (na[0] * nb[0] + na[1] * nb[1] + na[2] * nb[2] > -0.8) continue;
-    out.push({ a: { fragment: a.id, point: i }, b: { fragment: b.id, point: best }, world: w, normal: na });
+    const hit = grid.nearest(w);
+    if (hit === null || dot3(na, grid.normal(hit.j)) > -0.8) continue;
+    out.push({ a: { fragment: a.id, point: i }, b: { fragment: b.id, point: hit.j }, world: w, normal: na });
   }
   return out;
 }

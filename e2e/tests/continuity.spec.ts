@@ -10,7 +10,7 @@
 // the test's output folder.
 import { expect, test } from '@playwright/test';
 import { writeFileSync } from 'node:fs';
-import { apply, correspondences, demoScene, face, invert, multiply, noise, poseError, ReassemblyPage, rotate, tapPairs, visiblePairs, type Correspondence, type DemoFragment, type ReassemblyState, type Vec3 } from '../pages/reassembly-page';
+import { apply, correspondences, demoScene, ReferenceGrid, face, invert, multiply, noise, poseError, ReassemblyPage, rotate, tapPairs, visiblePairs, type Correspondence, type DemoFragment, type ReassemblyState, type Vec3 } from '../pages/reassembly-page';
 
 test.use({ viewport: { width: 1280, height: 800 }, hasTouch: true });
 
@@ -22,40 +22,18 @@ type Point = { x: number; y: number };
  * of the break's edge, where it continues across), `a`'s world normal there.
  */
 function skinAcross(a: DemoFragment, b: DemoFragment, radius: number, stride = 3): Correspondence[] {
-  const grid = new Map<string, number[]>();
-  const bw: Vec3[] = [];
-  for (let j = 0; j < b.positions.length / 3; j++) {
-    const w = apply(b.referencePose, b.positions, 3 * j);
-    bw.push(w);
-    const key = w.map((v) => Math.floor(v / radius)).join(',');
-    const list = grid.get(key);
-    if (list) list.push(j);
-    else grid.set(key, [j]);
-  }
+  const grid = new ReferenceGrid(b, radius);
   const out: Correspondence[] = [];
   for (let i = 0; i < a.positions.length / 3; i += stride) {
     const w = apply(a.referencePose, a.positions, 3 * i);
     const na = rotate(a.referencePose, a.normals, 3 * i);
-    const g = w.map((v) => Math.floor(v / radius));
-    let best = -1;
-    let bestD = radius;
-    for (let dx = -1; dx <= 1; dx++)
-      for (let dy = -1; dy <= 1; dy++)
-        for (let dz = -1; dz <= 1; dz++)
-          for (const j of grid.get(`${g[0] + dx},${g[1] + dy},${g[2] + dz}`) ?? []) {
-            const q = bw[j];
-            const d = Math.hypot(q[0] - w[0], q[1] - w[1], q[2] - w[2]);
-            if (d >= bestD) continue;
-            const nb = rotate(b.referencePose, b.normals, 3 * j);
-            if (na[0] * nb[0] + na[1] * nb[1] + na[2] * nb[2] < 0.9) continue;
-            bestD = d;
-            best = j;
-          }
-    if (best < 0) continue;
-    out.push({ a: { fragment: a.id, point: i }, b: { fragment: b.id, point: best }, world: w, normal: na });
+    const hit = grid.nearest(w, (j) => dot3(na, grid.normal(j)) >= 0.9);
+    if (hit !== null) out.push({ a: { fragment: a.id, point: i }, b: { fragment: b.id, point: hit.j }, world: w, normal: na });
   }
   return out;
 }
+
+const dot3 = (u: Vec3, v: Vec3): number => u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
 
 /**
  * The skin of `f` a little away from the edge it shares with `other`: its points (every
@@ -64,33 +42,13 @@ function skinAcross(a: DemoFragment, b: DemoFragment, radius: number, stride = 3
  * edge itself would graze).
  */
 function skinBand(f: DemoFragment, other: DemoFragment, lo: number, hi: number, stride = 3): { point: number; world: Vec3 }[] {
-  const grid = new Map<string, number[]>();
-  const ow: Vec3[] = [];
-  for (let j = 0; j < other.positions.length / 3; j++) {
-    const w = apply(other.referencePose, other.positions, 3 * j);
-    ow.push(w);
-    const key = w.map((v) => Math.floor(v / hi)).join(',');
-    const list = grid.get(key);
-    if (list) list.push(j);
-    else grid.set(key, [j]);
-  }
+  const grid = new ReferenceGrid(other, hi);
   const out: { point: number; world: Vec3 }[] = [];
   for (let i = 0; i < f.positions.length / 3; i += stride) {
     const w = apply(f.referencePose, f.positions, 3 * i);
     const n = rotate(f.referencePose, f.normals, 3 * i);
-    const g = w.map((v) => Math.floor(v / hi));
-    let best = Infinity;
-    for (let dx = -1; dx <= 1; dx++)
-      for (let dy = -1; dy <= 1; dy++)
-        for (let dz = -1; dz <= 1; dz++)
-          for (const j of grid.get(`${g[0] + dx},${g[1] + dy},${g[2] + dz}`) ?? []) {
-            const q = ow[j];
-            const d = Math.hypot(q[0] - w[0], q[1] - w[1], q[2] - w[2]);
-            if (d >= best) continue;
-            const m = rotate(other.referencePose, other.normals, 3 * j);
-            if (n[0] * m[0] + n[1] * m[1] + n[2] * m[2] >= 0.9) best = d;
-          }
-    if (best >= lo && best <= hi) out.push({ point: i, world: w });
+    const hit = grid.nearest(w, (j) => dot3(n, grid.normal(j)) >= 0.9);
+    if (hit !== null && hit.d >= lo) out.push({ point: i, world: w });
   }
   return out;
 }
