@@ -9,35 +9,17 @@ import { alignRequest, continuityBuffers, TAP_STRIDE, tapResidual } from '../src
 import { reduceReassembly, type ReassemblyCommand } from '../src/app/reassembly/commands';
 import { objectsKey, paneObject, type PaneObject } from '../src/app/reassembly/doc';
 import { hasContinuity, paneMarkCounts, paneMarks } from '../src/app/reassembly/marks';
-import { apply, IDENTITY, invert, multiply, rotate, type Matrix } from '../src/app/reassembly/math';
+import { apply, IDENTITY, invert, multiply, rotate } from '../src/app/reassembly/math';
 import type { AlignOutcome } from '../src/app/reassembly/result';
 import { reassemblySnapshot } from '../src/app/reassembly/snapshot';
-import { initialReassembly, type FragmentMeta, type ReassemblyState } from '../src/app/reassembly/state';
+import { initialReassembly, type ReassemblyState } from '../src/app/reassembly/state';
 import { reassemblyTransferables, type ReassemblyRequest } from '../src/engine/reassembly/protocol';
 import type { SceneDocument } from '../src/share/document';
 import { documentPose, reassemblyFromDocument, reassemblyRest } from '../src/share/reassembly/document';
 
+import { meta, run } from './reassembly-fixtures';
+
 initSync({ module: readFileSync(new URL('../src/engine/pkg/gls_wasm_bg.wasm', import.meta.url)) });
-
-function rotZ(a: number, t: [number, number, number] = [0, 0, 0]): Matrix {
-  const c = Math.cos(a);
-  const s = Math.sin(a);
-  return [c, -s, 0, t[0], s, c, 0, t[1], 0, 0, 1, t[2], 0, 0, 0, 1];
-}
-
-const meta = (i: number): FragmentMeta => ({
-  id: `fragment-0${i}`,
-  name: `fragment-0${i}`,
-  count: 100,
-  centroid: [0, 0, 0],
-  diag: 10,
-  startPose: rotZ(0.3 * i, [20 * i, 0, 0]),
-  referencePose: rotZ(0.1 * i, [0, 0, 5 * i]),
-});
-
-function run(cmds: ReassemblyCommand[], s: ReassemblyState): ReassemblyState {
-  return cmds.reduce(reduceReassembly, s);
-}
 
 const f = (i: number) => `fragment-0${i}`;
 const a = (i: number, point: number) => ({ fragment: f(i), point });

@@ -8,35 +8,16 @@ import { initSync, scene_format_version, scene_normalize } from '../src/engine/p
 import { reduceReassembly, type ReassemblyCommand } from '../src/app/reassembly/commands';
 import { objectsKey } from '../src/app/reassembly/doc';
 import { reassemblySnapshot } from '../src/app/reassembly/snapshot';
-import { initialReassembly, type FragmentMeta, type ReassemblyState } from '../src/app/reassembly/state';
-import type { Matrix } from '../src/app/reassembly/math';
+import { initialReassembly, type ReassemblyState } from '../src/app/reassembly/state';
 import type { SceneDocument } from '../src/share/document';
 import { documentPose, reassemblyFromDocument, reassemblyRest, referencePoses } from '../src/share/reassembly/document';
 import { pageOfDocument, pageOfLink } from '../src/share/scene-page';
 import { memoryStore } from '../src/share/store';
 import { OfflineError, type ShareServer } from '../src/share/api';
 
+import { meta, rotZ, run } from './reassembly-fixtures';
+
 initSync({ module: readFileSync(new URL('../src/engine/pkg/gls_wasm_bg.wasm', import.meta.url)) });
-
-function pose(a: number, t: [number, number, number]): Matrix {
-  const c = Math.cos(a);
-  const s = Math.sin(a);
-  return [c, -s, 0, t[0], s, c, 0, t[1], 0, 0, 1, t[2], 0, 0, 0, 1];
-}
-
-const meta = (i: number): FragmentMeta => ({
-  id: `fragment-0${i}`,
-  name: `fragment-0${i}`,
-  count: 100,
-  centroid: [0, 0, 0],
-  diag: 10,
-  startPose: pose(0.3 * i, [20 * i, 0, 0]),
-  referencePose: pose(0.1 * i, [0, 0, 5 * i]),
-});
-
-function run(cmds: ReassemblyCommand[], s: ReassemblyState): ReassemblyState {
-  return cmds.reduce(reduceReassembly, s);
-}
 
 function loaded(): ReassemblyState {
   return run([{ type: 'scene/loading', total: 3 }, ...[1, 2, 3].map((i) => ({ type: 'scene/fragment', fragment: meta(i) }) as ReassemblyCommand), { type: 'scene/ready' }], initialReassembly());
@@ -60,7 +41,7 @@ function session(): ReassemblyState {
   s = reduceReassembly(s, {
     type: 'result/arrived',
     ticket: { input: s.input, objects: objectsKey(s.doc) },
-    outcome: { transform: pose(0.123456789, [1.5, -2.25, 0.1]), rms: 0.1, iterations: 5, pairsUsed: 50, method: 'horn', ms: 3, dT: 0.5, contact: 0.04, penetration: 0 },
+    outcome: { transform: rotZ(0.123456789, [1.5, -2.25, 0.1]), rms: 0.1, iterations: 5, pairsUsed: 50, method: 'horn', ms: 3, dT: 0.5, contact: 0.04, penetration: 0 },
   });
   return run(
     [
@@ -106,7 +87,7 @@ describe('a reassembly session as a scene document', () => {
       ['join-1', true, 3],
       ['open', false, 1],
     ]);
-    expect(doc.pairings[0].result).toEqual(pose(0.123456789, [1.5, -2.25, 0.1]).map((v) => expect.closeTo(v, 10)));
+    expect(doc.pairings[0].result).toEqual(rotZ(0.123456789, [1.5, -2.25, 0.1]).map((v) => expect.closeTo(v, 10)));
     expect(doc.groups).toEqual([{ id: 'group-1', fragments: ['fragment-01', 'fragment-02'] }]);
     expect(doc.history).toEqual([{ op: 'join', group: 'group-1', fragments: ['fragment-02'], pairing: 'join-1' }]);
     expect(Object.keys(doc.reference?.poses ?? {})).toEqual(['fragment-01', 'fragment-02', 'fragment-03']);
