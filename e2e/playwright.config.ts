@@ -22,7 +22,9 @@ export default defineConfig({
   workers: 1,
   timeout: 60_000,
   expect: { timeout: 15_000 },
-  reporter: [['list']],
+  // The list on the console; the JSON report lets scripts/test.sh repeat each failure's first
+  // lines under its summary (where a CI log's tail shows them).
+  reporter: [['list'], ['json', { outputFile: '../test-results/e2e-report.json' }]],
   use: {
     baseURL: `http://127.0.0.1:${port}`,
     viewport: { width: 800, height: 600 },

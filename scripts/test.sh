@@ -61,6 +61,7 @@ step "summary"
 for s in "${passed[@]}"; do printf '  passed  %s\n' "$s"; done
 for s in "${failed[@]+"${failed[@]}"}"; do printf '  FAILED  %s\n' "$s"; done
 if [ ${#failed[@]} -gt 0 ]; then
+  case " ${failed[*]} " in *" e2e ("*) node scripts/e2e-failures.mjs test-results/e2e-report.json ;; esac
   printf 'npm test: %d of %d suites failed\n' "${#failed[@]}" $((${#passed[@]} + ${#failed[@]}))
   exit 1
 fi

@@ -99,7 +99,9 @@ test('a phone turns B on the tablet, a second phone turns A', async ({ page, bro
   const box = (await p1.locator('.prop-hold').boundingBox())!;
   await p1.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
   await p1.mouse.down();
-  s = await app.until((x) => x.canUndo, 'let go: the pose recorded');
+  // (canUndo is true already from the panes: wait for the record to hold the hand's pose)
+  const recorded = (x: typeof s) => multiply(invert(x.fragments.find((f) => f.id === 'fragment-01')!.pose), x.fragments.find((f) => f.id === 'fragment-03')!.pose);
+  s = await app.until((x) => x.direct.handPose !== null && recorded(x).every((v, k) => Math.abs(v - (x.direct.handPose as Matrix)[k]) < 1e-7), 'let go: the pose recorded');
   const held = s.direct.handPose;
   const readings = s.prop.readings;
   const sent = (await propState(p1)).sent;

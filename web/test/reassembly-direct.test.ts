@@ -90,6 +90,21 @@ describe('Direct', () => {
     expect(rotationAngleDeg(before.direct.handPose as Matrix, IDENTITY)).toBeCloseTo(rotationAngleDeg(multiply(invert(meta(1).startPose), meta(2).startPose), IDENTITY), 9);
   });
 
+  it('records the let-go at the next move when the answer has not come (the hand gripped again)', () => {
+    let s = run([{ type: 'direct/toggle', on: true }, { type: 'direct/move', world: shift(0, 2, 0) }, { type: 'direct/release' }], twoPanes());
+    expect(s.direct.releasing).toBe(true);
+    const let_go = s.direct.handPose as Matrix;
+    const steps = s.past.length;
+    s = run([{ type: 'direct/move', world: shift(1, 0, 0) }], s);
+    expect(s.direct.releasing).toBe(false);
+    expect(s.past.length).toBe(steps + 1);
+    close(multiply(invert(s.doc.poses.f1), s.doc.poses.f2), let_go);
+    // the late answer for the let-go pose commits nothing more
+    s = run([{ type: 'direct/snapped', seq: 1, objects: objectsKey(s.doc), outcome: { transform: IDENTITY, rms: 0.1, support: 0.3, snapped: true } }], s);
+    expect(s.past.length).toBe(steps + 1);
+    close(multiply(invert(s.doc.poses.f1), s.doc.poses.f2), let_go);
+  });
+
   it('keeps B where the hand put it when the last answer did not snap; "Accept snap" needs a preview', () => {
     let s = run([{ type: 'direct/toggle', on: true }, { type: 'direct/accept' }], twoPanes());
     expect(s.past.length).toBe(twoPanes().past.length);

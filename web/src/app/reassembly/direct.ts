@@ -36,7 +36,8 @@ export interface DirectState {
   /** The latest hand pose the magnet answered. */
   answered: number;
   preview: SnapPreview | null;
-  /** The hand let go before the answer for its last pose came: decide when it comes. */
+  /** The hand let go before the answer for its last pose came: decide when it comes (or
+   * at the next move, without it). */
   releasing: boolean;
   /** Moves made while the clutch was released (they did not move B). */
   ignored: number;
@@ -87,18 +88,22 @@ function frameA(state: ReassemblyState): Matrix | null {
  * pose (`hand` 0), or turns A by it (`hand` 1: B stays where it is in the pane, so its pose
  * relative to A changes by the inverse); with the clutch released nothing moves.
  */
-export function moveHand(state: ReassemblyState, world: Matrix, hand: 0 | 1 = 0): ReassemblyState {
+export function moveHand(prior: ReassemblyState, world: Matrix, hand: 0 | 1 = 0): ReassemblyState {
+  const fa = frameA(prior);
+  if (!prior.direct.on || prior.direct.handPose === null || fa === null || !world.every(Number.isFinite)) return prior;
+  if (!prior.direct.clutch) return { ...prior, direct: { ...prior.direct, ignored: prior.direct.ignored + 1 } };
+  // a let-go still waiting for the magnet's answer is decided now, without it: the hand has
+  // gripped again, so B stays where it was let go (recorded) and moves on from there
+  const state = prior.direct.releasing ? commitHand(prior) : prior;
   const d = state.direct;
-  const fa = frameA(state);
-  if (!d.on || d.handPose === null || fa === null || !world.every(Number.isFinite)) return state;
-  if (!d.clutch) return { ...state, direct: { ...d, ignored: d.ignored + 1 } };
+  if (d.handPose === null) return prior;
   if (hand === 1) {
     // B fixed in the pane: (W F_a)⁻¹ (F_a H)
     const handPose = multiply(multiply(invert(multiply(world, fa)), fa), d.handPose);
-    return { ...state, direct: { ...d, aTurn: multiply(world, d.aTurn), handPose, seq: d.seq + 1, releasing: false } };
+    return { ...state, direct: { ...d, aTurn: multiply(world, d.aTurn), handPose, seq: d.seq + 1 } };
   }
   const motion = multiply(multiply(invert(fa), world), fa);
-  return { ...state, direct: { ...d, handPose: multiply(motion, d.handPose), seq: d.seq + 1, releasing: false } };
+  return { ...state, direct: { ...d, handPose: multiply(motion, d.handPose), seq: d.seq + 1 } };
 }
 
 /** The record with B at `transform` (undoable), the hand there too. */
@@ -121,8 +126,14 @@ export function releaseHand(state: ReassemblyState): ReassemblyState {
   if (!d.on || d.handPose === null) return state;
   if (d.answered < d.seq) return { ...state, direct: { ...d, releasing: true } };
   if (d.preview && d.preview.seq === d.seq) return commit(state, d.preview.transform);
+  return commitHand(state);
+}
+
+/** The record with B where the hand holds it (no step when it is there already). */
+function commitHand(state: ReassemblyState): ReassemblyState {
+  const d = state.direct;
   const recorded = recordedRelative(state.doc);
-  if (recorded?.every((v, k) => v === (d.handPose as Matrix)[k])) return state;
+  if (d.handPose === null || recorded?.every((v, k) => v === (d.handPose as Matrix)[k])) return d.releasing ? { ...state, direct: { ...d, releasing: false } } : state;
   return commit(state, d.handPose);
 }
 
