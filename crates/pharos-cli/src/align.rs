@@ -44,6 +44,10 @@ pub struct Tuning {
     /// all (an experiment for thin walls: BENCHMARKS.md).
     #[arg(long)]
     pub facing_nearest: bool,
+    /// σ of the GLS shape factor of the pair weights (the two sides' curvature t·κ at d_T and
+    /// 2 d_T must be opposite); 0 leaves it out.
+    #[arg(long)]
+    pub shape_sigma: Option<f64>,
     /// Points kept per fragment for matching (voxel downsampling).
     #[arg(long, default_value_t = DEFAULT_MAX_POINTS)]
     pub max_points: usize,
@@ -182,6 +186,9 @@ impl Tuning {
         }
         if let Some(x) = self.point_term {
             p.point_term = x;
+        }
+        if let Some(x) = self.shape_sigma {
+            p.shape_sigma = x.max(0.0);
         }
         if let Some(n) = self.max_iterations {
             p.max_iterations = n.max(1);

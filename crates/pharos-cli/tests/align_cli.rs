@@ -335,3 +335,29 @@ fn continuity_reads_the_marks_and_reports_its_terms() {
         "a line that is not [[on A], [on B]]",
     );
 }
+
+#[test]
+fn the_shape_factor_changes_the_weights_only_when_asked() {
+    let case_dir = sample().join("medium_head_00");
+    let case: Value =
+        serde_json::from_str(&std::fs::read_to_string(case_dir.join("case.json")).unwrap())
+            .unwrap();
+    let d = tmp("shape");
+    let (a, b) = (case_dir.join("fragA.ply"), case_dir.join("fragB.ply"));
+    let pairs = case_dir.join("case.json");
+    let run = |extra: &[&str], name: &str| -> Value {
+        let out = d.join(name);
+        let mut args = vec!["align", s(&a), s(&b), "--pairs", s(&pairs), "--out", s(&out)];
+        args.extend_from_slice(extra);
+        let o = pharos(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap()
+    };
+    let plain = run(&[], "plain.json");
+    assert_eq!(run(&["--shape-sigma", "0"], "zero.json")["transform"], plain["transform"]);
+    let shaped = run(&["--shape-sigma", "0.3"], "shaped.json");
+    assert_ne!(shaped["transform"], plain["transform"], "the factor took part");
+    let t: Vec<Vec<f64>> = serde_json::from_value(shaped["transform"].clone()).unwrap();
+    let (rot, trans) = errors(&case, &t);
+    assert!(rot < 5.0 && trans < 2.0, "{rot}° {trans} %");
+}

@@ -3,8 +3,10 @@
 //! parameters are derived from (bounding-box diagonal, spacing).
 
 use super::downsample::voxel_downsample;
+use super::shape::ShapeTable;
 use super::sphere_tree::SphereTree;
 use gls_core::linalg::{distance_squared, normalized, V3};
+use std::sync::{Arc, Mutex};
 
 /// Default cap on the points kept for matching ("a few tens of thousands").
 pub const DEFAULT_MAX_POINTS: usize = 30_000;
@@ -76,6 +78,18 @@ pub struct Fragment {
     pub spacing: f64,
     /// Points before downsampling.
     pub source_len: usize,
+    /// The GLS curvature of the matching points at the last scales asked for ([`Fragment::shape_at`]).
+    shape: ShapeCache,
+}
+
+/// The last [`ShapeTable`] computed for a fragment (the app aligns one pair again and again).
+#[derive(Debug, Default)]
+struct ShapeCache(Mutex<Option<Arc<ShapeTable>>>);
+
+impl Clone for ShapeCache {
+    fn clone(&self) -> Self {
+        ShapeCache(Mutex::new(self.0.lock().map(|c| c.clone()).unwrap_or(None)))
+    }
 }
 
 fn hash_rank(i: u64) -> u64 {
@@ -159,7 +173,28 @@ impl Fragment {
             n /= LEVEL_RATIO;
         }
         let spacing = levels[0].spacing;
-        Ok(Fragment { levels, diag, spacing, source_len: positions.len() })
+        Ok(Fragment {
+            levels,
+            diag,
+            spacing,
+            source_len: positions.len(),
+            shape: ShapeCache::default(),
+        })
+    }
+
+    /// The GLS curvature of the matching points at `scales` (crate::shape), computed on the
+    /// first call for these scales and kept until other scales are asked for.
+    pub fn shape_at(&self, scales: &[f64]) -> Arc<ShapeTable> {
+        if let Ok(cached) = self.shape.0.lock() {
+            if let Some(t) = cached.as_ref().filter(|t| t.scales == scales) {
+                return Arc::clone(t);
+            }
+        }
+        let table = Arc::new(ShapeTable::compute(self.full(), scales));
+        if let Ok(mut cached) = self.shape.0.lock() {
+            *cached = Some(Arc::clone(&table));
+        }
+        table
     }
 
     /// Matching points (of the finest level).

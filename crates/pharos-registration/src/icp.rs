@@ -18,8 +18,10 @@
 use super::fragment::{Fragment, Level};
 use super::horn::horn_unchecked;
 use super::rigid::Rigid;
+use super::shape::{pair_scales, shape_factor, ShapeTable};
 use super::weights::{combined, f_d, f_n};
 use gls_core::linalg::{add, cross, dot, normalized, scale, solve, sub, V3};
+use std::sync::Arc;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Minimizer {
@@ -59,6 +61,9 @@ pub struct IcpParams {
     pub facing_nearest: bool,
     /// Weight of the point-to-point term added to the plane minimisers.
     pub point_term: f64,
+    /// σ of the GLS shape factor of the pair weights (crate::shape, at the scales `d_T` and
+    /// `2 d_T`); 0 (the default: measured worse, see crate::shape) leaves the shapes out.
+    pub shape_sigma: f64,
     /// Number of schedules run from the start pose, their first thresholds spread
     /// geometrically from `d_t_start` down to `d_t`; the one with the largest contact support
     /// at `d_t` wins (1: a single schedule).
@@ -94,6 +99,7 @@ impl IcpParams {
             symmetric_pairs: false,
             facing_nearest: false,
             point_term: 0.0,
+            shape_sigma: 0.0,
             coarse_points: 2000,
             fine_points: 8000,
             coarse_stage_iterations: 10,
@@ -176,11 +182,39 @@ struct Pair {
     w: f64,
 }
 
-/// Reusable buffers (one ICP run allocates them once).
+/// Reusable buffers (one ICP run allocates them once), and the two fragments' shape tables
+/// when the pair weights use them.
 #[derive(Default)]
 struct Scratch {
     leaves: Vec<u32>,
     pairs: Vec<Pair>,
+    shapes: Option<Shapes>,
+}
+
+/// A's and B's GLS curvature (crate::shape) and the σ of their factor.
+struct Shapes {
+    a: Arc<ShapeTable>,
+    b: Arc<ShapeTable>,
+    sigma: f64,
+}
+
+impl Scratch {
+    fn for_pair(a: &Fragment, b: &Fragment, p: &IcpParams) -> Scratch {
+        let shapes = (p.shape_sigma > 0.0 && p.d_t > 0.0).then(|| {
+            let scales = pair_scales(p.d_t);
+            Shapes { a: a.shape_at(&scales), b: b.shape_at(&scales), sigma: p.shape_sigma }
+        });
+        Scratch { shapes, ..Scratch::default() }
+    }
+}
+
+impl Shapes {
+    /// The factor of the pair (A's point in `a`'s tree slot `j`, B's in `b`'s slot `i`).
+    #[inline]
+    fn factor(&self, a: &Level, j: usize, b: &Level, i: usize) -> f64 {
+        let (ra, rb) = (a.tree.original[j] as usize, b.tree.original[i] as usize);
+        shape_factor(self.a.of(ra), self.b.of(rb), self.sigma)
+    }
 }
 
 fn collect_pairs(a: &Level, b: &Level, pose: &Rigid, d_t: f64, p: &IcpParams, s: &mut Scratch) {
@@ -202,7 +236,10 @@ fn collect_pairs(a: &Level, b: &Level, pose: &Rigid, d_t: f64, p: &IcpParams, s:
             };
             if let Some((j, d2)) = near {
                 let c = dot(&a.normals[j], &m);
-                let w = combined(f_d(d2.sqrt(), d_t), f_n(c, p.o_t), p.alpha);
+                let mut w = combined(f_d(d2.sqrt(), d_t), f_n(c, p.o_t), p.alpha);
+                if let (Some(sh), true) = (&s.shapes, w > 0.0) {
+                    w *= sh.factor(a, j, b, i);
+                }
                 if w > 0.0 {
                     s.pairs.push(Pair { a: a.tree.points[j], b: pb, na: a.normals[j], nb, w });
                 }
@@ -225,7 +262,10 @@ fn collect_pairs(a: &Level, b: &Level, pose: &Rigid, d_t: f64, p: &IcpParams, s:
                 if let Some((i, d2)) = near {
                     let nb = b.normals[i];
                     let c = dot(&a.normals[j], &pose.rotate(&nb));
-                    let w = combined(f_d(d2.sqrt(), d_t), f_n(c, p.o_t), p.alpha);
+                    let mut w = combined(f_d(d2.sqrt(), d_t), f_n(c, p.o_t), p.alpha);
+                    if let (Some(sh), true) = (&s.shapes, w > 0.0) {
+                        w *= sh.factor(a, j, b, i);
+                    }
                     if w > 0.0 {
                         s.pairs.push(Pair { a: pa, b: b.tree.points[i], na: a.normals[j], nb, w });
                     }
@@ -356,7 +396,7 @@ pub fn icp_traced(
     p: &IcpParams,
     mut trace: Option<&mut Vec<IterationReport>>,
 ) -> IcpResult {
-    let mut s = Scratch::default();
+    let mut s = Scratch::for_pair(a, b, p);
     let mut best: Option<IcpResult> = None;
     let mut total = 0;
     for (h, stages) in p.hypothesis_schedules().iter().enumerate() {

@@ -13,6 +13,8 @@
 //! - [`downsample`]: voxel-grid downsampling for matching.
 //! - [`fragment`]: a fragment prepared for matching (points, normals, tree, size figures).
 //! - [`weights`]: the smooth pair weights `f_d`, `f_n`, `B(d, c, α)`.
+//! - [`shape`]: GLS-assisted matching: each point's curvature `t·κ` at the pair's scales and
+//!   the pair weight factor from the two sides' dissimilarity.
 //! - [`icp`]: the weighted ICP with its coarse-to-fine schedule and minimisers.
 //! - [`pipeline`]: taps → Horn → ICP.
 //! - [`verify`]: the verification score of a pose (contact with opposed normals, minus the
@@ -43,6 +45,7 @@ pub mod hypotheses;
 pub mod icp;
 pub mod pipeline;
 pub mod rigid;
+pub mod shape;
 pub mod snap;
 pub mod sphere_tree;
 pub mod verify;
