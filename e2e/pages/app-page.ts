@@ -68,6 +68,9 @@ export interface AppStateSnapshot {
     latencyMs: number | null;
   } | null;
   notice: { kind: string; message: string } | null;
+  radianceScaling: { on: boolean; strength: number; mode: 'object' | 'screen' };
+  /** Eye-dome lighting (the display panel's "Eye-dome lighting"). */
+  eyeDome: boolean;
   frames: number;
 }
 

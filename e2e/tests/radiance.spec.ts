@@ -1,7 +1,8 @@
 // Radiance Scaling on both pages: the button "Radiance scaling" turns it on
 // (`state().radianceScaling`), it changes the picture, more with a larger strength, not at all at
 // strength 0 (σ = 1), in object space (GLS κ·t) and in screen space; turned off, the picture is
-// the one before. Eye-dome lighting on the reassembly page likewise darkens edges and comes off.
+// the one before. Eye-dome lighting on both pages (`state().eyeDome`) likewise darkens edges (and
+// nothing else) and comes off.
 // The pictures are written into the test's output folder.
 import { expect, test, type Locator, type Page } from '@playwright/test';
 import { writeFileSync } from 'node:fs';
@@ -24,6 +25,19 @@ function difference(a: PNG, b: PNG): number {
   let sum = 0;
   for (let i = 0; i < a.data.length; i += 4) sum += Math.abs(a.data[i] - b.data[i]) + Math.abs(a.data[i + 1] - b.data[i + 1]) + Math.abs(a.data[i + 2] - b.data[i + 2]);
   return sum / (a.width * a.height);
+}
+
+/** Pixels of `on` clearly darker than in `off` (RGB sum lower by more than 30), and those
+ * brighter at all (by more than 3: a pixel or two may round the other way). */
+function shades(on: PNG, off: PNG): { darker: number; brighter: number } {
+  let brighter = 0;
+  let darker = 0;
+  for (let i = 0; i < on.data.length; i += 4) {
+    const d = on.data[i] + on.data[i + 1] + on.data[i + 2] - (off.data[i] + off.data[i + 1] + off.data[i + 2]);
+    if (d > 3) brighter++;
+    if (d < -30) darker++;
+  }
+  return { darker, brighter };
 }
 
 async function picture(target: Locator): Promise<PNG> {
@@ -141,13 +155,7 @@ test('Eye-dome lighting on the reassembly page outlines edges by depth', async (
   const on = await picture(pane);
   writeFileSync(info.outputPath('left-eye-dome.png'), PNG.sync.write(on));
   // it only darkens (a pixel or two may round the other way), and the edges darker
-  let brighter = 0;
-  let darker = 0;
-  for (let i = 0; i < on.data.length; i += 4) {
-    const d = on.data[i] + on.data[i + 1] + on.data[i + 2] - (off.data[i] + off.data[i + 1] + off.data[i + 2]);
-    if (d > 3) brighter++;
-    if (d < -30) darker++;
-  }
+  const { darker, brighter } = shades(on, off);
   console.log(`eye-dome lighting: mean |Δ| per pixel ${difference(on, off).toFixed(2)}, ${darker} pixels clearly darker, ${brighter} brighter`);
   expect(difference(on, off)).toBeGreaterThan(0.5);
   expect(darker).toBeGreaterThan(200);
@@ -156,5 +164,39 @@ test('Eye-dome lighting on the reassembly page outlines edges by depth', async (
   expect((await app.state()).eyeDome).toBe(false);
   await app.frames(3);
   expect(difference(await picture(pane), off)).toBeLessThan(0.05);
+  expect(app.errors).toEqual([]);
+});
+
+test('Eye-dome lighting on the analysis page outlines edges by depth', async ({ page }, info) => {
+  test.setTimeout(180_000);
+  const app = new AppPage(page);
+  await app.goto('/analyze?demo=20000&backend=cpu');
+  await app.ready();
+  expect((await app.state()).eyeDome).toBe(false);
+  const canvas = page.locator('#view');
+  const button = page.getByRole('button', { name: 'Eye-dome lighting' });
+  // press the button, then wait for the state and a frame drawn after the press (the renderer
+  // requests one on the change; a frame reads the state when it runs)
+  const toggle = async (on: boolean) => {
+    const before = (await app.state()).frames;
+    await button.click();
+    await expect(button).toHaveAttribute('aria-pressed', String(on));
+    await app.waitForState((x) => x.eyeDome === on && x.frames > before);
+  };
+  const off = await picture(canvas);
+  await expect(button).toHaveAttribute('aria-pressed', 'false');
+  await toggle(true);
+  expect((await app.state()).radianceScaling).toMatchObject({ on: false });
+  const on = await picture(canvas);
+  writeFileSync(info.outputPath('analysis-eye-dome.png'), PNG.sync.write(on));
+  const { darker, brighter } = shades(on, off);
+  console.log(`eye-dome lighting (analysis): mean |Δ| per pixel ${difference(on, off).toFixed(2)}, ${darker} pixels clearly darker, ${brighter} brighter`);
+  expect(difference(on, off)).toBeGreaterThan(0.5);
+  expect(darker).toBeGreaterThan(1000);
+  expect(brighter).toBeLessThan(0.0005 * (on.width * on.height));
+  await toggle(false);
+  const back = difference(await picture(canvas), off);
+  console.log(`eye-dome lighting (analysis) off again: mean |Δ| per pixel ${back.toFixed(3)}`);
+  expect(back).toBeLessThan(0.05);
   expect(app.errors).toEqual([]);
 });

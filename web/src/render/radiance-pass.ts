@@ -17,6 +17,7 @@
 // _half_float, WebGL 2); otherwise bytes, where the depth saturates: no depth test at
 // silhouettes then, only the background's.
 import * as THREE from 'three';
+import type { RadianceScaling } from '../app/radiance';
 import { GLSL_RADIANCE } from './radiance-glsl';
 
 /** Radius of the curvature stencil, in device pixels. */
@@ -26,6 +27,30 @@ const RS_DEPTH_JUMP = 0.02;
 /** Eye-dome lighting's neighbourhood radius (device pixels) and response scale. */
 const EDL_RADIUS_PX = 1.5;
 const EDL_K = 40;
+
+/** Eye-dome lighting's strength when it is on (the `edl` of RadiancePass.render). */
+export const EYE_DOME_STRENGTH = 1;
+
+/**
+ * Draws `scene` through `camera` as a view's display settings ask: through the screen pass
+ * (`pass()`, made on first use by the caller) when screen-space Radiance Scaling or eye-dome
+ * lighting is on, else a plain render; `width` × `height` as RadiancePass.render takes them.
+ */
+export function drawShaded(
+  renderer: THREE.WebGLRenderer,
+  pass: () => RadiancePass,
+  scene: THREE.Scene,
+  camera: THREE.Camera,
+  o: { radiance: RadianceScaling; eyeDome: boolean; width?: number; height?: number },
+): void {
+  const rs = o.radiance;
+  const screen = rs.on && rs.mode === 'screen';
+  if (!screen && !o.eyeDome) {
+    renderer.render(scene, camera);
+    return;
+  }
+  pass().render(scene, camera, { gamma: screen ? rs.strength : 0, edl: o.eyeDome ? EYE_DOME_STRENGTH : 0, width: o.width, height: o.height });
+}
 
 /** Uniforms a point material takes to join Radiance Scaling: `rsMode` 0 off, 1 object space
  * (κ·t from its `kt` attribute); `rsGamma` the strength; `rsPass` 1 in the normal pass. */

@@ -1,6 +1,7 @@
 // The Radiance Scaling controls both pages show: the toggle button "Radiance scaling", and while
 // it is on, its strength (a slider, 0 to RADIANCE_STRENGTH_MAX) and its mode (object space: the
-// GLS κ·t; screen space: a neighbourhood of a fixed size in pixels).
+// GLS κ·t; screen space: a neighbourhood of a fixed size in pixels); and the toggle
+// "Eye-dome lighting", which composes in the same screen pass (render/radiance-pass.ts).
 import { RADIANCE_STRENGTH_MAX, type RadianceScaling } from '../app/radiance';
 
 export interface RadianceControls {
@@ -50,6 +51,34 @@ export function createRadianceControls(change: (c: Partial<RadianceScaling>) => 
       strength.setAttribute('aria-valuetext', `strength ${rs.strength.toFixed(1)}`);
       mode.value = rs.mode;
       mode.title = rs.mode === 'object' ? 'Curvature from the GLS fit (κ·t at the curvature scale)' : 'Curvature measured on the screen over a few pixels: zoom in for finer features';
+    },
+  };
+}
+
+/** The eye-dome lighting toggle's name and tooltip, the same on both pages. */
+export const EYE_DOME_LABEL = 'Eye-dome lighting';
+export const EYE_DOME_TITLE = 'Outline edges by depth (eye-dome lighting): rims, overlaps and the steps of a break';
+
+export interface EyeDomeControl {
+  readonly element: HTMLButtonElement;
+  paint(on: boolean): void;
+}
+
+/** The toggle button "Eye-dome lighting" (aria-pressed); `change` receives the wanted setting. */
+export function createEyeDomeControl(change: (on: boolean) => void): EyeDomeControl {
+  const button = document.createElement('button');
+  button.type = 'button';
+  button.className = 'tool tool-eye-dome';
+  button.textContent = EYE_DOME_LABEL;
+  button.title = EYE_DOME_TITLE;
+  button.setAttribute('aria-pressed', 'false');
+  let on = false;
+  button.addEventListener('click', () => change(!on));
+  return {
+    element: button,
+    paint(value) {
+      on = value;
+      button.setAttribute('aria-pressed', String(value));
     },
   };
 }

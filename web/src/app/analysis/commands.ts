@@ -50,6 +50,8 @@ export type Command =
   | { type: 'view/sphere'; show: boolean }
   /** Radiance Scaling: fields left out keep their value. */
   | ({ type: 'view/radiance' } & Partial<RadianceScaling>)
+  /** Eye-dome lighting on or off. */
+  | { type: 'view/eye-dome'; on: boolean }
   | { type: 'legend/set'; legend: LegendState }
   | { type: 'pick/set'; fragmentId: string; index: number; position: Vec3 }
   | {
@@ -185,6 +187,8 @@ export function reduce(state: AppState, cmd: Command): AppState {
       const radianceScaling = changeRadiance(state.radianceScaling, cmd);
       return radianceScaling === state.radianceScaling ? state : { ...state, radianceScaling };
     }
+    case 'view/eye-dome':
+      return cmd.on === state.eyeDome ? state : { ...state, eyeDome: cmd.on };
     case 'legend/set':
       return { ...state, legend: cmd.legend };
     case 'pick/set':

@@ -187,6 +187,8 @@ export interface AppState {
   /** Detail enhancement of the shading (app/radiance.ts); 'object' mode reads κ·t at the view's
    * scale. */
   radianceScaling: RadianceScaling;
+  /** Eye-dome lighting: edges outlined by depth in the view (render/radiance-pass.ts). */
+  eyeDome: boolean;
   /** Frames drawn by the renderer. */
   frames: number;
 }
@@ -223,6 +225,7 @@ export function initialState(route: Route = 'analyze'): AppState {
     query: null,
     notice: null,
     radianceScaling: initialRadiance(),
+    eyeDome: false,
     frames: 0,
   };
 }

@@ -15,7 +15,7 @@ import type { AnalysisStore } from '../../app/analysis/commands';
 import { BACKGROUND, MARKER_PICKED, MARKER_QUERY, NEIGHBOURHOOD, POINT_BASE, SPHERE } from './colors';
 import { cameraDistance, orbitCamera, FOV_Y_DEGREES } from './camera';
 import { analysisPointsMaterial, HEAD_LIGHT } from './points-material';
-import { RadiancePass } from '../radiance-pass';
+import { drawShaded, RadiancePass } from '../radiance-pass';
 import { estimateSpacing } from '../spacing';
 
 export interface View extends Picker {
@@ -176,13 +176,7 @@ export function createView(canvas: HTMLCanvasElement, store: AnalysisStore, scen
 
   let radiance: RadiancePass | null = null;
   function draw(state: AppState): void {
-    const rs = state.radianceScaling;
-    if (!rs.on || rs.mode !== 'screen') {
-      renderer.render(root, camera);
-      return;
-    }
-    radiance ??= new RadiancePass(renderer);
-    radiance.render(root, camera, { gamma: rs.strength });
+    drawShaded(renderer, () => (radiance ??= new RadiancePass(renderer)), root, camera, { radiance: state.radianceScaling, eyeDome: state.eyeDome });
   }
 
   function syncOverlay(state: AppState): void {
@@ -252,7 +246,7 @@ export function createView(canvas: HTMLCanvasElement, store: AnalysisStore, scen
 
   const unsubscribe = store.subscribe((s, prev) => {
     // A frame counter change alone needs no new frame.
-    if (s.fragments !== prev.fragments || s.view !== prev.view || s.legend !== prev.legend || s.picked !== prev.picked || s.query !== prev.query || s.radianceScaling !== prev.radianceScaling) {
+    if (s.fragments !== prev.fragments || s.view !== prev.view || s.legend !== prev.legend || s.picked !== prev.picked || s.query !== prev.query || s.radianceScaling !== prev.radianceScaling || s.eyeDome !== prev.eyeDome) {
       request();
     }
   });

@@ -30,7 +30,7 @@ import { REASSEMBLY_BACKGROUND } from './colors';
 import { createPane, objectFor, type Pane, placeCamera, project, type Role, resize, type ScreenPoint, setMatrix, targetPane, worldOf } from './pane';
 import { brushHits, rayHit } from './picking';
 import { pixelScale, setOpacity } from './points-material';
-import { RadiancePass } from '../radiance-pass';
+import { drawShaded, RadiancePass } from '../radiance-pass';
 import { createResultScenery } from './result-view';
 
 export type { FragmentBuffers } from './fragments';
@@ -156,24 +156,22 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
     view.scene.updateMatrixWorld();
   }
 
-  /** Each pane's screen-space Radiance Scaling, made on first use. */
+  /** Each pane's screen pass (screen-space Radiance Scaling, eye-dome lighting), made on first use. */
   const radiance = new Map<PaneView, RadiancePass>();
   function drawView(view: Pane, s: ReassemblyState): void {
     const target = targetPane(view);
     if (!target) return;
     const moving = view.movingUntil > performance.now();
     const lighter = lighten(view, moving ? Math.min(MOVING_POINTS, budget) : budget);
-    const rs = s.radianceScaling;
-    const screen = rs.on && rs.mode === 'screen';
-    if (!screen && !s.eyeDome) renderer.render(view.scene, view.camera);
-    else {
-      let pass = radiance.get(view.name);
-      if (!pass) {
-        pass = new RadiancePass(renderer);
-        radiance.set(view.name, pass);
+    const pass = () => {
+      let p = radiance.get(view.name);
+      if (!p) {
+        p = new RadiancePass(renderer);
+        radiance.set(view.name, p);
       }
-      pass.render(view.scene, view.camera, { gamma: screen ? rs.strength : 0, edl: s.eyeDome ? 1 : 0, width: target.width, height: target.height });
-    }
+      return p;
+    };
+    drawShaded(renderer, pass, view.scene, view.camera, { radiance: s.radianceScaling, eyeDome: s.eyeDome, width: target.width, height: target.height });
     frames.drew(view.name, pointsDrawn(view), moving && lighter.length > 0);
     // back to rest: picking and the next still frame see every drawn point
     for (const o of lighter) atRest(o);

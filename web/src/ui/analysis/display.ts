@@ -1,13 +1,13 @@
 // The display controls: what the points are coloured by, the scale slider over the analysed
-// scales, the legend with the value range, the fitted-sphere toggle, and Radiance Scaling
-// (object space at the slider's scale, or screen space).
+// scales, the legend with the value range, the fitted-sphere toggle, Radiance Scaling
+// (object space at the slider's scale, or screen space) and eye-dome lighting.
 import { cssGradient } from '../../app/colormap';
 import { FIELDS, fieldSpec } from '../../app/analysis/fields';
 import type { ColorBy } from '../../app/analysis/state';
 import { currentFragment } from '../../app/analysis/state';
 import type { AnalysisStore } from '../../app/analysis/commands';
 import { fmt, h } from '../dom';
-import { createRadianceControls } from '../radiance-controls';
+import { createEyeDomeControl, createRadianceControls } from '../radiance-controls';
 
 export function mountDisplay(el: HTMLElement, store: AnalysisStore): () => void {
   const select = h('select', { id: 'color-by', 'aria-label': 'Colour by' });
@@ -29,13 +29,14 @@ export function mountDisplay(el: HTMLElement, store: AnalysisStore): () => void 
   const legend = h('div', { id: 'legend' }, legendTitle, legendBar, h('div', { class: 'legend-labels' }, legendMin, legendMid, legendMax));
 
   const radiance = createRadianceControls((c) => store.dispatch({ type: 'view/radiance', ...c }));
+  const eyeDome = createEyeDomeControl((on) => store.dispatch({ type: 'view/eye-dome', on }));
   el.append(
     h('label', { for: 'color-by' }, 'Colour by'),
     select,
     h('label', { for: 'scale-slider' }, 'Scale ', scaleLabel),
     slider,
     h('label', {}, sphere, ' show the picked point’s fitted sphere and neighbourhood'),
-    h('div', { class: 'radiance-row' }, ...radiance.elements),
+    h('div', { class: 'radiance-row' }, ...radiance.elements, eyeDome.element),
     legend,
   );
 
@@ -68,8 +69,10 @@ export function mountDisplay(el: HTMLElement, store: AnalysisStore): () => void 
   };
   paint();
   radiance.paint(store.getState().radianceScaling);
+  eyeDome.paint(store.getState().eyeDome);
   return store.subscribe((s, prev) => {
     if (s.radianceScaling !== prev.radianceScaling) radiance.paint(s.radianceScaling);
+    if (s.eyeDome !== prev.eyeDome) eyeDome.paint(s.eyeDome);
     if (s.view !== prev.view || s.legend !== prev.legend || s.analysis.scales !== prev.analysis.scales || s.analysis.status !== prev.analysis.status || s.fragments !== prev.fragments) paint();
   });
 }

@@ -3,7 +3,7 @@
 // pane, the result pane and the right manipulation pane, the toolbar (buttons with accessible
 // names), the RMS gauge (or the continuity figures) and the training panel. Builds the DOM and keeps it in step with the
 // store; the input layer attaches the handlers. Each view's element carries `data-view`.
-import { createRadianceControls } from '../radiance-controls';
+import { createRadianceControls, EYE_DOME_LABEL, EYE_DOME_TITLE } from '../radiance-controls';
 import { groupOf, membersOf } from '../../app/reassembly/doc';
 import { paneMarkCounts } from '../../app/reassembly/marks';
 import { canValidate } from '../../app/reassembly/result';
@@ -104,7 +104,7 @@ const BUTTONS: { name: ButtonName; label: string; title: string; toggle?: boolea
   { name: 'transparent', label: 'Semi-transparent', title: 'Show the result semi-transparent', toggle: true },
   { name: 'training', label: 'Training', title: 'Show the error against the reference assembly', toggle: true },
   { name: 'curvature', label: 'Curvature', title: 'Colour the fragments by curvature (GLS κ·t) at the chosen scale', toggle: true },
-  { name: 'eyeDome', label: 'Eye-dome lighting', title: 'Outline edges by depth (eye-dome lighting): rims, overlaps and the steps of a break', toggle: true },
+  { name: 'eyeDome', label: EYE_DOME_LABEL, title: EYE_DOME_TITLE, toggle: true },
   { name: 'clearSimilar', label: 'Clear similar', title: 'Clear the points highlighted by the similarity query (long-press a fragment’s surface to run one)' },
   { name: 'nextAlternative', label: 'Next alternative', title: 'Show the next of the verified alternative poses (when the match is uncertain, look at each)' },
   { name: 'direct', label: 'Direct', title: 'Move B by hand in the result pane (drag, twist, two-finger drag, pinch; mouse: drag, shift-drag, wheel); it snaps where it fits', toggle: true },
