@@ -44,8 +44,11 @@ use crate::point_set::PointSet;
 use crate::sums::Sums;
 
 /// Default ratio of a level's cell size to the scales it serves: scale t is fitted on the
-/// coarsest level whose cell is at most `t / 4` (see the LOD error table in the tests).
-pub const DEFAULT_FRACTION: Real = 0.25;
+/// coarsest level whose cell is at most `0.35 t`. The largest that keeps the accuracy target
+/// (≥ 95 % of the stable rows within 1 % on τ/t and tκ, 0.01 on φ) on every cloud of
+/// `tests/lod.rs` with a margin: at 0.35 the worst share is 97.5 % (tκ); at 0.4 one cloud falls
+/// to 93 % (BENCHMARKS.md "Level of detail").
+pub const DEFAULT_FRACTION: Real = 0.35;
 
 /// Leaf size of each level's kd-tree: one block of the vectorised leaf loop.
 pub const LOD_LEAF_SIZE: usize = LANES;
@@ -444,6 +447,9 @@ struct LevelBlocks<const D: usize> {
     data: Vec<Real>,
     /// `block_of[start]` = first block of the leaf whose first slot is `start`.
     block_of: Vec<u32>,
+    /// Every sample is a point (no spread, covariance or cross-covariance: level 0): the
+    /// second-order terms are zero and the leaf loop skips them.
+    points_only: bool,
 }
 
 /// Field offsets inside a block (in units of `LANES` values).
@@ -501,7 +507,11 @@ impl<const D: usize> LevelBlocks<D> {
                 blocks += 1;
             }
         }
-        LevelBlocks { data, block_of }
+        let zero = [[0.0; D]; D];
+        let points_only = samples
+            .iter()
+            .all(|s| s.spread == 0.0 && s.qn == 0.0 && s.cov == zero && s.cross == zero);
+        LevelBlocks { data, block_of, points_only }
     }
 
     /// Adds to `lanes` (one per bin of the segment) the moments of the samples of `leaf`, whose
@@ -529,12 +539,18 @@ impl<const D: usize> LevelBlocks<D> {
     ) {
         let first = self.block_of[leaf.start] as usize;
         for block in first..first + leaf.len.div_ceil(LANES) {
-            self.accumulate_block(block, query, bins, lanes);
+            if self.points_only {
+                self.accumulate_block::<false>(block, query, bins, lanes);
+            } else {
+                self.accumulate_block::<true>(block, query, bins, lanes);
+            }
         }
     }
 
+    /// One block's contributions; `SECOND`: with the second-order terms (false only where
+    /// they are all zero: the same sums, fewer operations).
     #[inline]
-    fn accumulate_block(
+    fn accumulate_block<const SECOND: bool>(
         &self,
         block: usize,
         query: &SegmentQuery<D>,
@@ -571,23 +587,25 @@ impl<const D: usize> LevelBlocks<D> {
         // Cx, Kx (= crossᵀ x), x·Cx, x·Kx, Cx·m.
         let mut cx = [[0.0; LANES]; D];
         let mut kx = [[0.0; LANES]; D];
-        for r in 0..D {
-            for c in 0..D {
-                let (cv, kv) = (ld(Fields::<D>::cov(r, c)), ld(Fields::<D>::CROSS + c * D + r));
-                for l in 0..LANES {
-                    cx[r][l] = mul_add(cv[l], x[c][l], cx[r][l]);
-                    kx[r][l] = mul_add(kv[l], x[c][l], kx[r][l]);
-                }
-            }
-        }
         let mut xcx = [0.0; LANES];
         let mut xkx = [0.0; LANES];
         let mut xcm = [0.0; LANES];
-        for k in 0..D {
-            for l in 0..LANES {
-                xcx[l] = mul_add(x[k][l], cx[k][l], xcx[l]);
-                xkx[l] = mul_add(x[k][l], kx[k][l], xkx[l]);
-                xcm[l] = mul_add(m[k][l], cx[k][l], xcm[l]);
+        if SECOND {
+            for r in 0..D {
+                for c in 0..D {
+                    let (cv, kv) = (ld(Fields::<D>::cov(r, c)), ld(Fields::<D>::CROSS + c * D + r));
+                    for l in 0..LANES {
+                        cx[r][l] = mul_add(cv[l], x[c][l], cx[r][l]);
+                        kx[r][l] = mul_add(kv[l], x[c][l], kx[r][l]);
+                    }
+                }
+            }
+            for k in 0..D {
+                for l in 0..LANES {
+                    xcx[l] = mul_add(x[k][l], cx[k][l], xcx[l]);
+                    xkx[l] = mul_add(x[k][l], kx[k][l], xkx[l]);
+                    xcm[l] = mul_add(m[k][l], cx[k][l], xcm[l]);
+                }
             }
         }
         // The contribution of each lane (see accumulate_leaf).

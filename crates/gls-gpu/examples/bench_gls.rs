@@ -1,12 +1,13 @@
 //! The GPU / level-of-detail benchmark program (not a test), issue 4:
 //!
 //! `cargo run --release -p gls-gpu --example bench_gls -- [--cloud FILE] [--subset N]
-//!  [--fraction F] [--tmax-diag R] [--skip exact-gpu,...]`
+//!  [--fraction F[,F…]] [--tmax-diag R] [--skip exact-gpu,...]`
 //!
 //! On `../shared/oracle/clouds/perf_bumpy_noisy_170k.txt` (all points by default), 20 geometric
 //! scales from 0.0101 to 33% of the diagonal (Ponca's run A in `../shared/oracle/PERF.md`), side
 //! by side in one run: exact CPU (gls_core::multiscale), LOD CPU (gls_core::lod), exact GPU and
-//! LOD GPU (gls-gpu on whatever adapter wgpu finds: lavapipe on a machine without a GPU). Each
+//! LOD GPU (gls-gpu on whatever adapter wgpu finds: lavapipe on a machine without a GPU); with
+//! several fractions, one LOD CPU row each (the GPU's at the first). Each
 //! row prints its wall and process CPU time (lavapipe's threads are this process's threads, so
 //! its CPU time counts), the ratio of Ponca's recorded CPU time (692.3 s; wall 907.6 s) to ours,
 //! and its error against exact CPU on the stable rows: the share of rows within the LOD target
@@ -39,7 +40,7 @@ fn cpu_seconds() -> f64 {
 struct Args {
     cloud: String,
     subset: Option<usize>,
-    fraction: f64,
+    fractions: Vec<f64>,
     tmax_diag: f64,
     skip: Vec<String>,
 }
@@ -48,7 +49,7 @@ fn args() -> Args {
     let mut a = Args {
         cloud: "../shared/oracle/clouds/perf_bumpy_noisy_170k.txt".into(),
         subset: None,
-        fraction: DEFAULT_FRACTION,
+        fractions: vec![DEFAULT_FRACTION],
         tmax_diag: 0.33,
         skip: Vec::new(),
     };
@@ -59,7 +60,10 @@ fn args() -> Args {
         match v[i].as_str() {
             "--cloud" => a.cloud = val,
             "--subset" => a.subset = val.parse().ok(),
-            "--fraction" => a.fraction = val.parse().expect("--fraction F"),
+            "--fraction" => {
+                a.fractions =
+                    val.split(',').map(|f| f.parse().expect("--fraction F[,F…]")).collect()
+            }
             "--tmax-diag" => a.tmax_diag = val.parse().expect("--tmax-diag R"),
             "--skip" => a.skip = val.split(',').map(String::from).collect(),
             other => panic!("unknown option {other}"),
@@ -122,7 +126,7 @@ fn main() {
     let points: Vec<usize> =
         (0..set.len()).step_by(stride).take(a.subset.unwrap_or(usize::MAX)).collect();
     let share = points.len() as f64 / set.len() as f64;
-    println!("cloud {}: {} points (read in {:.2} s); {} evaluated; 20 scales {:.4}..{:.4} ({}% of the diagonal); LOD fraction {}", a.cloud, set.len(), t0.elapsed().as_secs_f64(), points.len(), scales[0], tmax, a.tmax_diag * 100.0, a.fraction);
+    println!("cloud {}: {} points (read in {:.2} s); {} evaluated; 20 scales {:.4}..{:.4} ({}% of the diagonal); LOD fractions {:?}", a.cloud, set.len(), t0.elapsed().as_secs_f64(), points.len(), scales[0], tmax, a.tmax_diag * 100.0, a.fractions);
     println!("threads: {}", std::thread::available_parallelism().map_or(1, |n| n.get()));
     if a.subset.is_some() {
         println!("subset: Ponca's times scaled by the subset's share ({share:.4})");
@@ -160,23 +164,25 @@ fn main() {
         }
     };
 
-    // LOD CPU, pyramid build included.
-    let (lod, w, c) = time(&mut || {
-        let b0 = Instant::now();
-        let pyr = Pyramid::build(&set, a.fraction);
-        let plan = pyr.plan(&scales);
-        println!(
-            "LOD pyramid: {} levels, samples {:?}, built in {:.3} s; levels per scale {:?}",
-            pyr.levels.len(),
-            pyr.levels.iter().map(|l| l.samples.len()).collect::<Vec<_>>(),
-            b0.elapsed().as_secs_f64(),
-            plan.iter().map(|p| p.level).collect::<Vec<_>>()
-        );
-        pyr.evaluate_points(&set.positions, &points, &scales, &plan)
-    });
-    rows.push(("LOD CPU (f64)".into(), w, c, Some(errors(&lod, &exact))));
-    per_scale("LOD CPU", &lod, &exact, scales.len());
-    drop(lod);
+    // LOD CPU, pyramid build included, at each fraction.
+    for &fraction in &a.fractions {
+        let (lod, w, c) = time(&mut || {
+            let b0 = Instant::now();
+            let pyr = Pyramid::build(&set, fraction);
+            let plan = pyr.plan(&scales);
+            println!(
+                "LOD pyramid (fraction {fraction}): {} levels, samples {:?}, built in {:.3} s; levels per scale {:?}",
+                pyr.levels.len(),
+                pyr.levels.iter().map(|l| l.samples.len()).collect::<Vec<_>>(),
+                b0.elapsed().as_secs_f64(),
+                plan.iter().map(|p| p.level).collect::<Vec<_>>()
+            );
+            pyr.evaluate_points(&set.positions, &points, &scales, &plan)
+        });
+        let name = format!("LOD CPU (f64, fraction {fraction})");
+        rows.push((name.clone(), w, c, Some(errors(&lod, &exact))));
+        per_scale(&name, &lod, &exact, scales.len());
+    }
 
     match Gpu::acquire_blocking() {
         Err(e) => println!("no GPU adapter ({e}): GPU rows skipped"),
@@ -190,7 +196,7 @@ fn main() {
             );
             for (name, mode, key) in [
                 ("exact GPU (f32)", Mode::Exact, "exact-gpu"),
-                ("LOD GPU (f32)", Mode::Lod { fraction: a.fraction }, "lod-gpu"),
+                ("LOD GPU (f32)", Mode::Lod { fraction: a.fractions[0] }, "lod-gpu"),
             ] {
                 if a.skip.iter().any(|s| s == key) {
                     println!("{name}: skipped (--skip {key})");

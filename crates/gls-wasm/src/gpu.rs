@@ -38,7 +38,7 @@ pub async fn gpu_available() -> bool {
 #[wasm_bindgen]
 impl GpuAnalyzer {
     /// `positions`, `normals`: flat xyz; `scales`: strictly increasing, or empty for the cloud's
-    /// default set; `lod`: level of detail for coarse scales (fraction 1/4), else exact.
+    /// default set; `lod`: level of detail for coarse scales (`gls_core::lod::DEFAULT_FRACTION`), else exact.
     /// Rejects with the reason when there is no WebGPU adapter or the input is invalid.
     pub async fn create(
         positions: Vec<f64>,
