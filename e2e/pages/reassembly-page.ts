@@ -95,8 +95,9 @@ export interface ReassemblyState {
   radianceScaling: { on: boolean; strength: number; mode: 'object' | 'screen' };
   /** Eye-dome lighting in the panes. */
   eyeDome: boolean;
-  /** Frame times of the last seconds, points drawn per view, frames drawn. */
-  frame: { p50Ms: number | null; p95Ms: number | null; drawn: Record<'left' | 'result' | 'right', number>; count: number; lighter: number };
+  /** Frame times of the last seconds, points drawn per view (and per fragment shown there: 0
+   * outside the view), frames drawn. */
+  frame: { p50Ms: number | null; p95Ms: number | null; drawn: Record<'left' | 'result' | 'right', number>; drawnByFragment: Record<'left' | 'result' | 'right', Record<string, number>>; count: number; lighter: number };
   /** How the demo was loaded (from the files built with the app, or generated) and when it was ready. */
   demo: { from: 'files' | 'generated'; readyMs: number } | null;
   prop: { session: string | null; phones: number; latencyMs: { p50: number | null; p95: number | null }; parts: { relayMs: number | null; drawMs: number | null }; readings: number; samples: number };

@@ -25,7 +25,7 @@ import type { PaneView, ReassemblyState, Side } from '../../app/reassembly/state
 import { createFragmentData, type FragmentBuffers, type FragmentData, fileIndexOf, setCurvature, setMarks, setSimilar, setSplatRadii } from './fragments';
 import { createFrameCounter, type FrameStats } from './frame-stats';
 import { createMarkers } from './markers';
-import { atRest, lighten, MOVING_POINTS, MOVING_SETTLE_MS, pointsDrawn } from './motion';
+import { atRest, drawnByFragment, lighten, MOVING_POINTS, MOVING_SETTLE_MS, pointsDrawn, sightOf } from './motion';
 import { REASSEMBLY_BACKGROUND } from './colors';
 import { createPane, objectFor, type Pane, placeCamera, project, type Role, resize, type ScreenPoint, setMatrix, targetPane, worldOf } from './pane';
 import { brushHits, rayHit } from './picking';
@@ -162,7 +162,8 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
     const target = targetPane(view);
     if (!target) return;
     const moving = view.movingUntil > performance.now();
-    const lighter = lighten(view, moving ? Math.min(MOVING_POINTS, budget) : budget);
+    // the budget goes where the fragments show: none outside the view, the most to the largest on screen
+    const lighter = lighten(view, moving ? Math.min(MOVING_POINTS, budget) : budget, sightOf(view.camera, target.width, target.height));
     const pass = () => {
       let p = radiance.get(view.name);
       if (!p) {
@@ -172,7 +173,7 @@ export function createReassemblyViews(elements: Record<PaneView, HTMLElement>, s
       return p;
     };
     drawShaded(renderer, pass, view.scene, view.camera, { radiance: s.radianceScaling, eyeDome: s.eyeDome, width: target.width, height: target.height });
-    frames.drew(view.name, pointsDrawn(view), moving && lighter.length > 0);
+    frames.drew(view.name, pointsDrawn(view), moving && lighter.length > 0, drawnByFragment(view));
     // back to rest: picking and the next still frame see every drawn point
     for (const o of lighter) atRest(o);
   }
