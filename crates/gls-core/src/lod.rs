@@ -50,6 +50,11 @@ use crate::sums::Sums;
 /// to 93 % (BENCHMARKS.md "Level of detail").
 pub const DEFAULT_FRACTION: Real = 0.35;
 
+/// A level with fewer samples serves no scale: its cells are a sizeable share of the object, and
+/// the fits on them leave the target (the 170k perf cloud's level of 321 samples put 38 % of the
+/// top scale's rows off by more than 1 % on tκ at fraction 0.35; its level of 939: none).
+pub const MIN_PLANNED_SAMPLES: usize = 512;
+
 /// Leaf size of each level's kd-tree: one block of the vectorised leaf loop.
 pub const LOD_LEAF_SIZE: usize = LANES;
 
@@ -177,11 +182,12 @@ impl<const D: usize> Pyramid<D> {
         }
     }
 
-    /// The level of scale `t`: the coarsest whose cell is at most `fraction · t` (level 0 if none).
+    /// The level of scale `t`: the coarsest whose cell is at most `fraction · t` and that has at
+    /// least [`MIN_PLANNED_SAMPLES`] samples (level 0 if none).
     pub fn level_for(&self, t: Real) -> usize {
         let mut best = 0;
         for (l, level) in self.levels.iter().enumerate().skip(1) {
-            if level.cell <= self.fraction * t {
+            if level.cell <= self.fraction * t && level.samples.len() >= MIN_PLANNED_SAMPLES {
                 best = l;
             }
         }

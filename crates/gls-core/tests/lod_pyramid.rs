@@ -1,7 +1,7 @@
 //! The LOD pyramid itself: its exact plan reproduces the multi-scale driver, merged levels keep
 //! count, mass and moments, plans use coarser levels for larger scales, and a sphere keeps its
 //! curvature. (The error of LOD against exact on the oracle clouds and scans: tests/lod.rs.)
-use gls_core::lod::{Pyramid, DEFAULT_FRACTION};
+use gls_core::lod::{Pyramid, DEFAULT_FRACTION, MIN_PLANNED_SAMPLES};
 use gls_core::math::Real;
 use gls_core::multiscale::MultiScale;
 use gls_core::point_set::PointSet;
@@ -89,7 +89,7 @@ fn merged_levels_keep_count_mass_and_moments() {
 
 #[test]
 fn plan_uses_coarser_levels_for_larger_scales_in_segments() {
-    let set = sphere(3000);
+    let set = sphere(12000);
     let pyr = Pyramid::build(&set, DEFAULT_FRACTION);
     let scales =
         gls_core::scales::scale_set(0.05, 2.0, 20, gls_core::scales::Spacing::Geometric).unwrap();
@@ -103,7 +103,11 @@ fn plan_uses_coarser_levels_for_larger_scales_in_segments() {
     }
     for (k, p) in plan.iter().enumerate() {
         assert!(pyr.levels[p.level].cell <= pyr.fraction * scales[k]);
+        assert!(p.level == 0 || pyr.levels[p.level].samples.len() >= MIN_PLANNED_SAMPLES);
     }
+    // the coarsest levels (fewer samples) exist but serve no scale
+    assert!(pyr.levels.last().unwrap().samples.len() < MIN_PLANNED_SAMPLES);
+    assert!(plan.last().unwrap().level < pyr.levels.len() - 1);
 }
 
 #[test]
