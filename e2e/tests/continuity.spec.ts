@@ -55,21 +55,7 @@ function skinBand(f: DemoFragment, other: DemoFragment, lo: number, hi: number, 
 
 /** The screen path in `view` of the band's points nearest `n` points along the middle of `p`–`q` (reference assembly; those hidden left out). */
 async function bandPath(app: ReassemblyPage, view: 'left' | 'right', fragment: string, band: { point: number; world: Vec3 }[], p: Vec3, q: Vec3, n: number): Promise<Point[]> {
-  const chosen: number[] = [];
-  for (let k = 0; k < n; k++) {
-    const t = 0.1 + (0.8 * k) / (n - 1);
-    const target = p.map((v, i) => v + (q[i] - v) * t);
-    let best = band[0];
-    let bestD = Infinity;
-    for (const b of band) {
-      const d = Math.hypot(b.world[0] - target[0], b.world[1] - target[1], b.world[2] - target[2]);
-      if (d < bestD) {
-        bestD = d;
-        best = b;
-      }
-    }
-    if (!chosen.includes(best.point)) chosen.push(best.point);
-  }
+  const chosen = nearestAlong(band, p, q, n, 0.1).map((b) => b.point);
   const seen = (await app.screenPositions(view, chosen.map((point) => ({ fragment, point })))).filter((x) => x !== null) as Point[];
   expect(seen.length, `the skin stroke's points seen in the ${view} pane`).toBeGreaterThanOrEqual(3);
   return seen;
@@ -87,15 +73,16 @@ function normalNow(s: ReassemblyState, f: DemoFragment, points: number[]): Vec3 
   return c.map((v) => v / len) as Vec3;
 }
 
-/** The correspondences nearest `n` points evenly along the segment `p`–`q` (reference assembly), in order. */
-function along(cands: Correspondence[], p: Vec3, q: Vec3, n: number): Correspondence[] {
-  const out: Correspondence[] = [];
+/** The items nearest `n` points evenly along the segment `p`–`q` (reference assembly), from
+ * `margin` to `1 − margin` of it, in order, each once. */
+function nearestAlong<T extends { world: Vec3 }>(items: T[], p: Vec3, q: Vec3, n: number, margin: number): T[] {
+  const out: T[] = [];
   for (let k = 0; k < n; k++) {
-    const t = 0.15 + (0.7 * k) / (n - 1);
+    const t = margin + ((1 - 2 * margin) * k) / (n - 1);
     const target = p.map((v, i) => v + (q[i] - v) * t);
-    let best = cands[0];
+    let best = items[0];
     let bestD = Infinity;
-    for (const c of cands) {
+    for (const c of items) {
       const d = Math.hypot(c.world[0] - target[0], c.world[1] - target[1], c.world[2] - target[2]);
       if (d < bestD) {
         bestD = d;
@@ -164,7 +151,7 @@ test('lines and skin marked on both fragments align by continuity, undo and clea
   await expect(page.locator('[data-view="left"]')).toHaveAttribute('data-paint', 'line');
   s = await app.until((x) => x.marks.mode === 'line', 'the line mode on');
   const cameras = s.cameras;
-  const line = await paths(app, along(cands, chosen[0].c.world, chosen[1].c.world, 9));
+  const line = await paths(app, nearestAlong(cands, chosen[0].c.world, chosen[1].c.world, 9, 0.15));
   await app.dragAlong(line.left, 6, 16);
   s = await app.until((x) => x.marks.left.lines === 1, 'a line on the left fragment');
   await app.dragAlong(line.right, 6, 16);

@@ -258,21 +258,25 @@ fn bad_input_is_a_one_line_error_with_exit_2() {
     assert_eq!(both.status.code(), Some(2), "{}", String::from_utf8_lossy(&both.stderr));
 }
 
+/// `pharos align` on a benchmark case (its fragments, its case.json as the pairs) with `extra`
+/// options; the output written to `out`, read back.
+fn align_case(case_dir: &Path, out: &Path, extra: &[&str]) -> Value {
+    let (a, b) = (case_dir.join("fragA.ply"), case_dir.join("fragB.ply"));
+    let pairs = case_dir.join("case.json");
+    let mut args = vec!["align", s(&a), s(&b), "--pairs", s(&pairs), "--out", s(out)];
+    args.extend_from_slice(extra);
+    let o = pharos(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap()
+}
+
 #[test]
 fn d_t_as_a_share_of_the_diagonal_is_the_same_threshold_in_units() {
     // the thesis baseline's setting given both ways gives the same pose
     let case_dir = sample().join("medium_head_00");
     let d = tmp("dtfrac");
     let (a, b) = (case_dir.join("fragA.ply"), case_dir.join("fragB.ply"));
-    let pairs = case_dir.join("case.json");
-    let run = |extra: &[&str], name: &str| -> Value {
-        let out = d.join(name);
-        let mut args = vec!["align", s(&a), s(&b), "--pairs", s(&pairs), "--out", s(&out)];
-        args.extend_from_slice(extra);
-        let o = pharos(&args);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap()
-    };
+    let run = |extra: &[&str], name: &str| align_case(&case_dir, &d.join(name), extra);
     // the larger bounding-box diagonal of the two fragments, as IcpParams measures it
     let diag = |p: &Path| {
         let c = pharos_formats::parse_ply(&std::fs::read(p).unwrap()).unwrap();
@@ -343,16 +347,7 @@ fn the_shape_factor_changes_the_weights_only_when_asked() {
         serde_json::from_str(&std::fs::read_to_string(case_dir.join("case.json")).unwrap())
             .unwrap();
     let d = tmp("shape");
-    let (a, b) = (case_dir.join("fragA.ply"), case_dir.join("fragB.ply"));
-    let pairs = case_dir.join("case.json");
-    let run = |extra: &[&str], name: &str| -> Value {
-        let out = d.join(name);
-        let mut args = vec!["align", s(&a), s(&b), "--pairs", s(&pairs), "--out", s(&out)];
-        args.extend_from_slice(extra);
-        let o = pharos(&args);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap()
-    };
+    let run = |extra: &[&str], name: &str| align_case(&case_dir, &d.join(name), extra);
     let plain = run(&[], "plain.json");
     assert_eq!(run(&["--shape-sigma", "0"], "zero.json")["transform"], plain["transform"]);
     let shaped = run(&["--shape-sigma", "0.3"], "shaped.json");
